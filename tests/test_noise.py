@@ -1,0 +1,176 @@
+"""The noise library against the definitions of its pieces (fixed seeds, confidence bounds)."""
+import numpy as np
+import pytest
+from scipy import stats
+
+from wmr_sense.errors import ConfigError
+from wmr_sense.sensors.noise import make_noise
+
+N = 40000          # samples per statistical check
+Z = 4.5            # two-sided bound: a correct model fails with p < 1e-5
+
+
+def rng(seed=0):
+    return np.random.default_rng(seed)
+
+
+def assert_mean(samples, mean, sigma):
+    assert abs(np.mean(samples) - mean) < Z * sigma / np.sqrt(len(samples))
+
+
+def assert_variance(samples, var):
+    n = len(samples)
+    lo, hi = stats.chi2.ppf([1e-5, 1 - 1e-5], n - 1) / (n - 1)
+    s2 = np.var(samples, ddof=1)
+    assert lo * var < s2 < hi * var, (s2, var)
+
+
+def test_white_mean_and_variance():
+    chain = make_noise([{"type": "white", "sigma": 0.3}], shape=(N,))
+    out = chain.apply(np.full(N, 2.0), 0.1, rng())
+    assert_mean(out, 2.0, 0.3)
+    assert_variance(out - 2.0, 0.09)
+    assert chain.variance() == pytest.approx(0.09)
+
+
+def test_fixed_bias_is_exact_and_drawn_bias_has_its_distribution():
+    fixed = make_noise([{"type": "bias", "bias": 0.05}])
+    assert fixed.apply(1.0, 0.1, rng()) == pytest.approx(1.05)
+    drawn = make_noise([{"type": "bias", "bias": 0.5, "sigma": 0.2}], shape=(N,))
+    g = rng(1)
+    first = drawn.apply(np.zeros(N), 0.1, g)
+    assert np.array_equal(drawn.apply(np.zeros(N), 0.1, g), first)    # constant within a run
+    assert_mean(first, 0.5, 0.2)
+    assert_variance(first, 0.04)
+    drawn.reset(g)
+    assert not np.array_equal(drawn.apply(np.zeros(N), 0.1, g), first)  # redrawn per run
+
+
+def test_random_sign_bias_is_plus_or_minus_with_half_probability():
+    chain = make_noise([{"type": "bias", "bias": 1.0, "random_sign": True}], shape=(N,))
+    out = chain.apply(np.zeros(N), 0.1, rng(2))
+    assert set(np.unique(out)) == {-1.0, 1.0}
+    frac = np.mean(out < 0)
+    assert abs(frac - 0.5) < Z * 0.5 / np.sqrt(N)
+
+
+def _gm_paths(dt, steps, sigma=0.2, tau=2.0, seed=3, n=N):
+    chain = make_noise([{"type": "gauss_markov", "sigma": sigma, "tau_s": tau}], shape=(n,))
+    g = rng(seed)
+    return np.stack([chain.apply(np.zeros(n), dt, g) for _ in range(steps)])
+
+
+def test_gauss_markov_stationary_variance_and_autocorrelation():
+    sigma, tau, dt = 0.2, 2.0, 0.1
+    paths = _gm_paths(dt, 21, sigma, tau)
+    assert_variance(paths[0], sigma ** 2)
+    assert_variance(paths[-1], sigma ** 2)
+    for lag in (1, 5, 20):
+        rho = np.corrcoef(paths[0], paths[lag])[0, 1]
+        expected = np.exp(-lag * dt / tau)
+        # std of a sample correlation ~ (1 - rho^2)/sqrt(n)
+        assert abs(rho - expected) < Z * (1 - expected ** 2) / np.sqrt(N) + 1e-3, (lag, rho, expected)
+
+
+def test_gauss_markov_discretization_independent_of_step():
+    """b(T) - b(0) after T = 1 s has variance 2 sigma^2 (1 - exp(-T/tau)) whether reached in 100
+    steps of 10 ms or 2 steps of 0.5 s."""
+    sigma, tau, T = 0.2, 2.0, 1.0
+    expected = 2 * sigma ** 2 * (1 - np.exp(-T / tau))
+    for dt in (0.01, 0.5):
+        steps = int(round(T / dt))
+        paths = _gm_paths(dt, steps + 1, sigma, tau, seed=4, n=20000)
+        assert_variance(paths[-1] - paths[0], expected)
+
+
+def test_random_walk_variance_grows_linearly_for_any_step():
+    s, T = 0.05, 4.0
+    for dt in (0.01, 1.0):
+        chain = make_noise([{"type": "random_walk", "sigma_per_sqrt_s": s}], shape=(20000,))
+        g = rng(5)
+        for _ in range(int(round(T / dt))):
+            out = chain.apply(np.zeros(20000), dt, g)
+        assert_variance(out, s ** 2 * T)
+        assert_mean(out, 0.0, s * np.sqrt(T))
+
+
+def test_scale_factor_fixed_and_drawn():
+    assert make_noise([{"type": "scale_factor", "scale": 0.01}]).apply(2.0, 0.1, rng()) == pytest.approx(2.02)
+    chain = make_noise([{"type": "scale_factor", "sigma": 0.03}], shape=(N,))
+    out = chain.apply(np.full(N, 10.0), 0.1, rng(6))
+    assert_variance(out / 10.0 - 1.0, 0.03 ** 2)
+
+
+def test_quantization_rounds_to_multiples_and_error_is_uniform():
+    chain = make_noise([{"type": "quantization", "resolution": 0.25}])
+    assert chain.apply(0.37, 0.1, rng()) == pytest.approx(0.25)
+    assert chain.apply(-0.38, 0.1, rng()) == pytest.approx(-0.5)
+    x = rng(7).uniform(-10, 10, N)
+    err = make_noise([{"type": "quantization", "resolution": 0.25}]).apply(x, 0.1, rng()) - x
+    assert np.max(np.abs(err)) <= 0.125 + 1e-12
+    assert_variance(err, 0.25 ** 2 / 12)
+
+
+def test_saturation_clips():
+    chain = make_noise([{"type": "saturation", "min": -1.0, "max": 2.0}])
+    assert list(chain.apply(np.array([-5.0, 0.5, 7.0]), 0.1, rng())) == [-1.0, 0.5, 2.0]
+
+
+def test_dropout_fraction():
+    out = make_noise([{"type": "dropout", "probability": 0.2}]).apply(np.ones(N), 0.1, rng(8))
+    frac = np.mean(np.isnan(out))
+    assert abs(frac - 0.2) < Z * np.sqrt(0.2 * 0.8 / N)
+    assert np.all(out[~np.isnan(out)] == 1.0)
+
+
+def test_outlier_fraction_and_size():
+    out = make_noise([{"type": "outlier", "probability": 0.1, "sigma": 5.0}]).apply(np.zeros(N), 0.1, rng(9))
+    hit = out != 0.0
+    assert abs(np.mean(hit) - 0.1) < Z * np.sqrt(0.1 * 0.9 / N)
+    assert_variance(out[hit], 25.0)
+
+
+def test_lookup_table_interpolates_clamps_and_scales_noise():
+    table = [[0.0, 1000.0, 0.0], [0.1, 1000.0, 0.1], [0.2, 400.0, 0.1], [0.3, 50.0, 0.1], [0.37, 30.0, 0.0]]
+    chain = make_noise([{"type": "lookup_table", "table": table}])
+    piece = chain.pieces[0]
+    # hand-computed linear interpolation (Webots e.g. the DistanceSensor table)
+    assert piece.response(np.array([0.15, 0.25, -1.0, 5.0])) == pytest.approx([700.0, 225.0, 1000.0, 30.0])
+    out = make_noise([{"type": "lookup_table", "table": table}]).apply(np.full(N, 0.2), 0.1, rng(10))
+    assert_mean(out, 400.0, 40.0)
+    assert_variance(out, 40.0 ** 2)
+
+
+def test_latency_delays_by_whole_samples():
+    chain = make_noise([{"type": "latency", "delay_s": 0.2}])
+    g = rng()
+    out = [chain.apply(float(i), 0.1, g) for i in range(6)]
+    assert np.isnan(out[0]) and np.isnan(out[1])
+    assert out[2:] == [0.0, 1.0, 2.0, 3.0]
+
+
+def test_chain_order_and_same_seed_bit_identical():
+    spec = [{"type": "white", "sigma": 0.01}, {"type": "gauss_markov", "sigma": 0.02, "tau_s": 5.0},
+            {"type": "quantization", "resolution": 0.001}]
+    runs = []
+    for _ in range(2):
+        chain, g = make_noise(spec), rng(11)
+        runs.append([chain.apply(1.0, 0.05, g) for _ in range(100)])
+    assert runs[0] == runs[1]
+    assert all(abs(v * 1000 - round(v * 1000)) < 1e-9 for v in runs[0])   # quantization last
+
+
+@pytest.mark.parametrize("spec, field", [
+    ({"type": "white", "sigma": -0.1}, "noise[0].white.sigma"),
+    ({"type": "gauss_markov", "sigma": 0.1, "tau_s": 0.0}, "noise[0].gauss_markov.tau_s"),
+    ({"type": "quantization", "resolution": 0.0}, "noise[0].quantization.resolution"),
+    ({"type": "dropout", "probability": 1.5}, "noise[0].dropout.probability"),
+    ({"type": "saturation", "min": 1.0, "max": 0.0}, "noise[0].saturation"),
+    ({"type": "white", "sigma": 0.1, "sigma_m": 0.1}, "noise[0].white.sigma_m"),
+    ({"type": "pink", "sigma": 0.1}, "noise[0].type"),
+])
+def test_bad_noise_specs_name_file_and_field(spec, field):
+    with pytest.raises(ConfigError) as err:
+        make_noise([spec], file="s.yaml")
+    assert err.value.file == "s.yaml"
+    assert err.value.field == field
