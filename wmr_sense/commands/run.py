@@ -1,0 +1,50 @@
+"""``wmr-sense run SCENARIO [--out DIR] [--seed N] [--duration S]``."""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from ..errors import ConfigError
+
+
+def register(sub) -> None:
+    p = sub.add_parser("run", help="run a scenario and write its outputs")
+    p.add_argument("scenario", help="scenario file (YAML)")
+    p.add_argument("--out", default=None, help="output folder (default: out/<scenario name>)")
+    p.add_argument("--seed", type=int, default=None, help="run seed (overrides the scenario's)")
+    p.add_argument("--duration", type=float, default=None, help="simulated seconds (overrides the scenario's)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=run)
+
+
+def scenario_overrides(args: argparse.Namespace) -> dict:
+    over = {}
+    if args.seed is not None:
+        if args.seed < 0:
+            raise ConfigError("<command line>", "--seed", "must be a non-negative integer")
+        over["seed"] = args.seed
+    if args.duration is not None:
+        if not args.duration > 0:
+            raise ConfigError("<command line>", "--duration", "must be a positive number of seconds")
+        over["duration_s"] = args.duration
+    return over
+
+
+def run(args) -> int:
+    from ..sim.run import run_scenario
+    from ..sim.scenario import load_scenario
+
+    sc = load_scenario(args.scenario, scenario_overrides(args))
+    out = Path(args.out) if args.out else Path("out") / sc.spec.name
+    summary = run_scenario(sc, out, progress=not args.quiet and sys.stderr.isatty())
+    m = summary["metrics"]
+    print(f"scenario {summary['scenario']}: {summary['sim_time_s']:.1f} s simulated in "
+          f"{summary['wall_time_s']:.2f} s (real-time factor {summary['real_time_factor']:.1f})")
+    for ev in summary["events"]:
+        print(f"event at {ev['time_s']:.2f} s: {ev['kind']}: {ev.get('message', '')}")
+    if "position_rmse_m" in m:
+        print(f"estimation: position RMSE {m['position_rmse_m']:.3f} m, heading RMSE {m['heading_rmse_rad']:.4f} rad")
+    print(f"tracking: RMS {m.get('tracking_rms_m', float('nan')):.3f} m, final {m.get('tracking_final_m', float('nan')):.3f} m")
+    print(f"outputs in {out.resolve()}: summary.json signals.parquet measurements.parquet trajectory.png recording.rrd")
+    return 0

@@ -1,0 +1,77 @@
+"""The controller contract: ``command(belief, reference, t) -> u`` for the robot model's inputs.
+
+A controller reads the *belief* (the estimate) - never the truth; the simulator hands it the
+truth only when a scenario says ``feedback: truth`` (the comparison run).
+"""
+from __future__ import annotations
+
+from typing import Any, ClassVar
+
+import numpy as np
+
+from ..config import PositiveFloat, StrictModel, parse
+from ..errors import ConfigError
+
+
+class ControllerSpec(StrictModel):
+    """Fields every controller entry has; each controller extends it with its gains."""
+
+    type: str
+    rate_hz: PositiveFloat = 20.0
+
+
+class Controller:
+    """Base class.  Subclasses set ``type_name``, ``spec_model`` and ``drives`` (robot model
+    names they apply to) and implement :meth:`command`."""
+
+    type_name: ClassVar[str] = ""
+    spec_model: ClassVar[type[ControllerSpec]] = ControllerSpec
+    drives: ClassVar[tuple[str, ...]] = ()
+
+    def __init__(self, spec: ControllerSpec, robot: Any, file: str = "<inline>"):
+        self.spec = spec
+        self.robot = robot
+        self.file = file
+
+    @property
+    def rate_hz(self) -> float:
+        return self.spec.rate_hz
+
+    def command(self, belief, reference, t: float) -> np.ndarray:
+        raise NotImplementedError
+
+    def reset(self) -> None:
+        """Start of a run: clear internal states (integrators, adaptive estimates)."""
+
+
+CONTROLLER_TYPES: dict[str, type[Controller]] = {}
+
+
+def register_controller(cls: type[Controller]) -> type[Controller]:
+    CONTROLLER_TYPES[cls.type_name] = cls
+    return cls
+
+
+def _import_controller_modules() -> None:
+    import importlib
+    import pkgutil
+
+    from .. import control as pkg
+
+    for info in pkgutil.iter_modules(pkg.__path__):
+        if info.name not in ("base", "references"):
+            importlib.import_module(f"{pkg.__name__}.{info.name}")
+
+
+def make_controller(data: dict, robot: Any, file: str, field: str = "controller") -> Controller:
+    """Build the controller a scenario names (``type``), checking that it fits the drive."""
+    _import_controller_modules()
+    kind = data.get("type") if isinstance(data, dict) else None
+    if kind not in CONTROLLER_TYPES:
+        raise ConfigError(file, f"{field}.type",
+                          f"unknown controller type {kind!r} (allowed: {', '.join(sorted(CONTROLLER_TYPES))})")
+    cls = CONTROLLER_TYPES[kind]
+    if cls.drives and getattr(robot, "name", None) not in cls.drives:
+        raise ConfigError(file, f"{field}.type",
+                          f"controller '{kind}' drives {', '.join(cls.drives)}, not '{getattr(robot, 'name', '?')}'")
+    return cls(parse(cls.spec_model, data, file, prefix=field), robot, file)

@@ -1,0 +1,1 @@
+"""Estimators: KF/EKF/UKF/PF, fusion, gating, trilateration, SLAM, consistency metrics."""

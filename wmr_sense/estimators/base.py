@@ -1,0 +1,86 @@
+"""The estimator contract: ``predict(u, dt)`` and ``update(measurement) -> UpdateReport``.
+
+Estimators never step the robot and never call sensors: the simulator hands them the
+commands and the measurements, and asks for the :class:`~wmr_sense.sim.Belief`.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, ClassVar, Optional
+
+import numpy as np
+
+from ..config import StrictModel, parse
+from ..errors import ConfigError
+from ..sim.belief import Belief
+
+
+@dataclass
+class UpdateReport:
+    """What one update did: the innovation, its NIS, and whether the gate accepted it."""
+
+    sensor: str
+    innovation: Optional[np.ndarray] = None
+    nis: Optional[float] = None
+    accepted: bool = True
+    dim: int = 0
+
+
+class EstimatorSpec(StrictModel):
+    type: str
+
+
+class Estimator:
+    """Base class.  ``sensors`` maps mounted sensor names to Sensor objects (for their
+    measurement models); ``initial`` is the starting belief."""
+
+    type_name: ClassVar[str] = ""
+    spec_model: ClassVar[type[EstimatorSpec]] = EstimatorSpec
+    uses_truth: ClassVar[bool] = False   # only the truth pass-through
+
+    def __init__(self, spec: EstimatorSpec, robot: Any, sensors: dict, world: Any, initial: Belief,
+                 file: str = "<inline>"):
+        self.spec = spec
+        self.robot = robot
+        self.sensors = sensors
+        self.world = world
+        self.file = file
+
+    def predict(self, u: np.ndarray, dt: float, t: float) -> None:
+        raise NotImplementedError
+
+    def update(self, measurement) -> Optional[UpdateReport]:
+        raise NotImplementedError
+
+    def belief(self, t: float) -> Belief:
+        raise NotImplementedError
+
+
+ESTIMATOR_TYPES: dict[str, type[Estimator]] = {}
+
+
+def register_estimator(cls: type[Estimator]) -> type[Estimator]:
+    ESTIMATOR_TYPES[cls.type_name] = cls
+    return cls
+
+
+def _import_estimator_modules() -> None:
+    import importlib
+    import pkgutil
+
+    from .. import estimators as pkg
+
+    for info in pkgutil.iter_modules(pkg.__path__):
+        if info.name != "base":
+            importlib.import_module(f"{pkg.__name__}.{info.name}")
+
+
+def make_estimator(data: dict, robot, sensors: dict, world, initial: Belief, file: str,
+                   field: str = "estimator") -> Estimator:
+    _import_estimator_modules()
+    kind = data.get("type") if isinstance(data, dict) else None
+    if kind not in ESTIMATOR_TYPES:
+        raise ConfigError(file, f"{field}.type",
+                          f"unknown estimator type {kind!r} (allowed: {', '.join(sorted(ESTIMATOR_TYPES))})")
+    cls = ESTIMATOR_TYPES[kind]
+    return cls(parse(cls.spec_model, data, file, prefix=field), robot, sensors, world, initial, file)

@@ -1,0 +1,115 @@
+"""Run a scenario and write its output folder (summary.json, logs, trajectory.png, recording.rrd).
+
+Outputs go to a temporary sibling folder first and replace ``out_dir`` only when complete, so
+an interrupted or failed run never truncates an earlier result.
+"""
+from __future__ import annotations
+
+import json
+import shutil
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from .. import __version__
+from .loop import RunResult, run_loop
+from .metrics import run_metrics
+from .scenario import Scenario
+
+
+def _json_default(o):
+    if isinstance(o, (np.floating, np.integer)):
+        return o.item()
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    return str(o)
+
+
+def summarize(sc: Scenario, result: RunResult) -> dict:
+    signals = result.log.signals()
+    counts: dict[str, dict] = {}
+    for m in result.log.measurements:
+        c = counts.setdefault(m.sensor, {"readings": 0, "valid": 0})
+        c["readings"] += 1
+        c["valid"] += int(m.valid)
+    for _, rep in result.log.updates:
+        c = counts.setdefault(rep.sensor, {"readings": 0, "valid": 0})
+        c["updates"] = c.get("updates", 0) + 1
+        c["rejected"] = c.get("rejected", 0) + int(not rep.accepted)
+    rtf = result.sim_time_s / result.wall_time_s if result.wall_time_s > 0 else float("inf")
+    return {
+        "scenario": sc.spec.name,
+        "scenario_file": sc.file,
+        "config_hash": sc.config_hash,
+        "seed": sc.spec.seed,
+        "package_version": __version__,
+        "world": sc.world.name,
+        "robot": sc.robot.name,
+        "estimator": sc.estimator.type_name,
+        "controller": sc.controller.type_name,
+        "feedback": sc.spec.feedback,
+        "completed": result.completed,
+        "wall_time_s": result.wall_time_s,
+        "sim_time_s": result.sim_time_s,
+        "real_time_factor": rtf,
+        "stage_time_s": result.stage_time_s,
+        "events": result.log.events,
+        "sensors": counts,
+        "metrics": run_metrics(signals, getattr(sc.estimator, "uses_truth", False)),
+    }
+
+
+def write_outputs(folder: Path, sc: Scenario, result: RunResult, summary: dict) -> None:
+    from ..viz.recording import write_recording
+    from ..viz.trajectory import plot_trajectory
+
+    signals = result.log.signals()
+    result.log.write_parquet(folder)
+    plot_trajectory(folder / "trajectory.png", sc.world, signals, result.log.events,
+                    f"{sc.spec.name}: {sc.robot.name}, {sc.controller.type_name}, {sc.estimator.type_name}",
+                    show_estimate=not getattr(sc.estimator, "uses_truth", False))
+    every = max(1, int(round(len(signals["time_s"]) / max(1.0, summary["sim_time_s"] * 10))))
+    write_recording(folder / "recording.rrd", sc.world, sc.robot, signals, f"{sc.spec.name}-{sc.spec.seed}", every)
+    (folder / "summary.json").write_text(json.dumps(summary, indent=2, default=_json_default) + "\n")
+
+
+def replace_folder(tmp: Path, out_dir: Path) -> None:
+    """Move a finished temporary folder into place, keeping the old one until the swap."""
+    backup = None
+    if out_dir.exists():
+        backup = out_dir.with_name(out_dir.name + ".old-" + tmp.name.rsplit("-", 1)[-1])
+        out_dir.rename(backup)
+    tmp.rename(out_dir)
+    if backup is not None:
+        shutil.rmtree(backup, ignore_errors=True)
+
+
+def run_scenario(sc: Scenario, out_dir: str | Path | None = None, progress: bool = False) -> dict:
+    """Run ``sc``; with ``out_dir`` write the outputs there.  Returns the summary."""
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=100, desc=sc.spec.name, unit="%", file=sys.stderr, leave=False,
+                   bar_format="{l_bar}{bar}| {n_fmt}% [{elapsed}<{remaining}]")
+
+        def tick(frac, _bar=bar):
+            _bar.update(int(frac * 100) - _bar.n)
+    result = run_loop(sc, tick if bar else None)
+    if bar is not None:
+        bar.close()
+    summary = summarize(sc, result)
+    if out_dir is not None:
+        out_dir = Path(out_dir).resolve()
+        out_dir.parent.mkdir(parents=True, exist_ok=True)
+        tmp = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.tmp-", dir=out_dir.parent))
+        tmp.chmod(0o755)
+        try:
+            write_outputs(tmp, sc, result, summary)
+            replace_folder(tmp, out_dir)
+        except BaseException:
+            shutil.rmtree(tmp, ignore_errors=True)
+            raise
+    return summary

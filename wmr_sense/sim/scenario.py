@@ -1,0 +1,156 @@
+"""Scenario files: world + robot + sensors + estimator + controller + reference, validated.
+
+Everything a run needs is loaded and checked here, before any output is written, so a bad
+scenario never leaves a half-written result behind.
+"""
+from __future__ import annotations
+
+import copy
+import hashlib
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Literal, Optional, Union
+
+import numpy as np
+from pydantic import Field
+
+from ..config import Finite, PositiveFloat, StrictModel, deg, load_yaml, parse, resolve_path
+from ..errors import ConfigError
+from ..sensors.loader import MountEntry, mounted_sensor
+from .belief import Belief
+
+NS_PER_S = 1_000_000_000
+
+
+class ScenarioSpec(StrictModel):
+    name: str = Field(min_length=1)
+    description: str = ""
+    world: str = Field(min_length=1)
+    robot: Union[str, dict[str, Any]]
+    start_pose: Optional[tuple[Finite, Finite, Finite]] = None     # x, y, yaw_deg
+    duration_s: PositiveFloat = 60.0
+    seed: int = Field(0, ge=0, le=2**63 - 1)
+    physics_rate_hz: PositiveFloat = 100.0
+    log_rate_hz: Optional[PositiveFloat] = None                     # default: the physics rate
+    feedback: Literal["estimate", "truth"] = "estimate"
+    stop_on_collision: bool = True
+    sensors: dict[str, MountEntry] = Field(default_factory=dict)
+    estimator: Union[str, dict[str, Any]] = Field(default_factory=lambda: {"type": "truth"})
+    controller: dict[str, Any]
+    reference: dict[str, Any]
+
+
+def set_dotted(data: dict, path: str, value: Any, file: str = "<overrides>") -> None:
+    """Set ``a.b.c`` in a nested mapping.  ``sensors.NAME.FIELD`` for a field of the device
+    (not of the mount entry) goes to ``sensors.NAME.overrides.FIELD``."""
+    keys = path.split(".")
+    if len(keys) >= 3 and keys[0] == "sensors" and keys[2] not in MountEntry.model_fields:
+        keys = keys[:2] + ["overrides"] + keys[2:]
+    node = data
+    for i, k in enumerate(keys[:-1]):
+        nxt = node.get(k) if isinstance(node, dict) else None
+        if nxt is None:
+            if not isinstance(node, dict) or (i == 1 and keys[0] == "sensors"):
+                raise ConfigError(file, path, f"no such entry '{'.'.join(keys[:i + 1])}' in the scenario")
+            nxt = node[k] = {}
+        if not isinstance(nxt, dict):
+            raise ConfigError(file, path, f"'{'.'.join(keys[:i + 1])}' is not a mapping")
+        node = nxt
+    node[keys[-1]] = value
+
+
+def period_ticks(rate_hz: float, base_ns: int, file: str, field: str) -> int:
+    """The period of a component in base ticks; the rate must divide the physics rate."""
+    period_ns = NS_PER_S / rate_hz
+    ticks = period_ns / base_ns
+    if abs(ticks - round(ticks)) > 1e-9 * max(1.0, ticks) or round(ticks) < 1:
+        raise ConfigError(file, field, f"rate {rate_hz:g} Hz does not divide the physics rate "
+                                       f"{NS_PER_S / base_ns:g} Hz (use a whole fraction of it)")
+    return int(round(ticks))
+
+
+@dataclass
+class Scenario:
+    """A loaded, validated scenario: every part built and ready to run."""
+
+    spec: ScenarioSpec
+    file: str
+    data: dict                 # the validated raw mapping (after overrides)
+    world: Any
+    robot: Any
+    sensors: dict
+    estimator: Any
+    controller: Any
+    reference: Any
+    start_state: np.ndarray
+    base_ns: int
+    sensor_ticks: dict
+    controller_ticks: int
+    log_ticks: int
+
+    @property
+    def config_hash(self) -> str:
+        blob = json.dumps(self.data, sort_keys=True, default=str).encode()
+        return hashlib.sha256(blob).hexdigest()[:16]
+
+    @property
+    def n_ticks(self) -> int:
+        return int(round(self.spec.duration_s * NS_PER_S / self.base_ns))
+
+
+def _check_mount(sensor, robot, file: str, name: str) -> None:
+    fp = robot.footprint
+    extent = max(getattr(fp, "radius_m", 0.0) or 0.0,
+                 0.5 * np.hypot(getattr(fp, "length_m", 0.0) or 0.0, getattr(fp, "width_m", 0.0) or 0.0))
+    height = getattr(fp, "height_m", 1.0) or 1.0
+    x, y, z = sensor.mount.xyz
+    size = max(extent, height)
+    off = abs(np.hypot(x - (getattr(fp, "offset_x_m", 0.0) or 0.0), y)) - extent
+    if off > size or z < -size or z > height + size:
+        raise ConfigError(file, f"sensors.{name}.mount.xyz",
+                          f"mount {tuple(sensor.mount.xyz)} lies outside the robot body by more than its size "
+                          f"({size:.2f} m)")
+
+
+def load_scenario(path: str | Path, overrides: Optional[dict[str, Any]] = None) -> Scenario:
+    """Load and build a scenario; ``overrides`` maps dotted paths to values (studies, CLI)."""
+    from ..control.base import make_controller
+    from ..control.references import make_reference
+    from ..estimators.base import make_estimator
+    from ..robots import load_robot
+    from ..world import World
+
+    file = str(path)
+    data = copy.deepcopy(load_yaml(path))
+    for key, value in (overrides or {}).items():
+        set_dotted(data, key, value, file)
+    spec = parse(ScenarioSpec, data, file)
+    world = World.load(spec.world, file)
+    if isinstance(spec.robot, str):
+        robot = load_robot(resolve_path(spec.robot, file))
+    else:
+        robot = load_robot(spec.robot, file)
+    base_ns = int(round(NS_PER_S / spec.physics_rate_hz))
+    if abs(base_ns * spec.physics_rate_hz - NS_PER_S) > 1e-6 * NS_PER_S:
+        raise ConfigError(file, "physics_rate_hz", "must give a whole number of nanoseconds per tick")
+    sensors, sensor_ticks = {}, {}
+    for name, entry in spec.sensors.items():
+        s = mounted_sensor(name, entry, file)
+        _check_mount(s, robot, file, name)
+        sensors[name] = s
+        sensor_ticks[name] = period_ticks(s.rate_hz, base_ns, file, f"sensors.{name}.rate_hz")
+    sx, sy, syaw = spec.start_pose if spec.start_pose is not None else world.spec.start_pose
+    start_state = np.asarray(robot.initial_state(sx, sy, deg(syaw)), dtype=float)
+    est_data, est_file = spec.estimator, file
+    if isinstance(est_data, str):
+        est_path = resolve_path(est_data, file)
+        est_data, est_file = load_yaml(est_path), str(est_path)
+    initial = Belief(0.0, start_state.copy())
+    estimator = make_estimator(est_data, robot, sensors, world, initial, est_file)
+    controller = make_controller(spec.controller, robot, file)
+    controller_ticks = period_ticks(controller.rate_hz, base_ns, file, "controller.rate_hz")
+    reference = make_reference(spec.reference, file)
+    log_ticks = period_ticks(spec.log_rate_hz or spec.physics_rate_hz, base_ns, file, "log_rate_hz")
+    return Scenario(spec, file, data, world, robot, sensors, estimator, controller, reference,
+                    start_state, base_ns, sensor_ticks, controller_ticks, log_ticks)

@@ -1,0 +1,115 @@
+"""The world file (YAML) schema: meshes, materials, landmarks, beacons, magnetic zones, air, geodesy."""
+from __future__ import annotations
+
+from typing import Literal, Optional, Union
+
+from pydantic import Field, field_validator, model_validator
+
+from ..config import Finite, NonNegFloat, PositiveFloat, Probability, StrictModel, Vec2, Vec3
+
+Color = tuple[Probability, Probability, Probability]
+
+
+class SonarSurface(StrictModel):
+    """Sonar response: specular surfaces return nothing beyond the critical incidence angle."""
+
+    surface: Literal["specular", "diffuse"] = "diffuse"
+    critical_angle_deg: float = Field(30.0, gt=0.0, le=90.0)
+    reflectivity: Probability = 0.9
+
+
+class IrSurface(StrictModel):
+    """IR response: reflectance 0-1 (Webots' reflection factor) and roughness 0-1."""
+
+    reflectance: Probability = 0.7
+    roughness: Probability = 0.5
+
+
+class LaserSurface(StrictModel):
+    reflectivity: Probability = 0.8
+
+
+class Material(StrictModel):
+    color: Color = (0.7, 0.7, 0.7)
+    sonar: SonarSurface = SonarSurface()
+    ir: IrSurface = IrSurface()
+    laser: LaserSurface = LaserSurface()
+    friction: NonNegFloat = 0.8
+
+
+class Pose3(StrictModel):
+    xyz: Vec3 = (0.0, 0.0, 0.0)
+    rpy_deg: Vec3 = (0.0, 0.0, 0.0)
+
+
+class MeshSpec(StrictModel):
+    name: str = Field(min_length=1)
+    file: str = Field(min_length=1)
+    pose: Pose3 = Pose3()
+    scale: Union[PositiveFloat, tuple[PositiveFloat, PositiveFloat, PositiveFloat]] = 1.0
+    material: str = Field(min_length=1)
+    obstacle: bool = True     # the robot body collides with it (floors and ceilings: false)
+    roof: bool = False        # blocks the sky (GPS) but is no obstacle for the body
+
+
+class LandmarkSpec(StrictModel):
+    name: str = Field(min_length=1)
+    position: Vec3
+    radius_m: PositiveFloat = 0.1
+    shape: Literal["sphere", "cylinder"] = "sphere"
+    height_m: Optional[PositiveFloat] = None  # cylinders: from position z - height/2 to z + height/2
+    color: Color = (1.0, 0.0, 0.0)
+
+    @model_validator(mode="after")
+    def _cylinder_height(self):
+        if self.shape == "cylinder" and self.height_m is None:
+            raise ValueError("a cylinder landmark needs height_m")
+        return self
+
+
+class BeaconSpec(StrictModel):
+    id: int = Field(ge=0)
+    position: Vec3
+    kind: Literal["ultrasonic_range", "optical_bearing"]
+
+
+class MagneticDisturbance(StrictModel):
+    """A zone near steel: the compass heading is deflected by up to ``deflection_deg`` at the centre."""
+
+    center: Vec2
+    radius_m: PositiveFloat
+    deflection_deg: Finite
+
+
+class GeodeticOrigin(StrictModel):
+    lat_deg: float = Field(ge=-90.0, le=90.0)
+    lon_deg: float = Field(ge=-180.0, le=180.0)
+    alt_m: Finite = 0.0
+
+
+class MagneticField(StrictModel):
+    declination_deg: float = Field(0.0, ge=-180.0, le=180.0)
+    inclination_deg: float = Field(60.0, ge=-90.0, le=90.0)
+    strength_uT: PositiveFloat = 48.0
+
+
+class WorldSpec(StrictModel):
+    name: str = Field(min_length=1)
+    description: str = ""
+    temperature_K: float = Field(293.15, gt=150.0, lt=400.0)
+    geodetic_origin: GeodeticOrigin = GeodeticOrigin(lat_deg=0.0, lon_deg=0.0)
+    magnetic_field: MagneticField = MagneticField()
+    indoor: bool = False
+    materials: dict[str, Material]
+    meshes: list[MeshSpec] = Field(min_length=1)
+    landmarks: list[LandmarkSpec] = []
+    beacons: list[BeaconSpec] = []
+    magnetic_disturbances: list[MagneticDisturbance] = []
+    start_pose: tuple[Finite, Finite, Finite] = (0.0, 0.0, 0.0)   # x, y, yaw_deg: a free place to start
+
+    @field_validator("materials")
+    @classmethod
+    def _some_materials(cls, v):
+        if not v:
+            raise ValueError("at least one material is needed")
+        return v
