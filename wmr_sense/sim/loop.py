@@ -37,20 +37,25 @@ def body_twist(state, state_dot) -> np.ndarray:
     return np.array([c * state_dot[0] + s * state_dot[1], -s * state_dot[0] + c * state_dot[1], state_dot[2]])
 
 
-def footprint_probes(footprint) -> tuple[np.ndarray, float]:
-    """Body-frame probe points and a radius whose discs cover the body outline."""
+def footprint_probes(footprint, spacing_m: float = 0.02) -> tuple[np.ndarray, float]:
+    """Body-frame probe points and a radius: the body touches an obstacle when any probe is
+    closer than the radius to it.  A circle is its centre with its radius (exact); a box is
+    its outline sampled every ``spacing_m`` with half that as radius (at most 1 cm too
+    cautious).  Three heights up to the body's top."""
     h = getattr(footprint, "height_m", 0.3) or 0.3
     zs = np.linspace(0.05, h, 3)
     if getattr(footprint, "shape", "circle") == "circle":
-        xy, radius = np.zeros((1, 2)), footprint.radius_m
+        xy, radius = np.zeros((1, 2)), float(footprint.radius_m)
     else:
         L, W = footprint.length_m, footprint.width_m
-        radius = W / 2.0
-        n = max(1, int(np.ceil(L / W)))
-        xs = np.linspace(-L / 2 + radius, L / 2 - radius, n) if n > 1 else np.zeros(1)
-        xy = np.stack([xs, np.zeros_like(xs)], axis=1) + [getattr(footprint, "offset_x_m", 0.0) or 0.0, 0.0]
-        # discs of radius W/2 along the axis leave the corners out; grow to reach them
-        radius = float(np.hypot(radius, (L / n) / 2.0))
+        x0 = getattr(footprint, "offset_x_m", 0.0) or 0.0
+        nx, ny = int(np.ceil(L / spacing_m)), int(np.ceil(W / spacing_m))
+        xs = np.linspace(-L / 2, L / 2, nx + 1)
+        ys = np.linspace(-W / 2, W / 2, ny + 1)
+        xy = np.concatenate([np.stack([xs, np.full_like(xs, -W / 2)], 1), np.stack([xs, np.full_like(xs, W / 2)], 1),
+                             np.stack([np.full_like(ys, -L / 2), ys], 1), np.stack([np.full_like(ys, L / 2), ys], 1)])
+        xy[:, 0] += x0
+        radius = 0.5 * max(L / nx, W / ny)
     pts = np.array([[x, y, z] for (x, y) in xy for z in zs])
     return pts, radius
 

@@ -6,6 +6,7 @@ scenario never leaves a half-written result behind.
 from __future__ import annotations
 
 import copy
+import functools
 import hashlib
 import json
 from dataclasses import dataclass
@@ -113,20 +114,35 @@ def _check_mount(sensor, robot, file: str, name: str) -> None:
                           f"({size:.2f} m)")
 
 
+@functools.lru_cache(maxsize=8)
+def _world_cached(path: str, mtime_ns: int):
+    from ..world import World
+
+    return World.load(path)
+
+
+def load_world_cached(ref: str, base_file: str):
+    """Worlds are read-only once built: runs of one process share them (studies run many)."""
+    from ..world import resolve_world
+
+    p = resolve_world(ref, base_file)
+    if not p.is_file():
+        raise ConfigError(base_file, "world", f"world '{ref}' not found (shipped: see `wmr-sense worlds`)")
+    return _world_cached(str(p.resolve()), p.stat().st_mtime_ns)
+
+
 def load_scenario(path: str | Path, overrides: Optional[dict[str, Any]] = None) -> Scenario:
     """Load and build a scenario; ``overrides`` maps dotted paths to values (studies, CLI)."""
     from ..control.base import make_controller
     from ..control.references import make_reference
     from ..estimators.base import make_estimator
     from ..robots import load_robot
-    from ..world import World
-
     file = str(path)
     data = copy.deepcopy(load_yaml(path))
     for key, value in (overrides or {}).items():
         set_dotted(data, key, value, file)
     spec = parse(ScenarioSpec, data, file)
-    world = World.load(spec.world, file)
+    world = load_world_cached(spec.world, file)
     if isinstance(spec.robot, str):
         robot = load_robot(resolve_path(spec.robot, file))
     else:

@@ -1,0 +1,23 @@
+# The two commands of the README: `make demo` and `make test`.  Both set everything up first.
+VENV := .venv
+BIN := $(VENV)/bin
+
+.PHONY: setup demo test test-slow bench clean
+
+setup:
+	@bash scripts/setup.sh
+
+demo: setup
+	@$(BIN)/wmr-sense run scenarios/default.yaml --out out/default
+
+test: setup
+	@$(BIN)/python -m pytest -q
+
+test-slow: setup  # pytest's exit 5 (no test marked slow) is not a failure
+	@$(BIN)/python -m pytest -q -m slow; rc=$$?; if [ $$rc -eq 5 ]; then exit 0; else exit $$rc; fi
+
+bench: setup
+	@for b in benchmarks/*.py; do echo "== $$b"; $(BIN)/python $$b || exit 1; done
+
+clean:
+	rm -rf out .pytest_cache

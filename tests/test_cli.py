@@ -1,0 +1,96 @@
+"""The command line as a user meets it: outputs, one-line errors with exit 2, nothing lost."""
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pyarrow.parquet as pq
+import pytest
+import yaml
+
+from wmr_sense.cli import main
+
+
+def test_run_writes_every_output(tmp_path, root, capsys):
+    out = tmp_path / "run"
+    assert main(["run", str(root / "scenarios/default.yaml"), "--out", str(out), "--duration", "3", "--quiet"]) == 0
+    for name in ("summary.json", "signals.parquet", "measurements.parquet", "trajectory.png", "recording.rrd"):
+        assert (out / name).stat().st_size > 0, name
+    s = json.loads((out / "summary.json").read_text())
+    for key in ("config_hash", "seed", "package_version", "wall_time_s", "sim_time_s", "real_time_factor",
+                "events", "metrics"):
+        assert key in s
+    assert s["sim_time_s"] == pytest.approx(3.0)
+    sig = pq.read_table(out / "signals.parquet")
+    assert sig.num_rows == 61 and "true_x" in sig.column_names   # 20 Hz log over 3 s
+    assert str(out) in capsys.readouterr().out
+
+
+def test_bad_scenario_is_one_line_exit_2_and_leaves_no_output(tmp_path, root, default_scenario_data):
+    bad = dict(default_scenario_data, controler={"type": "x"})
+    f = tmp_path / "bad.yaml"
+    f.write_text(yaml.safe_dump(bad))
+    out = tmp_path / "out"
+    r = subprocess.run([sys.executable, "-m", "wmr_sense.cli", "run", str(f), "--out", str(out)],
+                       capture_output=True, text=True, cwd=root)
+    assert r.returncode == 2
+    assert r.stderr.strip() == f"error: {f}:controler: unknown key (check the spelling; see docs for the allowed keys)"
+    assert "Traceback" not in r.stderr and not out.exists()
+
+
+def test_failed_run_keeps_the_earlier_result(tmp_path, root, default_scenario_data):
+    out = tmp_path / "out"
+    assert main(["run", str(root / "scenarios/default.yaml"), "--out", str(out), "--duration", "1", "--quiet"]) == 0
+    before = (out / "summary.json").read_bytes()
+    bad = dict(default_scenario_data, duration_s=-5)
+    f = tmp_path / "bad.yaml"
+    f.write_text(yaml.safe_dump(bad))
+    assert main(["run", str(f), "--out", str(out)]) == 2
+    assert (out / "summary.json").read_bytes() == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["bad.yaml", "out"]   # no temp folders left
+
+
+@pytest.mark.parametrize("args,field", [(["--seed", "-1"], "--seed"), (["--duration", "0"], "--duration")])
+def test_bad_command_line_values(root, args, field, capsys):
+    assert main(["run", str(root / "scenarios/default.yaml"), *args]) == 2
+    assert f"<command line>:{field}:" in capsys.readouterr().err
+
+
+def test_unknown_world_names_the_field(tmp_path, default_scenario_data, capsys):
+    f = tmp_path / "s.yaml"
+    f.write_text(yaml.safe_dump(dict(default_scenario_data, world="atlantis")))
+    assert main(["run", str(f)]) == 2
+    assert f"error: {f}:world: world 'atlantis' not found" in capsys.readouterr().err
+
+
+def test_worlds_lists_the_shipped_worlds(capsys):
+    assert main(["worlds"]) == 0
+    names = [line.split()[0] for line in capsys.readouterr().out.splitlines()]
+    assert {"calibration", "office", "campus"} <= set(names)
+
+
+def test_validate_reports_every_problem(tmp_path, root, capsys):
+    good = root / "scenarios/default.yaml"
+    bad = tmp_path / "robot.yaml"
+    bad.write_text(yaml.safe_dump({"model": "diff_drive", "geometry": {"wheel_radius_m": -1, "half_track_m": "wide"},
+                                   "footprint": {"shape": "circle", "radius_m": 0.2, "height_m": 0.2}}))
+    assert main(["validate", str(good), str(bad)]) == 2
+    cap = capsys.readouterr()
+    assert f"ok: {good}" in cap.out
+    errs = cap.err.strip().splitlines()
+    assert len(errs) == 2 and all(e.startswith(f"error: {bad}:geometry.") for e in errs)
+
+
+def test_missing_libusb_gives_one_line(root):
+    code = ("import ctypes\n"
+            "real = ctypes.CDLL\n"
+            "def fake(name, *a, **k):\n"
+            "    if 'libusb' in str(name): raise OSError(name)\n"
+            "    return real(name, *a, **k)\n"
+            "ctypes.CDLL = fake\n"
+            "import wmr_sense\n")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=root)
+    assert r.returncode == 1
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and "libusb-1.0-0" in lines[0] and "apt-get install" in lines[0]

@@ -1,0 +1,88 @@
+"""geometry, rng and config helpers against closed forms and their own definitions."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from wmr_sense.config import StrictModel, PositiveFloat, load_yaml, parse
+from wmr_sense.errors import ConfigError
+from wmr_sense.geometry import rot_rpy, se2_compose, se2_relative, se3, transform_points, wrap_angle
+from wmr_sense.rng import RngFactory, component_rng
+
+angles = st.floats(-50.0, 50.0, allow_nan=False)
+
+
+@given(angles)
+def test_wrap_angle_range_and_equivalence(a):
+    w = float(wrap_angle(a))
+    assert -np.pi <= w < np.pi
+    assert np.isclose(np.cos(w), np.cos(a)) and np.isclose(np.sin(w), np.sin(a))
+
+
+@settings(max_examples=50)
+@given(st.tuples(angles, angles, angles), st.tuples(angles, angles, angles))
+def test_se2_relative_inverts_compose(a, b):
+    a = np.array([a[0], a[1], float(wrap_angle(a[2]))])
+    b = np.array(b)
+    c = se2_compose(a, b)
+    back = se2_relative(a, c)
+    assert np.allclose(back[:2], b[:2], atol=1e-9)
+    assert np.isclose(float(wrap_angle(back[2] - b[2])), 0.0, atol=1e-9)
+
+
+def test_rot_rpy_is_rotation_and_yaw_is_ccw():
+    r = rot_rpy(0.3, -0.2, 1.1)
+    assert np.allclose(r @ r.T, np.eye(3)) and np.isclose(np.linalg.det(r), 1.0)
+    # yaw +90 deg turns body x (forward) into world y (left)
+    t = se3((1.0, 2.0, 0.0), (0.0, 0.0, np.pi / 2))
+    assert np.allclose(transform_points(t, [[1.0, 0.0, 0.0]]), [[1.0, 3.0, 0.0]])
+
+
+def test_component_streams_are_reproducible_and_independent():
+    a1 = component_rng(7, "sensor/gyro").standard_normal(5)
+    a2 = component_rng(7, "sensor/gyro").standard_normal(5)
+    b = component_rng(7, "sensor/compass").standard_normal(5)
+    c = component_rng(8, "sensor/gyro").standard_normal(5)
+    assert np.array_equal(a1, a2)
+    assert not np.allclose(a1, b) and not np.allclose(a1, c)
+
+
+def test_adding_a_component_does_not_change_another_stream():
+    f1 = RngFactory(3)
+    x1 = f1.get("sensor/gyro").standard_normal(4)
+    f2 = RngFactory(3)
+    f2.get("sensor/new_sonar").standard_normal(100)   # another component drawing first
+    x2 = f2.get("sensor/gyro").standard_normal(4)
+    assert np.array_equal(x1, x2)
+
+
+class _Demo(StrictModel):
+    radius_m: PositiveFloat
+    items: list[PositiveFloat] = []
+
+
+def test_parse_names_file_and_field():
+    with pytest.raises(ConfigError) as e:
+        parse(_Demo, {"radius_m": 1.0, "items": [1.0, -2.0]}, "demo.yaml")
+    assert e.value.file == "demo.yaml" and e.value.field == "items[1]"
+    with pytest.raises(ConfigError) as e:
+        parse(_Demo, {"radius_m": 1.0, "colour": 3}, "demo.yaml")
+    assert e.value.field == "colour" and "unknown key" in e.value.message
+    with pytest.raises(ConfigError) as e:
+        parse(_Demo, {"radius_m": float("nan")}, "demo.yaml")
+    assert e.value.field == "radius_m"
+
+
+def test_load_yaml_errors(tmp_path):
+    with pytest.raises(ConfigError, match="file not found"):
+        load_yaml(tmp_path / "missing.yaml")
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("a: [1, 2\n")
+    with pytest.raises(ConfigError, match="not valid YAML"):
+        load_yaml(bad)
+    lst = tmp_path / "list.yaml"
+    lst.write_text("- 1\n- 2\n")
+    with pytest.raises(ConfigError, match="mapping"):
+        load_yaml(lst)
