@@ -1,9 +1,11 @@
-"""C1: the Lyapunov kinematic tracking controller (book Sec. 5.4.1)."""
+"""C1: the Lyapunov kinematic tracking controller (book Sec. 5.4.1) and its Remark-2 generalization."""
 from __future__ import annotations
 
 from typing import Literal
 
 import numpy as np
+
+from pydantic import Field
 
 from ..config import PositiveFloat
 from ..geometry import wrap_angle
@@ -44,4 +46,37 @@ class LyapunovTracking(Controller):
         v = s.K_x * ex + vd * np.cos(ephi)
         ky = 1.0 if s.K_y is None else s.K_y
         w = wd + ky * vd * ey + s.K_phi * np.sin(ephi)
-        return self.robot.twist_to_input(v, w)
+        return self.robot.twist_to_input(v, w, state=belief.state)
+
+
+class LyapunovGeneralSpec(ControllerSpec):
+    type: Literal["lyapunov_tracking_general"]
+    K_p: PositiveFloat = 1.0
+    K_q: PositiveFloat = 2.0
+    mu: float = Field(1.5, gt=1.0, allow_inf_nan=False)
+    F_gain: PositiveFloat = 1.0     # the functions F, G >= M > 0 of Remark 2, taken constant
+    G_gain: PositiveFloat = 1.0
+
+
+@register_controller
+class LyapunovTrackingGeneral(Controller):
+    """Remark 2 (5.58c-e): V = K_p P^mu + K_q (1 - cos phi~_r), P = x~_r^2 + y~_r^2, mu > 1.
+
+    u1 = v_d cos phi~_r - v = -mu K_p x~_r F, and with the corrected sign of (5.58d)
+    (u2 = omega_d - omega, so that phi~_r' = u2; the book prints omega - omega_d):
+    omega = omega_d + (2 K_p / K_q) mu P^(mu-1) v_d y~_r + K_q G sin phi~_r,
+    giving V' = -2 mu^2 K_p^2 F P^(mu-1) x~_r^2 - K_q^2 G sin^2 phi~_r <= 0.
+    """
+
+    type_name = "lyapunov_tracking_general"
+    spec_model = LyapunovGeneralSpec
+
+    def command(self, belief, reference, t):
+        ref = reference.sample(t)
+        ex, ey, ephi = robot_frame_error(belief.pose, ref.pose)
+        vd, wd = ref.twist
+        s = self.spec
+        P = ex * ex + ey * ey
+        v = vd * np.cos(ephi) + s.mu * s.K_p * ex * s.F_gain
+        w = wd + (2.0 * s.K_p / s.K_q) * s.mu * P ** (s.mu - 1.0) * vd * ey + s.K_q * s.G_gain * np.sin(ephi)
+        return self.robot.twist_to_input(v, w, state=belief.state)

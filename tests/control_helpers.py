@@ -1,0 +1,56 @@
+"""A small closed loop for controller tests: controller + robot step, truth fed as the belief
+(no simulator, no sensors), so the tests do not depend on wmr_sense.sim."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from wmr_sense.control.base import make_controller
+from wmr_sense.control.references import make_reference
+from wmr_sense.robots import Footprint, Limits
+from wmr_sense.sim.belief import Belief
+
+FOOT = Footprint("circle", 0.3, radius_m=0.2)
+
+
+@dataclass
+class Run:
+    t: np.ndarray
+    x: np.ndarray      # states, one row per time (len(t))
+    u: np.ndarray      # commands, one row per step (len(t) - 1)
+
+
+def simulate(controller, robot, reference, x0, duration_s: float, dt: float, control_every: int = 1) -> Run:
+    """Zero-order hold at ``dt * control_every``; the plant steps with ``dt``."""
+    n = int(round(duration_s / dt))
+    xs = np.zeros((n + 1, len(x0)))
+    us = []
+    x = np.asarray(x0, dtype=float)
+    xs[0] = x
+    u = None
+    controller.reset()
+    for k in range(n):
+        t = k * dt
+        if k % control_every == 0:
+            b = Belief(t, x.copy())
+            u = np.asarray(controller.command(b, reference, t), dtype=float)
+        us.append(u)
+        kwargs = {"t": t} if getattr(robot, "name", "").endswith("_dynamic") else {}
+        x = np.asarray(robot.step(x, u, dt, **kwargs), dtype=float)
+        xs[k + 1] = x
+    return Run(np.arange(n + 1) * dt, xs, np.array(us))
+
+
+def build(controller: dict, robot, reference: dict):
+    return make_controller(controller, robot, "<test>"), make_reference(reference, "<test>")
+
+
+def diff_drive(r=0.05, a=0.2, limits=None):
+    from wmr_sense.robots import DiffDrive
+
+    return DiffDrive(r, a, FOOT, limits or Limits())
+
+
+def unwrap_err(a):
+    return (np.asarray(a) + np.pi) % (2 * np.pi) - np.pi
