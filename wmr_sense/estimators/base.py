@@ -39,12 +39,17 @@ class Estimator:
     uses_truth: ClassVar[bool] = False   # only the truth pass-through
 
     def __init__(self, spec: EstimatorSpec, robot: Any, sensors: dict, world: Any, initial: Belief,
-                 file: str = "<inline>"):
+                 file: str = "<inline>", field: str = "estimator"):
         self.spec = spec
+        self.field = field    # dotted path of this estimator's config in ``file`` (for ConfigErrors)
         self.robot = robot
         self.sensors = sensors
         self.world = world
         self.file = file
+
+    def where(self, name: str) -> str:
+        """The dotted field path of ``name`` inside this estimator's config."""
+        return f"{self.field}.{name}" if self.field else name
 
     def predict(self, u: np.ndarray, dt: float, t: float) -> None:
         raise NotImplementedError
@@ -83,4 +88,4 @@ def make_estimator(data: dict, robot, sensors: dict, world, initial: Belief, fil
         raise ConfigError(file, f"{field}.type",
                           f"unknown estimator type {kind!r} (allowed: {', '.join(sorted(ESTIMATOR_TYPES))})")
     cls = ESTIMATOR_TYPES[kind]
-    return cls(parse(cls.spec_model, data, file, prefix=field), robot, sensors, world, initial, file)
+    return cls(parse(cls.spec_model, data, file, prefix=field), robot, sensors, world, initial, file, field)

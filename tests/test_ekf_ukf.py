@@ -1,0 +1,153 @@
+"""EKF and UKF: agreement with the linear KF, exact Jacobians, gating, divergence guard."""
+import numpy as np
+import pytest
+
+from estimation_helpers import PositionModel, StubEncoders, StubSensor, toy_run
+from wmr_sense.errors import ConfigError
+from wmr_sense.estimators.base import make_estimator
+from wmr_sense.estimators.ekf import EKFCore
+from wmr_sense.estimators.kalman import LinearKalmanFilter, is_spd
+from wmr_sense.estimators.models import LinearMeasurementModel
+from wmr_sense.estimators.motion import LinearMotion, odometry_jacobians, odometry_step
+from wmr_sense.estimators.ukf import UKFCore
+from wmr_sense.sensors.base import Measurement
+from wmr_sense.sim.belief import Belief
+
+
+def test_linear_gaussian_kf_ekf_ukf_agree():
+    rng = np.random.default_rng(1)
+    n = 3
+    A = np.eye(n) + 0.1 * rng.normal(size=(n, n))
+    B = rng.normal(size=(n, 2))
+    Qu = np.diag([0.2, 0.1])
+    Qx = 0.01 * np.eye(n)
+    C = rng.normal(size=(2, n))
+    R = np.diag([0.3, 0.5])
+    x0, P0 = rng.normal(size=n), np.eye(n)
+    kf = LinearKalmanFilter(x0, P0)
+    cores = [EKFCore(x0, P0, (False,) * n), UKFCore(x0, P0, (False,) * n, alpha=0.7)]
+    motion, model = LinearMotion(A, B), LinearMeasurementModel(C, R)
+    for _ in range(10):
+        u, z = rng.normal(size=2), rng.normal(size=2)
+        kf.predict(A, B @ Qu @ B.T + Qx, Bu=B, u=u)
+        kf.update(z, C, R)
+        for c in cores:
+            c.predict(motion, u, Qu, Qx)
+            c.correct(z, model, c.innovation(z, model))
+    for c in cores:
+        np.testing.assert_allclose(c.x, kf.x, rtol=1e-9, atol=1e-10)
+        np.testing.assert_allclose(c.P, kf.P, rtol=1e-9, atol=1e-10)
+
+
+@pytest.mark.parametrize("x,u", [([1.0, 2.0, 0.3], [0.1, 0.0, 0.05]), ([0, 0, 3.1], [0.2, -0.05, 0.4]),
+                                 ([-4, 1, -2.0], [-0.1, 0.02, -0.3])])
+def test_motion_jacobians_match_finite_differences(x, u):
+    x, u = np.asarray(x, float), np.asarray(u, float)
+    F, G = odometry_jacobians(x, u)
+    eps = 1e-6
+    for J, base, arg in ((F, x, 0), (G, u, 1)):
+        num = np.zeros((3, 3))
+        for i in range(3):
+            d = np.zeros(3); d[i] = eps
+            a, b = (x + d, u) if arg == 0 else (x, u + d)
+            c, e = (x - d, u) if arg == 0 else (x, u - d)
+            diff = odometry_step(a, b) - odometry_step(c, e)
+            diff[2] = (diff[2] + np.pi) % (2 * np.pi) - np.pi
+            num[:, i] = diff / (2 * eps)
+        np.testing.assert_allclose(J, num, atol=1e-8)
+
+
+def test_odometry_straight_line_and_circle():
+    # dl1 = dl2 -> straight; many small (12.18) steps of a full turn close the circle
+    x = odometry_step([0, 0, 0.5], [2.0, 0.0, 0.0])
+    np.testing.assert_allclose(x, [2 * np.cos(0.5), 2 * np.sin(0.5), 0.5])
+    x = np.zeros(3)
+    n = 2000
+    for _ in range(n):
+        x = odometry_step(x, [2 * np.pi * 1.0 / n, 0.0, 2 * np.pi / n])
+    np.testing.assert_allclose(x[:2], [0.0, 0.0], atol=1e-5)
+
+
+def _localizer(kind, gate=0.99):
+    sensors = {"enc": StubEncoders(), "gps": StubSensor(PositionModel(1.0))}
+    spec = {"type": kind, "prediction": {"source": "encoders", "sensor": "enc"}, "updates": ["gps"],
+            "gate_probability": gate}
+    return make_estimator(spec, None, sensors, None, Belief(0.0, np.array([0.0, 0.0, 0.0])), "<test>")
+
+
+@pytest.mark.parametrize("kind", ["ekf", "ukf"])
+def test_gps_jump_of_50_m_is_rejected_and_counted(kind):
+    rng = np.random.default_rng(3)
+    est = _localizer(kind)
+    truth = np.zeros(3)
+    jumped = None
+    for k in range(1, 301):
+        t = 0.1 * k
+        inc = np.array([0.05, 0.0, 0.01])
+        truth = odometry_step(truth, inc)
+        est.update(Measurement("enc", t, inc, True, "m"))
+        if k % 10 == 0:
+            z = truth[:2] + rng.normal(size=2)
+            if k == 200:
+                z = z + [50.0, 0.0]
+                before = est.belief(t).state.copy()
+            rep = est.update(Measurement("gps", t, z, True, "m"))
+            if k == 200:
+                jumped = rep
+                np.testing.assert_array_equal(est.belief(t).state, before)   # not applied
+    assert jumped is not None and not jumped.accepted and jumped.nis > 1000 and jumped.dim == 2
+    counts = est.gate.counts()["gps"]
+    assert counts["rejected"] >= 1 and counts["accepted"] >= 27
+    assert np.hypot(*(est.belief(30.0).state[:2] - truth[:2])) < 2.0
+
+
+def test_gate_threshold_is_chi_square_of_measurement_dimension():
+    from wmr_sense.estimators.gating import NISGate
+    g = NISGate(0.95)
+    assert g.threshold(1) == pytest.approx(3.841, abs=1e-3) and g.threshold(2) == pytest.approx(5.991, abs=1e-3)
+    assert g.check("s", 1.0, 1) and not g.check("s", 9.0, 1)   # 1 sigma accepted, 3 sigma rejected
+    assert g.counts() == {"s": {"accepted": 1, "rejected": 1}}
+
+
+@pytest.mark.parametrize("kind", ["ekf", "ukf"])
+def test_nan_covariance_is_reported_not_propagated(kind):
+    est = _localizer(kind)
+    est.update(Measurement("enc", 0.1, [0.1, 0.0, 0.0], True, "m"))
+    good = est.belief(0.1)
+
+    class Broken(PositionModel):
+        def R(self):
+            return np.full((2, 2), np.nan)
+    rep = est.apply_update("gps", np.array([0.1, 0.0]), Broken(1.0), 0.2)
+    assert not rep.accepted or est.diverged
+    b = est.belief(0.2)
+    assert np.all(np.isfinite(b.state)) and is_spd(b.cov)
+    np.testing.assert_allclose(b.state, good.state)
+    assert est.diverged and est.events[0]["kind"] == "divergence"
+    est.update(Measurement("enc", 0.3, [np.nan, 0.0, 0.0], True, "m"))   # a NaN increment
+    assert np.all(np.isfinite(est.belief(0.3).state)) and len(est.events) == 2
+
+
+@pytest.mark.parametrize("kind", ["ekf", "ukf"])
+def test_filters_track_a_toy_run_consistently(kind):
+    from wmr_sense.estimators.metrics import consistency_metrics
+    T, X, E, P, reports, est = toy_run(None, seed=11, type_name=kind, steps=600 if kind == "ukf" else 1200)
+    m = consistency_metrics(T, X, E, P, reports)
+    assert m["position_rmse_m"] < 0.5 and m["consistent"], m
+    assert 1.0 < m["nees_mean"] < 6.0   # chi2(3) has mean 3; one correlated run scatters
+
+
+def test_ekf_and_ukf_agree_closely_on_the_nonlinear_toy_run():
+    _, X, E1, _, _, _ = toy_run(None, seed=5, type_name="ekf", steps=300)
+    _, _, E2, _, _, _ = toy_run(None, seed=5, type_name="ukf", steps=300)
+    assert np.max(np.hypot(*(E1 - E2)[:, :2].T)) < 0.05
+
+
+def test_unknown_sensor_name_is_a_config_error():
+    with pytest.raises(ConfigError) as e:
+        make_estimator({"type": "ekf", "updates": ["gps"]}, None, {}, None, Belief(0.0, np.zeros(3)), "f.yaml")
+    assert e.value.field == "estimator.updates[0]" and "gps" in e.value.message
+    with pytest.raises(ConfigError) as e:
+        make_estimator({"type": "ekf", "prediction": {"source": "encoders"}}, None, {}, None,
+                       Belief(0.0, np.zeros(3)), "f.yaml")
+    assert e.value.field.startswith("estimator.prediction")

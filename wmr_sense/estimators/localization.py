@@ -1,0 +1,244 @@
+"""What the EKF and UKF localizers share: configuration, the prediction source, gating and the
+divergence guard.  The filter arithmetic lives in a *core* (``EKFCore``, ``UKFCore``) that takes
+the motion and measurement models per call (predictor and updater kept apart, as Stone Soup does).
+
+Feeding (see docs/estimators.md): the simulator calls ``predict(u, dt, t)`` after every plant step
+with the applied command, and ``update(m)`` with every delivered measurement.  With
+``prediction.source: command`` the command's body twist times dt is the odometry increment; with
+``source: encoders`` the increment comes from the encoder measurement named by
+``prediction.sensor`` (and ``predict`` only keeps the clock).  A gyro named by
+``prediction.gyro`` replaces the heading increment by its integrated rate.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Literal, Optional, Union
+
+import numpy as np
+from pydantic import Field, model_validator
+
+from ..config import Finite, NonNegFloat, PositiveFloat, StrictModel, deg
+from ..errors import ConfigError
+from ..sim.belief import Belief
+from .base import Estimator, EstimatorSpec, UpdateReport
+from .gating import NISGate
+from .kalman import is_spd
+from .models import ScaledNoiseModel, finite_rows
+from .motion import OdometryMotion, OdometryNoise
+
+
+@dataclass
+class Innovation:
+    """Innovation z~ (12.26/12.85), its covariance S (12.27) and whatever the core needs to correct."""
+
+    nu: np.ndarray
+    S: np.ndarray
+    context: Any = None
+
+
+class PredictionSpec(StrictModel):
+    """Where the odometry increments come from."""
+
+    source: Literal["command", "encoders"] = "command"
+    sensor: Optional[str] = None                 # the mounted encoder sensor (source: encoders)
+    gyro: Optional[str] = None                   # a mounted gyro driving the heading increment
+    gyro_sigma_rad_s: Optional[PositiveFloat] = None   # its rate noise; default: the gyro's R
+
+    @model_validator(mode="after")
+    def _sensor_for_encoders(self):
+        if self.source == "encoders" and not self.sensor:
+            raise ValueError("source 'encoders' needs 'sensor': the name of the mounted encoder sensor")
+        return self
+
+
+class UpdateEntry(StrictModel):
+    """One measurement source; ``r_scale`` multiplies the sensor's R (filter tuning)."""
+
+    sensor: str
+    r_scale: PositiveFloat = 1.0
+
+
+class PoseFilterSpec(EstimatorSpec):
+    prediction: PredictionSpec = PredictionSpec()
+    updates: list[Union[str, UpdateEntry]] = Field(default_factory=list)
+    gate_probability: Optional[float] = Field(0.99, gt=0.0, le=1.0)
+    initial_sigma_xy_m: NonNegFloat = 0.1
+    initial_sigma_phi_deg: NonNegFloat = 3.0
+    initial_offset: tuple[Finite, Finite, Finite] = (0.0, 0.0, 0.0)   # x, y (m), phi (deg) added to the start
+    process_noise: OdometryNoise = OdometryNoise()
+
+    def update_entries(self) -> list[UpdateEntry]:
+        return [UpdateEntry(sensor=u) if isinstance(u, str) else u for u in self.updates]
+
+
+def divergence_event(t: float, reason: str, **info) -> dict:
+    """The event dict a divergence becomes (logged in summary.json events)."""
+    return {"time_s": float(t), "kind": "divergence", "message": reason, **info}
+
+
+class PoseFilter(Estimator):
+    """Base of the Gaussian pose filters; subclasses provide :meth:`make_core`."""
+
+    spec_model = PoseFilterSpec
+
+    def __init__(self, spec, robot, sensors, world, initial: Belief, file="<inline>", field="estimator"):
+        super().__init__(spec, robot, sensors, world, initial, file, field)
+        self.entries = {e.sensor: e for e in spec.update_entries()}
+        self._check_sensors()
+        off = spec.initial_offset
+        x0 = np.asarray(initial.state[:3], dtype=float) + [off[0], off[1], deg(off[2])]
+        s_xy, s_phi = spec.initial_sigma_xy_m, deg(spec.initial_sigma_phi_deg)
+        P0 = np.diag([s_xy ** 2, s_xy ** 2, s_phi ** 2]) + 1e-12 * np.eye(3)
+        self.core = self.make_core(x0, P0)
+        self.motion = OdometryMotion()
+        self.gate = NISGate(spec.gate_probability)
+        self.template = np.asarray(initial.state, dtype=float).copy()
+        self.events: list[dict] = []
+        self.diverged = False
+        self.t = float(initial.t)
+        self._t_last_increment = float(initial.t)
+        self._twist = np.zeros(3)
+        self._gyro_dphi = 0.0
+        self._gyro_var = 0.0
+        self._gyro_t: Optional[float] = None
+        self._gyro_used = False
+
+    # ---------------------------------------------------------------- configuration
+    def make_core(self, x0, P0):
+        raise NotImplementedError
+
+    def _check_sensors(self) -> None:
+        p = self.spec.prediction
+        named = [(self.where("prediction.sensor"), p.sensor), (self.where("prediction.gyro"), p.gyro)]
+        named += [(self.where(f"updates[{i}]"), e.sensor) for i, e in enumerate(self.entries.values())]
+        for where, name in named:
+            if name is not None and name not in self.sensors:
+                raise ConfigError(self.file, where, f"no mounted sensor named {name!r} "
+                                  f"(mounted: {', '.join(sorted(self.sensors)) or 'none'})")
+        for where, name in named[:2]:
+            if name is not None and name in self.entries:
+                raise ConfigError(self.file, where, f"{name!r} drives the prediction; it cannot also be an update")
+
+    # ---------------------------------------------------------------- prediction
+    def predict(self, u, dt, t) -> None:
+        if self.spec.prediction.source == "command":
+            state = self.template.copy()
+            state[:3] = self.core.x
+            twist = np.asarray(self.robot.input_to_twist(np.asarray(u, dtype=float), state), dtype=float)
+            self._propagate(twist[:3] * dt, t)
+        self.t = float(t)
+
+    def _propagate(self, inc, t: float) -> None:
+        """One prediction with the body increment ``inc`` (heading from the gyro if it has spoken)."""
+        inc = np.asarray(inc, dtype=float).copy()
+        gyro_var = None
+        if self._gyro_used:
+            inc[2], gyro_var = self._gyro_dphi, self._gyro_var
+            self._gyro_dphi, self._gyro_var, self._gyro_used = 0.0, 0.0, False
+        dt = max(float(t) - self._t_last_increment, 0.0)
+        noise = self.spec.process_noise
+        if gyro_var is not None:
+            gyro_var += noise.gyro_sigma_rad_per_sqrt_s ** 2 * dt
+        Q_u = noise.increment_cov(inc, gyro_var)
+        if dt > 0:
+            self._twist = inc / dt
+        self._t_last_increment = float(t)
+        self._guarded(t, "prediction", lambda: self.core.predict(self.motion, inc, Q_u, noise.time_cov(dt)))
+
+    def _encoder_increment(self, m) -> np.ndarray:
+        sensor = self.sensors[m.sensor]
+        if not hasattr(sensor, "odometry_increment"):
+            raise ConfigError(self.file, self.where("prediction.sensor"),
+                              f"sensor {m.sensor!r} provides no odometry increments")
+        return np.asarray(sensor.odometry_increment(m), dtype=float)
+
+    def _gyro_reading(self, m) -> None:
+        rate = float(np.atleast_1d(np.asarray(m.value, dtype=float))[0])
+        t = float(m.time_s)
+        if self._gyro_t is not None and np.isfinite(rate):
+            dt = max(t - self._gyro_t, 0.0)
+            self._gyro_dphi += rate * dt
+            self._gyro_var += self._gyro_rate_var() * dt * dt
+            self._gyro_used = True
+        self._gyro_t = t
+
+    def _gyro_rate_var(self) -> float:
+        p = self.spec.prediction
+        if p.gyro_sigma_rad_s is not None:
+            return p.gyro_sigma_rad_s ** 2
+        model = self.sensors[p.gyro].measurement_model()
+        if model is None:
+            raise ConfigError(self.file, self.where("prediction.gyro_sigma_rad_s"),
+                              f"gyro {p.gyro!r} has no measurement model: give gyro_sigma_rad_s")
+        return float(np.atleast_2d(model.R())[0, 0])
+
+    # ---------------------------------------------------------------- updates
+    def update(self, m) -> Optional[UpdateReport]:
+        p = self.spec.prediction
+        if m.sensor == p.gyro:
+            if m.valid:
+                self._gyro_reading(m)
+            return None
+        if p.source == "encoders" and m.sensor == p.sensor:
+            if m.valid:
+                self._propagate(self._encoder_increment(m), m.time_s)
+            return None
+        entry = self.entries.get(m.sensor)
+        if entry is None or not m.valid:
+            return None
+        model = self._model_for(m, entry)
+        if model is None:
+            return None
+        model, z = finite_rows(model, m.value)
+        if z.size == 0:
+            return None
+        return self.apply_update(m.sensor, z, model, m.time_s)
+
+    def _model_for(self, m, entry: UpdateEntry):
+        sensor = self.sensors[m.sensor]
+        for_m = getattr(sensor, "measurement_model_for", None)
+        model = for_m(m) if for_m is not None else sensor.measurement_model()
+        if model is None:
+            return None
+        return model if entry.r_scale == 1.0 else ScaledNoiseModel(model, entry.r_scale)
+
+    def apply_update(self, sensor: str, z, model, t: float) -> UpdateReport:
+        """Gate and apply one reading ``z`` through ``model`` (public so tests can inject)."""
+        try:
+            inn = self.core.innovation(z, model)
+            value = float(inn.nu @ np.linalg.solve(inn.S, inn.nu))
+        except (np.linalg.LinAlgError, ValueError) as exc:
+            self._diverge(t, f"{sensor} innovation failed: {exc}")
+            return UpdateReport(sensor, None, None, False, int(np.size(z)))
+        if not np.isfinite(value):
+            self._diverge(t, f"{sensor} gave a non-finite innovation or innovation covariance")
+            return UpdateReport(sensor, None, None, False, int(inn.nu.size))
+        accepted = self.gate.check(sensor, value, int(inn.nu.size))
+        if accepted:
+            self._guarded(t, f"{sensor} update", lambda: self.core.correct(z, model, inn))
+        return UpdateReport(sensor, inn.nu.copy(), value, accepted, int(inn.nu.size))
+
+    # ---------------------------------------------------------------- guard and output
+    def _guarded(self, t: float, what: str, step) -> None:
+        """Run ``step``; if it leaves a non-finite state or a covariance that is not SPD, restore the
+        previous one and record a divergence event instead of propagating it."""
+        x, P = self.core.x.copy(), self.core.P.copy()
+        try:
+            step()
+            ok = bool(np.all(np.isfinite(self.core.x))) and is_spd(self.core.P)
+        except (np.linalg.LinAlgError, ValueError, FloatingPointError):
+            ok = False
+        if not ok:
+            self.core.set(x, P)
+            self._diverge(t, f"{what} gave a non-finite or non-positive-definite covariance")
+
+    def _diverge(self, t: float, reason: str) -> None:
+        self.diverged = True
+        if len(self.events) < 20:
+            self.events.append(divergence_event(t, reason, estimator=self.type_name))
+
+    def belief(self, t) -> Belief:
+        state = self.template.copy()
+        state[:3] = self.core.x
+        return Belief(float(t), state, self.core.P.copy(), self._twist.copy(),
+                      {"diverged": self.diverged, "gate": self.gate.counts()})

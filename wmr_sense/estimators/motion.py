@@ -1,0 +1,102 @@
+"""The odometry motion model the localization filters predict with (book Sec 12.5).
+
+The control input is the body-frame pose increment ``u = (dx, dy, dphi)`` over one step - from
+wheel-encoder odometry (12.18a,b: ``dx = (dl_1 + dl_2)/2``, ``dphi = (dl_2 - dl_1)/2a``, ``dy = 0``
+for a differential drive), from the commanded twist times dt, or with ``dphi`` from a gyro.  It
+is applied at the midpoint heading of the general dead-reckoning update (L13456-13460)::
+
+    x' = x + R(phi + dphi/2) [dx, dy]^T,   phi' = phi + dphi
+
+so ``F = df/dx`` and ``G = df/du`` below are exact Jacobians (tested against finite differences).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..config import NonNegFloat, StrictModel
+from ..geometry import wrap_angle
+
+
+def odometry_step(x, u) -> np.ndarray:
+    """Pose after the body increment ``u = (dx, dy, dphi)`` at the midpoint heading."""
+    x = np.asarray(x, dtype=float)
+    dx, dy, dphi = (float(c) for c in u)
+    m = x[2] + 0.5 * dphi
+    c, s = np.cos(m), np.sin(m)
+    out = x.copy()
+    out[0] += c * dx - s * dy
+    out[1] += s * dx + c * dy
+    out[2] = float(wrap_angle(x[2] + dphi))
+    return out
+
+
+def odometry_jacobians(x, u) -> tuple[np.ndarray, np.ndarray]:
+    """(F, G): Jacobians of :func:`odometry_step` with respect to the pose and the increment."""
+    dx, dy, dphi = (float(c) for c in u)
+    m = float(x[2]) + 0.5 * dphi
+    c, s = np.cos(m), np.sin(m)
+    wx = -s * dx - c * dy          # d(x')/d(phi)
+    wy = c * dx - s * dy           # d(y')/d(phi)
+    F = np.array([[1.0, 0.0, wx], [0.0, 1.0, wy], [0.0, 0.0, 1.0]])
+    G = np.array([[c, -s, 0.5 * wx], [s, c, 0.5 * wy], [0.0, 0.0, 1.0]])
+    return F, G
+
+
+class OdometryNoise(StrictModel):
+    """Process noise of one increment, growing with the motion (variances add along the path).
+
+    var(dx)   = slip_sigma_m_per_sqrt_m^2 |d|
+    var(dy)   = lateral_sigma_m_per_sqrt_m^2 |d|          (holonomic drives / side slip)
+    var(dphi) = turn_sigma_rad_per_sqrt_rad^2 |dphi| + drift_sigma_rad_per_sqrt_m^2 |d|
+    plus time floors pose_sigma_m_per_sqrt_s^2 dt on x, y and heading_sigma_rad_per_sqrt_s^2 dt
+    on phi (in world coordinates), where ``d = hypot(dx, dy)``.  With a gyro driving the heading,
+    var(dphi) is the gyro's instead (rate variance times dt^2 per sample plus
+    gyro_sigma_rad_per_sqrt_s^2 dt for its unmodelled bias).
+    """
+
+    slip_sigma_m_per_sqrt_m: NonNegFloat = 0.02
+    lateral_sigma_m_per_sqrt_m: NonNegFloat = 0.005
+    turn_sigma_rad_per_sqrt_rad: NonNegFloat = 0.03
+    drift_sigma_rad_per_sqrt_m: NonNegFloat = 0.01
+    pose_sigma_m_per_sqrt_s: NonNegFloat = 0.002
+    heading_sigma_rad_per_sqrt_s: NonNegFloat = 0.001
+    gyro_sigma_rad_per_sqrt_s: NonNegFloat = 0.002
+
+    def increment_cov(self, u, gyro_var: float | None = None) -> np.ndarray:
+        """Covariance of the increment ``u`` (3x3, diagonal)."""
+        d = float(np.hypot(u[0], u[1]))
+        var_phi = (self.turn_sigma_rad_per_sqrt_rad ** 2 * abs(float(u[2]))
+                   + self.drift_sigma_rad_per_sqrt_m ** 2 * d) if gyro_var is None else gyro_var
+        return np.diag([self.slip_sigma_m_per_sqrt_m ** 2 * d, self.lateral_sigma_m_per_sqrt_m ** 2 * d, var_phi])
+
+    def time_cov(self, dt: float) -> np.ndarray:
+        """Additive pose covariance over ``dt`` seconds."""
+        return np.diag([self.pose_sigma_m_per_sqrt_s ** 2, self.pose_sigma_m_per_sqrt_s ** 2,
+                        self.heading_sigma_rad_per_sqrt_s ** 2]) * max(float(dt), 0.0)
+
+
+class OdometryMotion:
+    """f(x, u), F, G of the odometry model, in the interface the filter cores take."""
+
+    angular = (False, False, True)
+
+    def f(self, x, u):
+        return odometry_step(x, u)
+
+    def jacobians(self, x, u):
+        return odometry_jacobians(x, u)
+
+
+class LinearMotion:
+    """x' = A x + B u (12.2a): the linear-Gaussian case the EKF and UKF must reproduce exactly."""
+
+    def __init__(self, A, B):
+        self.A = np.atleast_2d(np.asarray(A, dtype=float))
+        self.B = np.atleast_2d(np.asarray(B, dtype=float))
+        self.angular = (False,) * self.A.shape[0]
+
+    def f(self, x, u):
+        return self.A @ np.asarray(x, dtype=float) + self.B @ np.asarray(u, dtype=float)
+
+    def jacobians(self, x, u):
+        return self.A, self.B
