@@ -151,3 +151,39 @@ def test_unknown_sensor_name_is_a_config_error():
         make_estimator({"type": "ekf", "prediction": {"source": "encoders"}}, None, {}, None,
                        Belief(0.0, np.zeros(3)), "f.yaml")
     assert e.value.field.startswith("estimator.prediction")
+
+
+def test_prediction_from_real_wheel_encoder_ticks_matches_dead_reckoning():
+    """The EKF fed with wheel_encoders ticks (no updates) follows the independently integrated
+    (12.18) odometry of the same ticks, and its covariance grows."""
+    from wmr_sense.robots.loader import load_robot
+    from wmr_sense.sensors.loader import sensor_from_dict
+    from wmr_sense.sensors.base import Truth
+    from wmr_sense.sensors.odometry import diff_drive_increment
+
+    robot = load_robot("robots/diff_drive.yaml")
+    enc = sensor_from_dict("enc", {"type": "wheel_encoders", "lines_per_rev": 500, "rate_hz": 50}, "<t>", "enc")
+    enc.reset(np.random.default_rng(0))
+    est = make_estimator({"type": "ekf", "prediction": {"source": "encoders", "sensor": "enc"}}, robot,
+                         {"enc": enc}, None, Belief(0.0, np.array([0.0, 0.0, 0.0])), "<t>")
+    rng = np.random.default_rng(1)
+    state, angles, dt = np.zeros(3), np.zeros(2), 0.02
+    prev_ticks, dr = None, np.zeros(3)
+    cpr = 2000
+    for k in range(250):
+        u = np.array([0.4, 0.5 * np.sin(0.02 * k)])
+        speeds = robot.wheel_speeds(robot.input_to_twist(u, state))
+        tr = Truth(k * dt, state.copy(), np.zeros(3), angles.copy(), speeds, robot)
+        m = enc.measure(tr, None, rng)
+        est.update(m)
+        ticks = np.asarray(m.value, float)
+        if prev_ticks is not None:
+            d = 2 * np.pi * robot.wheel_radius * (ticks - prev_ticks) / cpr
+            dr = odometry_step(dr, diff_drive_increment(d[1], d[0], robot.half_track))
+        prev_ticks = ticks
+        state = robot.step(state, u, dt)
+        angles = angles + speeds * dt
+    b = est.belief(5.0)
+    np.testing.assert_allclose(b.state[:3], dr, atol=1e-12)
+    assert np.hypot(*(b.state[:2] - state[:2])) < 0.05          # ticks quantize, truth stays close
+    assert b.cov[0, 0] > 0.1 ** 2 and is_spd(b.cov)

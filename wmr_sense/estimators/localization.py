@@ -36,6 +36,25 @@ class Innovation:
     context: Any = None
 
 
+class TickOdometry:
+    """Turns cumulative encoder tick counts (``wheel_encoders`` readings) into body increments by the
+    book's odometry for the drive (12.18)-(12.23), with the nominal wheel geometry."""
+
+    def __init__(self):
+        self.prev: Optional[np.ndarray] = None
+
+    def increment(self, m, robot) -> Optional[np.ndarray]:
+        from ..sensors.odometry import body_increment
+
+        ticks = np.asarray(m.value, dtype=float)
+        prev, self.prev = self.prev, ticks
+        if prev is None or prev.shape != ticks.shape:
+            return None
+        dtheta = 2.0 * np.pi * (ticks - prev) / float(m.extra["counts_per_rev"])
+        steer = m.extra.get("steer_angle_rad")
+        return body_increment(robot, dtheta, steer=steer, use_steering=steer is not None)
+
+
 class PredictionSpec(StrictModel):
     """Where the odometry increments come from."""
 
@@ -102,6 +121,7 @@ class PoseFilter(Estimator):
         self._gyro_var = 0.0
         self._gyro_t: Optional[float] = None
         self._gyro_used = False
+        self._ticks = TickOdometry()
 
     # ---------------------------------------------------------------- configuration
     def make_core(self, x0, P0):
@@ -145,12 +165,12 @@ class PoseFilter(Estimator):
         self._t_last_increment = float(t)
         self._guarded(t, "prediction", lambda: self.core.predict(self.motion, inc, Q_u, noise.time_cov(dt)))
 
-    def _encoder_increment(self, m) -> np.ndarray:
+    def _encoder_increment(self, m) -> Optional[np.ndarray]:
+        """The body increment since the previous encoder reading (None for the first one)."""
         sensor = self.sensors[m.sensor]
-        if not hasattr(sensor, "odometry_increment"):
-            raise ConfigError(self.file, self.where("prediction.sensor"),
-                              f"sensor {m.sensor!r} provides no odometry increments")
-        return np.asarray(sensor.odometry_increment(m), dtype=float)
+        if hasattr(sensor, "odometry_increment"):
+            return np.asarray(sensor.odometry_increment(m), dtype=float)
+        return self._ticks.increment(m, self.robot)
 
     def _gyro_reading(self, m) -> None:
         rate = float(np.atleast_1d(np.asarray(m.value, dtype=float))[0])
@@ -181,7 +201,11 @@ class PoseFilter(Estimator):
             return None
         if p.source == "encoders" and m.sensor == p.sensor:
             if m.valid:
-                self._propagate(self._encoder_increment(m), m.time_s)
+                inc = self._encoder_increment(m)
+                if inc is not None:
+                    self._propagate(inc, m.time_s)
+                else:
+                    self._t_last_increment = float(m.time_s)
             return None
         entry = self.entries.get(m.sensor)
         if entry is None or not m.valid:
