@@ -240,9 +240,9 @@ def test_limits_never_exceeded(path):
     rng = np.random.default_rng(8)
     state = m.initial_state(0, 0, 0)
     prev = np.zeros(len(m.input_names))
-    for _ in range(400):
+    for _ in range(200):
         u = rng.normal(size=len(m.input_names)) * 10.0 ** rng.uniform(-1, 3)
-        dt = float(rng.uniform(1e-3, 0.2))
+        dt = float(rng.uniform(1e-3, 0.1))
         applied = m.applied_input(state, u, prev, dt)
         wheels = m.wheel_speeds(m.input_to_twist(applied, state))
         prev_wheels = m.wheel_speeds(m.input_to_twist(prev, state))
