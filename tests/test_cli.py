@@ -94,3 +94,22 @@ def test_missing_libusb_gives_one_line(root):
     assert r.returncode == 1
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1 and "libusb-1.0-0" in lines[0] and "apt-get install" in lines[0]
+
+
+def test_recording_holds_world_meshes_and_robot_motion(tmp_path, root):
+    from rerun.chunk import RrdReader
+
+    from wmr_sense.sim.scenario import load_scenario
+
+    out = tmp_path / "run"
+    assert main(["run", str(root / "scenarios/default.yaml"), "--out", str(out), "--duration", "2", "--quiet"]) == 0
+    chunks = RrdReader(str(out / "recording.rrd")).stream().to_chunks()
+    rows: dict[str, int] = {}
+    for c in chunks:
+        rows[str(c.entity_path)] = rows.get(str(c.entity_path), 0) + c.num_rows
+    world = load_scenario(root / "scenarios/default.yaml").world
+    for e in world.entities:
+        if not e.roof:
+            assert f"/world/meshes/{e.name}" in rows
+    assert rows["/world/robot"] == 21        # 10 poses per simulated second, 0..2 s
+    assert rows["/errors/tracking_m"] == 21
