@@ -54,3 +54,12 @@ def diff_drive(r=0.05, a=0.2, limits=None):
 
 def unwrap_err(a):
     return (np.asarray(a) + np.pi) % (2 * np.pi) - np.pi
+
+
+def dynamic_diff_drive(**geometry):
+    """The (3.30) plant; keyword arguments override the geometry (book yaw gain by default)."""
+    from wmr_sense.robots.dynamic_diff_drive import DynamicDiffDrive, DynamicDiffDriveGeometry
+
+    g = dict(wheel_radius_m=0.05, half_track_m=0.2, mass_kg=10.0, inertia_kg_m2=2.0)
+    g.update(geometry)
+    return DynamicDiffDrive(DynamicDiffDriveGeometry(**g), FOOT, Limits())

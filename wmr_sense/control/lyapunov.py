@@ -26,6 +26,27 @@ def robot_frame_error(pose, ref_pose) -> np.ndarray:
     return np.array([c * dx + s * dy, -s * dx + c * dy, float(wrap_angle(ref_pose[2] - pose[2]))])
 
 
+def c1_law(err, vd: float, wd: float, K_x: float, K_phi: float, K_y: float = 1.0) -> np.ndarray:
+    """(5.57a,b)/(5.58a): (v_c, omega_c) for the robot-frame error ``err`` = (x~_r, y~_r, phi~_r)."""
+    ex, ey, ephi = err
+    return np.array([K_x * ex + vd * np.cos(ephi), wd + K_y * vd * ey + K_phi * np.sin(ephi)])
+
+
+def c1_law_rate(err, ref_twist, ref_accel, vel, K_x: float, K_phi: float, K_y: float = 1.0) -> np.ndarray:
+    """Exact time derivative (v_c', omega_c') of :func:`c1_law` along the error dynamics (5.53)
+    x~_r' = v_d cos phi~_r - v + y~_r omega, y~_r' = v_d sin phi~_r - x~_r omega, phi~_r' = omega_d - omega,
+    for the robot's actual ``vel`` = (v, omega) (needed by the backstepping stages C2, C17)."""
+    ex, ey, ephi = err
+    vd, wd = ref_twist
+    dvd, dwd = ref_accel
+    v, w = vel
+    dex = vd * np.cos(ephi) - v + ey * w
+    dey = vd * np.sin(ephi) - ex * w
+    dephi = wd - w
+    return np.array([K_x * dex + dvd * np.cos(ephi) - vd * np.sin(ephi) * dephi,
+                     dwd + K_y * (dvd * ey + vd * dey) + K_phi * np.cos(ephi) * dephi])
+
+
 @register_controller
 class LyapunovTracking(Controller):
     """(5.57a,b): v = K_x x~_r + v_d cos phi~_r,  omega = K_phi sin phi~_r + v_d y~_r + omega_d.
@@ -40,12 +61,9 @@ class LyapunovTracking(Controller):
 
     def command(self, belief, reference, t):
         ref = reference.sample(t)
-        ex, ey, ephi = robot_frame_error(belief.pose, ref.pose)
-        vd, wd = ref.twist
         s = self.spec
-        v = s.K_x * ex + vd * np.cos(ephi)
-        ky = 1.0 if s.K_y is None else s.K_y
-        w = wd + ky * vd * ey + s.K_phi * np.sin(ephi)
+        v, w = c1_law(robot_frame_error(belief.pose, ref.pose), *ref.twist, s.K_x, s.K_phi,
+                      1.0 if s.K_y is None else s.K_y)
         return self.robot.twist_to_input(v, w, state=belief.state)
 
 
