@@ -5,6 +5,7 @@ commands and the measurements, and asks for the :class:`~wmr_sense.sim.Belief`.
 """
 from __future__ import annotations
 
+import inspect
 from dataclasses import dataclass
 from typing import Any, ClassVar, Optional
 
@@ -84,8 +85,11 @@ def make_estimator(data: dict, robot, sensors: dict, world, initial: Belief, fil
                    field: str = "estimator") -> Estimator:
     _import_estimator_modules()
     kind = data.get("type") if isinstance(data, dict) else None
-    if kind not in ESTIMATOR_TYPES:
+    if not isinstance(kind, str) or kind not in ESTIMATOR_TYPES:
         raise ConfigError(file, f"{field}.type",
                           f"unknown estimator type {kind!r} (allowed: {', '.join(sorted(ESTIMATOR_TYPES))})")
     cls = ESTIMATOR_TYPES[kind]
-    return cls(parse(cls.spec_model, data, file, prefix=field), robot, sensors, world, initial, file, field)
+    spec = parse(cls.spec_model, data, file, prefix=field)
+    if "field" in inspect.signature(cls.__init__).parameters:   # estimators that name their fields
+        return cls(spec, robot, sensors, world, initial, file, field=field)
+    return cls(spec, robot, sensors, world, initial, file)
