@@ -30,7 +30,7 @@ fi
 stamp=.venv/.wmr-sense-installed
 if [ ! -f "$stamp" ] || [ pyproject.toml -nt "$stamp" ]; then
     echo "setup: installing wmr-sense and its dependencies into .venv (a few minutes the first time)"
-    .venv/bin/python -m pip install -q --upgrade pip >/dev/null
+    .venv/bin/python -m pip install -q --upgrade pip 2>/dev/null >/dev/null || true
     .venv/bin/python -m pip install -q -e '.[dev]'
     touch "$stamp"
 fi
