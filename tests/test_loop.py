@@ -164,3 +164,9 @@ def test_mount_outside_the_body_is_rejected(base, write_scenario):
     with pytest.raises(ConfigError) as e:
         load_scenario(write_scenario(base))
     assert e.value.field == "sensors.probe.mount.xyz"
+
+
+def test_log_keeps_the_full_pose_covariance(base, write_scenario):
+    res = run_loop(load_scenario(write_scenario(base)))
+    cov = res.log.pose_covariances()
+    assert cov.shape == (41, 3, 3) and np.allclose(cov, np.eye(3) * 1e-4)   # the recorder's belief

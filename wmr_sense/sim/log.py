@@ -9,6 +9,10 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 
+COV_TERMS = [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)]
+COV_COLUMNS = ["est_cov_xx", "est_cov_xy", "est_cov_xphi", "est_cov_yy", "est_cov_yphi", "est_cov_phiphi"]
+
+
 @dataclass
 class RunLog:
     """Columns of signals (one row per log tick), measurements (one row each) and events."""
@@ -21,7 +25,11 @@ class RunLog:
     events: list = field(default_factory=list)
 
     def signal(self, t, truth_state, belief_state, belief_cov, ref_pose, u) -> None:
-        cov = np.full(3, np.nan) if belief_cov is None else np.diag(belief_cov)[:3]
+        if belief_cov is None:
+            cov = np.full(len(COV_TERMS), np.nan)
+        else:
+            c = np.asarray(belief_cov, dtype=float)
+            cov = np.array([c[i, j] for i, j in COV_TERMS])
         self.rows.append(np.concatenate([[t], truth_state, belief_state, cov, ref_pose, u]))
 
     def measurement(self, m) -> None:
@@ -33,7 +41,16 @@ class RunLog:
     def signal_columns(self) -> list[str]:
         s, u = self.state_names, self.input_names
         return (["time_s"] + [f"true_{n}" for n in s] + [f"est_{n}" for n in s]
-                + ["est_var_x", "est_var_y", "est_var_phi", "ref_x", "ref_y", "ref_phi"] + [f"u_{n}" for n in u])
+                + COV_COLUMNS + ["ref_x", "ref_y", "ref_phi"] + [f"u_{n}" for n in u])
+
+    def pose_covariances(self) -> np.ndarray:
+        """(N, 3, 3) pose covariances of the estimate at the log ticks (nan without one)."""
+        sig = self.signals()
+        n = sig["time_s"].shape[0]
+        out = np.empty((n, 3, 3))
+        for (i, j), col in zip(COV_TERMS, COV_COLUMNS):
+            out[:, i, j] = out[:, j, i] = sig[col]
+        return out
 
     def signals(self) -> dict[str, np.ndarray]:
         arr = np.asarray(self.rows, dtype=float).reshape(-1, len(self.signal_columns()))
