@@ -1,0 +1,156 @@
+"""Scanning laser range finder (book Sec 4.4.2): time-of-flight ranges over a field of view.
+
+Rules (each has a test in tests/test_laser.py):
+- beams every ``resolution_deg`` across ``fov_deg``, centred on the mount's x axis, swept
+  counter-clockwise; a beam reads the distance of its first hit;
+- a return is detected only if the target is bright enough: a Lambertian target of laser
+  reflectivity rho at incidence psi is seen out to ``detect_range_m * sqrt(rho cos(psi) /
+  detect_reflectivity)`` (the data-sheet figure "30 m at 10 % reflectivity"); darker or farther
+  surfaces drop out (max range, invalid);
+- mixed pixels: with ``mixed_pixels`` each beam's footprint (``beam_divergence_deg``) is sampled
+  by three rays; when their ranges spread by more than ``mixed_pixel_threshold_m`` (a depth
+  discontinuity) the reading is the return-power-weighted mean range sum(w r) / sum(w),
+  w = rho cos(psi) / r^2, a point floating between the two surfaces;
+- motion distortion: the mirror turns once per ``scan_period_s``; beam i is cast from the pose
+  the robot had at t_i = t - (n - 1 - i) * scan_period_s * resolution / 360 deg (the scan ends at
+  the measurement time t), from the truth history when there is one, else by the exact
+  constant-twist arc back from the current pose;
+- noise: ``sigma_fraction`` then the ``noise:`` chain (white, quantization = range resolution).
+"""
+from __future__ import annotations
+
+from typing import Optional
+
+import numpy as np
+from pydantic import Field, model_validator
+
+from ..config import PositiveFloat, Probability, deg
+from ..geometry import planar_pose_to_se3, wrap_angle
+from ..robots.base import se2_exp_step
+from .base import MeasurementModel, RayRequest, RaySensor, register_sensor
+from .range_model import BeamRangeModel, ExpectedRange
+from .ranging import RangeNoise, RangeSpec, planar_directions
+
+#: Motion distortion: the truth history is sampled at most this many times per scan.
+HISTORY_KNOTS = 64
+
+
+class LaserSpec(RangeSpec):
+    """A laser scanner file (see docs/sensors.md, "Laser scanner")."""
+
+    fov_deg: float = Field(180.0, gt=0.0, le=360.0)
+    resolution_deg: float = Field(0.5, gt=0.0, le=45.0)
+    detect_range_m: Optional[PositiveFloat] = None
+    detect_reflectivity: Probability = 0.1
+    mixed_pixels: bool = False
+    beam_divergence_deg: float = Field(0.25, gt=0.0, le=10.0)
+    mixed_pixel_threshold_m: PositiveFloat = 0.05
+    scan_period_s: float = Field(0.0, ge=0.0, allow_inf_nan=False)
+
+    @model_validator(mode="after")
+    def _dark_ok(self):
+        if self.detect_range_m is not None and self.detect_reflectivity <= 0.0:
+            raise ValueError("detect_reflectivity must be positive when detect_range_m is given")
+        return self
+
+    def bearings(self) -> np.ndarray:
+        """Beam angles (rad) in the sensor frame, increasing (CCW)."""
+        full = self.fov_deg >= 360.0 - 1e-9
+        n = int(round(self.fov_deg / self.resolution_deg)) + (0 if full else 1)
+        a = -0.5 * deg(self.fov_deg) + deg(self.resolution_deg) * np.arange(n)
+        return wrap_angle(a) if full else a
+
+
+def poses_at(truth, times: np.ndarray) -> np.ndarray:
+    """(n, 3) planar poses at earlier ``times``: the truth history if any, else the constant-twist
+    arc back from the current pose."""
+    if truth.history is None:
+        return np.array([se2_exp_step(truth.pose, truth.twist, float(t - truth.t)) for t in times])
+    knots = np.linspace(times.min(), times.max(), min(len(times), HISTORY_KNOTS))
+    kp = np.array([truth.history(float(t)).pose for t in knots])
+    yaw = np.unwrap(kp[:, 2])
+    return np.stack([np.interp(times, knots, kp[:, 0]), np.interp(times, knots, kp[:, 1]),
+                     np.interp(times, knots, yaw)], axis=1)
+
+
+@register_sensor
+class LaserScanner(RaySensor):
+    """A planar scanning lidar; the scan plane is the mount's x-y plane."""
+
+    type_name = "laser_scanner"
+    spec_model = LaserSpec
+    unit = "m"
+
+    def __init__(self, name, spec: LaserSpec, mount=None, failures=None):
+        super().__init__(name, spec, mount, failures)
+        self.bearings = spec.bearings()
+        self.n_beams = len(self.bearings)
+        self.noise = RangeNoise(spec, self.n_beams)
+        spread = 0.5 * deg(spec.beam_divergence_deg)
+        self._offsets = np.array([0.0, -spread, spread]) if spec.mixed_pixels else np.zeros(1)
+        angles = self.bearings[:, None] + self._offsets[None, :]
+        self._dirs_s = planar_directions(angles.ravel())             # beam-major, footprint rays inner
+        self._beam_dt = spec.scan_period_s * spec.resolution_deg / 360.0
+
+    def reset(self, rng):
+        self.noise.reset(rng)
+
+    def beam_times(self, t: float) -> np.ndarray:
+        return t - (self.n_beams - 1 - np.arange(self.n_beams)) * self._beam_dt
+
+    def ray_request(self, truth, rng):
+        k = len(self._offsets)
+        if self._beam_dt > 0.0:
+            poses = poses_at(truth, self.beam_times(truth.t))
+            tfs = np.array([planar_pose_to_se3(*p) @ self.mount_tf for p in poses])      # (n, 4, 4)
+            tfs = np.repeat(tfs, k, axis=0)
+            d = np.einsum("nij,nj->ni", tfs[:, :3, :3], self._dirs_s)
+            o = tfs[:, :3, 3]
+        else:
+            tf = self.sensor_tf(truth)
+            d = self._dirs_s @ tf[:3, :3].T
+            o = np.broadcast_to(tf[:3, 3], d.shape).copy()
+        return RayRequest(o, d, self.spec.max_range_m, {})
+
+    def from_hits(self, request, hits, truth, world, rng):
+        k = len(self._offsets)
+        rho = np.array([m.laser.reflectivity for m in world.materials])
+        dist = hits.distance.reshape(self.n_beams, k)
+        d = request.directions / np.linalg.norm(request.directions, axis=1, keepdims=True)
+        cos_i = np.clip(-np.einsum("ij,ij->i", d, hits.normal), 0.0, 1.0).reshape(self.n_beams, k)
+        refl = np.where(hits.hit, rho[np.maximum(hits.material_id, 0)], 0.0).reshape(self.n_beams, k)
+        seen = np.isfinite(dist)
+        if self.spec.detect_range_m is not None:
+            reach = self.spec.detect_range_m * np.sqrt(refl * cos_i / self.spec.detect_reflectivity)
+            seen &= dist <= reach
+        r = dist[:, 0]
+        detected = seen[:, 0]
+        if k > 1:
+            finite = np.where(seen, dist, np.nan)
+            spread = np.nanmax(finite, axis=1) - np.nanmin(finite, axis=1)
+            mixed = seen.any(axis=1) & (np.nan_to_num(spread) > self.spec.mixed_pixel_threshold_m)
+            w = np.where(seen, refl * cos_i / np.where(seen, dist, 1.0) ** 2, 0.0)
+            mean = (w * np.where(seen, dist, 0.0)).sum(axis=1) / np.maximum(w.sum(axis=1), 1e-300)
+            r = np.where(mixed, mean, r)
+            detected = np.where(mixed, True, detected)
+        detected &= r >= self.spec.min_range_m
+        value, valid = self.noise.apply(np.where(detected, r, self.spec.max_range_m), detected, rng)
+        return value, bool(valid.any()), {"beam_valid": valid}
+
+    def reading_points(self, measurement, truth) -> np.ndarray:
+        """World points of the readings (valid beams only), from the current pose (for plots)."""
+        tf = self.sensor_tf(truth)
+        ok = np.asarray(measurement.extra.get("beam_valid", np.ones(self.n_beams, bool)))
+        pts = planar_directions(self.bearings[ok]) * np.asarray(measurement.value)[ok][:, None]
+        return pts @ tf[:3, :3].T + tf[:3, 3]
+
+    def measurement_model(self, world=None) -> Optional[MeasurementModel]:
+        if world is None:
+            return None
+        dirs = planar_directions(self.bearings) @ self.mount_tf[:3, :3].T
+        origins = np.broadcast_to(self.mount_tf[:3, 3], dirs.shape)
+        expected = ExpectedRange(world, origins, dirs, np.arange(self.n_beams), self.n_beams, self.spec.max_range_m)
+        return BeamRangeModel(expected, self.noise.variance)
+
+
+__all__ = ["LaserSpec", "LaserScanner", "poses_at"]

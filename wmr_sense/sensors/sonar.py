@@ -1,0 +1,343 @@
+"""Ultrasonic range sensor (book Sec 4.4.1): a cone of rays, echo energy, time of flight.
+
+Beam (book L3135-3147): a circular piston of active radius ``a`` at wave number mu = 2 pi / lambda,
+lambda = v_s / f, radiates the one-way intensity pattern P(theta) = (2 J1(x) / x)^2,
+x = mu a sin(theta).  Its half-power angle satisfies mu a sin(theta_3dB / 2) = 1.616 (the book
+rounds it to 1.6: a = 1.6 / (mu sin(theta_3dB / 2))).  The main lobe ends at the first zero of J1
+(x = 3.832); the first side lobe reaches the second zero (x = 7.016).  Rays are sampled over the
+main lobe (and the first side lobe if ``side_lobes``) and carry P(theta) as their weight.
+
+Echo of a ray that meets a surface at incidence psi (angle to the normal) after a path of
+one-way length R: energy E = P_tx P_rx g / R^2 with g = rho cos^2 psi on a diffuse surface
+(Lambertian scattering back to the source) and g = rho when psi <= critical angle on a specular
+one (0 beyond: the sound is mirrored away and the ray continues as a bounce).  A bounce that
+ends on a surface which returns it (the rule above) gives the too-long multipath reading R =
+total path; a path that after two or more mirrorings heads back to the transducer (a corner
+reflector) gives R = half the closed path.  The echo heard is the first one (shortest R) with
+E >= 1 / detection_range_m^2 inside the listening window [blanking, max range]; none -> no echo.
+
+Timing (L3125-3131): the echo returns after t0 = 2 R / v_true with v_true = sqrt(gamma R_air T)
+at the world's temperature; the device converts with its assumed speed, reading = v_assumed t0 / 2,
+so a temperature mismatch scales every reading by v_assumed / v_true.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Literal, Optional
+
+import numpy as np
+from pydantic import Field, model_validator
+from scipy.special import j1
+
+from ..config import PositiveFloat, deg
+from .base import MeasurementModel, RayRequest, RaySensor, register_sensor
+from .range_model import BeamRangeModel, ExpectedRange
+from .ranging import SURFACE_OFFSET_M, RangeNoise, RangeSpec, planar_directions, rays_in_world, visible
+
+GAMMA_AIR = 1.4            # ratio of specific heats of dry air
+R_AIR_J_KG_K = 287.05      # specific gas constant of dry air, J/(kg K)
+X_HALF_POWER = 1.6163      # (2 J1(x)/x)^2 = 1/2
+X_FIRST_NULL = 3.8317      # first zero of J1: edge of the main lobe
+X_SECOND_NULL = 7.0156     # second zero of J1: edge of the first side lobe
+
+KIND_DIRECT, KIND_MULTIPATH, KIND_CROSSTALK = 0, 1, 2
+KIND_NAMES = ("direct", "multipath", "crosstalk")
+
+
+def speed_of_sound(temperature_K: float) -> float:
+    """v_s = sqrt(gamma R T) (book L3129-3131), R the specific gas constant of air (m/s)."""
+    return math.sqrt(GAMMA_AIR * R_AIR_J_KG_K * temperature_K)
+
+
+def piston_pattern(theta, mu_a: float) -> np.ndarray:
+    """One-way intensity of a circular piston, normalised to 1 on the axis."""
+    x = mu_a * np.sin(np.asarray(theta, dtype=float))
+    safe = np.where(np.abs(x) < 1e-9, 1.0, x)
+    return np.where(np.abs(x) < 1e-9, 1.0, (2.0 * j1(safe) / safe) ** 2)
+
+
+def mu_a_from_beam_width(beam_width_rad: float) -> float:
+    """mu a from the full 3 dB angle: mu a sin(theta_3dB / 2) = 1.616 (book: 1.6)."""
+    return X_HALF_POWER / math.sin(beam_width_rad / 2.0)
+
+
+def mu_a_from_radius(radius_m: float, frequency_hz: float, speed_m_s: float) -> float:
+    """mu a with mu = 2 pi / lambda, lambda = v_s / f."""
+    return 2.0 * math.pi * frequency_hz / speed_m_s * radius_m
+
+
+def equivalent_beam_angle(mu_a: float) -> float:
+    """Equivalent (two-way) beam angle delta = 5.78 / (mu a)^2 in steradians (book L3141)."""
+    return 5.78 / mu_a ** 2
+
+
+def _lobe_edge(mu_a: float, x_null: float) -> float:
+    return math.asin(x_null / mu_a) if mu_a > x_null else math.pi / 2.0
+
+
+def cone_directions(half_angle: float, spacing: float, sampling: str):
+    """Unit ray directions (R, 3) about the sensor x axis and their off-axis angles (R,).
+
+    ``cone``: rings every ``spacing`` from the axis out to ``half_angle``, each ring with rays
+    about ``spacing`` apart; ``fan``: rays every ``spacing`` in the sensor's x-y plane."""
+    n = int(math.floor(half_angle / spacing + 1e-9))
+    if sampling == "fan":
+        a = spacing * np.arange(-n, n + 1)
+        return planar_directions(a), np.abs(a)
+    dirs, off = [np.array([[1.0, 0.0, 0.0]])], [np.zeros(1)]
+    for k in range(1, n + 1):
+        th = k * spacing
+        m = max(3, int(round(2.0 * math.pi * math.sin(th) / spacing)))
+        az = 2.0 * math.pi * (np.arange(m) + 0.5 * (k % 2)) / m
+        dirs.append(np.stack([np.full(m, math.cos(th)), math.sin(th) * np.cos(az), math.sin(th) * np.sin(az)], 1))
+        off.append(np.full(m, th))
+    return np.concatenate(dirs), np.concatenate(off)
+
+
+class SonarSpec(RangeSpec):
+    """A sonar file (see docs/sensors.md, "Sonar")."""
+
+    rate_hz: PositiveFloat = 20.0
+    min_range_m: float = Field(0.12, ge=0.0, allow_inf_nan=False)
+    max_range_m: PositiveFloat = 5.0
+    frequency_hz: PositiveFloat = 49.4e3
+    beam_width_deg: Optional[float] = Field(None, gt=0.0, lt=180.0)
+    transducer_radius_m: Optional[PositiveFloat] = None
+    sampling: Literal["cone", "fan"] = "cone"
+    ray_spacing_deg: float = Field(1.0, gt=0.0, le=10.0)
+    side_lobes: bool = False
+    detection_range_m: PositiveFloat = 10.0
+    max_bounces: int = Field(2, ge=0, le=4)
+    assumed_temperature_K: float = Field(293.15, gt=150.0, lt=400.0)
+
+    @model_validator(mode="after")
+    def _one_beam(self):
+        if (self.beam_width_deg is None) == (self.transducer_radius_m is None):
+            raise ValueError("give exactly one of beam_width_deg (the 3 dB angle) or transducer_radius_m")
+        if self.transducer_radius_m is not None and self.mu_a() <= X_HALF_POWER:
+            raise ValueError("transducer_radius_m is too small for the wavelength: the beam has no 3 dB edge")
+        return self
+
+    @property
+    def assumed_speed_m_s(self) -> float:
+        return speed_of_sound(self.assumed_temperature_K)
+
+    def mu_a(self) -> float:
+        if self.beam_width_deg is not None:
+            return mu_a_from_beam_width(deg(self.beam_width_deg))
+        return mu_a_from_radius(self.transducer_radius_m, self.frequency_hz, self.assumed_speed_m_s)
+
+
+@dataclass(frozen=True)
+class SonarBeam:
+    """The sampled beam of one transducer (sensor frame, axis +x)."""
+
+    mu_a: float
+    half_3db: float          # rad
+    half_extent: float       # rad: main-lobe null, or side-lobe null with side lobes
+    spacing: float           # rad
+    directions: np.ndarray   # (R, 3)
+    off_axis: np.ndarray     # (R,)
+    weight: np.ndarray       # (R,) one-way intensity P(theta)
+
+    @classmethod
+    def from_spec(cls, spec: SonarSpec) -> "SonarBeam":
+        mu_a = spec.mu_a()
+        extent = _lobe_edge(mu_a, X_SECOND_NULL if spec.side_lobes else X_FIRST_NULL)
+        spacing = deg(spec.ray_spacing_deg)
+        dirs, off = cone_directions(extent, spacing, spec.sampling)
+        return cls(mu_a, math.asin(X_HALF_POWER / mu_a), extent, spacing, dirs, off, piston_pattern(off, mu_a))
+
+    def receive_weight(self, cos_off_axis: np.ndarray) -> np.ndarray:
+        """P(theta) for arrivals at angle theta from the axis; 0 outside the sampled lobes."""
+        th = np.arccos(np.clip(cos_off_axis, -1.0, 1.0))
+        return np.where(th <= self.half_extent + 1e-12, piston_pattern(th, self.mu_a), 0.0)
+
+
+@dataclass
+class Echoes:
+    """Candidate echoes (one row each): which transducer hears it, its one-way true range
+    (half the acoustic path), energy, the entity that returned it and how (KIND_*)."""
+
+    sonar: np.ndarray
+    range_m: np.ndarray
+    energy: np.ndarray
+    entity: np.ndarray
+    kind: np.ndarray
+
+    @classmethod
+    def concat(cls, parts: list["Echoes"]) -> "Echoes":
+        if not parts:
+            z = np.zeros(0)
+            return cls(z.astype(int), z, z, z.astype(int), z.astype(int))
+        return cls(*(np.concatenate([getattr(p, f) for p in parts])
+                     for f in ("sonar", "range_m", "energy", "entity", "kind")))
+
+
+def sonar_surface_table(world):
+    """Per material: specular flag, cos(critical angle), reflectivity."""
+    mats = [m.sonar for m in world.materials]
+    return (np.array([m.surface == "specular" for m in mats]),
+            np.cos(np.radians([m.critical_angle_deg for m in mats])),
+            np.array([m.reflectivity for m in mats]))
+
+
+def trace_echoes(world, beam: SonarBeam, sonar: np.ndarray, origin: np.ndarray, axis: np.ndarray,
+                 direction: np.ndarray, weight: np.ndarray, hits, max_path_m: float,
+                 max_bounces: int) -> Echoes:
+    """Echoes of primary rays (one row per ray: transducer index, origin, transducer axis,
+    direction, transmit weight) given their first ``hits``; specular bounces are cast here."""
+    specular, cos_crit, rho = sonar_surface_table(world)
+    n = len(hits)
+    ids = np.arange(n)
+    path = np.zeros(n)
+    mirror_gain = np.ones(n)
+    d = np.asarray(direction, dtype=float)
+    d = d / np.linalg.norm(d, axis=1, keepdims=True)
+    out: list[Echoes] = []
+    for bounce in range(max_bounces + 1):
+        h = hits.hit
+        ids, path, mirror_gain, d = ids[h], path[h] + hits.distance[h], mirror_gain[h], d[h]
+        p, nrm, mat, ent = hits.point[h], hits.normal[h], hits.material_id[h], hits.mesh_id[h]
+        if len(ids) == 0:
+            break
+        cos_i = np.clip(-np.einsum("ij,ij->i", d, nrm), 0.0, 1.0)
+        spec_hit = specular[mat]
+        returns = np.where(spec_hit, (cos_i >= cos_crit[mat]) * rho[mat], rho[mat] * cos_i ** 2)
+        w = weight[ids]
+        out.append(Echoes(sonar[ids], path, w * w * mirror_gain ** 2 * returns / np.maximum(path, 1e-9) ** 2,
+                          ent, np.full(len(ids), KIND_DIRECT if bounce == 0 else KIND_MULTIPATH)))
+        go = spec_hit & (cos_i < cos_crit[mat])
+        if not np.any(go):
+            break
+        ids, path, d, p, nrm = ids[go], path[go], d[go], p[go], nrm[go]
+        mirror_gain = mirror_gain[go] * rho[mat[go]]
+        d = d + 2.0 * cos_i[go][:, None] * nrm
+        if bounce >= 1:   # after two mirrorings a path can head straight back (corner reflector)
+            u = origin[ids] - p
+            length = np.linalg.norm(u, axis=1)
+            back = np.einsum("ij,ij->i", d, u) / np.maximum(length, 1e-12) >= math.cos(beam.spacing)
+            rx = beam.receive_weight(np.einsum("ij,ij->i", axis[ids], -u) / np.maximum(length, 1e-12))
+            rng_m = 0.5 * (path + length)
+            ok = back & (rx > 0) & (rng_m <= 0.5 * max_path_m)
+            if np.any(ok):
+                ok[ok] = visible(world, origin[ids[ok]], p[ok] + nrm[ok] * SURFACE_OFFSET_M)
+                out.append(Echoes(sonar[ids[ok]], rng_m[ok],
+                                  weight[ids[ok]] * rx[ok] * mirror_gain[ok] / rng_m[ok] ** 2,
+                                  ent[go][ok], np.full(int(ok.sum()), KIND_MULTIPATH)))
+        if bounce == max_bounces:
+            break
+        hits = world.cast(p + nrm * SURFACE_OFFSET_M, d, max(max_path_m - float(path.min()), 0.0))
+        hits.distance = np.where(path + hits.distance <= max_path_m, hits.distance, np.inf)
+    return Echoes.concat(out)
+
+
+def first_echo(echoes: Echoes, n_sonars: int, threshold: float, lo_m: float, hi_m: float):
+    """Per transducer the earliest audible echo: (range_m (inf if none), entity, kind)."""
+    ok = (echoes.energy >= threshold) & (echoes.range_m >= lo_m) & (echoes.range_m <= hi_m)
+    s, r, e, k = echoes.sonar[ok], echoes.range_m[ok], echoes.entity[ok], echoes.kind[ok]
+    order = np.lexsort((r, s))            # by transducer, then by range
+    first = np.ones(len(order), dtype=bool)
+    first[1:] = s[order][1:] != s[order][:-1]
+    pick = order[first]
+    rng_m = np.full(n_sonars, np.inf)
+    entity = np.full(n_sonars, -1)
+    kind = np.full(n_sonars, -1)
+    rng_m[s[pick]], entity[s[pick]], kind[s[pick]] = r[pick], e[pick], k[pick]
+    return rng_m, entity, kind
+
+
+class SonarCore:
+    """The physics shared by a single sonar and an array: rays, echoes, timing, noise."""
+
+    def __init__(self, spec: SonarSpec, n_sonars: int):
+        self.spec = spec
+        self.beam = SonarBeam.from_spec(spec)
+        self.noise = RangeNoise(spec, n_sonars)
+        self.threshold = 1.0 / spec.detection_range_m ** 2
+
+    def rays(self, sensor_tfs: list[np.ndarray]):
+        """Primary rays of the transducers whose frames are ``sensor_tfs``: origins, directions,
+        transducer index, axis and weight per ray."""
+        o, d = zip(*(rays_in_world(tf, self.beam.directions) for tf in sensor_tfs))
+        k = len(self.beam.weight)
+        idx = np.repeat(np.arange(len(sensor_tfs)), k)
+        axis = np.repeat(np.array([tf[:3, 0] for tf in sensor_tfs]), k, axis=0)
+        return np.concatenate(o), np.concatenate(d), idx, axis, np.tile(self.beam.weight, len(sensor_tfs))
+
+    def speed_ratio(self, world) -> float:
+        """v_assumed / v_true: the factor from true range to reading."""
+        return self.spec.assumed_speed_m_s / speed_of_sound(world.temperature_K)
+
+    def max_path_m(self, world) -> float:
+        """Longest acoustic path (out and back) inside the listening window."""
+        return 2.0 * self.spec.max_range_m / self.speed_ratio(world)
+
+    def readings(self, echoes: Echoes, n: int, world, rng):
+        """(readings, valid, true range, entity, kind) for ``n`` transducers."""
+        k = self.speed_ratio(world)
+        true_r, entity, kind = first_echo(echoes, n, self.threshold, self.spec.min_range_m / k,
+                                          self.spec.max_range_m / k)
+        detected = np.isfinite(true_r)
+        value, valid = self.noise.apply(np.where(detected, true_r * k, self.spec.max_range_m), detected, rng)
+        return value, valid, true_r, entity, kind
+
+    def model_rays(self):
+        """Sensor-frame rays an estimator's expected range uses: the beam inside its 3 dB cone."""
+        inside = self.beam.off_axis <= self.beam.half_3db + 1e-12
+        return self.beam.directions[inside]
+
+
+def describe_echo(world, entity: int, kind: int, true_r: float, world_speed: float) -> dict:
+    if kind < 0:
+        return {"echo": None}
+    return {"echo": world.entities[int(entity)].name, "echo_kind": KIND_NAMES[int(kind)],
+            "time_of_flight_s": 2.0 * float(true_r) / world_speed}
+
+
+@register_sensor
+class Sonar(RaySensor):
+    """One ultrasonic transducer; its axis is the mount's x axis."""
+
+    type_name = "sonar"
+    spec_model = SonarSpec
+    unit = "m"
+
+    def __init__(self, name, spec: SonarSpec, mount=None, failures=None):
+        super().__init__(name, spec, mount, failures)
+        self.core = SonarCore(spec, 1)
+
+    def reset(self, rng):
+        self.core.noise.reset(rng)
+
+    def ray_request(self, truth, rng):
+        o, d, idx, axis, w = self.core.rays([self.sensor_tf(truth)])
+        return RayRequest(o, d, np.inf, {"sonar": idx, "axis": axis, "weight": w})
+
+    def from_hits(self, request, hits, truth, world, rng):
+        q = request.data
+        echoes = trace_echoes(world, self.core.beam, q["sonar"], request.origins, q["axis"], request.directions,
+                              q["weight"], hits, self.core.max_path_m(world), self.spec.max_bounces)
+        value, valid, true_r, entity, kind = self.core.readings(echoes, 1, world, rng)
+        extra = describe_echo(world, entity[0], kind[0], true_r[0], speed_of_sound(world.temperature_K))
+        return float(value[0]), bool(valid[0]), extra
+
+    def reading_points(self, measurement, truth) -> np.ndarray:
+        """World point of the reading along the axis (for plots)."""
+        tf = self.sensor_tf(truth)
+        return (tf[:3, 3] + tf[:3, 0] * float(measurement.value))[None, :]
+
+    def measurement_model(self, world=None) -> Optional[MeasurementModel]:
+        if world is None:
+            return None
+        rays = self.core.model_rays()
+        origins = np.broadcast_to(self.mount_tf[:3, 3], rays.shape)
+        expected = ExpectedRange(world, origins, rays @ self.mount_tf[:3, :3].T, np.zeros(len(rays), int), 1,
+                                 self.spec.max_range_m)
+        return BeamRangeModel(expected, self.core.noise.variance)
+
+
+__all__ = ["speed_of_sound", "piston_pattern", "mu_a_from_beam_width", "mu_a_from_radius", "equivalent_beam_angle",
+           "cone_directions", "SonarSpec", "SonarBeam", "Echoes", "trace_echoes", "first_echo", "SonarCore",
+           "Sonar", "KIND_NAMES"]

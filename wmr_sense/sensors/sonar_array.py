@@ -1,0 +1,189 @@
+"""Sonar arrays: a ring or a listed layout of transducers, a firing schedule and crosstalk.
+
+The array fires one group of transducers per slot (``rate_hz`` slots per second, the groups in
+turn: slot k = round(t rate_hz) fires ``groups[k mod len(groups)]``), so each transducer reads
+rate_hz / len(groups) times per second.  A slot must be at least as long as the listening window
+2 max_range / v_assumed, so echoes never spill into the next slot.  Transducers fired in the same
+slot hear each other (book L13410, "echo interference"): the ping of j, scattered at a first hit
+P of one of its rays, reaches receiver i with energy P_tx,j P_rx,i g / R^2, R = (|S_j P| + |P S_i|)/2,
+g = rho (n.a)(n.b) on a diffuse surface and g = rho if the bisector of a = P->S_j and b = P->S_i
+lies within the critical angle of the normal on a specular one, if P is in sight of S_i; it
+competes with i's own echoes for the first audible return.  Each transducer's own echoes follow
+the single-sonar rules of :mod:`wmr_sense.sensors.sonar`.
+"""
+from __future__ import annotations
+
+import math
+from typing import Optional
+
+import numpy as np
+from pydantic import Field, model_validator
+
+from ..config import Finite, PositiveFloat, StrictModel, Vec3, deg
+from ..geometry import se3
+from .base import MeasurementModel, RayRequest, RaySensor, register_sensor
+from .range_model import BeamRangeModel, ExpectedRange
+from .ranging import SURFACE_OFFSET_M, visible
+from .sonar import (KIND_CROSSTALK, KIND_NAMES, Echoes, SonarBeam, SonarCore, SonarSpec, sonar_surface_table,
+                    speed_of_sound, trace_echoes)
+
+
+class Ring(StrictModel):
+    """``count`` transducers facing outwards, evenly spaced, the first at ``start_deg``."""
+
+    count: int = Field(ge=1, le=64)
+    radius_m: float = Field(ge=0.0, allow_inf_nan=False)
+    height_m: Finite = 0.0
+    start_deg: Finite = 0.0
+
+
+class Transducer(StrictModel):
+    xyz: Vec3
+    yaw_deg: Finite
+
+
+class SonarArraySpec(SonarSpec):
+    """A sonar array file (see docs/sensors.md, "Sonar arrays")."""
+
+    ring: Optional[Ring] = None
+    transducers: Optional[list[Transducer]] = None
+    groups: Optional[list[list[int]]] = None
+    crosstalk: bool = True
+
+    @model_validator(mode="after")
+    def _layout(self):
+        if (self.ring is None) == (self.transducers is None):
+            raise ValueError("give exactly one of ring or transducers")
+        n = self.count
+        if self.groups is not None:
+            flat = sorted(i for g in self.groups for i in g)
+            if flat != list(range(n)) or any(len(g) == 0 for g in self.groups):
+                raise ValueError(f"groups must use every transducer 0..{n - 1} exactly once")
+        window = 2.0 * self.max_range_m / self.assumed_speed_m_s
+        if 1.0 / self.rate_hz < window:
+            raise ValueError(f"a firing slot (1/rate_hz = {1e3 / self.rate_hz:.1f} ms) is shorter than the "
+                             f"listening window 2 max_range/v = {1e3 * window:.1f} ms")
+        return self
+
+    @property
+    def count(self) -> int:
+        return self.ring.count if self.ring is not None else len(self.transducers)
+
+    def transducer_tfs(self) -> list[np.ndarray]:
+        """Each transducer's frame in the array frame (x = beam axis)."""
+        if self.transducers is not None:
+            return [se3(t.xyz, (0.0, 0.0, deg(t.yaw_deg))) for t in self.transducers]
+        r = self.ring
+        yaws = [deg(r.start_deg) + 2.0 * math.pi * i / r.count for i in range(r.count)]
+        return [se3((r.radius_m * math.cos(a), r.radius_m * math.sin(a), r.height_m), (0.0, 0.0, a)) for a in yaws]
+
+    def schedule(self) -> list[list[int]]:
+        return self.groups if self.groups is not None else [[i] for i in range(self.count)]
+
+
+def crosstalk_echoes(world, beam: SonarBeam, sonar, origin, axis_of, origin_of, weight, hits, group,
+                     threshold: float) -> Echoes:
+    """Audible echoes (energy >= threshold, scattering point in sight) of each ray's first hit
+    heard by the other transducers of the same slot."""
+    specular, cos_crit, rho = sonar_surface_table(world)
+    h = hits.hit
+    p, nrm, mat, ent, tx, w = hits.point[h], hits.normal[h], hits.material_id[h], hits.mesh_id[h], sonar[h], weight[h]
+    av = origin[h] - p
+    la = np.linalg.norm(av, axis=1)
+    a = av / la[:, None]
+    out = []
+    for rx in group:
+        s = tx != rx
+        bv = origin_of[rx] - p[s]
+        lb = np.linalg.norm(bv, axis=1)
+        b = bv / lb[:, None]
+        ca, cb = np.einsum("ij,ij->i", nrm[s], a[s]), np.einsum("ij,ij->i", nrm[s], b)
+        half = a[s] + b
+        cos_h = np.einsum("ij,ij->i", nrm[s], half) / np.maximum(np.linalg.norm(half, axis=1), 1e-12)
+        m = mat[s]
+        g = np.where(specular[m], rho[m] * (cos_h >= cos_crit[m]), rho[m] * np.clip(ca, 0, None) * np.clip(cb, 0, None))
+        g = g * ((ca > 0) & (cb > 0))
+        rx_w = beam.receive_weight(-(b @ axis_of[rx]))
+        r = 0.5 * (la[s] + lb)
+        e = w[s] * rx_w * g / r ** 2
+        keep = e >= threshold
+        if np.any(keep):
+            keep[keep] = visible(world, np.broadcast_to(origin_of[rx], (int(keep.sum()), 3)),
+                                 p[s][keep] + nrm[s][keep] * SURFACE_OFFSET_M)
+        out.append(Echoes(np.full(int(keep.sum()), rx), r[keep], e[keep], ent[s][keep],
+                          np.full(int(keep.sum()), KIND_CROSSTALK)))
+    return Echoes.concat(out)
+
+
+@register_sensor
+class SonarArray(RaySensor):
+    """A ring or layout of sonars sharing one beam model; value = (N,) ranges, NaN where the
+    transducer did not fire in this slot (see ``extra['fired']``)."""
+
+    type_name = "sonar_array"
+    spec_model = SonarArraySpec
+    unit = "m"
+
+    def __init__(self, name, spec: SonarArraySpec, mount=None, failures=None):
+        super().__init__(name, spec, mount, failures)
+        self.n = spec.count
+        self.core = SonarCore(spec, self.n)
+        self.transducer_tfs = spec.transducer_tfs()
+        self.groups = spec.schedule()
+
+    def reset(self, rng):
+        self.core.noise.reset(rng)
+
+    def group_at(self, t: float) -> list[int]:
+        return self.groups[int(round(t * self.spec.rate_hz)) % len(self.groups)]
+
+    def ray_request(self, truth, rng):
+        group = self.group_at(truth.t)
+        base = self.sensor_tf(truth)
+        tfs = [base @ self.transducer_tfs[i] for i in group]
+        o, d, local, axis, w = self.core.rays(tfs)
+        return RayRequest(o, d, np.inf, {"group": group, "sonar": np.asarray(group)[local], "axis": axis,
+                                         "weight": w, "origin_of": {i: tf[:3, 3] for i, tf in zip(group, tfs)},
+                                         "axis_of": {i: tf[:3, 0] for i, tf in zip(group, tfs)}})
+
+    def from_hits(self, request, hits, truth, world, rng):
+        q = request.data
+        core = self.core
+        parts = [trace_echoes(world, core.beam, q["sonar"], request.origins, q["axis"], request.directions,
+                              q["weight"], hits, core.max_path_m(world), self.spec.max_bounces)]
+        if self.spec.crosstalk and len(q["group"]) > 1:
+            parts.append(crosstalk_echoes(world, core.beam, q["sonar"], request.origins, q["axis_of"],
+                                          q["origin_of"], q["weight"], hits, q["group"], core.threshold))
+        value, valid, true_r, entity, kind = core.readings(Echoes.concat(parts), self.n, world, rng)
+        fired = np.zeros(self.n, dtype=bool)
+        fired[q["group"]] = True
+        valid &= fired
+        value = np.where(fired, value, np.nan)
+        v_true = speed_of_sound(world.temperature_K)
+        extra = {"fired": list(q["group"]), "valid": valid,
+                 "echo_kind": [KIND_NAMES[int(kind[i])] if kind[i] >= 0 else None for i in range(self.n)],
+                 "time_of_flight_s": np.where(np.isfinite(true_r), 2.0 * true_r / v_true, np.nan)}
+        return value, bool(valid.any()), extra
+
+    def reading_points(self, measurement, truth) -> np.ndarray:
+        base = self.sensor_tf(truth)
+        pts = []
+        for i in measurement.extra.get("fired", []):
+            tf = base @ self.transducer_tfs[i]
+            pts.append(tf[:3, 3] + tf[:3, 0] * float(measurement.value[i]))
+        return np.array(pts).reshape(-1, 3)
+
+    def measurement_model(self, world=None) -> Optional[MeasurementModel]:
+        """Expected range of every transducer (all N, whichever fired)."""
+        if world is None:
+            return None
+        rays = self.core.model_rays()
+        tfs = [self.mount_tf @ t for t in self.transducer_tfs]
+        origins = np.concatenate([np.broadcast_to(tf[:3, 3], rays.shape) for tf in tfs])
+        dirs = np.concatenate([rays @ tf[:3, :3].T for tf in tfs])
+        beam = np.repeat(np.arange(self.n), len(rays))
+        return BeamRangeModel(ExpectedRange(world, origins, dirs, beam, self.n, self.spec.max_range_m),
+                              self.core.noise.variance)
+
+
+__all__ = ["Ring", "Transducer", "SonarArraySpec", "SonarArray", "crosstalk_echoes"]
