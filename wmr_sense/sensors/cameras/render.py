@@ -1,0 +1,269 @@
+"""Per-pixel rendering of any camera in a mesh world (vision.md §6.3): lift every (sub)pixel to
+its ray, cast all rays through ``World.cast``, shade the hits.
+
+- Shading: the material colour (or the mesh's texture, trimesh ``TextureVisuals`` uv + image),
+  Lambertian under one light (directional, or a point light when ``light_position_m`` is set)
+  plus an ambient term; rays that escape see a sky gradient (or the ground colour below the
+  horizon).
+- Masks: pixels the camera cannot see through (beyond the mirror rim, on the camera's own
+  reflection) are ``mask_color``; supersampled pixels on a mask edge blend.
+- Antialiasing: ``supersample`` s casts s x s rays per pixel on a regular sub-grid and
+  averages their colours.
+- Memory: the image is rendered in tiles of about ``tile_rays`` rays; the sensor-frame rays
+  of each tile are cached across frames when the whole image needs at most ``cache_rays``.
+- Depth: per pixel the nearest hit distance (m) along the viewing rays from the viewpoint (from
+  the mirror point for non-central mirrors); NaN where nothing is hit.
+- Speed: the rays go straight to the world's Open3D ``RaycastingScene`` (the scene
+  ``World.cast`` uses; geometry id = entity index), skipping ``World.cast``'s float64
+  post-processing, which costs as much as the cast itself.  Faces are flat, so with a
+  directional light and a central camera the shaded colour of every triangle is computed once
+  per frame and each ray only looks its triangle up; textures, point lights and non-central
+  mirrors shade per ray.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Optional
+
+import numpy as np
+import open3d as o3d
+
+from ...config import NonNegFloat, Probability, StrictModel, Vec3
+from ...errors import NumericalError
+
+_INVALID = 4294967295    # Open3D RaycastingScene.INVALID_ID
+
+Color = tuple[Probability, Probability, Probability]
+
+
+class Shading(StrictModel):
+    """How surfaces are lit; colours are linear RGB in [0, 1]."""
+
+    light_direction: Vec3 = (0.5, 0.3, 0.8)              # toward the light, world frame
+    light_position_m: Optional[Vec3] = None               # a point light instead (world frame)
+    light_intensity: NonNegFloat = 0.6
+    ambient: NonNegFloat = 0.42
+    zenith_color: Color = (0.45, 0.62, 0.92)
+    horizon_color: Color = (0.86, 0.9, 0.96)
+    ground_color: Color = (0.3, 0.3, 0.3)                 # escaping rays below the horizon
+    mask_color: Color = (0.0, 0.0, 0.0)
+    textures: bool = True
+
+
+@dataclass
+class RenderResult:
+    image: np.ndarray      # (H, W, 3) uint8 RGB
+    depth_m: np.ndarray    # (H, W) float32, NaN where nothing is hit
+    valid: np.ndarray      # (H, W) bool: at least half the pixel sees through the optics
+    mesh_id: np.ndarray    # (H, W) int32 entity index of the nearest hit, -1 for none
+
+
+@dataclass
+class _Texture:
+    faces: np.ndarray      # (F, 3) vertex indices
+    vertices: np.ndarray   # (V, 3) world coordinates
+    uv: np.ndarray         # (V, 2)
+    image: np.ndarray      # (h, w, 3) float32 in [0, 1]
+
+
+def _textures(world) -> dict[int, _Texture]:
+    """Entities whose mesh carries a texture image and uv coordinates."""
+    out = {}
+    for i, e in enumerate(world.entities):
+        vis = getattr(e.mesh, "visual", None)
+        uv = getattr(vis, "uv", None)
+        img = getattr(getattr(vis, "material", None), "image", None)
+        if img is None:
+            img = getattr(getattr(vis, "material", None), "baseColorTexture", None)
+        if uv is None or img is None:
+            continue
+        arr = np.asarray(img.convert("RGB"), dtype=np.float32) / 255.0
+        out[i] = _Texture(np.asarray(e.mesh.faces), np.asarray(e.mesh.vertices, dtype=float),
+                          np.asarray(uv, dtype=float), arr)
+    return out
+
+
+def _sample_texture(tex: _Texture, prim: np.ndarray, pts: np.ndarray) -> np.ndarray:
+    """Colour at hit points: barycentric uv on the hit triangle, nearest texel, repeat wrap."""
+    f = tex.faces[prim]
+    a, b, c = tex.vertices[f[:, 0]], tex.vertices[f[:, 1]], tex.vertices[f[:, 2]]
+    v0, v1, v2 = b - a, c - a, pts - a
+    d00 = np.einsum("ij,ij->i", v0, v0)
+    d01 = np.einsum("ij,ij->i", v0, v1)
+    d11 = np.einsum("ij,ij->i", v1, v1)
+    d20 = np.einsum("ij,ij->i", v2, v0)
+    d21 = np.einsum("ij,ij->i", v2, v1)
+    den = d00 * d11 - d01 * d01
+    wb = (d11 * d20 - d01 * d21) / den
+    wc = (d00 * d21 - d01 * d20) / den
+    wa = 1.0 - wb - wc
+    uv = wa[:, None] * tex.uv[f[:, 0]] + wb[:, None] * tex.uv[f[:, 1]] + wc[:, None] * tex.uv[f[:, 2]]
+    h, w = tex.image.shape[:2]
+    x = np.floor(np.mod(uv[:, 0], 1.0) * w).astype(np.int64).clip(0, w - 1)
+    y = np.floor((1.0 - np.mod(uv[:, 1], 1.0)) * h).astype(np.int64).clip(0, h - 1)
+    return tex.image[y, x]
+
+
+@dataclass
+class _WorldTables:
+    offsets: np.ndarray      # (n_entities,) first global triangle index of each entity
+    normals: np.ndarray      # (T, 3) unit face normals
+    anchor: np.ndarray       # (T, 3) one vertex per face
+    base: np.ndarray         # (T, 3) material colour per face
+    textures: dict
+
+
+def _world_tables(world, textures: bool) -> _WorldTables:
+    normals, anchor, base, offsets, n = [], [], [], [], 0
+    for e in world.entities:
+        offsets.append(n)
+        tri = np.asarray(e.mesh.vertices, dtype=float)[np.asarray(e.mesh.faces)]
+        nrm = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+        nrm /= np.maximum(np.linalg.norm(nrm, axis=1, keepdims=True), 1e-300)
+        normals.append(nrm)
+        anchor.append(tri[:, 0])
+        base.append(np.broadcast_to(np.asarray(world.materials[e.material_id].color, dtype=float), nrm.shape))
+        n += len(nrm)
+    return _WorldTables(np.asarray(offsets, dtype=np.int64), np.concatenate(normals), np.concatenate(anchor),
+                        np.concatenate(base), _textures(world) if textures else {})
+
+
+class Renderer:
+    """Renders one camera (anything with width, height, ``central`` and ``rays(u, v)`` in its
+    sensor frame) into a world."""
+
+    def __init__(self, camera, shading: Shading | None = None, supersample: int = 1,
+                 tile_rays: int = 1 << 18, cache_rays: int = 1 << 22):
+        if supersample < 1:
+            raise ValueError("supersample must be >= 1")
+        self.camera = camera
+        self.shading = shading or Shading()
+        self.ss = int(supersample)
+        n_sub = self.ss * self.ss
+        self.rows_per_tile = max(1, int(tile_rays) // (camera.width * n_sub))
+        self._cache: Optional[dict] = {} if camera.width * camera.height * n_sub <= cache_rays else None
+        self._world_key = None
+        self._tables: Optional[_WorldTables] = None
+        off = (np.arange(self.ss) + 0.5) / self.ss - 0.5
+        self._sub_u, self._sub_v = (a.ravel() for a in np.meshgrid(off, off))
+
+    # ------------------------------------------------------------------ rays
+    def _tile_rays(self, r0: int, r1: int):
+        """Sensor-frame rays of rows r0..r1 (sub-pixel grid): (origins or None, directions,
+        flat indices of the valid sub-rays, number of sub-rays)."""
+        if self._cache is not None and r0 in self._cache:
+            return self._cache[r0]
+        rows = np.arange(r0, r1, dtype=float)
+        cols = np.arange(self.camera.width, dtype=float)
+        shape = (rows.size, cols.size, self._sub_u.size)
+        u = np.broadcast_to(cols[None, :, None] + self._sub_u[None, None, :], shape)
+        v = np.broadcast_to(rows[:, None, None] + self._sub_v[None, None, :], shape)
+        o, d, valid = self.camera.rays(u.ravel(), v.ravel())
+        idx = np.flatnonzero(valid)
+        entry = (None if o is None else o[idx], d[idx].astype(np.float32), idx, valid.size)
+        if self._cache is not None:
+            self._cache[r0] = entry
+        return entry
+
+    def _prepare_world(self, world) -> _WorldTables:
+        if self._world_key is not world:
+            self._tables = _world_tables(world, self.shading.textures)
+            self._world_key = world
+        return self._tables
+
+    # ------------------------------------------------------------------ render
+    def render(self, world, sensor_tf: np.ndarray) -> RenderResult:
+        """Render the camera at ``sensor_tf`` (4x4, the sensor frame in the world)."""
+        W, H, n_sub = self.camera.width, self.camera.height, self.ss * self.ss
+        tab = self._prepare_world(world)
+        R, t = np.asarray(sensor_tf[:3, :3], dtype=float), np.asarray(sensor_tf[:3, 3], dtype=float)
+        per_face = self.camera.central and self.shading.light_position_m is None
+        table = self._face_colors(tab, t) if per_face else None
+        image = np.empty((H, W, 3), dtype=np.uint8)
+        depth = np.empty((H, W), dtype=np.float32)
+        valid_px = np.empty((H, W), dtype=bool)
+        mesh_px = np.empty((H, W), dtype=np.int32)
+        mask_col = np.asarray(self.shading.mask_color, dtype=np.float32)
+        R32 = np.ascontiguousarray(R.T, dtype=np.float32)
+        for r0 in range(0, H, self.rows_per_tile):
+            r1 = min(H, r0 + self.rows_per_tile)
+            o, d, idx, n = self._tile_rays(r0, r1)
+            rays = np.empty((len(idx), 6), dtype=np.float32)
+            np.matmul(d, R32, out=rays[:, 3:])
+            rays[:, :3] = t if o is None else o @ R.T + t
+            ans = world.scene.cast_rays(o3d.core.Tensor.from_numpy(rays))
+            dist = ans["t_hit"].numpy()
+            gid = ans["geometry_ids"].numpy()
+            hit = gid != _INVALID
+            face = tab.offsets[np.where(hit, gid, 0)] + np.where(hit, ans["primitive_ids"].numpy(), 0)
+            col = self._shade(tab, table, rays, hit, face, gid, dist)
+            full = np.empty((n, 3), dtype=np.float32)
+            full[:] = mask_col
+            full[idx] = col
+            d_full = np.full(n, np.inf, dtype=np.float32)
+            d_full[idx] = dist
+            m_full = np.full(n, -1, dtype=np.int32)
+            m_full[idx] = np.where(hit, gid, -1)
+            ok = np.zeros(n, dtype=bool)
+            ok[idx] = True
+            shape = (r1 - r0, W)
+            if n_sub > 1:
+                full = full.reshape(shape + (n_sub, 3)).mean(axis=2)
+                d_sub = d_full.reshape(shape + (n_sub,))
+                near = np.argmin(d_sub, axis=2)[..., None]
+                d_full = np.take_along_axis(d_sub, near, axis=2)
+                m_full = np.take_along_axis(m_full.reshape(shape + (n_sub,)), near, axis=2)
+                ok = ok.reshape(shape + (n_sub,)).mean(axis=2) >= 0.5
+            if not np.isfinite(full).all():
+                raise NumericalError(f"render produced non-finite colours in rows {r0}-{r1}")
+            image[r0:r1] = np.rint(full.reshape(shape + (3,)) * 255.0).clip(0, 255).astype(np.uint8)
+            depth[r0:r1] = d_full.reshape(shape)
+            mesh_px[r0:r1] = m_full.reshape(shape)
+            valid_px[r0:r1] = ok.reshape(shape)
+        depth[~np.isfinite(depth)] = np.nan
+        return RenderResult(image, depth, valid_px, mesh_px)
+
+    # ------------------------------------------------------------------ shading
+    def _light(self, normals: np.ndarray, points: Optional[np.ndarray]) -> np.ndarray:
+        """Lambert factor ambient + I max(0, n.L) for normals facing the viewer."""
+        sh = self.shading
+        if sh.light_position_m is not None:
+            L = np.asarray(sh.light_position_m) - points
+            L /= np.linalg.norm(L, axis=1, keepdims=True)
+            lam = np.einsum("ij,ij->i", normals, L)
+        else:
+            L = np.asarray(sh.light_direction, dtype=float)
+            lam = normals @ (L / np.linalg.norm(L))
+        return sh.ambient + sh.light_intensity * np.clip(lam, 0.0, None)
+
+    def _face_colors(self, tab: _WorldTables, viewpoint: np.ndarray) -> np.ndarray:
+        """Per-face shaded colour seen from a single viewpoint (the face turned toward it)."""
+        side = np.sign(np.einsum("ij,ij->i", tab.normals, viewpoint - tab.anchor))
+        lam = self._light(tab.normals * side[:, None], None)
+        return (tab.base * lam[:, None]).astype(np.float32)
+
+    def _shade(self, tab, table, rays, hit, face, gid, dist) -> np.ndarray:
+        sh = self.shading
+        dirs = rays[:, 3:]
+        col = np.empty((len(rays), 3), dtype=np.float32)
+        miss = ~hit
+        if miss.any():
+            dz = dirs[miss, 2]
+            s = np.clip(dz, 0.0, 1.0)[:, None]
+            sky = (1.0 - s) * np.asarray(sh.horizon_color, np.float32) + s * np.asarray(sh.zenith_color, np.float32)
+            col[miss] = np.where(dz[:, None] >= 0.0, sky, np.asarray(sh.ground_color, np.float32))
+        per_ray = table is None
+        textured = [e for e in tab.textures if np.any(gid == e)] if tab.textures else []
+        if not per_ray:
+            col[hit] = table[face[hit]]
+        if per_ray or textured:
+            sel = np.flatnonzero(hit) if per_ray else np.flatnonzero(np.isin(gid, textured))
+            f = face[sel]
+            n = tab.normals[f] * -np.sign(np.einsum("ij,ij->i", tab.normals[f], dirs[sel]))[:, None]
+            pts = rays[sel, :3] + dirs[sel] * dist[sel, None]
+            base = tab.base[f].copy()
+            for e in textured:
+                k = np.flatnonzero(gid[sel] == e)
+                base[k] = _sample_texture(tab.textures[e], f[k] - tab.offsets[e], pts[k])
+            col[sel] = base * self._light(n, pts)[:, None]
+        return col
