@@ -1,0 +1,102 @@
+"""Magnetic compass (book Sec 4.6.2): the robot's yaw from the horizontal geomagnetic field.
+
+World frame x east, y north.  Magnetic north points at world angle psi_N = pi/2 - declination
+(+ the local deflection of the world's disturbance zones, CCW positive, falling off as
+``deflection * (1 - (d/r)^2)^2`` inside radius r of a zone's centre, 0 outside).  The sensor
+sees the horizontal field m = B_h (cos(psi_N - yaw_s), sin(psi_N - yaw_s)) in its frame
+(yaw_s = phi + mount yaw; the device is taken as level), distorted to S m + b by soft iron S and
+hard iron b (uT); the magnetic angle theta = atan2(m_y, m_x) + white noise is quantized to
+``resolution_deg`` (8 directions = 45 deg: the analog compass) and reported as the yaw
+wrap(pi/2 - declination_correction - theta).  ``declination_correction_deg`` is what the device
+believes the declination is; omitted, it uses the world's (no declination error).
+"""
+from __future__ import annotations
+
+import math
+from typing import Literal, Optional
+
+import numpy as np
+
+from ..config import Finite, NonNegFloat, PositiveFloat, Vec2, deg
+from ..geometry import wrap_angle
+from .base import MeasurementModel, Sensor, SensorSpec, register_sensor
+
+
+class CompassSpec(SensorSpec):
+    type: Literal["compass"]
+    rate_hz: PositiveFloat = 10.0
+    noise_sigma_deg: NonNegFloat = 0.0
+    resolution_deg: Optional[PositiveFloat] = None
+    declination_correction_deg: Optional[Finite] = None
+    hard_iron_uT: Vec2 = (0.0, 0.0)
+    soft_iron: tuple[Vec2, Vec2] = ((1.0, 0.0), (0.0, 1.0))
+
+
+def disturbance_deflection(world, xy) -> float:
+    """Sum of the world's zone deflections (rad) at ``xy``: D (1 - (d/r)^2)^2 for d < r."""
+    total = 0.0
+    for z in world.spec.magnetic_disturbances:
+        q = math.hypot(xy[0] - z.center[0], xy[1] - z.center[1]) / z.radius_m
+        if q < 1.0:
+            total += deg(z.deflection_deg) * (1.0 - q * q) ** 2
+    return total
+
+
+class HeadingModel(MeasurementModel):
+    """z = wrap(phi + mount_yaw) + v; H = [0, 0, 1]; R = sigma^2 + resolution^2/12."""
+
+    angular = (True,)
+
+    def __init__(self, mount_yaw: float, variance: float):
+        self.mount_yaw, self.variance = mount_yaw, variance
+
+    def h(self, x):
+        return np.array([float(wrap_angle(np.asarray(x, dtype=float)[2] + self.mount_yaw))])
+
+    def H(self, x):
+        row = np.zeros((1, np.asarray(x).size))
+        row[0, 2] = 1.0
+        return row
+
+    def R(self):
+        return np.array([[self.variance]])
+
+
+@register_sensor
+class Compass(Sensor):
+    type_name = "compass"
+    spec_model = CompassSpec
+    unit = "rad"
+
+    @property
+    def mount_yaw(self) -> float:
+        return math.atan2(self.mount_tf[1, 0], self.mount_tf[0, 0])
+
+    def magnetic_angle(self, yaw_s: float, north: float, field_uT: float) -> float:
+        """Angle of the (distorted) horizontal field in the sensor frame, noise-free."""
+        m = field_uT * np.array([math.cos(north - yaw_s), math.sin(north - yaw_s)])
+        m = np.asarray(self.spec.soft_iron, dtype=float) @ m + np.asarray(self.spec.hard_iron_uT, dtype=float)
+        return math.atan2(m[1], m[0])
+
+    def _measure(self, truth, world, rng):
+        mag = world.spec.magnetic_field
+        declination = deg(mag.declination_deg)
+        correction = declination if self.spec.declination_correction_deg is None \
+            else deg(self.spec.declination_correction_deg)
+        xy = (truth.body_tf() @ self.mount_tf)[:2, 3]
+        north = math.pi / 2 - declination + disturbance_deflection(world, xy)
+        horizontal = mag.strength_uT * math.cos(deg(mag.inclination_deg))
+        theta = self.magnetic_angle(truth.state[2] + self.mount_yaw, north, horizontal)
+        theta += deg(self.spec.noise_sigma_deg) * rng.standard_normal()
+        if self.spec.resolution_deg is not None:
+            res = deg(self.spec.resolution_deg)
+            theta = round(theta / res) * res
+        return float(wrap_angle(math.pi / 2 - correction - theta)), True, {}
+
+    def measurement_model(self):
+        s = self.spec
+        var = deg(s.noise_sigma_deg) ** 2 + (deg(s.resolution_deg) ** 2 / 12.0 if s.resolution_deg else 0.0)
+        return HeadingModel(self.mount_yaw, var)
+
+
+__all__ = ["CompassSpec", "Compass", "HeadingModel", "disturbance_deflection"]
