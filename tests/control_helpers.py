@@ -36,7 +36,7 @@ def simulate(controller, robot, reference, x0, duration_s: float, dt: float, con
             b = Belief(t, x.copy())
             u = np.asarray(controller.command(b, reference, t), dtype=float)
         us.append(u)
-        kwargs = {"t": t} if getattr(robot, "name", "").endswith("_dynamic") else {}
+        kwargs = {"t": t} if getattr(robot, "step_takes_time", False) else {}
         x = np.asarray(robot.step(x, u, dt, **kwargs), dtype=float)
         xs[k + 1] = x
     return Run(np.arange(n + 1) * dt, xs, np.array(us))
@@ -63,3 +63,14 @@ def dynamic_diff_drive(**geometry):
     g = dict(wheel_radius_m=0.05, half_track_m=0.2, mass_kg=10.0, inertia_kg_m2=2.0)
     g.update(geometry)
     return DynamicDiffDrive(DynamicDiffDriveGeometry(**g), FOOT, Limits())
+
+
+def dynamic_omni(**geometry):
+    """The (3.77) omni plant with the T7 (Watanabe) parameters unless overridden."""
+    from wmr_sense.robots.dynamic_omni3 import DynamicOmni3, DynamicOmni3Geometry
+
+    return DynamicOmni3(DynamicOmni3Geometry(**geometry), FOOT, Limits())
+
+
+T7_REFERENCE = {"type": "azimuth_line", "start": [0.0, 0.0], "azimuth_deg": 45.0, "speed_m_s": 0.05,
+                "ramp_s": 2.0, "duration_s": 20.0, "heading_keyframes": [[0, 0], [10, 0], [20, 90]]}

@@ -70,6 +70,8 @@ class DynamicDiffDrive(DiffDrive):
     name = "diff_drive_dynamic"
     state_names = ("x", "y", "phi", "v", "omega")
     Geometry = DynamicDiffDriveGeometry
+    #: ``step`` takes the time ``t=`` (for a push in a time window): the simulator should pass it
+    step_takes_time = True
 
     def __init__(self, g: DynamicDiffDriveGeometry, footprint: Footprint, limits: Limits):
         super().__init__(g.wheel_radius_m, g.half_track_m, footprint, limits)
