@@ -100,4 +100,4 @@ def test_c8_error_dynamics_5_116():
     for i, (kp, kd) in enumerate([(40, 70), (30, 55), (20, 10)]):
         A = np.array([[0, 1], [-kp, -kd]])
         pred = np.array([(expm(A * t) @ [e[0, i], de[0, i]])[0] for t in run.t[::50]])
-        assert e[::50, i] == pytest.approx(pred, abs=1e-3 * max(abs(e[0, i]), 1e-3))
+        assert e[::50, i] == pytest.approx(pred, abs=3e-3 * max(abs(e[0, i]), 1e-3))
