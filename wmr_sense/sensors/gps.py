@@ -1,0 +1,139 @@
+"""GPS receiver (book Sec 4.7): a fix from the satellites the world does not hide.
+
+Every reading: the constellation's lines of sight at ``epoch_s + t`` above ``elevation_mask_deg``
+are ray-cast from the antenna (mount point) through the world; a satellite counts if the ray
+hits nothing within ``los_range_m``.  A fix needs >= ``min_satellites`` (4: three for position,
+one for the clock, L3649) and never exists in an ``indoor`` world.  The horizontal error is
+e = L (sigma_w z + g), L L^T = Q_EN the east-north block of the DOP matrix of the visible
+satellites, z white N(0, I), g a Gauss-Markov vector (``uere_gm_sigma_m``, ``uere_gm_tau_s``) - so
+cov(e) = (sigma_w^2 + sigma_gm^2) Q_EN and the error scales with HDOP.  Value: [x, y] (m, world =
+local ENU frame); extra: lat_deg/lon_deg around the world's geodetic origin, velocity_m_s (truth +
+white ``velocity_sigma_m_s``), hdop, satellites, cov_m2.  No fix: invalid, NaN.
+"""
+from __future__ import annotations
+
+import math
+from typing import Literal
+
+import numpy as np
+from pydantic import Field
+
+from ..config import Finite, NonNegFloat, PositiveFloat
+from ..geometry import rot2
+from .base import MeasurementModel, Sensor, SensorSpec, register_sensor
+from .constellation import dop, elevation, local_to_geodetic, sky
+from .noise import GaussMarkovSpec, make_piece
+
+NOMINAL_HDOP = 1.5      # R before the first fix
+RAY_START_M = 1e-3      # rays start this far along their direction (an antenna on a surface)
+
+
+class GpsSpec(SensorSpec):
+    type: Literal["gps"]
+    rate_hz: PositiveFloat = 1.0
+    elevation_mask_deg: float = Field(10.0, ge=0.0, lt=90.0)
+    min_satellites: int = Field(4, ge=4)
+    uere_sigma_m: NonNegFloat = 3.0
+    uere_gm_sigma_m: NonNegFloat = 0.0
+    uere_gm_tau_s: PositiveFloat = 300.0
+    velocity_sigma_m_s: NonNegFloat = 0.1
+    epoch_s: Finite = 0.0
+    los_range_m: PositiveFloat = 5000.0
+
+
+def visible_satellites(world, antennas: np.ndarray, los: np.ndarray, mask_rad: float,
+                       max_range: float) -> np.ndarray:
+    """(N, S) True where satellite s is above the mask and unobstructed from antenna n (one
+    batched ray cast for all pairs)."""
+    antennas = np.asarray(antennas, dtype=float).reshape(-1, 3)
+    up = elevation(los) >= mask_rad
+    vis = np.zeros((len(antennas), len(los)), dtype=bool)
+    idx = np.flatnonzero(up)
+    if idx.size == 0 or len(antennas) == 0:
+        return vis
+    dirs = np.tile(los[idx], (len(antennas), 1))
+    origins = np.repeat(antennas, idx.size, axis=0) + RAY_START_M * dirs   # off the surface it sits on
+    hits = world.cast(origins, dirs, max_range)
+    vis[:, idx] = ~hits.hit.reshape(len(antennas), idx.size)
+    return vis
+
+
+class GpsPositionModel(MeasurementModel):
+    """z = p + R(phi) m_xy + v (the antenna at lever arm m); R = the last fix's covariance."""
+
+    dim = 2
+    angular = (False, False)
+
+    def __init__(self, sensor: "Gps"):
+        self.sensor = sensor
+        self.lever = sensor.mount_tf[:2, 3].copy()
+
+    def h(self, x):
+        x = np.asarray(x, dtype=float)
+        return x[:2] + rot2(x[2]) @ self.lever
+
+    def H(self, x):
+        x = np.asarray(x, dtype=float)
+        out = np.zeros((2, x.size))
+        out[:, :2] = np.eye(2)
+        c, s = math.cos(x[2]), math.sin(x[2])
+        mx, my = self.lever
+        out[:, 2] = [-s * mx - c * my, c * mx - s * my]
+        return out
+
+    def R(self):
+        return self.sensor.last_cov.copy()
+
+
+@register_sensor
+class Gps(Sensor):
+    type_name = "gps"
+    spec_model = GpsSpec
+    unit = "m"
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        s = self.spec
+        self._gm = make_piece(GaussMarkovSpec(type="gauss_markov", sigma=s.uere_gm_sigma_m, tau_s=s.uere_gm_tau_s), (2,))
+        self.uere_var = s.uere_sigma_m ** 2 + s.uere_gm_sigma_m ** 2
+        self._last_t = None
+        self.last_cov = self.uere_var * NOMINAL_HDOP ** 2 / 2.0 * np.eye(2)
+
+    def reset(self, rng):
+        self._gm.reset(rng)
+        self._last_t = None
+
+    def antenna(self, truth) -> np.ndarray:
+        return self.sensor_tf(truth)[:3, 3]
+
+    def _measure(self, truth, world, rng):
+        s = self.spec
+        dt = 0.0 if self._last_t is None else max(truth.t - self._last_t, 0.0)
+        self._last_t = truth.t
+        z = rng.standard_normal(2)
+        g = self._gm.apply(np.zeros(2), dt, rng)
+        vel = rot2(truth.state[2]) @ np.asarray(truth.twist[:2], dtype=float) + s.velocity_sigma_m_s * rng.standard_normal(2)
+        geo = world.spec.geodetic_origin
+        nan2 = [math.nan, math.nan]
+        ant = self.antenna(truth)
+        if world.spec.indoor:
+            return nan2, False, {"satellites": 0, "reason": "indoor"}
+        los = sky(s.epoch_s + truth.t, geo.lat_deg, geo.lon_deg, geo.alt_m)
+        vis = visible_satellites(world, ant, los, math.radians(s.elevation_mask_deg), s.los_range_m)[0]
+        n = int(vis.sum())
+        if n < s.min_satellites:
+            return nan2, False, {"satellites": n, "reason": "too few satellites"}
+        d = dop(los[vis])
+        q_en = d["Q"][:2, :2]
+        err = np.linalg.cholesky(q_en) @ (s.uere_sigma_m * z + g)
+        pos = ant[:2] + err
+        self.last_cov = self.uere_var * q_en
+        lat, lon = local_to_geodetic(pos[0], pos[1], geo.lat_deg, geo.lon_deg)
+        return pos.tolist(), True, {"lat_deg": lat, "lon_deg": lon, "velocity_m_s": vel.tolist(),
+                                    "hdop": d["hdop"], "satellites": n, "cov_m2": self.last_cov.tolist()}
+
+    def measurement_model(self):
+        return GpsPositionModel(self)
+
+
+__all__ = ["GpsSpec", "Gps", "GpsPositionModel", "visible_satellites"]
