@@ -29,3 +29,42 @@ class Hits:
 
     def __len__(self) -> int:
         return int(self.distance.shape[0])
+
+
+class _DeferredHits(Hits):
+    """A :class:`Hits` whose ``point`` and ``normal`` arrays are computed on first access.
+
+    ``World.cast`` returns one of these so that callers needing only distances and ids (lidar,
+    beacon visibility, ...) do not pay for two (N, 3) float64 arrays.  Reading ``point`` or
+    ``normal`` gives exactly the arrays an eager cast would hold; everything else (equality,
+    ``dataclasses.replace``, slicing by the caller) behaves like a plain :class:`Hits`.
+    """
+
+    def __init__(self, distance, point=None, normal=None, material_id=None, mesh_id=None,
+                 primitive_id=None, *, make_point=None, make_normal=None):
+        self.distance = distance
+        self.material_id = material_id
+        self.mesh_id = mesh_id
+        self.primitive_id = primitive_id
+        self._point, self._make_point = point, make_point
+        self._normal, self._make_normal = normal, make_normal
+
+    @property
+    def point(self) -> np.ndarray:
+        if self._point is None:
+            self._point, self._make_point = self._make_point(), None
+        return self._point
+
+    @point.setter
+    def point(self, value) -> None:
+        self._point, self._make_point = value, None
+
+    @property
+    def normal(self) -> np.ndarray:
+        if self._normal is None:
+            self._normal, self._make_normal = self._make_normal(), None
+        return self._normal
+
+    @normal.setter
+    def normal(self, value) -> None:
+        self._normal, self._make_normal = value, None

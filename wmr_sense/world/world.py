@@ -6,6 +6,8 @@ lasers hit them.
 """
 from __future__ import annotations
 
+import os
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -16,7 +18,7 @@ import trimesh
 from ..config import PROJECT_ROOT, deg, load_yaml, parse, resolve_path
 from ..errors import ConfigError
 from ..geometry import se3
-from .hits import NO_ID, Hits
+from .hits import NO_ID, Hits, _DeferredHits
 from .schema import LandmarkSpec, Material, SonarSurface, LaserSurface, WorldSpec
 
 WORLDS_DIR = PROJECT_ROOT / "worlds"
@@ -60,8 +62,25 @@ def _landmark_mesh(lm: LandmarkSpec) -> trimesh.Trimesh:
     return m
 
 
+_MAX_COORD_M = 1.0e6   # geometry beyond +-1000 km is a mistake (and loses float32 precision)
+
+
+def _is_file(path: Path) -> bool:
+    try:
+        return path.is_file()
+    except (OSError, ValueError):   # e.g. a file name too long for the OS
+        return False
+
+
+def _check_extent(mesh: trimesh.Trimesh, file: str, field: str, what: str) -> None:
+    v = mesh.vertices
+    if not np.all(np.isfinite(v)) or (v.size and np.abs(v).max() > _MAX_COORD_M):
+        raise ConfigError(file, field, f"{what} lies outside +-{_MAX_COORD_M:.0e} m or is not finite "
+                                       f"(check pose, scale and size)")
+
+
 def _load_mesh(path: Path, file: str, field: str) -> trimesh.Trimesh:
-    if not path.is_file():
+    if not _is_file(path):
         raise ConfigError(file, field, f"mesh file '{path}' not found")
     try:
         mesh = trimesh.load(str(path), force="mesh", process=False)
@@ -74,6 +93,38 @@ def _load_mesh(path: Path, file: str, field: str) -> trimesh.Trimesh:
     return mesh
 
 
+_PREP_CHUNK = 1 << 18
+_pool: ThreadPoolExecutor | None = None
+
+
+def _prepare_chunk(rays: np.ndarray, o: np.ndarray, d: np.ndarray, a: int, b: int) -> None:
+    """Fill rays[a:b] with float32 origins and unit directions (numpy releases the GIL here)."""
+    r = rays[a:b]
+    r[:, :3] = o if o.shape[0] == 1 else o[a:b]
+    dd = r[:, 3:]
+    dd[...] = d[a:b]
+    norm2 = dd[:, 0] * dd[:, 0] + dd[:, 1] * dd[:, 1] + dd[:, 2] * dd[:, 2]
+    if len(norm2) and np.abs(norm2 - 1.0).max() > 1e-6:     # skip the division for unit directions
+        with np.errstate(invalid="ignore", divide="ignore"):
+            dd /= np.sqrt(norm2)[:, None]
+
+
+def _prepare_rays(rays: np.ndarray, o: np.ndarray, d: np.ndarray) -> None:
+    """The (N, 6) float32 ray buffer for Open3D; large batches are packed by a few threads."""
+    global _pool
+    n = rays.shape[0]
+    workers = min(4, os.cpu_count() or 1)
+    if n < 2 * _PREP_CHUNK or workers < 2:
+        _prepare_chunk(rays, o, d, 0, n)
+        return
+    if _pool is None:
+        _pool = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="wmr-rays")
+    edges = np.linspace(0, n, workers + 1).astype(int)
+    futures = [_pool.submit(_prepare_chunk, rays, o, d, a, b) for a, b in zip(edges[:-1], edges[1:])]
+    for f in futures:
+        f.result()
+
+
 class World:
     """A loaded world file with its ray-casting scene (see ``docs/worlds.md``)."""
 
@@ -84,7 +135,7 @@ class World:
         self.material_names: list[str] = list(spec.materials)
         self.materials: list[Material] = [spec.materials[n] for n in self.material_names]
         self.entities: list[Entity] = []
-        base = Path(file).resolve().parent if Path(file).exists() else PROJECT_ROOT
+        base = Path(file).resolve().parent if _is_file(Path(file)) else PROJECT_ROOT
         for i, m in enumerate(spec.meshes):
             field = f"meshes[{i}]"
             if m.material not in spec.materials:
@@ -98,21 +149,27 @@ class World:
             tf = se3(m.pose.xyz, tuple(deg(a) for a in m.pose.rpy_deg))
             tf[:3, :3] = tf[:3, :3] @ np.diag(scale)
             mesh = mesh.copy()
-            mesh.apply_transform(tf)
+            with np.errstate(all="ignore"):
+                mesh.apply_transform(tf)
+            _check_extent(mesh, self.file, field, f"mesh '{m.name}' placed by its pose and scale")
             self.entities.append(Entity(m.name, "mesh", self.material_names.index(m.material),
                                         mesh, obstacle=m.obstacle and not m.roof, roof=m.roof))
         for i, lm in enumerate(spec.landmarks):
             if any(e.name == lm.name for e in self.entities):
                 raise ConfigError(self.file, f"landmarks[{i}].name", f"name '{lm.name}' is used twice")
+            with np.errstate(all="ignore"):
+                lm_mesh = _landmark_mesh(lm)
+            _check_extent(lm_mesh, self.file, f"landmarks[{i}]", f"landmark '{lm.name}'")
             self.material_names.append(f"landmark:{lm.name}")
             self.materials.append(Material(color=lm.color, sonar=SonarSurface(surface="diffuse"),
                                            laser=LaserSurface(reflectivity=0.9)))
             self.entities.append(Entity(lm.name, "landmark", len(self.materials) - 1,
-                                        _landmark_mesh(lm), obstacle=True))
+                                        lm_mesh, obstacle=True))
         ids = [b.id for b in spec.beacons]
         if len(ids) != len(set(ids)):
             raise ConfigError(self.file, "beacons", "beacon ids must be unique")
         self.entity_material = np.array([e.material_id for e in self.entities], dtype=np.int32)
+        self._material_lut = np.append(self.entity_material, np.int32(NO_ID))   # [-1] -> NO_ID
         self.scene = self._build_scene(self.entities)
         self._obstacle_scene = self._build_scene([e for e in self.entities if e.obstacle])
 
@@ -120,8 +177,11 @@ class World:
     @classmethod
     def load(cls, ref: str | Path, base_file: str | Path | None = None) -> "World":
         """Load a world by shipped name, folder or file path."""
-        path = resolve_world(ref, base_file)
-        data = load_yaml(path)
+        try:
+            path = resolve_world(ref, base_file)
+            data = load_yaml(path)
+        except OSError as exc:   # e.g. a path too long for the OS
+            raise ConfigError(str(ref), "", f"cannot read world file: {exc.__class__.__name__}") from None
         return cls(parse(WorldSpec, data, path), path)
 
     @staticmethod
@@ -158,28 +218,58 @@ class World:
         """Cast rays (N, 3 origins or one origin; N, 3 directions, any length) into the world.
 
         Returns the first hit of each ray within ``max_range`` metres (see :class:`Hits`).
+        Embree works in float32: distances carry ~1e-7 relative rounding.  The post-processing
+        is written to add little to the cast itself (see ``benchmarks/raycast.py``): one float32
+        (N, 6) ray buffer packed by a few threads, normalization skipped for unit directions, no
+        masking work when every ray hits, and ``point``/``normal`` computed on first access.
         """
-        d = np.asarray(directions, dtype=np.float64).reshape(-1, 3)
-        n = d.shape[0]
-        o = np.broadcast_to(np.asarray(origins, dtype=np.float64).reshape(-1, 3), (n, 3))
-        d = d / np.linalg.norm(d, axis=1, keepdims=True)
+        d_in = np.asarray(directions)
+        d_in = d_in.reshape(-1, 3)
+        n = d_in.shape[0]
+        o_in = np.asarray(origins, dtype=np.float64).reshape(-1, 3)
+        if o_in.shape[0] not in (1, n):
+            raise ValueError(f"origins: expected 1 or {n} rows, got {o_in.shape[0]}")
         rays = np.empty((n, 6), dtype=np.float32)
-        rays[:, :3] = o
-        rays[:, 3:] = d
+        d32 = rays[:, 3:]
+        _prepare_rays(rays, o_in, d_in)
         ans = self.scene.cast_rays(o3d.core.Tensor.from_numpy(rays))
-        t = ans["t_hit"].numpy().astype(np.float64)
-        gid = ans["geometry_ids"].numpy()
-        hit = (gid != _INVALID) & (t <= max_range)
-        t[~hit] = np.inf
-        mesh_id = np.where(hit, gid, NO_ID).astype(np.int32)
-        material_id = np.where(hit, self.entity_material[np.where(hit, gid, 0)], NO_ID).astype(np.int32)
-        normal = ans["primitive_normals"].numpy().astype(np.float64)
-        flip = np.where(np.einsum("ij,ij->i", normal, d) > 0.0, -1.0, 1.0)
-        normal *= flip[:, None]
-        normal[~hit] = 0.0
-        point = o + d * np.where(hit, t, np.nan)[:, None]
-        prim = np.where(hit, ans["primitive_ids"].numpy(), NO_ID).astype(np.int64)
-        return Hits(t, point, normal, material_id, mesh_id, prim)
+        t32 = ans["t_hit"].numpy()
+        t = t32.astype(np.float64)
+        mesh_id = ans["geometry_ids"].numpy().astype(np.int32)     # INVALID_ID (2**32 - 1) -> -1
+        miss = mesh_id == NO_ID
+        if np.isfinite(max_range):
+            miss |= t > max_range
+        any_miss = bool(miss.any())
+        if any_miss:
+            t[miss] = np.inf
+            mesh_id[miss] = NO_ID
+        material_id = self._material_lut.take(mesh_id)              # index -1 -> NO_ID
+        prim = ans["primitive_ids"].numpy().astype(np.int64)
+        if any_miss:
+            prim[miss] = NO_ID
+        n32 = ans["primitive_normals"].numpy()
+
+        def make_normal() -> np.ndarray:
+            sign = np.einsum("ij,ij->i", n32, d32) > 0.0              # turn normals to face the ray
+            normal = np.multiply(n32, (1.0 - 2.0 * sign)[:, None], dtype=np.float64)
+            if any_miss:
+                normal[miss] = 0.0
+            return normal
+
+        # one origin: keep it exactly (float64); many: use the float32 copy inside the ray buffer
+        # (rounding <= 6e-8 relative, the same order as Embree's own float32 hit) -- never the
+        # caller's array, which the caller may reuse before reading ``point``
+        o_pt = o_in.copy() if o_in.shape[0] == 1 else rays[:, :3]
+
+        def make_point() -> np.ndarray:       # uses private buffers only (not ``distance``)
+            tp = np.where(miss, np.float32(np.nan), t32) if any_miss else t32
+            point = np.multiply(d32, tp[:, None], dtype=np.float64)
+            point += o_pt
+            return point
+
+        # point and normal are computed on first access (most range sensors read neither)
+        return _DeferredHits(t, None, None, material_id, mesh_id, prim,
+                             make_point=make_point, make_normal=make_normal)
 
     def obstacle_distance(self, points) -> np.ndarray:
         """Unsigned distance (m) from each (N, 3) point to the nearest obstacle surface."""

@@ -1,0 +1,85 @@
+#!/usr/bin/env python
+"""Rays per second through ``World.cast`` vs raw Open3D ``RaycastingScene.cast_rays``.
+
+Same 1e6 random rays (origins inside the office world's free hall and rooms, random directions),
+same run, best of several repeats each; prints both rates and their ratio (target >= 0.8).
+
+    python benchmarks/raycast.py [--rays 1000000] [--repeats 5] [--world office]
+"""
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+import open3d as o3d
+
+from wmr_sense.world import World
+
+
+def best_of(fn, repeats: int) -> float:
+    best = np.inf
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        best = min(best, time.perf_counter() - t0)
+    return best
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--rays", type=int, default=1_000_000)
+    ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--world", default="office")
+    ap.add_argument("--seed", type=int, default=0)
+    args = ap.parse_args()
+
+    world = World.load(args.world)
+    rng = np.random.default_rng(args.seed)
+    lo, hi = world.bounds
+    lo = lo + (0.3, 0.3, 0.05)
+    hi = np.array([hi[0] - 0.3, hi[1] - 0.3, min(hi[2] - 0.1, 2.4)])
+    n = args.rays
+    origins = rng.uniform(lo, hi, size=(n, 3))
+    directions = rng.normal(size=(n, 3))
+    directions /= np.linalg.norm(directions, axis=1, keepdims=True)
+
+    # raw Open3D: the caller already holds float32 (N, 6) rays as a tensor; only cast_rays is timed
+    rays = o3d.core.Tensor(np.hstack([origins, directions]).astype(np.float32))
+    scene = world.scene
+
+    def raw():
+        ans = scene.cast_rays(rays)
+        ans["t_hit"].numpy()
+
+    def raw_with_packing():   # what a caller holding float64 (N, 3) arrays must do for a raw cast
+        r = np.empty((n, 6), dtype=np.float32)
+        r[:, :3] = origins
+        r[:, 3:] = directions
+        ans = scene.cast_rays(o3d.core.Tensor.from_numpy(r))
+        ans["t_hit"].numpy()
+
+    def wrapped():
+        world.cast(origins, directions)
+
+    raw(), wrapped()                     # warm up (Embree builds its BVH on the first call)
+    # interleave the repeats so that machine-load changes hit both alike
+    t_raw, t_world, t_pack = np.inf, np.inf, np.inf
+    for _ in range(args.repeats):
+        t_raw = min(t_raw, best_of(raw, 1))
+        t_world = min(t_world, best_of(wrapped, 1))
+        t_pack = min(t_pack, best_of(raw_with_packing, 1))
+    h = world.cast(origins, directions)
+    print(f"world: {args.world}  rays: {n:,}  hit fraction: {h.hit.mean():.3f}  "
+          f"triangles: {sum(len(e.mesh.faces) for e in world.entities):,}  repeats: {args.repeats}")
+    print(f"RaycastingScene.cast_rays : {n / t_raw / 1e6:8.2f} Mrays/s  ({t_raw * 1e3:7.1f} ms)")
+    print(f"cast_rays + float32 pack  : {n / t_pack / 1e6:8.2f} Mrays/s  ({t_pack * 1e3:7.1f} ms)  "
+          f"(raw fed from the same float64 arrays)")
+    print(f"World.cast                : {n / t_world / 1e6:8.2f} Mrays/s  ({t_world * 1e3:7.1f} ms)")
+    ratio = t_raw / t_world
+    print(f"ratio World.cast / raw    : {ratio:8.3f}  (target >= 0.8: {'ok' if ratio >= 0.8 else 'BELOW'})")
+    print(f"ratio World.cast / raw+pack: {t_pack / t_world:7.3f}")
+
+
+if __name__ == "__main__":
+    main()
