@@ -91,6 +91,8 @@ class IrTriangulationSpec(IrSpec):
         if any(b <= a for a, b in zip(d, d[1:])):
             raise ValueError("the distance column must be strictly increasing")
         peak = int(np.argmax(v))
+        if peak == len(v) - 1:
+            raise ValueError("the voltage must peak before the last row (the reading inverts the falling branch)")
         if any(b >= a for a, b in zip(v[peak:], v[peak + 1:])):
             raise ValueError("the voltage must fall strictly after its peak (the branch the reading inverts)")
         return rows

@@ -19,14 +19,14 @@ Rules (each has a test in tests/test_laser.py):
 """
 from __future__ import annotations
 
+import math
 from typing import Optional
 
 import numpy as np
 from pydantic import Field, model_validator
 
 from ..config import PositiveFloat, Probability, deg
-from ..geometry import planar_pose_to_se3, wrap_angle
-from ..robots.base import se2_exp_step
+from ..geometry import wrap_angle
 from .base import MeasurementModel, RayRequest, RaySensor, register_sensor
 from .range_model import BeamRangeModel, ExpectedRange
 from .ranging import RangeNoise, RangeSpec, planar_directions
@@ -61,11 +61,25 @@ class LaserSpec(RangeSpec):
         return wrap_angle(a) if full else a
 
 
+def arc_poses(pose, twist, dts: np.ndarray) -> np.ndarray:
+    """(n, 3) poses reached from ``pose`` by moving with a constant body twist for each of ``dts``
+    (the SE(2) exponential, vectorized form of :func:`wmr_sense.robots.base.se2_exp_step`)."""
+    vx, vy, omega = (float(c) for c in twist)
+    th = omega * np.asarray(dts, dtype=float)
+    small = np.abs(th) < 1e-6
+    ths = np.where(small, 1.0, th)
+    s = np.where(small, 1.0 - th ** 2 / 6.0, np.sin(ths) / ths)
+    c = np.where(small, 0.5 * th - th ** 3 / 24.0, (1.0 - np.cos(ths)) / ths)
+    lx, ly = (s * vx - c * vy) * dts, (c * vx + s * vy) * dts
+    cp, sp = math.cos(pose[2]), math.sin(pose[2])
+    return np.stack([pose[0] + cp * lx - sp * ly, pose[1] + sp * lx + cp * ly, pose[2] + th], axis=1)
+
+
 def poses_at(truth, times: np.ndarray) -> np.ndarray:
     """(n, 3) planar poses at earlier ``times``: the truth history if any, else the constant-twist
     arc back from the current pose."""
     if truth.history is None:
-        return np.array([se2_exp_step(truth.pose, truth.twist, float(t - truth.t)) for t in times])
+        return arc_poses(truth.pose, truth.twist, times - truth.t)
     knots = np.linspace(times.min(), times.max(), min(len(times), HISTORY_KNOTS))
     kp = np.array([truth.history(float(t)).pose for t in knots])
     yaw = np.unwrap(kp[:, 2])
@@ -101,11 +115,16 @@ class LaserScanner(RaySensor):
     def ray_request(self, truth, rng):
         k = len(self._offsets)
         if self._beam_dt > 0.0:
-            poses = poses_at(truth, self.beam_times(truth.t))
-            tfs = np.array([planar_pose_to_se3(*p) @ self.mount_tf for p in poses])      # (n, 4, 4)
-            tfs = np.repeat(tfs, k, axis=0)
-            d = np.einsum("nij,nj->ni", tfs[:, :3, :3], self._dirs_s)
-            o = tfs[:, :3, 3]
+            poses = np.repeat(poses_at(truth, self.beam_times(truth.t)), k, axis=0)   # (n k, 3)
+            c, s = np.cos(poses[:, 2:3]), np.sin(poses[:, 2:3])
+            lever, dirs = self.mount_tf[:3, 3], self._dirs_s @ self.mount_tf[:3, :3].T
+
+            def yaw(v):
+                return np.concatenate([c * v[..., :1] - s * v[..., 1:2], s * v[..., :1] + c * v[..., 1:2],
+                                       np.broadcast_to(v[..., 2:3], c.shape)], axis=1)
+
+            d = yaw(dirs)
+            o = yaw(np.broadcast_to(lever, dirs.shape)) + np.concatenate([poses[:, :2], np.zeros((len(poses), 1))], 1)
         else:
             tf = self.sensor_tf(truth)
             d = self._dirs_s @ tf[:3, :3].T

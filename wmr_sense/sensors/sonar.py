@@ -196,9 +196,10 @@ def trace_echoes(world, beam: SonarBeam, sonar: np.ndarray, origin: np.ndarray, 
     d = np.asarray(direction, dtype=float)
     d = d / np.linalg.norm(d, axis=1, keepdims=True)
     out: list[Echoes] = []
+    dist = hits.distance
     for bounce in range(max_bounces + 1):
-        h = hits.hit
-        ids, path, mirror_gain, d = ids[h], path[h] + hits.distance[h], mirror_gain[h], d[h]
+        h = np.isfinite(dist)
+        ids, path, mirror_gain, d = ids[h], path[h] + dist[h], mirror_gain[h], d[h]
         p, nrm, mat, ent = hits.point[h], hits.normal[h], hits.material_id[h], hits.mesh_id[h]
         if len(ids) == 0:
             break
@@ -229,7 +230,7 @@ def trace_echoes(world, beam: SonarBeam, sonar: np.ndarray, origin: np.ndarray, 
         if bounce == max_bounces:
             break
         hits = world.cast(p + nrm * SURFACE_OFFSET_M, d, max(max_path_m - float(path.min()), 0.0))
-        hits.distance = np.where(path + hits.distance <= max_path_m, hits.distance, np.inf)
+        dist = np.where(path + hits.distance <= max_path_m, hits.distance, np.inf)
     return Echoes.concat(out)
 
 
@@ -284,9 +285,10 @@ class SonarCore:
         return value, valid, true_r, entity, kind
 
     def model_rays(self):
-        """Sensor-frame rays an estimator's expected range uses: the beam inside its 3 dB cone."""
-        inside = self.beam.off_axis <= self.beam.half_3db + 1e-12
-        return self.beam.directions[inside]
+        """Sensor-frame rays an estimator's expected range uses: the fan of the beam's 3 dB cone
+        in the transducer's x-y plane (the floor and ceiling, grazed by the 3-D cone, return too
+        weakly to count)."""
+        return cone_directions(self.beam.half_3db, self.beam.spacing, "fan")[0]
 
 
 def describe_echo(world, entity: int, kind: int, true_r: float, world_speed: float) -> dict:
