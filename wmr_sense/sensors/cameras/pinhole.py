@@ -66,7 +66,7 @@ class PinholeCamera:
             det = a * d - b * b
             x = x - (d * ex - b * ey) / det
             y = y - (a * ey - b * ex) / det
-            if max(np.abs(ex).max(initial=0.0), np.abs(ey).max(initial=0.0)) < 1e-15:
+            if max(np.abs(ex).max(initial=0.0), np.abs(ey).max(initial=0.0)) < 1e-14:
                 break
         return x, y
 
