@@ -182,4 +182,4 @@ class CarInvariantManifold(Controller):
             return steering_input(self.robot, 0.0 if parked else 10.0 * m * self.spec.k1, 0.0, st)
         u1, u2 = self.chained_input(x)
         v1, v2 = car_inputs(u1, u2, st[2], st[3], D)
-        return np.array([self.robot._drive_for(v1, float(st[3])), v2])
+        return np.array([v1, v2])

@@ -42,12 +42,12 @@ def measured_velocity(belief) -> tuple[float, float]:
 
 
 def steering_input(robot, v1: float, psi_cmd: float, state, horizon_s: float = 0.1) -> np.ndarray:
-    """Car-like input (drive speed, steering rate): reach ``psi_cmd`` (clipped to the steering-angle
-    limit) in ``horizon_s``, the rate clipped to its limit; the drive input gives rear speed v1."""
+    """Rear-drive car input (v1, psi'): reach ``psi_cmd`` (clipped to the steering-angle limit) in
+    ``horizon_s``, the rate clipped to its limit."""
     lim = robot.limits
     psi_cmd = float(np.clip(psi_cmd, -lim.steer_angle, lim.steer_angle))
     rate = float(np.clip((psi_cmd - state[3]) / horizon_s, -lim.steer_rate, lim.steer_rate))
-    return np.array([robot._drive_for(v1, float(state[3])), rate])
+    return np.array([v1, rate])
 
 
 class TorqueModel:
