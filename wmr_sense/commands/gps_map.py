@@ -1,0 +1,105 @@
+"""``wmr-sense gps-map WORLD --out map.png``: GPS fix availability and HDOP over the ground.
+
+Over a grid of antenna positions (``--height`` above the floor) the sky of ``--time`` seconds
+after the constellation epoch is ray-cast (the rules of the ``gps`` sensor, see
+:mod:`wmr_sense.sensors.gps`); points inside obstacles are left out.  Prints the fraction of the
+free ground with a fix and writes a two-panel PNG (fix / no fix, HDOP) with the world's walls.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..errors import ConfigError
+
+
+def register(sub) -> None:
+    p = sub.add_parser("gps-map", help="draw GPS fix availability and HDOP over a world's ground")
+    p.add_argument("world", help="shipped world name or path of a world file")
+    p.add_argument("--out", required=True, help="PNG file to write")
+    p.add_argument("--spacing", type=float, default=1.0, help="grid spacing (m), default 1")
+    p.add_argument("--height", type=float, default=0.5, help="antenna height (m), default 0.5")
+    p.add_argument("--time", type=float, default=0.0, help="seconds after the constellation epoch")
+    p.add_argument("--sensor", default="sensors/gps_standalone.yaml", help="gps sensor file (mask, min satellites)")
+    p.set_defaults(func=run)
+
+
+def availability_grid(world, spec, spacing: float, height: float, t: float):
+    """(xs, ys, n_visible, hdop, free): per grid point the visible satellite count, the HDOP
+    (NaN without a fix) and whether the point is outside every obstacle."""
+    from ..sensors.constellation import dop, sky
+    from ..sensors.gps import visible_satellites
+
+    lo, hi = world.bounds[0], world.bounds[1]
+    xs = np.arange(lo[0] + spacing / 2, hi[0], spacing)
+    ys = np.arange(lo[1] + spacing / 2, hi[1], spacing)
+    gx, gy = np.meshgrid(xs, ys)
+    pts = np.column_stack([gx.ravel(), gy.ravel(), np.full(gx.size, height)])
+    free = ~inside_obstacles(world, pts)
+    geo = world.spec.geodetic_origin
+    los = sky(spec.epoch_s + t, geo.lat_deg, geo.lon_deg, geo.alt_m)
+    n = np.zeros(len(pts), dtype=int)
+    hdop = np.full(len(pts), np.nan)
+    if not world.spec.indoor:
+        vis = np.zeros((len(pts), len(los)), dtype=bool)
+        for chunk in np.array_split(np.arange(len(pts)), max(1, len(pts) // 4000)):
+            vis[chunk] = visible_satellites(world, pts[chunk], los, math.radians(spec.elevation_mask_deg), spec.los_range_m)
+        n = vis.sum(1)
+        for i in np.flatnonzero(n >= spec.min_satellites):
+            hdop[i] = dop(los[vis[i]])["hdop"]
+    shape = gx.shape
+    return xs, ys, n.reshape(shape), hdop.reshape(shape), free.reshape(shape)
+
+
+def inside_obstacles(world, pts: np.ndarray) -> np.ndarray:
+    """A point is inside a closed obstacle when the first face a vertical ray meets, going up,
+    has its outward normal pointing up (the ray leaves the solid through it)."""
+    hits = world.cast(pts, np.tile([0.0, 0.0, 1.0], (len(pts), 1)), 1e4)
+    inside = np.zeros(len(pts), dtype=bool)
+    for k in np.flatnonzero(hits.hit):
+        entity = world.entities[int(hits.mesh_id[k])]
+        if entity.obstacle:
+            inside[k] = entity.mesh.face_normals[int(hits.primitive_id[k])][2] > 0.0
+    return inside
+
+
+def run(args) -> int:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from ..config import parse
+    from ..config import load_yaml, resolve_path
+    from ..sensors.gps import GpsSpec
+    from ..world import World
+
+    if not args.spacing > 0:
+        raise ConfigError("--spacing", "", "must be positive")
+    path = resolve_path(args.sensor)
+    spec = parse(GpsSpec, load_yaml(path), str(path))
+    world = World.load(args.world)
+    xs, ys, n, hdop, free = availability_grid(world, spec, args.spacing, args.height, args.time)
+    fix = np.isfinite(hdop)
+    frac = float(fix[free].mean()) if free.any() else 0.0
+    extent = [xs[0] - args.spacing / 2, xs[-1] + args.spacing / 2, ys[0] - args.spacing / 2, ys[-1] + args.spacing / 2]
+    fig, axes = plt.subplots(1, 2, figsize=(13, 6), constrained_layout=True)
+    avail = np.where(free, fix.astype(float), np.nan)
+    axes[0].imshow(avail, origin="lower", extent=extent, cmap="RdYlGn", vmin=0, vmax=1)
+    axes[0].set_title(f"{world.spec.name}: GPS fix (green) / none (red) - {100 * frac:.1f} % of free ground")
+    im = axes[1].imshow(np.where(free, hdop, np.nan), origin="lower", extent=extent, cmap="viridis_r",
+                        vmin=1, vmax=min(10, np.nanmax(hdop)) if fix.any() else 10)
+    axes[1].set_title(f"HDOP (t = {args.time:g} s, mask {spec.elevation_mask_deg:g} deg)")
+    fig.colorbar(im, ax=axes[1], shrink=0.8)
+    for ax in axes:
+        for seg in world.section(z=args.height + 0.5):
+            ax.plot(seg[:, 0], seg[:, 1], "k-", lw=0.8)
+        ax.set_xlabel("x east (m)")
+        ax.set_ylabel("y north (m)")
+        ax.set_aspect("equal")
+    fig.savefig(args.out, dpi=110)
+    plt.close(fig)
+    print(f"{world.spec.name}: GPS fix on {100 * frac:.1f} % of the free ground "
+          f"({int(free.sum())} points, spacing {args.spacing:g} m, t = {args.time:g} s); "
+          f"median HDOP {np.nanmedian(hdop[free & fix]) if (free & fix).any() else float('nan'):.2f}; wrote {args.out}")
+    return 0

@@ -1,0 +1,91 @@
+"""``wmr-sense sense SCENARIO --at X,Y,YAW_DEG [--sensor NAME] [--seed N] [--json]``: one reading
+of each mounted sensor (or the named one) with the robot standing still at that pose."""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+
+from ..config import deg
+from ..errors import ConfigError
+
+
+def register(sub) -> None:
+    p = sub.add_parser("sense", help="print one reading of each sensor of a scenario at a given pose")
+    p.add_argument("scenario")
+    p.add_argument("--at", required=True, metavar="X,Y,YAW", help="pose: x (m), y (m), yaw (deg)")
+    p.add_argument("--sensor", help="only this mounted sensor")
+    p.add_argument("--seed", type=int, default=None, help="run seed (default: the scenario's)")
+    p.add_argument("--json", action="store_true", help="one JSON object keyed by sensor name")
+    p.set_defaults(func=run)
+
+
+def parse_pose(text: str) -> tuple[float, float, float]:
+    try:
+        x, y, yaw = (float(v) for v in text.split(","))
+    except ValueError:
+        raise ConfigError("--at", "", f"expected X,Y,YAW (three numbers, yaw in degrees), got {text!r}") from None
+    if not all(np.isfinite([x, y, yaw])):
+        raise ConfigError("--at", "", "the pose must be finite")
+    return x, y, yaw
+
+
+def standing_truth(scenario, x: float, y: float, yaw_deg: float):
+    """The robot at rest at the pose: zero twist and wheel rates, wheel angles zero."""
+    from ..sensors.base import Truth
+
+    robot, world = scenario.robot, scenario.world
+    state = np.asarray(robot.initial_state(x, y, deg(yaw_deg)), dtype=float)
+    n_wheels = len(robot.wheel_names)
+    truth = Truth(0.0, state, np.zeros(3), np.zeros(n_wheels), np.zeros(n_wheels), robot)
+    truth.history = lambda t: truth
+    down = world.cast([x, y, 0.5], [[0.0, 0.0, -1.0]], 1.0)
+    truth.floor_material = int(down.material_id[0]) if down.hit[0] else None
+    return truth
+
+
+def readings(scenario, pose, only=None, seed=None) -> dict:
+    """{name: Measurement} for the scenario's sensors at ``pose`` (x, y, yaw_deg)."""
+    from ..rng import component_rng
+
+    names = list(scenario.sensors)
+    if only is not None:
+        if only not in scenario.sensors:
+            raise ConfigError(scenario.file, "sensors", f"no sensor named {only!r} (mounted: {', '.join(names)})")
+        names = [only]
+    seed = scenario.spec.seed if seed is None else seed
+    if seed < 0:
+        raise ConfigError("--seed", "", "must be a non-negative integer")
+    truth = standing_truth(scenario, *pose)
+    out = {}
+    for name in names:
+        sensor = scenario.sensors[name]
+        rng = component_rng(seed, "sensor/" + name)
+        sensor.reset(rng)
+        out[name] = sensor.measure(truth, scenario.world, rng)
+    return out
+
+
+def _short(value) -> str:
+    v = np.asarray(value, dtype=float)
+    if v.ndim == 0:
+        return f"{float(v):.6g}"
+    flat = v.ravel()
+    shown = ", ".join(f"{a:.6g}" for a in flat[:12])
+    more = f", ... ({flat.size} values)" if flat.size > 12 else ""
+    return f"[{shown}{more}]" if v.ndim == 1 else f"array{v.shape} [{shown}{more}]"
+
+
+def run(args) -> int:
+    from ..sim.scenario import load_scenario
+
+    pose = parse_pose(args.at)
+    scenario = load_scenario(args.scenario)
+    found = readings(scenario, pose, args.sensor, args.seed)
+    if args.json:
+        print(json.dumps({name: m.as_json() for name, m in found.items()}))
+        return 0
+    for name, m in found.items():
+        state = "valid" if m.valid else "INVALID"
+        print(f"{name}: {_short(m.value)} {m.unit} ({state}, t = {m.time_s:g} s)")
+    return 0
