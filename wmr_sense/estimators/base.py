@@ -52,6 +52,9 @@ class Estimator:
         """The dotted field path of ``name`` inside this estimator's config."""
         return f"{self.field}.{name}" if self.field else name
 
+    def reset(self, rng: np.random.Generator) -> None:
+        """Start of a run: the estimator's own random stream (particle filters draw from it)."""
+
     def predict(self, u: np.ndarray, dt: float, t: float) -> None:
         raise NotImplementedError
 

@@ -11,6 +11,7 @@ with the applied command, and ``update(m)`` with every delivered measurement.  W
 """
 from __future__ import annotations
 
+import inspect
 from dataclasses import dataclass
 from typing import Any, Literal, Optional, Union
 
@@ -90,6 +91,15 @@ class PoseFilterSpec(EstimatorSpec):
         return [UpdateEntry(sensor=u) if isinstance(u, str) else u for u in self.updates]
 
 
+def sensor_model(sensor, world):
+    """(model, on_map): the sensor's measurement model; range sensors build theirs on the world
+    map (``measurement_model(world)``), which does not change during a run and may be cached."""
+    fn = sensor.measurement_model
+    if "world" in inspect.signature(fn).parameters:
+        return (fn(world) if world is not None else None), True
+    return fn(), False
+
+
 def divergence_event(t: float, reason: str, **info) -> dict:
     """The event dict a divergence becomes (logged in summary.json events)."""
     return {"time_s": float(t), "kind": "divergence", "message": reason, **info}
@@ -122,6 +132,7 @@ class PoseFilter(Estimator):
         self._gyro_t: Optional[float] = None
         self._gyro_used = False
         self._ticks = TickOdometry()
+        self._map_models: dict = {}
 
     # ---------------------------------------------------------------- configuration
     def make_core(self, x0, P0):
@@ -135,6 +146,10 @@ class PoseFilter(Estimator):
             if name is not None and name not in self.sensors:
                 raise ConfigError(self.file, where, f"no mounted sensor named {name!r} "
                                   f"(mounted: {', '.join(sorted(self.sensors)) or 'none'})")
+        for where, name in named[2:]:
+            if getattr(self.sensors.get(name), "type_name", "") == "gyro":
+                raise ConfigError(self.file, where, f"{name!r} is a gyro: the pose state has no rate; "
+                                  "use it as prediction.gyro")
         for where, name in named[:2]:
             if name is not None and name in self.entries:
                 raise ConfigError(self.file, where, f"{name!r} drives the prediction; it cannot also be an update")
@@ -213,15 +228,27 @@ class PoseFilter(Estimator):
         model = self._model_for(m, entry)
         if model is None:
             return None
-        model, z = finite_rows(model, m.value)
+        model, z = self.prepare(model, m.value)
         if z.size == 0:
             return None
         return self.apply_update(m.sensor, z, model, m.time_s)
 
+    def prepare(self, model, value):
+        """The model and reading restricted to the finite components (beacons out of sight...)."""
+        return finite_rows(model, value)
+
     def _model_for(self, m, entry: UpdateEntry):
         sensor = self.sensors[m.sensor]
-        for_m = getattr(sensor, "measurement_model_for", None)
-        model = for_m(m) if for_m is not None else sensor.measurement_model()
+        if m.sensor in self._map_models:
+            model = self._map_models[m.sensor]
+        else:
+            for_m = getattr(sensor, "measurement_model_for", None)
+            if for_m is not None:
+                model = for_m(m)
+            else:
+                model, on_map = sensor_model(sensor, self.world)
+                if on_map:
+                    self._map_models[m.sensor] = model
         if model is None:
             return None
         return model if entry.r_scale == 1.0 else ScaledNoiseModel(model, entry.r_scale)

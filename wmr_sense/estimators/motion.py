@@ -100,3 +100,16 @@ class LinearMotion:
 
     def jacobians(self, x, u):
         return self.A, self.B
+
+
+def odometry_step_many(X, U) -> np.ndarray:
+    """:func:`odometry_step` for (M, 3) poses and (M, 3) increments at once (particle filters)."""
+    X = np.asarray(X, dtype=float)
+    U = np.asarray(U, dtype=float)
+    m = X[:, 2] + 0.5 * U[:, 2]
+    c, s = np.cos(m), np.sin(m)
+    out = X.copy()
+    out[:, 0] += c * U[:, 0] - s * U[:, 1]
+    out[:, 1] += s * U[:, 0] + c * U[:, 1]
+    out[:, 2] = wrap_angle(X[:, 2] + U[:, 2])
+    return out
