@@ -86,3 +86,17 @@ def test_load_yaml_errors(tmp_path):
     lst.write_text("- 1\n- 2\n")
     with pytest.raises(ConfigError, match="mapping"):
         load_yaml(lst)
+
+
+class _Scaled(StrictModel):
+    scale: PositiveFloat | tuple[PositiveFloat, PositiveFloat] = 1.0
+    table: dict[str, PositiveFloat] = {}
+
+
+def test_field_paths_drop_pydantic_tags():
+    with pytest.raises(ConfigError) as e:
+        parse(_Scaled, {"scale": -1.0}, "f.yaml", prefix="meshes[0]")
+    assert e.value.field == "meshes[0].scale"
+    with pytest.raises(ConfigError) as e:
+        parse(_Scaled, {"table": {"a": 1.0, "b": -2.0}}, "f.yaml")
+    assert e.value.field == "table.b"

@@ -54,6 +54,27 @@ def load_yaml(path: str | Path) -> dict[str, Any]:
     return data
 
 
+def _real_loc(loc: tuple, data: Any) -> tuple:
+    """Keep the parts of a pydantic error location that are keys or indices of the data;
+    drop the validator tags pydantic adds for unions and constrained types."""
+    if data is None:
+        return tuple(x for x in loc if not (isinstance(x, str) and ("[" in x or "-" in x)))
+    out, node = [], data
+    for item in loc:
+        if isinstance(node, dict) and item in node:
+            out.append(item)
+            node = node[item]
+        elif isinstance(node, (list, tuple)) and isinstance(item, int) and 0 <= item < len(node):
+            out.append(item)
+            node = node[item]
+        elif not isinstance(node, (dict, list, tuple)) or (isinstance(item, str) and ("[" in item or "-" in item)):
+            continue
+        else:
+            out.append(item)   # a missing key: name it
+            node = None
+    return tuple(out)
+
+
 def _loc_to_field(loc: tuple, prefix: str) -> str:
     parts = [prefix] if prefix else []
     for item in loc:
@@ -79,11 +100,11 @@ def _describe(err: dict) -> str:
     return msg
 
 
-def validation_problems(exc: ValidationError, file: str, prefix: str = "") -> list[ConfigError]:
+def validation_problems(exc: ValidationError, file: str, prefix: str = "", data: Any = None) -> list[ConfigError]:
     """Every error of a pydantic ValidationError as ConfigErrors naming file and field."""
     problems = []
     for err in exc.errors():
-        loc = tuple(x for x in err.get("loc", ()) if not (isinstance(x, str) and x.startswith("function-")))
+        loc = _real_loc(tuple(err.get("loc", ())), data)
         problems.append(ConfigError(file, _loc_to_field(loc, prefix), _describe(err)))
     return problems
 
@@ -93,7 +114,7 @@ def parse(model: type[M], data: Any, file: str | Path, prefix: str = "") -> M:
     try:
         return model.model_validate(data)
     except ValidationError as exc:
-        problems = validation_problems(exc, str(file), prefix)
+        problems = validation_problems(exc, str(file), prefix, data)
         first = problems[0]
         first.problems = problems  # type: ignore[attr-defined]
         raise first from None

@@ -67,6 +67,7 @@ def make_controller(data: dict, robot: Any, file: str, field: str = "controller"
     """Build the controller a scenario names (``type``), checking that it fits the drive."""
     _import_controller_modules()
     kind = data.get("type") if isinstance(data, dict) else None
+    kind = kind if isinstance(kind, str) else None
     if kind not in CONTROLLER_TYPES:
         raise ConfigError(file, f"{field}.type",
                           f"unknown controller type {kind!r} (allowed: {', '.join(sorted(CONTROLLER_TYPES))})")

@@ -330,6 +330,7 @@ REFERENCE_TYPES: dict[str, tuple[type[StrictModel], type[Reference]]] = {
 def make_reference(data: dict, file: str, field: str = "reference") -> Reference:
     """Build a reference from its mapping (``type`` picks the kind)."""
     kind = data.get("type") if isinstance(data, dict) else None
+    kind = kind if isinstance(kind, str) else None
     if kind not in REFERENCE_TYPES:
         raise ConfigError(file, f"{field}.type",
                           f"unknown reference type {kind!r} (allowed: {', '.join(sorted(REFERENCE_TYPES))})")

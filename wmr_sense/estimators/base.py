@@ -88,6 +88,7 @@ def make_estimator(data: dict, robot, sensors: dict, world, initial: Belief, fil
                    field: str = "estimator") -> Estimator:
     _import_estimator_modules()
     kind = data.get("type") if isinstance(data, dict) else None
+    kind = kind if isinstance(kind, str) else None
     if not isinstance(kind, str) or kind not in ESTIMATOR_TYPES:
         raise ConfigError(file, f"{field}.type",
                           f"unknown estimator type {kind!r} (allowed: {', '.join(sorted(ESTIMATOR_TYPES))})")
