@@ -101,3 +101,8 @@ def test_range_noise_statistics():
     e = np.array(errs).ravel()
     assert np.std(e) == pytest.approx(0.02, rel=0.05) and abs(e.mean()) < 4.5 * 0.02 / math.sqrt(e.size)
     assert s.measurement_model().R() == pytest.approx(0.02 ** 2 * np.eye(21))
+
+
+def test_dropout_in_the_noise_chain_gives_nan_and_all_lost_is_invalid():
+    _, m = measure({"type": "beacon_ranger", "noise": [{"type": "dropout", "probability": 1.0}]}, (*HALL, 0.0), OFFICE)
+    assert not m.valid and all(math.isnan(v) for v in m.value)

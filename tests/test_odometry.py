@@ -190,3 +190,35 @@ def test_odometry_covariance_grows_along_the_path():
     leg = int(math.ceil(L_SIDE / V * HZ))
     assert covs[leg, 0, 0] >= est.spec.noise.slip_sigma_m_per_sqrt_m ** 2 * L_SIDE
     assert np.trace(covs[-1]) > np.trace(covs[leg])
+
+
+@pytest.mark.parametrize("name, u, psi, opts", [
+    ("pioneer", [0.4, 0.3], None, {}),
+    ("car", [1.0, 0.0], 0.3, {}),
+    ("car", [1.0, 0.0], 0.3, {"use_steering": True}),
+    ("car_front", [1.0, 0.0], -0.25, {}),
+    ("tricycle", [8.0, 0.0], 0.4, {}),
+    ("omni3", [0.2, -0.1, 0.5], None, {}),
+    ("mecanum", [0.3, 0.2, -0.4], None, {}),
+])
+def test_odometry_estimator_follows_every_drive(name, u, psi, opts):
+    """Wheel angles from the robot model's own kinematics, through 20000-line encoders and the
+    estimator, reproduce the model's true pose after 3 s (ticks + midpoint rule: < 5 mm)."""
+    rob = robot(name)
+    state = rob.initial_state(1.0, -2.0, 0.5)
+    if psi is not None:
+        state[3] = psi
+    enc = sensor({"type": "wheel_encoders", "lines_per_rev": 20000, "steer_resolution_deg": 1e-4}, name="enc")
+    g = np.random.default_rng(0)
+    enc.reset(g)
+    spec = parse(OdometrySpec, {"type": "odometry", **opts}, "<test>")
+    est = Odometry(spec, rob, {"enc": enc}, None, Belief(0.0, state.copy()))
+    angles, dt = np.zeros(len(rob.wheel_names)), 0.01
+    est.update(enc.measure(truth(t=0.0, wheel_angles=angles, rob=rob, state=state), None, g))
+    for k in range(1, 301):
+        angles = angles + rob.wheel_speeds(rob.input_to_twist(u, state)) * dt
+        state = rob.step(state, u, dt)
+        est.update(enc.measure(truth(t=k * dt, wheel_angles=angles, rob=rob, state=state), None, g))
+    pose = est.belief(0).state
+    assert np.hypot(*(pose[:2] - state[:2])) < 5e-3
+    assert abs(math.remainder(pose[2] - state[2], 2 * math.pi)) < 2e-3
