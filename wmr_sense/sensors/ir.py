@@ -29,7 +29,7 @@ from ..config import Finite, NonNegFloat, PositiveFloat
 from .base import MeasurementModel, RayRequest, RaySensor, register_sensor
 from .noise import LookupTable, LookupTableSpec
 from .range_model import BeamRangeModel, ExpectedRange
-from .ranging import RangeNoise, RangeSpec
+from .ranging import RangeNoise, RangeSpec, material_table
 
 SPEED_OF_LIGHT_M_S = 299_792_458.0
 _AXIS = np.array([[1.0, 0.0, 0.0]])
@@ -42,7 +42,8 @@ def reflection_factor(reflectance, roughness):
 
 def return_amplitude(world, hits, directions) -> np.ndarray:
     """A = f cos(psi) / D^2 (D in metres) per ray; 0 on a miss."""
-    f = np.array([reflection_factor(m.ir.reflectance, m.ir.roughness) for m in world.materials])
+    f = material_table(world, "ir", lambda w: np.array([reflection_factor(m.ir.reflectance, m.ir.roughness)
+                                                         for m in w.materials]))
     d = directions / np.linalg.norm(directions, axis=1, keepdims=True)
     cos_i = np.clip(-np.einsum("ij,ij->i", d, hits.normal), 0.0, 1.0)
     dist = np.where(hits.hit, hits.distance, 1.0)

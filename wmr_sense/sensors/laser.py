@@ -29,7 +29,7 @@ from ..config import PositiveFloat, Probability, deg
 from ..geometry import wrap_angle
 from .base import MeasurementModel, RayRequest, RaySensor, register_sensor
 from .range_model import BeamRangeModel, ExpectedRange
-from .ranging import RangeNoise, RangeSpec, planar_directions
+from .ranging import RangeNoise, RangeSpec, material_table, planar_directions
 
 #: Motion distortion: the truth history is sampled at most this many times per scan.
 HISTORY_KNOTS = 64
@@ -133,7 +133,7 @@ class LaserScanner(RaySensor):
 
     def from_hits(self, request, hits, truth, world, rng):
         k = len(self._offsets)
-        rho = np.array([m.laser.reflectivity for m in world.materials])
+        rho = material_table(world, "laser", lambda w: np.array([m.laser.reflectivity for m in w.materials]))
         dist = hits.distance.reshape(self.n_beams, k)
         d = request.directions / np.linalg.norm(request.directions, axis=1, keepdims=True)
         cos_i = np.clip(-np.einsum("ij,ij->i", d, hits.normal), 0.0, 1.0).reshape(self.n_beams, k)

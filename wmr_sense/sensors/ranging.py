@@ -9,6 +9,8 @@ library is applied in its order (e.g. white, quantization).
 """
 from __future__ import annotations
 
+import weakref
+
 import numpy as np
 from pydantic import model_validator
 
@@ -64,6 +66,17 @@ class RangeNoise:
         return (self.spec.sigma_fraction * r) ** 2 + self.chain.variance()
 
 
+_TABLES: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+
+
+def material_table(world, key: str, build):
+    """Per-material arrays derived once per world (``build(world)``), cached while the world lives."""
+    per_world = _TABLES.setdefault(world, {})
+    if key not in per_world:
+        per_world[key] = build(world)
+    return per_world[key]
+
+
 def rays_in_world(sensor_tf: np.ndarray, directions_s: np.ndarray):
     """Origins (N, 3) and directions (N, 3) in the world of rays leaving the sensor frame's
     origin along ``directions_s`` (sensor frame)."""
@@ -94,4 +107,4 @@ def sensor_points(sensor_tf: np.ndarray, directions_s: np.ndarray, ranges: np.nd
 
 
 __all__ = ["RangeSpec", "RangeNoise", "rays_in_world", "planar_directions", "visible", "sensor_points",
-           "SURFACE_OFFSET_M"]
+           "SURFACE_OFFSET_M", "material_table"]

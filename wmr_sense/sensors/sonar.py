@@ -33,7 +33,8 @@ from scipy.special import j1
 from ..config import PositiveFloat, deg
 from .base import MeasurementModel, RayRequest, RaySensor, register_sensor
 from .range_model import BeamRangeModel, ExpectedRange
-from .ranging import SURFACE_OFFSET_M, RangeNoise, RangeSpec, planar_directions, rays_in_world, visible
+from .ranging import (SURFACE_OFFSET_M, RangeNoise, RangeSpec, material_table, planar_directions, rays_in_world,
+                      visible)
 
 GAMMA_AIR = 1.4            # ratio of specific heats of dry air
 R_AIR_J_KG_K = 287.05      # specific gas constant of dry air, J/(kg K)
@@ -175,12 +176,16 @@ class Echoes:
                      for f in ("sonar", "range_m", "energy", "entity", "kind")))
 
 
-def sonar_surface_table(world):
-    """Per material: specular flag, cos(critical angle), reflectivity."""
+def _sonar_table(world):
     mats = [m.sonar for m in world.materials]
     return (np.array([m.surface == "specular" for m in mats]),
             np.cos(np.radians([m.critical_angle_deg for m in mats])),
             np.array([m.reflectivity for m in mats]))
+
+
+def sonar_surface_table(world):
+    """Per material: specular flag, cos(critical angle), reflectivity."""
+    return material_table(world, "sonar", _sonar_table)
 
 
 def trace_echoes(world, beam: SonarBeam, sonar: np.ndarray, origin: np.ndarray, axis: np.ndarray,

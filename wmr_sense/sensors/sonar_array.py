@@ -92,20 +92,23 @@ def crosstalk_echoes(world, beam: SonarBeam, sonar, origin, axis_of, origin_of, 
     la = np.linalg.norm(av, axis=1)
     a = av / la[:, None]
     out = []
+    cos_edge = math.cos(beam.half_extent)
     for rx in group:
-        s = tx != rx
-        bv = origin_of[rx] - p[s]
+        bv = origin_of[rx] - p
         lb = np.linalg.norm(bv, axis=1)
         b = bv / lb[:, None]
-        ca, cb = np.einsum("ij,ij->i", nrm[s], a[s]), np.einsum("ij,ij->i", nrm[s], b)
-        half = a[s] + b
+        cos_rx = -(b @ axis_of[rx])
+        s = np.flatnonzero((tx != rx) & (cos_rx >= cos_edge))       # from another ping, inside rx's lobe
+        if len(s) == 0:
+            continue
+        ca, cb = np.einsum("ij,ij->i", nrm[s], a[s]), np.einsum("ij,ij->i", nrm[s], b[s])
+        half = a[s] + b[s]
         cos_h = np.einsum("ij,ij->i", nrm[s], half) / np.maximum(np.linalg.norm(half, axis=1), 1e-12)
         m = mat[s]
         g = np.where(specular[m], rho[m] * (cos_h >= cos_crit[m]), rho[m] * np.clip(ca, 0, None) * np.clip(cb, 0, None))
         g = g * ((ca > 0) & (cb > 0))
-        rx_w = beam.receive_weight(-(b @ axis_of[rx]))
-        r = 0.5 * (la[s] + lb)
-        e = w[s] * rx_w * g / r ** 2
+        r = 0.5 * (la[s] + lb[s])
+        e = w[s] * beam.receive_weight(cos_rx[s]) * g / r ** 2
         keep = e >= threshold
         if np.any(keep):
             keep[keep] = visible(world, np.broadcast_to(origin_of[rx], (int(keep.sum()), 3)),
