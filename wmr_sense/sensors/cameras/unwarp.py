@@ -81,8 +81,12 @@ class Unwarper:
         return cls.for_directions(camera, perspective_directions(width, height, focal_from_fov(width, fov), pan, tilt))
 
     @classmethod
-    def panorama(cls, camera, width: int, height: int | None = None) -> "Unwarper":
+    def panorama(cls, camera, width: int, height: int | None = None,
+                 elevation_min: float = np.radians(-50.0)) -> "Unwarper":
+        """The camera's whole azimuth, from ``elevation_min`` (a cylinder cannot reach the
+        nadir; default -50 deg, or the camera's lowest elevation if higher) up to its rim."""
         lo, hi = elevation_range(camera)
+        lo = max(lo, elevation_min)
         height = panorama_height(width, lo, hi) if height is None else height
         return cls.for_directions(camera, panorama_directions(width, height, lo, hi))
 
