@@ -1,4 +1,4 @@
-"""``wmr-sense sense SCENARIO --at X,Y,YAW_DEG [--sensor NAME] [--seed N] [--json]``: one reading
+"""``wmr-sense sense SCENARIO --at X,Y,YAW_DEG [--sensor NAME] [--seed N] [--json] [--plot PNG]``: one reading
 of each mounted sensor (or the named one) with the robot standing still at that pose."""
 from __future__ import annotations
 
@@ -17,6 +17,7 @@ def register(sub) -> None:
     p.add_argument("--sensor", help="only this mounted sensor")
     p.add_argument("--seed", type=int, default=None, help="run seed (default: the scenario's)")
     p.add_argument("--json", action="store_true", help="one JSON object keyed by sensor name")
+    p.add_argument("--plot", metavar="PNG", help="also draw the world from above with every ray and reading")
     p.set_defaults(func=run)
 
 
@@ -82,6 +83,9 @@ def run(args) -> int:
     pose = parse_pose(args.at)
     scenario = load_scenario(args.scenario)
     found = readings(scenario, pose, args.sensor, args.seed)
+    if args.plot:
+        from ..viz.range_plot import plot_scenario_sensing
+        plot_scenario_sensing(args.plot, scenario, pose, args.sensor, args.seed)
     if args.json:
         print(json.dumps({name: m.as_json() for name, m in found.items()}))
         return 0

@@ -125,7 +125,7 @@ class _IrRanger(RaySensor):
 
     def reading_points(self, measurement, truth) -> np.ndarray:
         tf = self.sensor_tf(truth)
-        return (tf[:3, 3] + tf[:3, 0] * float(measurement.value))[None, :]
+        return (tf[:3, 3] + tf[:3, 0] * float(measurement.value))[None, :] if measurement.valid else np.zeros((0, 3))
 
     def measurement_model(self, world=None) -> Optional[MeasurementModel]:
         if world is None:

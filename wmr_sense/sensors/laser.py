@@ -145,9 +145,8 @@ class LaserScanner(RaySensor):
         r = dist[:, 0]
         detected = seen[:, 0]
         if k > 1:
-            finite = np.where(seen, dist, np.nan)
-            spread = np.nanmax(finite, axis=1) - np.nanmin(finite, axis=1)
-            mixed = seen.any(axis=1) & (np.nan_to_num(spread) > self.spec.mixed_pixel_threshold_m)
+            spread = np.where(seen, dist, -np.inf).max(axis=1) - np.where(seen, dist, np.inf).min(axis=1)
+            mixed = seen.any(axis=1) & (spread > self.spec.mixed_pixel_threshold_m)
             w = np.where(seen, refl * cos_i / np.where(seen, dist, 1.0) ** 2, 0.0)
             mean = (w * np.where(seen, dist, 0.0)).sum(axis=1) / np.maximum(w.sum(axis=1), 1e-300)
             r = np.where(mixed, mean, r)

@@ -331,9 +331,9 @@ class Sonar(RaySensor):
         return float(value[0]), bool(valid[0]), extra
 
     def reading_points(self, measurement, truth) -> np.ndarray:
-        """World point of the reading along the axis (for plots)."""
+        """World point of a valid reading along the axis (for plots)."""
         tf = self.sensor_tf(truth)
-        return (tf[:3, 3] + tf[:3, 0] * float(measurement.value))[None, :]
+        return (tf[:3, 3] + tf[:3, 0] * float(measurement.value))[None, :] if measurement.valid else np.zeros((0, 3))
 
     def measurement_model(self, world=None) -> Optional[MeasurementModel]:
         if world is None:

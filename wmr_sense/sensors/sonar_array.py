@@ -171,7 +171,10 @@ class SonarArray(RaySensor):
     def reading_points(self, measurement, truth) -> np.ndarray:
         base = self.sensor_tf(truth)
         pts = []
+        valid = measurement.extra.get("valid", np.zeros(self.n, dtype=bool))
         for i in measurement.extra.get("fired", []):
+            if not valid[i]:
+                continue
             tf = base @ self.transducer_tfs[i]
             pts.append(tf[:3, 3] + tf[:3, 0] * float(measurement.value[i]))
         return np.array(pts).reshape(-1, 3)

@@ -23,15 +23,17 @@ MAX_RAYS_DRAWN = 4000
 
 
 def sense_rays(sensor: RaySensor, truth, world, rng):
-    """(segments (N, 2, 2), hit mask (N,), measurement) of one ray sensor's reading."""
+    """(segments (N, 2, 2), hit mask (N,), measurement) of one ray sensor's reading; rays are
+    drawn to their hit or to the sensor's maximum range."""
     req = sensor.ray_request(truth, rng)
     hits = world.cast(req.origins, req.directions, req.max_range)
     m = sensor.finish(req, hits, truth, world, rng)
     o = np.broadcast_to(req.origins, req.directions.shape)
     d = req.directions / np.linalg.norm(req.directions, axis=1, keepdims=True)
-    reach = np.where(hits.hit, hits.distance, min(float(req.max_range), _scene_size(world)))
-    end = o + d * reach[:, None]
-    return np.stack([o[:, :2], end[:, :2]], axis=1), hits.hit, m
+    limit = min(float(req.max_range), float(getattr(sensor.spec, "max_range_m", np.inf)), _scene_size(world))
+    seen = hits.hit & (hits.distance <= limit)
+    end = o + d * np.where(seen, hits.distance, limit)[:, None]
+    return np.stack([o[:, :2], end[:, :2]], axis=1), seen, m
 
 
 def _scene_size(world) -> float:
@@ -80,4 +82,26 @@ def plot_range_sensing(path: str | Path, world, truth, sensors: dict, rngs: dict
     return path
 
 
-__all__ = ["plot_range_sensing", "sense_rays"]
+
+
+def plot_scenario_sensing(path: str | Path, scenario, pose, only=None, seed=None) -> Path:
+    """``wmr-sense sense ... --plot``: the scenario's sensors (or ``only``) at ``pose`` (x, y, yaw_deg),
+    each reset on its own run stream exactly as the printed readings were taken."""
+    from ..commands.sense import standing_truth
+    from ..errors import ConfigError
+    from ..rng import component_rng
+
+    names = [only] if only is not None else list(scenario.sensors)
+    seed = scenario.spec.seed if seed is None else seed
+    rngs = {}
+    for name in names:
+        rngs[name] = component_rng(seed, "sensor/" + name)
+        scenario.sensors[name].reset(rngs[name])
+    truth = standing_truth(scenario, *pose)
+    try:
+        return plot_range_sensing(path, scenario.world, truth, {n: scenario.sensors[n] for n in names}, rngs)
+    except OSError as exc:
+        raise ConfigError("--plot", "", f"cannot write '{path}': {exc.strerror or exc}") from None
+
+
+__all__ = ["plot_range_sensing", "plot_scenario_sensing", "sense_rays"]
