@@ -161,12 +161,12 @@ def test_chain_order_and_same_seed_bit_identical():
 
 
 @pytest.mark.parametrize("spec, field", [
-    ({"type": "white", "sigma": -0.1}, "noise[0].white.sigma"),
-    ({"type": "gauss_markov", "sigma": 0.1, "tau_s": 0.0}, "noise[0].gauss_markov.tau_s"),
-    ({"type": "quantization", "resolution": 0.0}, "noise[0].quantization.resolution"),
-    ({"type": "dropout", "probability": 1.5}, "noise[0].dropout.probability"),
-    ({"type": "saturation", "min": 1.0, "max": 0.0}, "noise[0].saturation"),
-    ({"type": "white", "sigma": 0.1, "sigma_m": 0.1}, "noise[0].white.sigma_m"),
+    ({"type": "white", "sigma": -0.1}, "noise[0].sigma"),
+    ({"type": "gauss_markov", "sigma": 0.1, "tau_s": 0.0}, "noise[0].tau_s"),
+    ({"type": "quantization", "resolution": 0.0}, "noise[0].resolution"),
+    ({"type": "dropout", "probability": 1.5}, "noise[0].probability"),
+    ({"type": "saturation", "min": 1.0, "max": 0.0}, "noise[0]"),
+    ({"type": "white", "sigma": 0.1, "sigma_m": 0.1}, "noise[0].sigma_m"),
     ({"type": "pink", "sigma": 0.1}, "noise[0].type"),
 ])
 def test_bad_noise_specs_name_file_and_field(spec, field):

@@ -20,7 +20,7 @@ from collections import deque
 from typing import Annotated, Any, ClassVar, Literal, Optional, Sequence, Union
 
 import numpy as np
-from pydantic import Field, TypeAdapter, ValidationError, field_validator, model_validator
+from pydantic import Discriminator, Field, Tag, TypeAdapter, ValidationError, field_validator, model_validator
 
 from ..config import Finite, NonNegFloat, PositiveFloat, Probability, StrictModel, validation_problems
 from ..errors import ConfigError
@@ -115,9 +115,21 @@ class LatencySpec(StrictModel):
     delay_s: NonNegFloat
 
 
-NoiseSpec = Annotated[Union[WhiteSpec, BiasSpec, GaussMarkovSpec, RandomWalkSpec, ScaleFactorSpec,
-                            QuantizationSpec, SaturationSpec, DropoutSpec, OutlierSpec, LookupTableSpec,
-                            LatencySpec], Field(discriminator="type")]
+_SPECS = (WhiteSpec, BiasSpec, GaussMarkovSpec, RandomWalkSpec, ScaleFactorSpec, QuantizationSpec, SaturationSpec,
+          DropoutSpec, OutlierSpec, LookupTableSpec, LatencySpec)
+_TYPE_NAMES = sorted(m.model_fields["type"].annotation.__args__[0] for m in _SPECS)
+
+
+def _noise_tag(v) -> str:
+    """The union member for a piece (dict or model); the ``noise-`` prefix keeps the tag out of
+    error field paths (config drops location parts that hold a '-')."""
+    return f"noise-{v.get('type') if isinstance(v, dict) else getattr(v, 'type', None)}"
+
+
+NoiseSpec = Annotated[
+    Union[tuple(Annotated[m, Tag(f"noise-{m.model_fields['type'].annotation.__args__[0]}")] for m in _SPECS)],
+    Discriminator(_noise_tag, custom_error_type="noise_type",
+                  custom_error_message=f"unknown noise type (allowed: {', '.join(_TYPE_NAMES)})")]
 NoiseList = list[NoiseSpec]
 """The type of a sensor spec's ``noise:`` field."""
 
@@ -339,7 +351,7 @@ def make_noise(specs: Optional[Sequence[Any]], file: str = "<noise>", field: str
         try:
             specs = _LIST_ADAPTER.validate_python(specs)
         except ValidationError as exc:
-            problems = validation_problems(exc, file, field)
+            problems = validation_problems(exc, file, field, specs)
             raise problems[0] from None
     return NoiseChain([make_piece(s, shape) for s in specs])
 
