@@ -71,9 +71,19 @@ class TorqueModel:
         """(5.69)/(5.71): tau = E^-1 (D a + C v) for the wanted (v', omega') = ``accel``, then
         the plant's input (torques, or motor voltages)."""
         D, C, E = self.matrices(state)
-        tau = np.linalg.solve(E, D @ np.asarray(accel, dtype=float) + C @ np.asarray(state[3:5], dtype=float))
-        return self.robot.torque_to_input(tau, state)
+        return self.generalized_input(D @ np.asarray(accel, dtype=float) + C @ np.asarray(state[3:5], dtype=float),
+                                      state)
+
+    def generalized_input(self, tau_ab, state) -> np.ndarray:
+        """(5.49a,b) inverted: the plant input giving (tau_a, tau_b) = E (tau_r, tau_l)."""
+        return self.robot.torque_to_input(np.linalg.solve(self.matrices(state)[2], np.asarray(tau_ab, dtype=float)),
+                                          state)
 
     def force_input(self, force: float, torque: float, state) -> np.ndarray:
         """The plant input that applies push force F and yaw torque N (the inputs of (6.85))."""
         return self.input_for([force / self.m, torque / self.I], state)
+
+
+def sat(x, width: float):
+    """(7.17) saturation sat(x / width) in [-1, 1]; ``width`` = 0 gives sgn(x)."""
+    return np.sign(x) if width == 0.0 else np.clip(np.asarray(x, dtype=float) / width, -1.0, 1.0)

@@ -1,0 +1,162 @@
+"""Adaptive and robust tracking on the dynamic diff drive: C17 MRAC (T1), C17b adaptive
+backstepping (T2), C19/C20 sliding mode with boundary layer, C21 Lyapunov robust (T3)."""
+import numpy as np
+import pytest
+
+from control_helpers import build, dynamic_diff_drive, simulate
+from wmr_sense.control.sliding_mode import desired_frame_error, polar_state
+
+CIRCLE = {"type": "circle", "center": [0.0, 0.0], "radius_m": 1.0, "speed_m_s": 0.5}
+LINE45 = {"type": "line", "start": [0.0, 0.0], "heading_deg": 45.0, "speed_m_s": 0.5 * np.sqrt(2)}
+
+
+def reaching_time(run, ref, tol=0.05):
+    """Last time the position error exceeds ``tol``."""
+    e = np.array([np.hypot(*(x[:2] - ref.sample(t).pose[:2])) for t, x in zip(run.t, run.x)])
+    bad = np.nonzero(e > tol)[0]
+    return run.t[bad[-1]] if len(bad) else 0.0, e
+
+
+def test_t1_mrac_estimates_move_to_the_true_mass_and_inertia():
+    rob = dynamic_diff_drive(mass_kg=1.0, inertia_kg_m2=0.5)
+    ctl, ref = build({"type": "mrac", "mass0_kg": 4.0, "inertia0_kg_m2": 2.0}, rob, CIRCLE)
+    run = simulate(ctl, rob, ref, [0.0, 0.0, 0.0, 0.0, 0.0], 10.0, 0.005)
+    assert ctl.theta[0] == pytest.approx(1.0, abs=0.1) and ctl.theta[2] == pytest.approx(0.5, abs=0.1)
+    t_adapt, e = reaching_time(run, ref)
+    fixed, _ = build({"type": "mrac", "mass0_kg": 4.0, "inertia0_kg_m2": 2.0, "adapt": False}, rob, CIRCLE)
+    t_fixed, _ = reaching_time(simulate(fixed, rob, ref, [0.0] * 5, 10.0, 0.005), ref)
+    assert t_adapt < t_fixed and e[-1] < 0.03
+
+
+@pytest.mark.parametrize("case", ["line", "circle"])
+def test_t2_adaptive_backstepping_reaching_times(case):
+    """Book: line 2 s ("initially moves backward"), circle 1.5 s ("moves immediately toward the
+    circle"); K1..K3 are not given, K = (3, 5, 2) chosen; the notes' tolerance is +-30-50 %."""
+    rob = dynamic_diff_drive(mass_kg=20.0, inertia_kg_m2=10.0, wheel_radius_m=0.1, half_track_m=0.25)
+    D, _, E = rob.reduced_dynamics()
+    assert 1 / (20.0 * 0.1) == 0.5 and E[1, 0] / D[1, 1] == pytest.approx(0.5)     # beta1 = beta2 = 0.5
+    refd, x0, book = (LINE45, [1.0, 0, 0, 0, 0], 2.0) if case == "line" else (CIRCLE, [0.0] * 5, 1.5)
+    ctl, ref = build({"type": "adaptive_backstepping", "K1": 3.0, "K2": 5.0, "K3": 2.0}, rob, refd)
+    run = simulate(ctl, rob, ref, x0, 5.0, 0.002)
+    t_reach, e = reaching_time(run, ref)
+    assert t_reach == pytest.approx(book, rel=0.3)
+    assert e[-1] < 0.01
+    early = run.x[:250, 3]
+    assert early.min() < -0.5 if case == "line" else early.min() >= 0.0
+
+
+def test_c17b_lyapunov_V0_non_increasing_from_matched_start():
+    from wmr_sense.control.lyapunov import c1_law, robot_frame_error
+    rob = dynamic_diff_drive(mass_kg=20.0, inertia_kg_m2=10.0, wheel_radius_m=0.1, half_track_m=0.25)
+    ctl, ref = build({"type": "adaptive_backstepping", "K1": 3.0, "K2": 5.0, "K3": 2.0, "theta0": [2.0, 2.0]},
+                     rob, CIRCLE)
+    p0 = np.array([0.8, 0.3, 1.2])
+    r0 = ref.sample(0.0)
+    vm0 = c1_law(robot_frame_error(p0, r0.pose), *r0.twist, 3.0, 2.0, 5.0)
+    run = simulate(ctl, rob, ref, [*p0, *vm0], 3.0, 0.0005)
+    V = []
+    for t, x in zip(run.t, run.x):
+        r = ref.sample(t)
+        e = robot_frame_error(x[:3], r.pose)
+        vm = c1_law(e, *r.twist, 3.0, 2.0, 5.0)
+        V.append(0.5 * (e[0] ** 2 + e[1] ** 2) + (1 - np.cos(e[2])) / 5.0 + 0.5 * np.sum((x[3:] - vm) ** 2))
+    V = np.array(V)   # theta0 = true 1/beta: the parameter part of V starts at 0 and stays small
+    assert np.all(np.diff(V) <= 2e-5) and V[-1] < 0.05 * V[0]
+
+
+def sliding_run(kind, U, push=None, mismatch=1.0, T=6.0):
+    """C19 on a circle; C20 on a line whose heading is never tangent to a circle about the pole
+    (7.90) - a circle about the pole is exactly the excluded case."""
+    geometry = {"c1_N_s": 0.5, "c2_N_m_s": 0.02}
+    if push is not None:
+        geometry["push"] = {"force_N": push, "start_s": 0.0}
+    rob = dynamic_diff_drive(**geometry)
+    spec = {"type": kind, "boundary_layer": U, "K1": 1.0, "K2": 1.0, "model_mass_kg": 10.0 * mismatch,
+            "model_inertia_kg_m2": 2.0 * mismatch}
+    ref_spec = dict(CIRCLE, center=[0.0, 0.0], radius_m=1.5)
+    if kind == "polar_sliding_mode":
+        spec["origin"] = [-3.0, -1.0]
+        ref_spec = {"type": "line", "start": [0.0, 0.0], "speed_m_s": 0.5}
+    ctl, ref = build(spec, rob, ref_spec)
+    r0 = ref.sample(0.0)
+    x0 = [r0.pose[0] + 0.1, r0.pose[1] - 0.1, r0.pose[2] + 0.2, 0.3, 0.0]
+    return simulate(ctl, rob, ref, x0, T, 0.002), ref
+
+
+def test_c19_tracks_under_mismatch_and_push():
+    run, ref = sliding_run("sliding_mode", 0.05, push=-3.0, mismatch=1.2, T=8.0)
+    _, e = reaching_time(run, ref)
+    assert e[-1] < 0.025 and np.all(np.diff(e[-2000:]) < 0)
+
+
+def test_c20_drives_l_and_phi_errors_to_zero_under_mismatch_and_push():
+    """The surfaces' targets l~ -> 0, phi~ -> 0 are reached; the sgn(phi~)|psi~| term leaves an
+    along-track (psi~) offset once phi~ slides at 0 (Filippov), which the book does not discuss."""
+    run, ref = sliding_run("polar_sliding_mode", 0.05, push=-3.0, mismatch=1.2, T=6.0)
+    o = np.array([-3.0, -1.0])
+    x, r = run.x[-1], ref.sample(run.t[-1])
+    l, ld = np.hypot(*(x[:2] - o)), np.hypot(*(r.pose[:2] - o))
+    assert abs(l - ld) < 1e-2 and abs(x[2] - r.pose[2]) < 1e-2
+    _, e = reaching_time(run, ref)
+    assert e[-1] < 0.5 * e[0]
+
+
+@pytest.mark.parametrize("kind", ["sliding_mode", "polar_sliding_mode"])
+def test_boundary_layer_removes_chattering(kind):
+    sgn_run, _ = sliding_run(kind, 0.0, push=-3.0, mismatch=1.2, T=3.0)
+    sat_run, _ = sliding_run(kind, 0.05, push=-3.0, mismatch=1.2, T=3.0)
+    flips = [int(np.sum(np.abs(np.diff(np.sign(np.diff(r.u[:, 0])))) > 0)) for r in (sgn_run, sat_run)]
+    assert flips[0] > 5 * flips[1]
+
+
+def test_7_93a_F_is_the_second_derivative_of_l():
+    """l'' = v' cos(psi - phi) + F with F = (v^2/l) sin^2 + v omega sin (the book prints cos)."""
+    rob = dynamic_diff_drive()
+    x = np.array([1.0, 0.5, 0.3, 0.7, 0.4])
+    u = np.array([0.2, 0.1])
+    h = 1e-4
+    ls = [polar_state(rob.step(x, u, dt)[:2], 0, 0, 0, np.zeros(2))[0] for dt in (0.0, h, 2 * h)]
+    ls_m = polar_state(rob.step(x, u, h)[:2], 0, 0, 0, np.zeros(2))[0]
+    l0 = polar_state(x[:2], 0, 0, 0, np.zeros(2))[0]
+    dd = (ls[2] - 2 * ls[1] + ls[0]) / h**2
+    l, psi, dl, dpsi, F = polar_state(x[:2], x[2], x[3], x[4], np.zeros(2))
+    vdot = rob.state_derivative(x, u)[3]
+    a = psi - x[2]
+    printed = (x[3] ** 2 / l) * np.sin(a) ** 2 + x[3] * x[4] * np.cos(a)
+    assert dd == pytest.approx(vdot * np.cos(a) + F, abs=2e-3)
+    assert abs(dd - (vdot * np.cos(a) + printed)) > 0.05
+    assert ls_m > 0 and l0 > 0
+
+
+def robust_run(K, rho, push):
+    rob = dynamic_diff_drive(mass_kg=10.0, push={"force_N": push, "start_s": 2.0})
+    ctl, ref = build({"type": "lyapunov_robust", "K1": K, "K2": K, "rho_m_s2": rho}, rob,
+                     {"type": "circle", "center": [0, 0], "radius_m": 2.0, "speed_m_s": 0.5})
+    r0 = ref.sample(0.0)
+    c = 0.2
+    x0 = [r0.pose[0] - c * np.cos(r0.pose[2]), r0.pose[1] - c * np.sin(r0.pose[2]), r0.pose[2], 0.5, 0.25]
+    run = simulate(ctl, rob, ref, x0, 12.0, 0.005)
+    e = np.array([ctl.error(_b(x, t), ref, t)[0] for t, x in zip(run.t, run.x)])
+    return e, ctl
+
+
+def _b(x, t):
+    from wmr_sense.sim.belief import Belief
+    return Belief(t, x)
+
+
+def test_t3_robust_term_removes_the_push_deviation():
+    """T3: a push (here -20 N on 10 kg = 2 m/s^2) leaves the nominal law (K = 0.16) with a
+    persistent deviation; the robust term with rho above the push bound removes it and
+    V = e^T P e decreases once the push acts."""
+    e_nom, _ = robust_run(0.16, 0.0, -20.0)
+    e_rob, ctl = robust_run(0.96, 3.0, -20.0)
+    dev_nom = np.max(np.hypot(e_nom[-400:, 0], e_nom[-400:, 1]))
+    dev_rob = np.max(np.hypot(e_rob[-400:, 0], e_rob[-400:, 1]))
+    assert dev_nom > 1.0 and dev_rob < 0.05 * dev_nom
+    # V = e^T P e falls before the push; under it |B^T P e| settles at the smoothing layer
+    # delta rho_push / (rho - rho_push) = 0.01 * 2 / (3 - 2) = 0.02 (ultimate boundedness)
+    V = np.einsum("ij,jk,ik->i", e_rob, ctl.P, e_rob)
+    assert np.all(np.diff(V[:400]) <= 1e-12)
+    z = np.linalg.norm(e_rob @ (ctl.P @ ctl.B), axis=1)
+    assert z[-1] == pytest.approx(0.02, rel=0.1)
