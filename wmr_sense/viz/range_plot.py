@@ -15,6 +15,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.collections import LineCollection  # noqa: E402
 
+from ..errors import ConfigError  # noqa: E402
 from ..sensors.base import RaySensor  # noqa: E402
 from .trajectory import draw_world  # noqa: E402
 
@@ -76,9 +77,13 @@ def plot_range_sensing(path: str | Path, world, truth, sensors: dict, rngs: dict
     ax.set_title(title or f"{world.name}: range sensing at ({x:.2f}, {y:.2f}, {np.degrees(phi):.1f} deg), z = {z:.2f} m")
     ax.legend(loc="upper right", fontsize=7)
     fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path)
-    plt.close(fig)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fig.savefig(path)
+    except (OSError, ValueError) as exc:     # unwritable folder, bad name or unknown image format
+        raise ConfigError("--plot", "", f"cannot write '{path}': {getattr(exc, 'strerror', None) or exc}") from None
+    finally:
+        plt.close(fig)
     return path
 
 
@@ -88,7 +93,6 @@ def plot_scenario_sensing(path: str | Path, scenario, pose, only=None, seed=None
     """``wmr-sense sense ... --plot``: the scenario's sensors (or ``only``) at ``pose`` (x, y, yaw_deg),
     each reset on its own run stream exactly as the printed readings were taken."""
     from ..commands.sense import standing_truth
-    from ..errors import ConfigError
     from ..rng import component_rng
 
     names = [only] if only is not None else list(scenario.sensors)
@@ -98,10 +102,7 @@ def plot_scenario_sensing(path: str | Path, scenario, pose, only=None, seed=None
         rngs[name] = component_rng(seed, "sensor/" + name)
         scenario.sensors[name].reset(rngs[name])
     truth = standing_truth(scenario, *pose)
-    try:
-        return plot_range_sensing(path, scenario.world, truth, {n: scenario.sensors[n] for n in names}, rngs)
-    except OSError as exc:
-        raise ConfigError("--plot", "", f"cannot write '{path}': {exc.strerror or exc}") from None
+    return plot_range_sensing(path, scenario.world, truth, {n: scenario.sensors[n] for n in names}, rngs)
 
 
 __all__ = ["plot_range_sensing", "plot_scenario_sensing", "sense_rays"]
