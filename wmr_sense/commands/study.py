@@ -1,0 +1,52 @@
+"""``wmr-sense study STUDY.yaml --out DIR [--workers N | --scheduler tcp://HOST:PORT | --dask-local]
+[--retry-failed] [--new] [--scale K]``: run or resume a Monte-Carlo study."""
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from ..errors import ConfigError
+
+
+def register(sub) -> None:
+    p = sub.add_parser("study", help="run (or resume) a seeded Monte-Carlo study and write its report")
+    p.add_argument("study", help="study file (YAML, see docs/studies.md)")
+    p.add_argument("--out", required=True, help="study folder: study.sqlite, results.csv/.parquet, report.md, plots/")
+    runner = p.add_mutually_exclusive_group()
+    runner.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="run on an existing Dask cluster")
+    runner.add_argument("--dask-local", action="store_true", help="start a Dask LocalCluster of --workers processes")
+    p.add_argument("--workers", type=int, default=None, help="worker processes (default: the number of cores)")
+    p.add_argument("--retry-failed", action="store_true", help="run the stored failed trials again")
+    p.add_argument("--new", action="store_true",
+                   help="the study file changed: move the old store aside and start a new study")
+    p.add_argument("--scale", type=int, default=1, help="multiply the seeds per point by K (resumable: adds trials)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=run)
+
+
+def make_runner(args):
+    from ..studies.runners import DaskRunner, LocalPool
+
+    if args.workers is not None and args.workers < 1:
+        raise ConfigError("<command line>", "--workers", "must be at least 1")
+    if args.scheduler and args.workers is not None:
+        raise ConfigError("<command line>", "--workers", "the workers of --scheduler are the cluster's own")
+    if args.scheduler or args.dask_local:
+        return DaskRunner(args.scheduler, args.workers)
+    return LocalPool(args.workers)
+
+
+def run(args) -> int:
+    from ..studies.execute import run_study
+
+    runner = make_runner(args)
+    print(f"study {args.study}: running on a {runner.describe()}", file=sys.stderr)
+    res = run_study(args.study, args.out, runner, retry_failed=args.retry_failed, new=args.new,
+                    scale=args.scale, progress=False if args.quiet else None)
+    out = Path(args.out).resolve()
+    print(f"{res.planned} trials: {res.skipped} already stored, {res.ran} run now, {res.failed} of them failed")
+    if res.failed:
+        print(f"warning: {res.failed} trials failed; their errors are in {out / 'report.md'} "
+              f"(rerun with --retry-failed to try them again)", file=sys.stderr)
+    print(f"outputs in {out}: study.sqlite results.csv results.parquet report.md plots/")
+    return 0

@@ -1,0 +1,83 @@
+"""Run a study: validate it, open (or resume) its store, run the missing trials on a runner,
+store each as it finishes, then write the report."""
+from __future__ import annotations
+
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Optional
+
+from ..config import resolve_path
+from ..errors import ConfigError
+from .plan import Trial, study_trials, trial_overrides
+from .report import write_report
+from .spec import Study, load_study
+from .store import Store
+from .trial import TrialTask
+from .validate import validate_study
+
+STORE_NAME = "study.sqlite"
+
+
+@dataclass
+class StudyOutcome:
+    planned: int
+    skipped: int          # already stored before this run
+    ran: int
+    failed: int           # failed in this run
+    store: Path
+
+
+def plugin_refs(study: Study) -> tuple:
+    """Plugin entries as workers import them: ``.py`` files as absolute paths."""
+    return tuple(str(resolve_path(p, study.file).resolve()) if p.endswith(".py") else p
+                 for p in study.spec.plugins)
+
+
+def trial_task(study: Study, trial: Trial) -> TrialTask:
+    return TrialTask(trial.key, str(study.scenario_path), trial_overrides(study, trial),
+                     tuple(study.spec.metrics), plugin_refs(study))
+
+
+def pending_trials(trials: list[Trial], statuses: dict, retry_failed: bool) -> list[Trial]:
+    """Trials not stored yet, and (with ``retry_failed``) the stored failures."""
+    return [t for t in trials if statuses.get(t.key) is None or (retry_failed and statuses[t.key] == "failed")]
+
+
+def run_study(study_file: str | Path, out_dir: str | Path, runner, retry_failed: bool = False,
+              new: bool = False, scale: int = 1, progress: Optional[bool] = None,
+              report: bool = True) -> StudyOutcome:
+    """Run (or resume) the study in ``study_file`` into ``out_dir``, then (``report``) write
+    its results and report; ``progress`` None shows a bar only when stderr is a terminal."""
+    from tqdm import tqdm
+
+    if scale < 1:
+        raise ConfigError("<command line>", "--scale", "must be a whole number >= 1")
+    study = load_study(study_file)
+    validate_study(study)
+    trials = study_trials(study, scale)
+    meta = {"study_name": study.spec.name, "study_file": str(study.file),
+            "study_spec": study.spec.model_dump(mode="json")}
+    out = Path(out_dir)
+    with Store.create_or_resume(out / STORE_NAME, study.hash, meta, new=new) as store:
+        stored_scale = store.meta().get("scale", 1)
+        if scale > stored_scale:
+            store.set_meta("scale", scale)
+        planned = len(study_trials(study, max(scale, stored_scale)))
+        store.set_meta("planned_trials", planned)
+        todo = pending_trials(trials, store.statuses(), retry_failed)
+        by_key = {t.key: t for t in todo}
+        bar = tqdm(total=len(trials), initial=len(trials) - len(todo), unit="trial", file=sys.stderr,
+                   desc=study.spec.name, disable=(not sys.stderr.isatty()) if progress is None else not progress,
+                   dynamic_ncols=True)
+        failed = 0
+        try:
+            for result in runner.results(trial_task(study, t) for t in todo):
+                store.write_trial(by_key[result["key"]], result)
+                failed += result["status"] == "failed"
+                bar.update(1)
+        finally:
+            bar.close()
+    if report:
+        write_report(out)
+    return StudyOutcome(len(trials), len(trials) - len(todo), len(todo), failed, out / STORE_NAME)

@@ -1,0 +1,115 @@
+"""Runners: where trials execute.  A local process pool (concurrent.futures) or a Dask
+``distributed`` cluster (an existing scheduler or a LocalCluster).  Both only map the pure
+:func:`run_trial` over tasks and yield results as they finish; the study process alone writes
+the store.  Each worker process keeps its own caches (worlds via ``load_world_cached``)."""
+from __future__ import annotations
+
+import logging
+import multiprocessing as mp
+import os
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures.process import BrokenProcessPool
+from typing import Iterable, Iterator
+
+from ..errors import WmrSenseError
+from .trial import TrialTask, run_trial
+
+# Imported once by the fork server / each Dask worker at start: the simulator, loaded.
+PRELOAD = ["wmr_sense.studies.warm"]
+
+
+def default_workers() -> int:
+    return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1)
+
+
+def pool_context():
+    """'forkserver' (workers fork from a clean server that preloaded the simulator) where the
+    platform has it, else 'spawn'.  Never plain 'fork' of a process that may hold threads."""
+    if "forkserver" in mp.get_all_start_methods():
+        ctx = mp.get_context("forkserver")
+        ctx.set_forkserver_preload(PRELOAD)
+        return ctx
+    return mp.get_context("spawn")
+
+
+class LocalPool:
+    """``--workers N`` processes on this machine."""
+
+    def __init__(self, workers: int | None = None):
+        self.workers = workers or default_workers()
+        if self.workers < 1:
+            raise WmrSenseError("--workers must be at least 1")
+
+    def describe(self) -> str:
+        return f"local pool, {self.workers} worker{'s' if self.workers > 1 else ''}"
+
+    def results(self, tasks: Iterable[TrialTask]) -> Iterator[dict]:
+        tasks = list(tasks)
+        if not tasks:
+            return
+        with ProcessPoolExecutor(min(self.workers, len(tasks)), mp_context=pool_context()) as ex:
+            futures = [ex.submit(run_trial, t) for t in tasks]
+            try:
+                for fut in as_completed(futures):
+                    try:
+                        yield fut.result()
+                    except BrokenProcessPool:
+                        raise WmrSenseError("a worker process died (killed or out of memory); the trials "
+                                            "stored so far are safe - run the study again to resume") from None
+            finally:
+                for fut in futures:
+                    fut.cancel()
+
+
+class DaskRunner:
+    """Dask distributed: ``scheduler`` = ``tcp://HOST:PORT`` of a running cluster, or None to
+    start a LocalCluster of ``workers`` single-threaded worker processes.  Workers need the
+    package installed and the study's files at the same paths (a shared checkout)."""
+
+    def __init__(self, scheduler: str | None = None, workers: int | None = None, prefix: str = "wmr-trial"):
+        self.scheduler = scheduler
+        self.workers = workers or default_workers()
+        self.prefix = prefix
+
+    def describe(self) -> str:
+        if self.scheduler:
+            return f"Dask cluster at {self.scheduler}"
+        return f"Dask LocalCluster, {self.workers} worker{'s' if self.workers > 1 else ''}"
+
+    def _client(self):
+        try:
+            from distributed import Client, LocalCluster
+        except ImportError:
+            raise WmrSenseError("Dask is not installed: pip install 'dask[distributed]'") from None
+        if self.scheduler:
+            try:
+                return Client(self.scheduler, timeout="10s"), None
+            except (OSError, TimeoutError) as exc:
+                raise WmrSenseError(f"cannot reach the Dask scheduler at {self.scheduler}: {exc}") from None
+        cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True,
+                               dashboard_address=None, silence_logs=logging.ERROR, preload=PRELOAD)
+        return Client(cluster), cluster
+
+    def results(self, tasks: Iterable[TrialTask]) -> Iterator[dict]:
+        from distributed import as_completed as dask_completed
+
+        tasks = list(tasks)
+        if not tasks:
+            return
+        client, cluster = self._client()
+        try:
+            futures = client.map(run_trial, tasks, key=[f"{self.prefix}-{t.key}" for t in tasks], pure=False)
+            key_of = {f.key: t.key for f, t in zip(futures, tasks)}
+            for fut in dask_completed(futures):
+                if fut.status == "error":     # the worker itself died (run_trial never raises)
+                    exc = fut.exception()
+                    yield {"key": key_of[fut.key], "status": "failed", "metrics": {m: None for m in tasks[0].metrics},
+                           "summary": None, "error": f"{type(exc).__name__}: {exc}", "wall_time_s": None,
+                           "started_at": None, "finished_at": None, "worker": None}
+                else:
+                    yield fut.result()
+                fut.release()
+        finally:
+            client.close()
+            if cluster is not None:
+                cluster.close()
