@@ -187,3 +187,25 @@ def test_prediction_from_real_wheel_encoder_ticks_matches_dead_reckoning():
     np.testing.assert_allclose(b.state[:3], dr, atol=1e-12)
     assert np.hypot(*(b.state[:2] - state[:2])) < 0.05          # ticks quantize, truth stays close
     assert b.cov[0, 0] > 0.1 ** 2 and is_spd(b.cov)
+
+
+@pytest.mark.parametrize("kind", ["ekf", "ukf"])
+def test_landmark_rows_are_gated_one_by_one_and_stacked(kind):
+    """laser_landmarks rows (range, bearing, id): unknown ids skipped, a wrong row rejected alone."""
+    from wmr_sense.sensors.landmarks import RangeBearingModel
+    lms = np.array([[5.0, 0.0], [0.0, 5.0], [-5.0, 1.0]])
+
+    class Landmarks:
+        def measurement_model(self, world=None, landmark=None):
+            return RangeBearingModel(lms[landmark], (0.0, 0.0), 0.0, 0.05, np.radians(1.0))
+
+    est = make_estimator({"type": kind, "updates": ["lm"], "initial_sigma_xy_m": 0.5}, None, {"lm": Landmarks()},
+                         None, Belief(0.0, np.array([0.3, -0.2, 0.05])), "<t>")
+    truth = np.zeros(3)
+    rows = [[*RangeBearingModel(lm, (0, 0), 0.0, 0.05, 0.01).h(truth), i] for i, lm in enumerate(lms)]
+    rows[2][0] += 3.0                                   # a bad range on landmark 2
+    rows.append([2.0, 0.3, -1])                         # a pillar: not a map landmark
+    rep = est.update(Measurement("lm", 0.0, np.array(rows), True, "m, rad, id"))
+    assert rep.accepted and rep.dim == 4
+    assert est.gate.counts()["lm"] == {"accepted": 2, "rejected": 1}
+    assert np.hypot(*est.belief(0.0).state[:2]) < 0.05

@@ -24,7 +24,7 @@ from ..sim.belief import Belief
 from .base import Estimator, EstimatorSpec, UpdateReport
 from .gating import NISGate
 from .kalman import is_spd
-from .models import ScaledNoiseModel, finite_rows
+from .models import ScaledNoiseModel, StackedModel, finite_rows
 from .motion import OdometryMotion, OdometryNoise
 
 
@@ -100,6 +100,12 @@ def sensor_model(sensor, world):
     return fn(), False
 
 
+def takes_landmark(sensor) -> bool:
+    """True for landmark sensors: ``measurement_model(world, landmark=i)`` per observed landmark."""
+    fn = getattr(sensor, "measurement_model", None)
+    return fn is not None and "landmark" in inspect.signature(fn).parameters
+
+
 def divergence_event(t: float, reason: str, **info) -> dict:
     """The event dict a divergence becomes (logged in summary.json events)."""
     return {"time_s": float(t), "kind": "divergence", "message": reason, **info}
@@ -158,7 +164,7 @@ class PoseFilter(Estimator):
     def predict(self, u, dt, t) -> None:
         if self.spec.prediction.source == "command":
             state = self.template.copy()
-            state[:3] = self.core.x
+            state[:3] = self.core.x[:3]
             twist = np.asarray(self.robot.input_to_twist(np.asarray(u, dtype=float), state), dtype=float)
             self._propagate(twist[:3] * dt, t)
         self.t = float(t)
@@ -225,6 +231,8 @@ class PoseFilter(Estimator):
         entry = self.entries.get(m.sensor)
         if entry is None or not m.valid:
             return None
+        if takes_landmark(self.sensors[m.sensor]):
+            return self._landmark_update(m, entry)
         model = self._model_for(m, entry)
         if model is None:
             return None
@@ -232,6 +240,36 @@ class PoseFilter(Estimator):
         if z.size == 0:
             return None
         return self.apply_update(m.sensor, z, model, m.time_s)
+
+    def _landmark_update(self, m, entry: UpdateEntry) -> Optional[UpdateReport]:
+        """Rows (range, bearing, landmark id) of a landmark sensor; rows with id -1 (objects that
+        are not map landmarks) are not associated."""
+        sensor = self.sensors[m.sensor]
+        obs = []
+        for row in np.asarray(m.value, dtype=float).reshape(-1, 3):
+            if row[2] < 0 or not np.all(np.isfinite(row)):
+                continue
+            model = sensor.measurement_model(self.world, landmark=int(row[2]))
+            if model is not None:
+                obs.append((row[:2], model if entry.r_scale == 1.0 else ScaledNoiseModel(model, entry.r_scale)))
+        return self.apply_rows(m.sensor, obs, m.time_s) if obs else None
+
+    def apply_rows(self, sensor: str, obs, t: float) -> UpdateReport:
+        """Several observations of one reading: each gated on its own, the accepted ones stacked
+        into one update (so one landmark that fails the gate does not veto the others)."""
+        keep = []
+        for z, model in obs:
+            try:
+                inn = self.core.innovation(z, model)
+                value = float(inn.nu @ np.linalg.solve(inn.S, inn.nu))
+            except (np.linalg.LinAlgError, ValueError):
+                continue
+            if self.gate.check(sensor, value, int(inn.nu.size)):
+                keep.append((z, model))
+        if not keep:
+            return UpdateReport(sensor, None, None, False, 0)
+        return self.apply_update(sensor, np.concatenate([z for z, _ in keep]),
+                                 StackedModel([md for _, md in keep]), t, gated=False)
 
     def prepare(self, model, value):
         """The model and reading restricted to the finite components (beacons out of sight...)."""
@@ -253,8 +291,8 @@ class PoseFilter(Estimator):
             return None
         return model if entry.r_scale == 1.0 else ScaledNoiseModel(model, entry.r_scale)
 
-    def apply_update(self, sensor: str, z, model, t: float) -> UpdateReport:
-        """Gate and apply one reading ``z`` through ``model`` (public so tests can inject)."""
+    def apply_update(self, sensor: str, z, model, t: float, gated: bool = True) -> UpdateReport:
+        """Gate (unless already ``gated=False``) and apply one reading ``z`` through ``model``."""
         try:
             inn = self.core.innovation(z, model)
             value = float(inn.nu @ np.linalg.solve(inn.S, inn.nu))
@@ -264,7 +302,7 @@ class PoseFilter(Estimator):
         if not np.isfinite(value):
             self._diverge(t, f"{sensor} gave a non-finite innovation or innovation covariance")
             return UpdateReport(sensor, None, None, False, int(inn.nu.size))
-        accepted = self.gate.check(sensor, value, int(inn.nu.size))
+        accepted = self.gate.check(sensor, value, int(inn.nu.size)) if gated else True
         if accepted:
             self._guarded(t, f"{sensor} update", lambda: self.core.correct(z, model, inn))
         return UpdateReport(sensor, inn.nu.copy(), value, accepted, int(inn.nu.size))
@@ -290,6 +328,6 @@ class PoseFilter(Estimator):
 
     def belief(self, t) -> Belief:
         state = self.template.copy()
-        state[:3] = self.core.x
-        return Belief(float(t), state, self.core.P.copy(), self._twist.copy(),
+        state[:3] = self.core.x[:3]
+        return Belief(float(t), state, self.core.P[:3, :3].copy(), self._twist.copy(),
                       {"diverged": self.diverged, "gate": self.gate.counts()})

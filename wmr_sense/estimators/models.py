@@ -80,3 +80,28 @@ class ScaledNoiseModel(MeasurementModel):
 
     def residual(self, z, zhat):
         return self.model.residual(z, zhat)
+
+
+class StackedModel(MeasurementModel):
+    """Several models stacked into one measurement (block-diagonal R): the landmark observations
+    of one scan, applied in one update."""
+
+    def __init__(self, models):
+        self.models = list(models)
+        self.dim = sum(m.dim for m in self.models)
+        self.angular = tuple(a for m in self.models for a in np.resize(np.asarray(m.angular, bool), m.dim))
+        self._splits = np.cumsum([m.dim for m in self.models])[:-1]
+
+    def h(self, x):
+        return np.concatenate([np.atleast_1d(m.h(x)) for m in self.models])
+
+    def H(self, x):
+        return np.vstack([np.atleast_2d(m.H(x)) for m in self.models])
+
+    def R(self):
+        from scipy.linalg import block_diag
+        return block_diag(*[np.atleast_2d(m.R()) for m in self.models])
+
+    def residual(self, z, zhat):
+        zs, hs = np.split(np.asarray(z, float), self._splits), np.split(np.asarray(zhat, float), self._splits)
+        return np.concatenate([m.residual(a, b) for m, a, b in zip(self.models, zs, hs)])

@@ -27,6 +27,7 @@ from ..errors import WmrSenseError
 from ..geometry import wrap_angle
 from .base import UpdateReport, register_estimator
 from .localization import PoseFilter, PoseFilterSpec
+from .models import StackedModel
 from .motion import odometry_step_many
 
 
@@ -256,7 +257,11 @@ class ParticleLocalizer(PoseFilter):
             return model, np.atleast_1d(np.asarray(value, dtype=float))
         return super().prepare(model, value)
 
-    def apply_update(self, sensor: str, z, model, t: float) -> UpdateReport:
+    def apply_rows(self, sensor: str, obs, t: float) -> UpdateReport:
+        """Landmark observations: one joint likelihood (no NIS gate in a particle filter)."""
+        return self.apply_update(sensor, np.concatenate([z for z, _ in obs]), StackedModel([md for _, md in obs]), t)
+
+    def apply_update(self, sensor: str, z, model, t: float, gated: bool = True) -> UpdateReport:
         self._need_core()
         core = self.core
         try:
