@@ -58,15 +58,15 @@ def test_analytic_jacobian_matches_finite_differences_of_the_geometry():
         np.testing.assert_allclose(H[planes, i], fd[planes], rtol=2e-3, atol=2e-3)
 
 
-def test_sonar_model_is_the_nearest_surface_in_the_3db_cone():
+def test_sonar_model_is_the_nearest_surface_in_the_3db_fan():
     w = calibration()
     s = sensor("sonar_polaroid")
     model = s.measurement_model(w)
     assert model.h(np.array([1.0, 0.0, 0.0]))[0] == pytest.approx(4.0, abs=2e-5)
-    # turned by 3 deg: the nearest 3 dB-cone ray is the one nearest the wall normal
+    # turned by 3 deg: the nearest 3 dB-fan ray is the one nearest the wall normal
     z = model.h(np.array([1.0, 0.0, math.radians(3.0)]))[0]
     assert 4.0 - 1e-5 <= z <= 4.0 / math.cos(math.radians(3.0)) + 1e-5
-    assert z == pytest.approx(4.0, abs=2e-5)                 # the normal lies inside the 5.34 deg cone
+    assert z == pytest.approx(4.0, abs=2e-5)                 # the normal lies inside the +-5.34 deg fan
     R = model.R(np.array([1.0, 0.0, 0.0]))
     assert R[0, 0] == pytest.approx((0.01 * 4.0) ** 2 + 0.001 ** 2 / 12, rel=1e-4)
 
