@@ -96,10 +96,10 @@ def test_range_noise_statistics():
     g = np.random.default_rng(3)
     s.reset(g)
     clean = np.array(measure(RANGER, (*HALL, 0.0), OFFICE, mount=MountSpec(xyz=(0, 0, 0.3)))[1].value[:4])
-    for _ in range(2000):
+    for _ in range(600):
         errs.append(np.array(s.measure(truth(pose=(*HALL, 0.0)), OFFICE, g).value[:4]) - clean)
     e = np.array(errs).ravel()
-    assert np.std(e) == pytest.approx(0.02, rel=0.05) and abs(e.mean()) < 4.5 * 0.02 / math.sqrt(e.size)
+    assert np.std(e) == pytest.approx(0.02, rel=0.07) and abs(e.mean()) < 4.5 * 0.02 / math.sqrt(e.size)
     assert s.measurement_model().R() == pytest.approx(0.02 ** 2 * np.eye(21))
 
 

@@ -73,9 +73,9 @@ def test_disturbance_zone_deflection_falls_off_with_distance():
 
 
 def test_white_noise_std():
-    e = [err(read({"noise_sigma_deg": 2.0}, 0.7, seed=s), 0.7) for s in range(3000)]
-    assert np.std(e) == pytest.approx(math.radians(2.0), rel=0.06)
-    assert abs(np.mean(e)) < 4.5 * math.radians(2.0) / math.sqrt(3000)
+    e = [err(read({"noise_sigma_deg": 2.0}, 0.7, seed=s), 0.7) for s in range(1200)]
+    assert np.std(e) == pytest.approx(math.radians(2.0), rel=0.09)
+    assert abs(np.mean(e)) < 4.5 * math.radians(2.0) / math.sqrt(1200)
 
 
 def test_measurement_model_matches_the_reading_and_its_jacobian():

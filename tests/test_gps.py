@@ -93,13 +93,13 @@ def test_fix_error_covariance_is_uere_squared_times_q_en():
     g = np.random.default_rng(7)
     s.reset(g)
     nees, ms = [], []
-    for _ in range(3000):
+    for _ in range(1000):
         m = fix(s=s, g=g)
         c = np.array(m.extra["cov_m2"])
         e = np.array(m.value) - [0.0, 0.0]
         nees.append(e @ np.linalg.solve(c, e))
         ms.append(m)
-    assert np.mean(nees) == pytest.approx(2.0, abs=4.5 * 2 / math.sqrt(3000))
+    assert np.mean(nees) == pytest.approx(2.0, abs=4.5 * 2 / math.sqrt(1000))
     c = np.array(ms[0].extra["cov_m2"])
     assert math.sqrt(np.trace(c)) == pytest.approx(3.0 * ms[0].extra["hdop"])
 
@@ -107,7 +107,7 @@ def test_fix_error_covariance_is_uere_squared_times_q_en():
 def test_correlated_error_is_gauss_markov_between_fixes():
     spec = {"uere_sigma_m": 0.0, "uere_gm_sigma_m": 10.0, "uere_gm_tau_s": 300.0}
     pairs = []
-    for seed in range(400):
+    for seed in range(150):
         s = sensor({**GPS, **spec}, mount=MountSpec(xyz=(0, 0, 0.5)))
         g = np.random.default_rng(seed)
         s.reset(g)

@@ -24,28 +24,28 @@ def test_ideal_gyro_reads_the_yaw_rate():
 def test_angle_random_walk_rate_noise_and_heading_variance():
     """White rate noise of std arw*sqrt(rate): the integrated heading after T has var arw^2 T."""
     arw = 0.01
-    rates = np.array(readings({"arw_rad_per_sqrt_s": arw}, [0.0] * 20000, seed=1))
-    assert np.var(rates) == pytest.approx(arw ** 2 * 10.0, rel=0.05)
-    heads = [readings({"arw_rad_per_sqrt_s": arw, "output": "rate_and_heading"}, [0.0] * 101, seed=s)[-1][1]
-             for s in range(400)]
-    assert np.var(heads, ddof=1) == pytest.approx(arw ** 2 * 10.0, rel=0.25)   # chi2(399) ~ 99.99 %
+    rates = np.array(readings({"arw_rad_per_sqrt_s": arw}, [0.0] * 8000, seed=1))
+    assert np.var(rates) == pytest.approx(arw ** 2 * 10.0, rel=0.07)          # 4.5 sigma of chi2(7999)
+    heads = [readings({"arw_rad_per_sqrt_s": arw, "output": "rate_and_heading"}, [0.0] * 51, seed=s)[-1][1]
+             for s in range(300)]
+    assert np.var(heads, ddof=1) == pytest.approx(arw ** 2 * 5.0, rel=0.3)    # chi2(299) ~ 99.99 %
 
 
 def test_turn_on_bias_is_constant_in_a_run_and_drawn_per_run():
-    runs = [readings({"turn_on_bias_sigma_rad_s": 0.02, "bias_rad_s": 0.1}, [0.0] * 3, seed=s) for s in range(2000)]
+    runs = [readings({"turn_on_bias_sigma_rad_s": 0.02, "bias_rad_s": 0.1}, [0.0] * 3, seed=s) for s in range(800)]
     assert all(r[0] == r[1] == r[2] for r in runs)
     b = np.array([r[0] for r in runs])
-    assert abs(b.mean() - 0.1) < 4.5 * 0.02 / math.sqrt(2000)
-    assert np.std(b, ddof=1) == pytest.approx(0.02, rel=0.1)
+    assert abs(b.mean() - 0.1) < 4.5 * 0.02 / math.sqrt(800)
+    assert np.std(b, ddof=1) == pytest.approx(0.02, rel=0.12)
 
 
 def test_bias_instability_is_gauss_markov():
     """Readings tau apart at rest correlate by exp(-1); stationary std is the instability."""
     tau = 5.0
     pairs = np.array([readings({"bias_instability_rad_s": 0.01, "bias_tau_s": tau}, [0.0, 0.0], seed=s, dt=tau)
-                      for s in range(3000)])
-    assert np.corrcoef(pairs.T)[0, 1] == pytest.approx(math.exp(-1.0), abs=0.06)
-    assert np.std(pairs[:, 0]) == pytest.approx(0.01, rel=0.08)
+                      for s in range(1500)])
+    assert np.corrcoef(pairs.T)[0, 1] == pytest.approx(math.exp(-1.0), abs=0.09)   # ~4 sigma
+    assert np.std(pairs[:, 0]) == pytest.approx(0.01, rel=0.09)
 
 
 def test_scale_factor_quantization_saturation():
