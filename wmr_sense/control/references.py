@@ -317,7 +317,39 @@ class Spline(Reference):
         return float(np.arctan2(d[1], d[0]))
 
 
+class SpeedProfileLineSpec(_Spec):
+    type: Literal["speed_profile_line"]
+    start: Vec2 = (0.0, 0.0)
+    heading_deg: Finite = 0.0
+    mean_speed_m_s: Finite = 0.25        # T11: v_d = 0.25 - 0.25 cos(2 pi t / 5)
+    amplitude_m_s: Finite = 0.25
+    period_s: PositiveFloat = 5.0
+
+
+class SpeedProfileLine(Reference):
+    """Straight line with a periodic speed (T11, Sec 13.15): v_d = a - b cos(2 pi t / T), omega_d = 0;
+    the distance travelled is a t - b T/(2 pi) sin(2 pi t / T)."""
+
+    type_name = "speed_profile_line"
+
+    def __init__(self, spec: SpeedProfileLineSpec):
+        self.p0 = np.asarray(spec.start, dtype=float)
+        self.heading = deg(spec.heading_deg)
+        self.e = np.array([np.cos(self.heading), np.sin(self.heading)])
+        self.a, self.b, self.w = spec.mean_speed_m_s, spec.amplitude_m_s, 2.0 * np.pi / spec.period_s
+
+    def derivatives(self, t):
+        a, b, w = self.a, self.b, self.w
+        s = a * t - b / w * np.sin(w * t)
+        ds, dds, ddds = a - b * np.cos(w * t), b * w * np.sin(w * t), b * w * w * np.cos(w * t)
+        return self.p0 + s * self.e, ds * self.e, dds * self.e, ddds * self.e
+
+    def rest_heading(self, t):
+        return self.heading
+
+
 REFERENCE_TYPES: dict[str, tuple[type[StrictModel], type[Reference]]] = {
+    "speed_profile_line": (SpeedProfileLineSpec, SpeedProfileLine),
     "azimuth_line": (AzimuthLineSpec, AzimuthLine),
     "spline": (SplineSpec, Spline),
     "line": (LineSpec, Line),

@@ -1,0 +1,16 @@
+# T5a (Sec 13.5): parallel parking with the dynamic invariant-manifold law C14 (6.92a) from
+# (0, 2, 0) to (0, 0, 0), k1 = 0.25, k2 = 0.75, k3 = 0.25 (they violate (6.92b): a warning at load),
+# m = 10 kg, I = 15 kg m^2; the start is on the singular set x1 = x2 = 0, left with (6.132)
+# (b = 1 m/s^2, not given in the book).  Unshifted.
+name: t5a_parallel_parking_dynamic
+world: calibration
+robot: {model: diff_drive_dynamic, geometry: {wheel_radius_m: 0.05, half_track_m: 0.2, mass_kg: 10.0, inertia_kg_m2: 15.0},
+        footprint: {shape: circle, radius_m: 0.2, height_m: 0.2}}
+start_pose: [0.0, 2.0, 0.0]
+duration_s: 60
+seed: 1
+physics_rate_hz: 100
+feedback: estimate
+estimator: {type: truth}
+controller: {type: dynamic_invariant_manifold, rate_hz: 100, k1: 0.25, k2: 0.75, k3: 0.25, escape_accel_m_s2: 1.0, escape_ratio: 5.0}
+reference: {type: goal, pose: [0.0, 0.0, 0.0]}

@@ -1,0 +1,57 @@
+"""scenarios/book/*.yaml: every worked example loads and runs through the simulator; the full
+runs (slow) reach the book's end states."""
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from wmr_sense.control.error_plots import plot_errors, robot_frame_errors
+from wmr_sense.sim.run import run_scenario
+from wmr_sense.sim.scenario import load_scenario
+
+BOOK = sorted((Path(__file__).resolve().parent.parent / "scenarios" / "book").glob("*.yaml"))
+
+
+def load(path, **overrides):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return load_scenario(path, overrides or None)
+
+
+def test_every_worked_example_has_a_scenario():
+    names = {p.stem.split("_")[0] for p in BOOK}
+    assert {"t1", "t2", "t3", "t4", "t5a", "t5b", "t5c", "t6", "t7", "t8", "t11"} <= names
+
+
+@pytest.mark.parametrize("path", BOOK, ids=[p.stem for p in BOOK])
+def test_book_scenario_runs(path):
+    summary = run_scenario(load(path, duration_s=0.5))
+    assert summary["completed"]
+
+
+# final tracking / parking error (m) each full run must reach
+FINAL = {"t1_mrac_circle": 0.01, "t2_adaptive_backstepping_line": 0.01, "t2_adaptive_backstepping_circle": 0.01,
+         "t4_polar_parking": 1e-3, "t4_polar_parking_odometry": 0.05, "t5a_parallel_parking_dynamic": 1e-3,
+         "t5b_invariant_manifold": 1e-3, "t5c_extended_integrator": 1e-3, "t6_car_invariant_manifold": 5e-3,
+         "t7_omni_resolved_acceleration": 1e-4, "t8_omni_computed_torque": 1e-4,
+         "t3_robust_push": 0.25, "t11_backstepping_proxy": 0.06}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("path", BOOK, ids=[p.stem for p in BOOK])
+def test_book_scenario_full_run(path, tmp_path):
+    sc = load(path)
+    summary = run_scenario(sc, tmp_path / sc.spec.name)
+    assert summary["completed"]
+    assert summary["metrics"]["tracking_final_m"] < FINAL[sc.spec.name]
+
+
+def test_error_plot_from_logged_signals(tmp_path):
+    t = np.linspace(0, 1, 11)
+    sig = {"time_s": t, "true_x": t, "true_y": 0 * t, "true_phi": 0 * t + np.pi / 2,
+           "ref_x": t + 1.0, "ref_y": 0 * t, "ref_phi": 0 * t, "u_v": t, "u_omega": -t}
+    err = robot_frame_errors(sig)
+    assert err[0] == pytest.approx([0.0, -1.0, -np.pi / 2])      # 1 m ahead in x is to the robot's right
+    out = plot_errors(sig, tmp_path / "errors.png", "test")
+    assert out.stat().st_size > 1000
