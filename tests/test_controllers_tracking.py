@@ -88,3 +88,39 @@ def test_5_71_corrected_keeps_the_kinematic_closed_loop_printed_does_not():
     good, bad = torque_run(False), torque_run(True)
     assert good < 1e-3
     assert bad > 20 * good
+
+
+def _closed_form(A, x0, times):
+    from scipy.linalg import expm
+    return np.array([(expm(A * t) @ x0)[0] for t in times])
+
+
+def test_c9_kinematic_dynamic_extension_error_is_second_order():
+    rob = diff_drive()
+    ctl, ref = build({"type": "dynamic_linearization", "K0": 4.0, "K1": 4.0}, rob, CIRCLE)
+    run = simulate(ctl, rob, ref, [1.1, -0.1, np.pi / 2 + 0.1], 3.0, 0.001)
+    e = np.array([ref.sample(t).pose[:2] - x[:2] for t, x in zip(run.t, run.x)])
+    r0 = ref.sample(0.0)
+    de0 = r0.dp - 0.5 * np.array([np.cos(run.x[0, 2]), np.sin(run.x[0, 2])])    # xi(0) = |p_d'(0)| = 0.5
+    A = np.array([[0.0, 1.0], [-4.0, -4.0]])
+    for i in range(2):
+        pred = _closed_form(A, [e[0, i], de0[i]], run.t[::100])
+        assert e[::100, i] == pytest.approx(pred, abs=3e-3)
+    assert np.hypot(*e[-1]) < 0.02
+
+
+def test_c9_torque_plant_error_is_third_order():
+    rob = dynamic_diff_drive(c1_N_s=0.3)
+    ctl, ref = build({"type": "dynamic_linearization", "K0": 8.0, "K1": 12.0, "K2": 6.0}, rob, CIRCLE)
+    r0 = ref.sample(0.0)
+    x0 = np.array([1.05, -0.05, r0.pose[2], 0.5, 0.5])       # on the reference's speed, 5 cm off
+    run = simulate(ctl, rob, ref, x0, 3.0, 0.001)
+    e = np.array([ref.sample(t).pose[:2] - x[:2] for t, x in zip(run.t, run.x)])
+    ph = x0[2]
+    dy0 = x0[3] * np.array([np.cos(ph), np.sin(ph)])
+    ddy0 = r0.accel[0] * np.array([np.cos(ph), np.sin(ph)]) + x0[3] * x0[4] * np.array([-np.sin(ph), np.cos(ph)])
+    A = np.array([[0, 1, 0], [0, 0, 1], [-8.0, -12.0, -6.0]])
+    for i in range(2):
+        pred = _closed_form(A, [e[0, i], r0.dp[i] - dy0[i], r0.ddp[i] - ddy0[i]], run.t[::100])
+        assert e[::100, i] == pytest.approx(pred, abs=2e-3)
+    assert np.hypot(*e[-1]) < 5e-3
