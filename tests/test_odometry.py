@@ -222,3 +222,7 @@ def test_odometry_estimator_follows_every_drive(name, u, psi, opts):
     pose = est.belief(0).state
     assert np.hypot(*(pose[:2] - state[:2])) < 5e-3
     assert abs(math.remainder(pose[2] - state[2], 2 * math.pi)) < 2e-3
+
+
+def test_ticks_to_angle():
+    assert odo.ticks_to_angle([2000, -500], 2000) == pytest.approx([2 * math.pi, -math.pi / 2])

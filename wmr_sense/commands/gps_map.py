@@ -69,8 +69,7 @@ def run(args) -> int:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from ..config import parse
-    from ..config import load_yaml, resolve_path
+    from ..config import load_yaml, parse, resolve_path
     from ..sensors.gps import GpsSpec
     from ..world import World
 

@@ -16,7 +16,7 @@ from pydantic import Field
 from ..config import PositiveFloat
 from ..errors import ConfigError
 from ..sensors.encoders import WheelEncoders
-from ..sensors.odometry import body_increment, integrate, ticks_to_distance
+from ..sensors.odometry import body_increment, integrate, ticks_to_angle
 from ..sim.belief import Belief
 from .base import Estimator, EstimatorSpec, UpdateReport, register_estimator
 from .motion import OdometryNoise, odometry_jacobians
@@ -65,7 +65,7 @@ class Odometry(Estimator):
             return UpdateReport(m.sensor, accepted=False, dim=0)
         ticks = np.asarray(m.value, dtype=np.int64)
         if self.last_ticks is not None:
-            dtheta = ticks_to_distance(ticks - self.last_ticks, self.counts_per_rev, 1.0)   # radians
+            dtheta = ticks_to_angle(ticks - self.last_ticks, self.counts_per_rev)
             inc = body_increment(self.robot, dtheta, m.extra.get("steer_angle_rad"), self.spec.wheelbase_ratio,
                                  self.spec.use_steering, self.spec.book_form)
             F, G = odometry_jacobians(self.state[:3], inc)

@@ -16,9 +16,10 @@ import numpy as np
 from ..estimators.motion import odometry_step
 
 
-def ticks_to_distance(dticks, counts_per_rev: int, wheel_radius: float) -> np.ndarray:
-    """Wheel travel (m) of tick increments: 2 pi r dn / CPR."""
-    return 2.0 * math.pi * wheel_radius * np.asarray(dticks, dtype=float) / counts_per_rev
+def ticks_to_angle(dticks, counts_per_rev: int) -> np.ndarray:
+    """Wheel rotation (rad) of tick increments: 2 pi dn / CPR."""
+    return 2.0 * math.pi * np.asarray(dticks, dtype=float) / counts_per_rev
+
 
 
 def diff_drive_increment(dl_1: float, dl_2: float, half_track: float) -> np.ndarray:
@@ -93,5 +94,5 @@ def integrate(pose, increment) -> np.ndarray:
     return odometry_step(pose, increment)
 
 
-__all__ = ["ticks_to_distance", "diff_drive_increment", "ackerman_increment", "tricycle_increment",
+__all__ = ["ticks_to_angle", "diff_drive_increment", "ackerman_increment", "tricycle_increment",
            "front_wheel_increment", "omni3_increment", "linear_drive_increment", "body_increment", "integrate"]
