@@ -74,7 +74,8 @@ def test_triangulation_by_gauss_newton_on_the_bearing_model():
     """Book (12.6.3): from bearings to >= 3 beacons, iterate x <- x + pinv(H) r to the pose."""
     pose = np.array([3.0, -6.0, 2.5])
     s, m = measure(BEARING, tuple(pose), CAMPUS)
-    model = s.measurement_model()
+    model = s.measurement_model(CAMPUS)
+    assert model.h(pose) == pytest.approx(s.measurement_model().h(pose))   # world's = last reading's beacons
     x = np.array([0.0, 0.0, 2.0])
     for _ in range(20):
         x = x + np.linalg.pinv(model.H(x)) @ model.residual(m.value, model.h(x))

@@ -154,11 +154,11 @@ class _BeaconSensor(Sensor):
         lever = self.mount_tf[:2, 3].copy()
         return self.model_class(beacons, lever, float(self.mount_tf[2, 3]), self.mount_yaw, self.chain.variance())
 
-    def measurement_model(self):
-        """The model over the world's beacons (known after the first reading)."""
-        if self.beacon_positions is None:
-            return None
-        return self._model(self.beacon_positions)
+    def measurement_model(self, world=None):
+        """The model over ``world``'s beacons of this kind (or those of the last reading)."""
+        if world is not None:
+            return self._model(self.beacons_of(world)[1])
+        return None if self.beacon_positions is None else self._model(self.beacon_positions)
 
 
 @register_sensor
