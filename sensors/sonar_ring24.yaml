@@ -4,7 +4,6 @@
 type: sonar_array
 description: 24-sonar ring, 15 deg spacing, 3 dB beam 15 deg, 4 transducers per slot
 rate_hz: 20
-frequency_hz: 49400
 beam_width_deg: 15.0
 min_range_m: 0.12
 max_range_m: 5.0

@@ -11,7 +11,7 @@ import pytest
 from wmr_sense.sensors.base import MountSpec
 from wmr_sense.sensors.loader import sensor_from_dict
 from wmr_sense.config import load_yaml
-from range_helpers import ROOT, calibration, room_range, sensor
+from range_helpers import ROOT, calibration, rng, room_range, sensor, truth
 
 POSES = np.array([[0.3, 0.2, 0.4], [-1.0, 1.0, -2.0], [1.5, -0.5, 3.0], [0.0, -1.0, 1.2]])
 
@@ -87,3 +87,24 @@ def test_ir_model_is_the_axis_ray():
     model = s.measurement_model(w)
     assert model.h(np.array([4.5, 0.0, 0.0]))[0] == pytest.approx(0.5, abs=2e-5)
     assert model.H(np.array([4.5, 0.0, 0.0]))[0, 0] == pytest.approx(-1.0, abs=1e-6)
+
+
+def test_batched_cast_equals_separate_measurements():
+    """The simulator's path: every ray sensor's request in one World.cast, split per sensor."""
+    from wmr_sense.sim.loop import _slice_hits
+    w = calibration()
+    names = ("sonar_polaroid", "sonar_ring24", "laser_sick_lms200", "laser_indoor", "ir_phase", "ir_sharp_gp2d12")
+    sensors = [sensor(n, z=0.4) for n in names]
+    tr = truth(0.5, -0.5, 40.0, twist=(0.3, 0.0, 0.5))
+    reqs = [s.ray_request(tr, rng(i)) for i, s in enumerate(sensors)]
+    o = np.concatenate([np.broadcast_to(r.origins, r.directions.shape) for r in reqs])
+    d = np.concatenate([r.directions for r in reqs])
+    hits = w.cast(o, d, np.inf)
+    start = 0
+    for i, (s, r) in enumerate(zip(sensors, reqs)):
+        part = _slice_hits(hits, start, start + len(r.directions), r.max_range)
+        start += len(r.directions)
+        batched = s.finish(r, part, tr, w, rng(100 + i))
+        alone = s.measure(tr, w, rng(100 + i))
+        np.testing.assert_array_equal(np.asarray(batched.value), np.asarray(alone.value))
+        assert batched.valid == alone.valid

@@ -158,13 +158,21 @@ def test_side_lobe_gives_a_false_short_reading():
 
 def test_same_seed_same_readings_and_bad_files_fail():
     w = calibration()
-    a = [sensor("sonar_polaroid").measure(truth(1.0, 0.0, 5.0), w, rng(7)).value for _ in range(1)]
-    b = [sensor("sonar_polaroid").measure(truth(1.0, 0.0, 5.0), w, rng(7)).value for _ in range(1)]
-    assert a == b
+
+    def series(seed):
+        s, g = sensor("sonar_polaroid"), rng(seed)
+        return np.array([s.measure(truth(1.0, 0.0, 5.0 * k), w, g).value for k in range(5)])
+
+    np.testing.assert_array_equal(series(7), series(7))
+    assert not np.array_equal(series(7), series(8))
     with pytest.raises(ConfigError):
         sensor("sonar_polaroid", beam_width_deg=15.0)      # both beam width and radius
     with pytest.raises(ConfigError):
         sensor("sonar_polaroid", transducer_radius_m=0.001)  # no 3 dB edge at this wavelength
+    with pytest.raises(ConfigError):
+        sensor("sonar_ring24", frequency_hz=40e3)           # would do nothing with beam_width_deg
+    with pytest.raises(ConfigError):
+        sensor("sonar_ring24", rate_hz=40.0)                # slot shorter than the 29 ms window
 
 
 # ------------------------------------------------------------------ arrays

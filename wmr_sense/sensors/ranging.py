@@ -15,7 +15,7 @@ import numpy as np
 from pydantic import model_validator
 
 from ..config import NonNegFloat, PositiveFloat
-from ..geometry import transform_dirs, transform_points
+from ..geometry import transform_dirs
 from .base import SensorSpec
 from .noise import NoiseChain, NoiseList, make_noise
 
@@ -101,10 +101,5 @@ def visible(world, frm: np.ndarray, to: np.ndarray, tol_m: float = 1e-3) -> np.n
     return hits.distance >= length - tol_m
 
 
-def sensor_points(sensor_tf: np.ndarray, directions_s: np.ndarray, ranges: np.ndarray) -> np.ndarray:
-    """World points at ``ranges`` along sensor-frame directions (for plots)."""
-    return transform_points(sensor_tf, directions_s * np.asarray(ranges, dtype=float)[:, None])
-
-
-__all__ = ["RangeSpec", "RangeNoise", "rays_in_world", "planar_directions", "visible", "sensor_points",
+__all__ = ["RangeSpec", "RangeNoise", "rays_in_world", "planar_directions", "visible",
            "SURFACE_OFFSET_M", "material_table"]

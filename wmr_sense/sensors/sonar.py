@@ -116,6 +116,8 @@ class SonarSpec(RangeSpec):
     def _one_beam(self):
         if (self.beam_width_deg is None) == (self.transducer_radius_m is None):
             raise ValueError("give exactly one of beam_width_deg (the 3 dB angle) or transducer_radius_m")
+        if self.beam_width_deg is not None and "frequency_hz" in self.model_fields_set:
+            raise ValueError("frequency_hz only shapes the beam with transducer_radius_m; drop it with beam_width_deg")
         if self.transducer_radius_m is not None and self.mu_a() <= X_HALF_POWER:
             raise ValueError("transducer_radius_m is too small for the wavelength: the beam has no 3 dB edge")
         return self

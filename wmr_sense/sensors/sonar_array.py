@@ -19,7 +19,7 @@ from typing import Optional
 import numpy as np
 from pydantic import Field, model_validator
 
-from ..config import Finite, PositiveFloat, StrictModel, Vec3, deg
+from ..config import Finite, StrictModel, Vec3, deg
 from ..geometry import se3
 from .base import MeasurementModel, RayRequest, RaySensor, register_sensor
 from .range_model import BeamRangeModel, ExpectedRange
