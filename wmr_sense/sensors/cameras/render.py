@@ -106,7 +106,7 @@ def _sample_texture(tex: _Texture, prim: np.ndarray, pts: np.ndarray) -> np.ndar
 
 @dataclass
 class _WorldTables:
-    offsets: np.ndarray      # (n_entities,) first global triangle index of each entity
+    offsets: np.ndarray      # (n_entities + 1,) first global face index of each entity; last: the dummy face
     normals: np.ndarray      # (T, 3) unit face normals
     anchor: np.ndarray       # (T, 3) one vertex per face
     base: np.ndarray         # (T, 3) material colour per face
@@ -124,6 +124,7 @@ def _world_tables(world, textures: bool) -> _WorldTables:
         anchor.append(tri[:, 0])
         base.append(np.broadcast_to(np.asarray(world.materials[e.material_id].color, dtype=float), nrm.shape))
         n += len(nrm)
+    offsets.append(n + 1)      # a miss (geometry and primitive id -1 as int32) -> the dummy face n
     return _WorldTables(np.asarray(offsets, dtype=np.int64), np.concatenate(normals), np.concatenate(anchor),
                         np.concatenate(base), _textures(world) if textures else {})
 
@@ -142,6 +143,7 @@ class Renderer:
         n_sub = self.ss * self.ss
         self.rows_per_tile = max(1, int(tile_rays) // (camera.width * n_sub))
         self._cache: Optional[dict] = {} if camera.width * camera.height * n_sub <= cache_rays else None
+        self._tilted: dict = {}
         self._world_key = None
         self._tables: Optional[_WorldTables] = None
         off = (np.arange(self.ss) + 0.5) / self.ss - 0.5
@@ -149,8 +151,9 @@ class Renderer:
 
     # ------------------------------------------------------------------ rays
     def _tile_rays(self, r0: int, r1: int):
-        """Sensor-frame rays of rows r0..r1 (sub-pixel grid): (origins or None, directions,
-        flat indices of the valid sub-rays, number of sub-rays)."""
+        """Sensor-frame rays of rows r0..r1 (sub-pixel grid): (origins (3, n) or None,
+        directions (3, n), flat indices of the valid sub-rays, number of sub-rays, the largest
+        distance of an origin from the sensor origin)."""
         if self._cache is not None and r0 in self._cache:
             return self._cache[r0]
         rows = np.arange(r0, r1, dtype=float)
@@ -160,7 +163,10 @@ class Renderer:
         v = np.broadcast_to(rows[:, None, None] + self._sub_v[None, None, :], shape)
         o, d, valid = self.camera.rays(u.ravel(), v.ravel())
         idx = np.flatnonzero(valid)
-        entry = (None if o is None else o[idx], d[idx].astype(np.float32), idx, valid.size)
+        o = None if o is None else o[idx]
+        reach = 0.0 if o is None or not len(o) else float(np.linalg.norm(o, axis=1).max())
+        o = None if o is None else np.ascontiguousarray(o.T, dtype=np.float32)
+        entry = (o, np.ascontiguousarray(d[idx].T, dtype=np.float32), idx, valid.size, reach)
         if self._cache is not None:
             self._cache[r0] = entry
         return entry
@@ -177,51 +183,125 @@ class Renderer:
         W, H, n_sub = self.camera.width, self.camera.height, self.ss * self.ss
         tab = self._prepare_world(world)
         R, t = np.asarray(sensor_tf[:3, :3], dtype=float), np.asarray(sensor_tf[:3, 3], dtype=float)
-        per_face = self.camera.central and self.shading.light_position_m is None
-        table = self._face_colors(tab, t) if per_face else None
+        table, plane_dist = self._face_colors(tab, t) if self.shading.light_position_m is None else (None, None)
         image = np.empty((H, W, 3), dtype=np.uint8)
         depth = np.empty((H, W), dtype=np.float32)
         valid_px = np.empty((H, W), dtype=bool)
         mesh_px = np.empty((H, W), dtype=np.int32)
         mask_col = np.asarray(self.shading.mask_color, dtype=np.float32)
-        R32 = np.ascontiguousarray(R.T, dtype=np.float32)
+        if n_sub == 1:        # one ray per pixel: write straight into the images
+            image[:] = np.rint(mask_col * 255.0).astype(np.uint8)
+            depth[:] = np.nan
+            valid_px[:] = False
+            mesh_px[:] = -1
+        table8 = None if table is None else np.rint(np.clip(table * 255.0, 0, 255)).astype(np.uint8)
+        image_px = image.reshape(-1).view(np.dtype((np.void, 3)))     # one element per pixel, for np.put
         for r0 in range(0, H, self.rows_per_tile):
             r1 = min(H, r0 + self.rows_per_tile)
-            o, d, idx, n = self._tile_rays(r0, r1)
-            rays = np.empty((len(idx), 6), dtype=np.float32)
-            np.matmul(d, R32, out=rays[:, 3:])
-            rays[:, :3] = t if o is None else o @ R.T + t
+            o, d, idx, n, reach = self._tile_rays(r0, r1)
+            rays = self._world_rays(r0, sensor_tf)
             ans = world.scene.cast_rays(o3d.core.Tensor.from_numpy(rays))
             dist = ans["t_hit"].numpy()
-            gid = ans["geometry_ids"].numpy()
-            hit = gid != _INVALID
-            face = tab.offsets[np.where(hit, gid, 0)] + np.where(hit, ans["primitive_ids"].numpy(), 0)
-            col = self._shade(tab, table, rays, hit, face, gid, dist)
+            mid = ans["geometry_ids"].numpy().view(np.int32)        # INVALID_ID -> -1
+            hit = mid >= 0
+            face = np.take(tab.offsets, mid) + ans["primitive_ids"].numpy().view(np.int32)
+            miss = ~hit
+            any_miss = bool(miss.any())
+            if any_miss:
+                dist[miss] = np.nan
+            # faces whose plane passes among the ray origins are seen from both sides: per ray
+            redo = None
+            if table is not None and reach > 0.0:
+                redo = np.take(plane_dist <= reach, face) & hit
+                redo = redo if redo.any() else None
+            if n_sub == 1 and table8 is not None and not tab.textures and redo is None:
+                # fastest path: look the shaded colour of each ray's face up, sky for misses
+                u8 = np.take(table8, face, axis=0)
+                if any_miss:
+                    u8[miss] = np.rint(np.clip(self._sky(rays[miss, 3:]) * 255.0, 0, 255)).astype(np.uint8)
+                at = r0 * W + idx
+                np.put(image_px, at, u8.reshape(-1).view(np.dtype((np.void, 3))))
+                np.put(depth, at, dist)
+                np.put(mesh_px, at, mid)
+                np.put(valid_px, at, True)
+                continue
+            col = self._shade(tab, table, rays, hit, face, mid, dist, redo)
+            if not np.isfinite(col).all():
+                raise NumericalError(f"render produced non-finite colours in rows {r0}-{r1}")
+            if n_sub == 1:
+                at = r0 * W + idx
+                np.put(image_px, at, np.rint(np.clip(col * 255.0, 0.0, 255.0)).astype(np.uint8)
+                       .reshape(-1).view(np.dtype((np.void, 3))))
+                np.put(depth, at, dist)
+                np.put(mesh_px, at, mid)
+                np.put(valid_px, at, True)
+                continue
+            shape = (r1 - r0, W, n_sub)
             full = np.empty((n, 3), dtype=np.float32)
             full[:] = mask_col
             full[idx] = col
-            d_full = np.full(n, np.inf, dtype=np.float32)
-            d_full[idx] = dist
-            m_full = np.full(n, -1, dtype=np.int32)
-            m_full[idx] = np.where(hit, gid, -1)
+            d_sub = np.full(n, np.inf, dtype=np.float32)
+            d_sub[idx] = np.where(hit, dist, np.inf)
+            m_sub = np.full(n, -1, dtype=np.int32)
+            m_sub[idx] = mid
             ok = np.zeros(n, dtype=bool)
             ok[idx] = True
-            shape = (r1 - r0, W)
-            if n_sub > 1:
-                full = full.reshape(shape + (n_sub, 3)).mean(axis=2)
-                d_sub = d_full.reshape(shape + (n_sub,))
-                near = np.argmin(d_sub, axis=2)[..., None]
-                d_full = np.take_along_axis(d_sub, near, axis=2)
-                m_full = np.take_along_axis(m_full.reshape(shape + (n_sub,)), near, axis=2)
-                ok = ok.reshape(shape + (n_sub,)).mean(axis=2) >= 0.5
-            if not np.isfinite(full).all():
-                raise NumericalError(f"render produced non-finite colours in rows {r0}-{r1}")
-            image[r0:r1] = np.rint(full.reshape(shape + (3,)) * 255.0).clip(0, 255).astype(np.uint8)
-            depth[r0:r1] = d_full.reshape(shape)
-            mesh_px[r0:r1] = m_full.reshape(shape)
-            valid_px[r0:r1] = ok.reshape(shape)
-        depth[~np.isfinite(depth)] = np.nan
+            near = np.argmin(d_sub.reshape(shape), axis=2)[..., None]
+            image[r0:r1] = np.rint(np.clip(full.reshape(shape + (3,)).mean(axis=2) * 255.0, 0, 255)).astype(np.uint8)
+            nearest = np.take_along_axis(d_sub.reshape(shape), near, axis=2)[..., 0]
+            depth[r0:r1] = np.where(np.isfinite(nearest), nearest, np.nan)
+            mesh_px[r0:r1] = np.take_along_axis(m_sub.reshape(shape), near, axis=2)[..., 0]
+            valid_px[r0:r1] = ok.reshape(shape).mean(axis=2) >= 0.5
         return RenderResult(image, depth, valid_px, mesh_px)
+
+    def world_rays(self, sensor_tf: np.ndarray) -> list[np.ndarray]:
+        """The (n, 6) float32 world rays (origin, direction) that :meth:`render` casts, per tile
+        (for benchmarks and for casting them elsewhere)."""
+        return [self._world_rays(r0, sensor_tf) for r0 in range(0, self.camera.height, self.rows_per_tile)]
+
+    def _world_rays(self, r0: int, sensor_tf: np.ndarray) -> np.ndarray:
+        """(n, 6) float32 world rays of the tile starting at row r0.  The rotation is split as
+        R = Rz(psi) R': the rays rotated by R' (the mount's tilt, fixed for a robot on the floor)
+        are cached per tile, so a frame only turns them by the heading psi, column by column (a
+        BLAS 3x3 product is slower here, and its threads contend on a busy machine)."""
+        o, d, idx, n, reach = self._tile_rays(r0, min(self.camera.height, r0 + self.rows_per_tile))
+        R, t = np.asarray(sensor_tf[:3, :3], dtype=float), np.asarray(sensor_tf[:3, 3], dtype=float)
+        k = 0 if np.hypot(R[0, 0], R[1, 0]) > 1e-3 else 1      # a column not along z
+        psi = np.arctan2(R[1, k], R[0, k])
+        c, s_ = np.cos(psi), np.sin(psi)
+        tilt = np.array([[c, s_, 0.0], [-s_, c, 0.0], [0.0, 0.0, 1.0]]) @ R      # R' = Rz(-psi) R
+        key = self._tilted.get(r0)
+        if key is None or not np.array_equal(key[0], tilt):
+            rot = [None if v is None else (tilt.astype(np.float32) @ v.astype(np.float64)).astype(np.float32)
+                   for v in (o, d)]
+            key = (tilt, rot[0], rot[1])
+            if self._cache is not None:
+                self._tilted[r0] = key
+        _, o_t, d_t = key
+        rays = np.empty((d.shape[1], 6), dtype=np.float32)
+        c32, s32 = np.float32(c), np.float32(s_)
+        for base, v in ((3, d_t), (0, o_t)):
+            if v is None:
+                continue
+            x, y = rays[:, base], rays[:, base + 1]
+            np.multiply(v[0], c32, out=x)
+            x -= v[1] * s32
+            np.multiply(v[0], s32, out=y)
+            y += v[1] * c32
+            rays[:, base + 2] = v[2]
+        if o_t is None:
+            rays[:, :3] = t
+        else:
+            rays[:, :3] += t.astype(np.float32)
+        return rays
+
+    def _sky(self, dirs: np.ndarray) -> np.ndarray:
+        """Colour of escaping rays: horizon-to-zenith gradient above, ground below."""
+        sh = self.shading
+        dz = dirs[:, 2] / np.linalg.norm(dirs, axis=1)
+        s = np.clip(dz, 0.0, 1.0)[:, None]
+        sky = (1.0 - s) * np.asarray(sh.horizon_color, np.float32) + s * np.asarray(sh.zenith_color, np.float32)
+        return np.where(dz[:, None] >= 0.0, sky, np.asarray(sh.ground_color, np.float32)).astype(np.float32)
 
     # ------------------------------------------------------------------ shading
     def _light(self, normals: np.ndarray, points: Optional[np.ndarray]) -> np.ndarray:
@@ -236,28 +316,35 @@ class Renderer:
             lam = normals @ (L / np.linalg.norm(L))
         return sh.ambient + sh.light_intensity * np.clip(lam, 0.0, None)
 
-    def _face_colors(self, tab: _WorldTables, viewpoint: np.ndarray) -> np.ndarray:
-        """Per-face shaded colour seen from a single viewpoint (the face turned toward it)."""
-        side = np.sign(np.einsum("ij,ij->i", tab.normals, viewpoint - tab.anchor))
-        lam = self._light(tab.normals * side[:, None], None)
-        return (tab.base * lam[:, None]).astype(np.float32)
+    def _face_colors(self, tab: _WorldTables, viewpoint: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Per-face shaded colour seen from ``viewpoint`` (the face turned toward it), with a
+        trailing dummy row for misses, and each face plane's distance from the viewpoint."""
+        signed = np.einsum("ij,ij->i", tab.normals, viewpoint - tab.anchor)
+        lam = self._light(tab.normals * np.sign(signed)[:, None], None)
+        table = np.zeros((len(lam) + 1, 3), dtype=np.float32)
+        table[:-1] = tab.base * lam[:, None]
+        return table, np.append(np.abs(signed), np.inf)
 
-    def _shade(self, tab, table, rays, hit, face, gid, dist) -> np.ndarray:
-        sh = self.shading
+    def _shade(self, tab, table, rays, hit, face, gid, dist, redo=None) -> np.ndarray:
+        """Colours of one tile's rays: the per-face table where it applies, per-ray Lambert
+        for textured entities, point lights (``table`` None) and the ``redo`` rays."""
         dirs = rays[:, 3:]
         col = np.empty((len(rays), 3), dtype=np.float32)
-        miss = ~hit
-        if miss.any():
-            dz = dirs[miss, 2]
-            s = np.clip(dz, 0.0, 1.0)[:, None]
-            sky = (1.0 - s) * np.asarray(sh.horizon_color, np.float32) + s * np.asarray(sh.zenith_color, np.float32)
-            col[miss] = np.where(dz[:, None] >= 0.0, sky, np.asarray(sh.ground_color, np.float32))
         per_ray = table is None
         textured = [e for e in tab.textures if np.any(gid == e)] if tab.textures else []
         if not per_ray:
-            col[hit] = table[face[hit]]
-        if per_ray or textured:
-            sel = np.flatnonzero(hit) if per_ray else np.flatnonzero(np.isin(gid, textured))
+            col[:] = np.take(table, face, axis=0)
+        miss = ~hit
+        if miss.any():
+            col[miss] = self._sky(dirs[miss])
+        if per_ray or textured or redo is not None:
+            if per_ray:
+                pick = hit
+            else:
+                pick = np.isin(gid, textured) if textured else np.zeros(len(gid), dtype=bool)
+                if redo is not None:
+                    pick |= redo
+            sel = np.flatnonzero(pick)
             f = face[sel]
             n = tab.normals[f] * -np.sign(np.einsum("ij,ij->i", tab.normals[f], dirs[sel]))[:, None]
             pts = rays[sel, :3] + dirs[sel] * dist[sel, None]
