@@ -42,6 +42,12 @@ def test_polaroid_preset_beam():
     assert math.degrees(2 * b.half_3db) == pytest.approx(10.68, abs=0.05)
     assert math.degrees(b.half_extent) == pytest.approx(12.75, abs=0.05)   # first null of J1
     assert b.weight.max() == pytest.approx(1.0) and b.weight.min() >= 0.0
+    assert np.all(b.off_axis <= b.half_extent + 1e-12)
+    np.testing.assert_allclose(np.linalg.norm(b.directions, axis=1), 1.0)
+    fan = sensor("sonar_polaroid", sampling="fan").core.beam
+    assert len(fan.weight) == 2 * 12 + 1 and np.allclose(fan.directions[:, 2], 0.0)   # 1 deg steps to 12.75
+    m = sensor("sonar_polaroid", sampling="fan", **QUIET).measure(truth(1.0, 0.0, 0.0), calibration(), rng())
+    assert m.value == pytest.approx(4.0, abs=2e-5)
 
 
 # ------------------------------------------------------------------ square on, within accuracy
