@@ -132,3 +132,17 @@ def test_measurement_model_lever_arm_and_jacobian():
     c, si = math.cos(0.8), math.sin(0.8)
     assert model.h(x) == pytest.approx([2.0 + 0.3 * c + 0.1 * si, -1.0 + 0.3 * si - 0.1 * c])
     assert model.H(x) == pytest.approx(MeasurementModel.H(model, x), abs=1e-6)
+
+
+@pytest.mark.parametrize("preset, book_m", [("gps_standalone", 15.0), ("gps_differential", 1.0)])
+def test_presets_give_the_book_accuracy_under_open_sky(preset, book_m):
+    """Book L3660: ~15 m pseudorange, ~1 m differential.  2-D RMS = UERE x HDOP, with the median
+    open-sky HDOP of this constellation over a day (10 deg mask) - within 30 % of the book."""
+    from wmr_sense.sensors.loader import load_sensor_file
+    s = load_sensor_file(f"sensors/{preset}.yaml")
+    hdops = []
+    for t in np.arange(0, 86400, 1800):
+        los = cst.sky(t, GEO.lat_deg, GEO.lon_deg, GEO.alt_m)
+        hdops.append(cst.dop(los[cst.elevation(los) > math.radians(s.spec.elevation_mask_deg)])["hdop"])
+    drms = math.sqrt(s.uere_var) * np.median(hdops)
+    assert drms == pytest.approx(book_m, rel=0.3)
