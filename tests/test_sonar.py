@@ -214,7 +214,7 @@ def test_crosstalk_via_the_glass_mirror():
     kw = dict(transducers=layout, groups=[[0, 1]], max_range_m=2.3, **QUIET)
     on = sensor("sonar_pioneer16", z=0.0, crosstalk=True, **kw).measure(truth(0.0, 0.0, 0.0), w, rng())
     off = sensor("sonar_pioneer16", z=0.0, crosstalk=False, **kw).measure(truth(0.0, 0.0, 0.0), w, rng())
-    assert not off.extra["valid"][1]
-    assert on.extra["valid"][1] and on.extra["echo_kind"][1] == "crosstalk"
+    assert not off.extra["beam_valid"][1]
+    assert on.extra["beam_valid"][1] and on.extra["echo_kind"][1] == "crosstalk"
     assert on.value[1] == pytest.approx(math.hypot(d, 0.5 * (si[0] - sj[0])), abs=5e-3)
     assert on.extra["echo_kind"][0] == "direct"     # j's own echo comes first for j

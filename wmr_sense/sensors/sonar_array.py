@@ -163,7 +163,7 @@ class SonarArray(RaySensor):
         valid &= fired
         value = np.where(fired, value, np.nan)
         v_true = speed_of_sound(world.temperature_K)
-        extra = {"fired": list(q["group"]), "valid": valid,
+        extra = {"fired": list(q["group"]), "beam_valid": valid,
                  "echo_kind": [KIND_NAMES[int(kind[i])] if kind[i] >= 0 else None for i in range(self.n)],
                  "time_of_flight_s": np.where(np.isfinite(true_r), 2.0 * true_r / v_true, np.nan)}
         return value, bool(valid.any()), extra
@@ -171,7 +171,7 @@ class SonarArray(RaySensor):
     def reading_points(self, measurement, truth) -> np.ndarray:
         base = self.sensor_tf(truth)
         pts = []
-        valid = measurement.extra.get("valid", np.zeros(self.n, dtype=bool))
+        valid = measurement.extra.get("beam_valid", np.zeros(self.n, dtype=bool))
         for i in measurement.extra.get("fired", []):
             if not valid[i]:
                 continue
