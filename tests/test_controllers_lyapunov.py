@@ -72,3 +72,13 @@ def test_remark2_corrected_sign_decreases_V_printed_sign_does_not():
     good, bad = _general_run(False), _general_run(True)
     assert np.all(np.diff(good) <= 1e-9) and good[-1] < 0.01 * good[0]
     assert np.any(np.diff(bad) > 1e-4) and bad[-1] > 0.1 * bad[0]
+
+
+def test_kinematic_law_on_a_torque_plant_is_a_config_error():
+    from control_helpers import dynamic_diff_drive
+    from wmr_sense.errors import ConfigError
+
+    with pytest.raises(ConfigError, match="torque"):
+        build({"type": "lyapunov_tracking"}, dynamic_diff_drive(), CIRCLE)
+    with pytest.raises(ConfigError, match="drives"):
+        build({"type": "lyapunov_backstepping"}, diff_drive(), CIRCLE)

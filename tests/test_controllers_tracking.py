@@ -16,7 +16,7 @@ def test_c2_velocity_errors_decay_as_5_59c():
     rob = dynamic_diff_drive()
     spec = {"type": "lyapunov_backstepping", "K_x": 1.0, "K_phi": 2.0, "K_a": 20.0, "K_b": 6.0}
     ctl, ref = build(spec, rob, CIRCLE)
-    run = simulate(ctl, rob, ref, [0.2, -0.3, 0.4, 0.0, 0.0], 3.0, 0.0005)
+    run = simulate(ctl, rob, ref, [0.2, -0.3, 0.4, 0.0, 0.0], 3.0, 0.001)
     vc = np.array([c1_law(robot_frame_error(x[:3], ref.sample(t).pose), *ref.sample(t).twist, 1.0, 2.0)
                    for t, x in zip(run.t, run.x)])
     err = vc - run.x[:, 3:5]

@@ -27,6 +27,8 @@ class Controller:
     type_name: ClassVar[str] = ""
     spec_model: ClassVar[type[ControllerSpec]] = ControllerSpec
     drives: ClassVar[tuple[str, ...]] = ()
+    #: with ``drives`` empty: also drives torque plants (robots with ``reduced_dynamics``)
+    torque_capable: ClassVar[bool] = False
 
     def __init__(self, spec: ControllerSpec, robot: Any, file: str = "<inline>"):
         self.spec = spec
@@ -75,4 +77,8 @@ def make_controller(data: dict, robot: Any, file: str, field: str = "controller"
     if cls.drives and getattr(robot, "name", None) not in cls.drives:
         raise ConfigError(file, f"{field}.type",
                           f"controller '{kind}' drives {', '.join(cls.drives)}, not '{getattr(robot, 'name', '?')}'")
+    if not cls.drives and not cls.torque_capable and hasattr(robot, "reduced_dynamics"):
+        raise ConfigError(file, f"{field}.type",
+                          f"controller '{kind}' is kinematic and robot '{robot.name}' takes torques; use a "
+                          "torque-level law (e.g. lyapunov_backstepping, point_linearization)")
     return cls(parse(cls.spec_model, data, file, prefix=field), robot, file)

@@ -41,6 +41,7 @@ class DynamicLinearization(Controller):
 
     type_name = "dynamic_linearization"
     spec_model = DynamicLinearizationSpec
+    torque_capable = True
 
     def __init__(self, spec, robot, file="<inline>"):
         super().__init__(spec, robot, file)

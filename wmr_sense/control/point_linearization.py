@@ -53,6 +53,7 @@ class PointLinearization(Controller):
 
     type_name = "point_linearization"
     spec_model = PointLinearizationSpec
+    torque_capable = True
 
     def __init__(self, spec, robot, file="<inline>"):
         super().__init__(spec, robot, file)

@@ -30,6 +30,11 @@ from .diff_drive import DiffDrive
 YAW_FACTORS = {"book": 2.0, "physical": 1.0}
 
 
+def _frozen(a: np.ndarray) -> np.ndarray:
+    a.setflags(write=False)
+    return a
+
+
 class MotorSpec(StrictModel):
     """Armature-controlled DC motor with negligible inductance (Example 5.1, 5.7-5.9)."""
 
@@ -84,6 +89,10 @@ class DynamicDiffDrive(DiffDrive):
             self.input_limit = g.motors.voltage_limit_V or math.inf
         else:
             self.input_limit = g.torque_limit_N_m or math.inf
+        r, ka = self.wheel_radius, self.yaw_factor * self.half_track
+        self._reduced = tuple(_frozen(m) for m in (
+            np.diag([self.mass, self.inertia]), np.diag([self.c1 / r, ka * self.c2 / r]),
+            np.array([[1.0, 1.0], [ka, -ka]]) / r))
 
     @classmethod
     def from_geometry(cls, g: DynamicDiffDriveGeometry, footprint: Footprint, limits: Limits):
@@ -91,11 +100,9 @@ class DynamicDiffDrive(DiffDrive):
 
     # -- the reduced model D v' + C v = E tau (5.66, 5.69) --------------------------------------
     def reduced_dynamics(self, state=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        r, ka = self.wheel_radius, self.yaw_factor * self.half_track
-        D = np.diag([self.mass, self.inertia])
-        C = np.diag([self.c1 / r, ka * self.c2 / r])
-        E = np.array([[1.0, 1.0], [ka, -ka]]) / r
-        return D, C, E
+        """(D, C, E) with D v' + C v = E tau: D = diag(m, I), C = diag(c1/r, k a c2/r),
+        E = (1/r)[[1, 1], [k a, -k a]] (constant, read-only)."""
+        return self._reduced
 
     def wheel_rates(self, state) -> np.ndarray:
         """(2.41): wheel angular speeds (right, left) of the state's (v, omega)."""
@@ -140,11 +147,13 @@ class DynamicDiffDrive(DiffDrive):
         return np.array([state[3], 0.0, state[4]], dtype=float)
 
     def state_derivative(self, state, u, t: Optional[float] = None) -> np.ndarray:
-        state = np.asarray(state, dtype=float)
-        phi, v, w = state[2], state[3], state[4]
-        D, C, E = self.reduced_dynamics(state)
-        acc = (E @ self.torques(state, u) - C @ state[3:5] + self._push(t)) / np.diag(D)
-        return np.array([v * math.cos(phi), v * math.sin(phi), w, acc[0], acc[1]])
+        phi, v, w = float(state[2]), float(state[3]), float(state[4])
+        tr, tl = self.torques(state, u)
+        r, ka = self.wheel_radius, self.yaw_factor * self.half_track
+        fx, nz = self._push(t) if self.push is not None else (0.0, 0.0)
+        dv = ((tr + tl) / r - self.c1 / r * v + fx) / self.mass
+        dw = (ka / r * (tr - tl - self.c2 * w) + nz) / self.inertia
+        return np.array([v * math.cos(phi), v * math.sin(phi), w, dv, dw])
 
     def twist_to_input(self, v, omega, vy=0.0, state=None, dt=0.1):
         raise ValueError(f"{self.name} takes torques: use a torque-level controller "
