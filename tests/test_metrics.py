@@ -86,3 +86,14 @@ def test_nis_per_sensor_and_signals_adapter():
     m = metrics_from_signals(sig, reps)
     assert m["covariance_logged"] == "diagonal" and m["nis"]["gps"]["updates"] == 2
     assert m["position_rmse_m"] == pytest.approx(np.sqrt(np.mean(np.sum((E - X)[:, :2] ** 2, axis=1))))
+
+
+def test_convergence_time_and_distance():
+    from wmr_sense.estimators.metrics import convergence
+    t = np.arange(10.0)
+    truth = np.column_stack([t, np.zeros(10), np.zeros(10)])          # 1 m per step
+    err = np.zeros((10, 3)); err[:4, 0] = 1.0; err[2, 0] = 0.1       # settles after sample 3
+    c = convergence(t, truth, err, 0.3)
+    assert c["after_s"] == 4.0 and c["after_m"] == 4.0
+    err[-1, 0] = 1.0
+    assert convergence(t, truth, err, 0.3)["after_s"] is None

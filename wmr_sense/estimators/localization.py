@@ -236,7 +236,7 @@ class PoseFilter(Estimator):
         model = self._model_for(m, entry)
         if model is None:
             return None
-        model, z = self.prepare(model, m.value)
+        model, z = self.prepare(model, m)
         if z.size == 0:
             return None
         return self.apply_update(m.sensor, z, model, m.time_s)
@@ -271,9 +271,14 @@ class PoseFilter(Estimator):
         return self.apply_update(sensor, np.concatenate([z for z, _ in keep]),
                                  StackedModel([md for _, md in keep]), t, gated=False)
 
-    def prepare(self, model, value):
-        """The model and reading restricted to the finite components (beacons out of sight...)."""
-        return finite_rows(model, value)
+    def prepare(self, model, m):
+        """The model and reading restricted to the usable components: finite values (beacons out of
+        sight are NaN) and, for range scans, the beams flagged valid in ``extra['beam_valid']``."""
+        z = np.atleast_1d(np.asarray(m.value, dtype=float)).ravel().copy()
+        valid = m.extra.get("beam_valid") if isinstance(m.extra, dict) else None
+        if valid is not None and np.size(valid) == z.size:
+            z[~np.asarray(valid, dtype=bool)] = np.nan
+        return finite_rows(model, z)
 
     def _model_for(self, m, entry: UpdateEntry):
         sensor = self.sensors[m.sensor]

@@ -99,6 +99,19 @@ def nis_by_sensor(updates, probability: float = 0.95) -> dict[str, dict]:
     return out
 
 
+def convergence(t, truth, errors, threshold_m: float = 0.3) -> dict:
+    """When (time, distance travelled) the position error fell below ``threshold_m`` for good -
+    the convergence of a global localization; None if it never settles."""
+    t = np.asarray(t, dtype=float)
+    d = np.linalg.norm(np.asarray(errors)[:, :2], axis=1)
+    steps = np.r_[0.0, np.hypot(*np.diff(np.asarray(truth)[:, :2], axis=0).T)]
+    bad = np.flatnonzero(~(d < threshold_m))
+    if len(bad) and bad[-1] == len(d) - 1:
+        return {"threshold_m": threshold_m, "after_s": None, "after_m": None}
+    k = 0 if not len(bad) else bad[-1] + 1
+    return {"threshold_m": threshold_m, "after_s": float(t[k] - t[0]), "after_m": float(np.cumsum(steps)[k])}
+
+
 def consistency_metrics(t, truth, est, covs, updates=(), probability: float = 0.95,
                         min_share_in_band: float = 0.8, divergence_nees: float | None = None,
                         divergence_hold_s: float = 5.0) -> dict:
@@ -124,6 +137,7 @@ def consistency_metrics(t, truth, est, covs, updates=(), probability: float = 0.
         "inside_2sigma_share": inside_2sigma_share(e, covs),
         "consistent": bool(ok.any() and share >= min_share_in_band and not events),
         "nis": nis_by_sensor(updates, probability),
+        "converged": convergence(t, truth, e),
         "divergence": events,
     }
 

@@ -252,10 +252,14 @@ class ParticleLocalizer(PoseFilter):
         self._need_core()
         super()._propagate(inc, t)
 
-    def prepare(self, model, value):
-        if hasattr(model, "expected"):          # range scans: NaN beams are skipped in the likelihood
-            return model, np.atleast_1d(np.asarray(value, dtype=float))
-        return super().prepare(model, value)
+    def prepare(self, model, m):
+        if hasattr(_unscaled(model), "expected"):   # range scans: invalid (NaN) beams skipped in the likelihood
+            z = np.atleast_1d(np.asarray(m.value, dtype=float)).copy()
+            valid = m.extra.get("beam_valid")
+            if valid is not None and np.size(valid) == z.size:
+                z[~np.asarray(valid, dtype=bool)] = np.nan
+            return model, z
+        return super().prepare(model, m)
 
     def apply_rows(self, sensor: str, obs, t: float) -> UpdateReport:
         """Landmark observations: one joint likelihood (no NIS gate in a particle filter)."""

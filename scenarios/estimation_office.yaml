@@ -1,0 +1,26 @@
+# Estimator-in-the-loop in the office hall: the Pioneer tracks the figure-eight from the EKF's
+# estimate (encoders + gyro prediction; compass and ultrasonic beacon updates).  The sonar ring and
+# the laser are mounted for the range-based estimators (swap the estimator line):
+#   estimators/ukf_odometry_landmarks.yaml, estimators/pf_laser_map.yaml, estimators/ekf_slam_landmarks.yaml
+name: estimation_office
+description: EKF in the loop - encoders, gyro, compass, beacons (sonar ring and laser mounted)
+world: office
+robot: robots/pioneer.yaml
+start_pose: [14.0, 3.75, 26.57]
+duration_s: 60
+seed: 1
+physics_rate_hz: 100
+log_rate_hz: 20
+feedback: estimate
+sensors:
+  encoders: {spec: sensors/encoders_pioneer.yaml}
+  gyro: {spec: sensors/gyro_mems.yaml, mount: {xyz: [0, 0, 0.2]}}
+  compass: {spec: sensors/compass_digital.yaml, mount: {xyz: [0.1, 0, 0.25]}}
+  beacons: {spec: sensors/beacon_ultrasonic.yaml, mount: {xyz: [0, 0, 0.3]}}
+  sonar_ring: {spec: sensors/sonar_ring24.yaml, mount: {xyz: [0, 0, 0.1]}}
+  laser: {spec: sensors/laser_sick_lms200.yaml, mount: {xyz: [0.15, 0, 0.35]}}
+  laser_poles: {spec: sensors/laser_sick_lms200.yaml, mount: {xyz: [0.15, 0, 0.35]},
+                overrides: {type: laser_landmarks}}
+estimator: estimators/ekf_odometry_gyro_compass_beacons.yaml
+controller: {type: lyapunov_tracking, rate_hz: 20, K_x: 1.0, K_phi: 3.0}
+reference: {type: figure_eight, center: [14.0, 3.75], half_length_m: 3.0, half_width_m: 1.5, period_s: 60}
