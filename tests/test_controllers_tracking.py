@@ -124,3 +124,17 @@ def test_c9_torque_plant_error_is_third_order():
         pred = _closed_form(A, [e[0, i], r0.dp[i] - dy0[i], r0.ddp[i] - ddy0[i]], run.t[::100])
         assert e[::100, i] == pytest.approx(pred, abs=2e-3)
     assert np.hypot(*e[-1]) < 5e-3
+
+
+@pytest.mark.parametrize("spec", [{"type": "lyapunov_backstepping"}, {"type": "point_linearization"},
+                                  {"type": "sliding_mode"}, {"type": "lyapunov_robust"}, {"type": "mrac"},
+                                  {"type": "adaptive_backstepping"}, {"type": "dynamic_linearization"}])
+def test_torque_laws_accept_a_pose_belief_with_twist(spec):
+    """Estimate-fed: an estimator that holds only the pose gives the velocities as its twist."""
+    motors = dict(torque_constant_N_m_A=0.05, back_emf_V_s_rad=0.05, resistance_ohm=1.0, gear_ratio=10.0)
+    rob = dynamic_diff_drive(motors=motors)
+    x = np.array([1.05, 0.02, 1.6, 0.4, 0.3])
+    full = build(spec, rob, CIRCLE)[0].command(Belief(0.0, x), build(spec, rob, CIRCLE)[1], 0.0)
+    ctl, ref = build(spec, rob, CIRCLE)
+    pose_only = ctl.command(Belief(0.0, x[:3].copy(), twist=np.array([x[3], 0.0, x[4]])), ref, 0.0)
+    assert pose_only == pytest.approx(full)

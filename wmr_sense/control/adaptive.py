@@ -77,7 +77,7 @@ class Mrac(Controller):
         self.vm = self.vm + dt * (dvd + np.array([s.beta_rv, s.beta_romega]) * (vd - self.vm))
         m, Ka, I, Kb = self.theta
         tau = np.array([m * dvd[0] + Ka * (vd[0] - vc[0]), I * dvd[1] + Kb * (vd[1] - vc[1])])
-        return self.model.generalized_input(tau, belief.state)
+        return self.model.generalized_input(tau, belief)
 
 
 class AdaptiveBacksteppingSpec(ControllerSpec):
@@ -115,6 +115,7 @@ class AdaptiveBackstepping(Controller):
 
     def __init__(self, spec, robot, file="<inline>"):
         super().__init__(spec, robot, file)
+        self.model = TorqueModel(robot)
         self.reset()
 
     def reset(self) -> None:
@@ -133,4 +134,4 @@ class AdaptiveBackstepping(Controller):
             self.theta = np.clip(self.theta - dt * np.array([s.gamma1, s.gamma2]) * alpha * vt,
                                  s.theta_min, s.theta_max)
         tau = np.array([(u[0] + u[1]) / 2.0, (u[0] - u[1]) / 2.0])
-        return self.robot.torque_to_input(tau, belief.state)
+        return self.model.wheel_input(tau, belief)

@@ -53,4 +53,4 @@ class LyapunovBackstepping(Controller):
         cmd, rate, vel = self.kinematic(belief, reference, t)
         m = self.model
         accel = rate + np.array([self.spec.K_a / m.m, self.spec.K_b / m.I]) * (cmd - vel)
-        return m.input_for(accel, belief.state)
+        return m.input_for(accel, belief)

@@ -63,25 +63,30 @@ class TorqueModel:
         self.m = robot.mass if mass_kg is None else mass_kg
         self.I = robot.inertia if inertia_kg_m2 is None else inertia_kg_m2
 
-    def matrices(self, state) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        D, C, E = self.robot.reduced_dynamics(state)
+    def matrices(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        D, C, E = self.robot.reduced_dynamics()
         return np.diag([self.m, self.I]), C, E
 
-    def input_for(self, accel, state) -> np.ndarray:
+    def input_for(self, accel, belief) -> np.ndarray:
         """(5.69)/(5.71): tau = E^-1 (D a + C v) for the wanted (v', omega') = ``accel``, then
         the plant's input (torques, or motor voltages)."""
-        D, C, E = self.matrices(state)
-        return self.generalized_input(D @ np.asarray(accel, dtype=float) + C @ np.asarray(state[3:5], dtype=float),
-                                      state)
+        D, C, _ = self.matrices()
+        vel = np.array(measured_velocity(belief))
+        return self.generalized_input(D @ np.asarray(accel, dtype=float) + C @ vel, belief)
 
-    def generalized_input(self, tau_ab, state) -> np.ndarray:
+    def generalized_input(self, tau_ab, belief) -> np.ndarray:
         """(5.49a,b) inverted: the plant input giving (tau_a, tau_b) = E (tau_r, tau_l)."""
-        return self.robot.torque_to_input(np.linalg.solve(self.matrices(state)[2], np.asarray(tau_ab, dtype=float)),
-                                          state)
+        return self.wheel_input(np.linalg.solve(self.matrices()[2], np.asarray(tau_ab, dtype=float)), belief)
 
-    def force_input(self, force: float, torque: float, state) -> np.ndarray:
+    def wheel_input(self, tau, belief) -> np.ndarray:
+        """The plant input for wheel torques (tau_r, tau_l); the motor law uses the believed speeds
+        (a pose-only belief, e.g. odometry, supplies them through its twist)."""
+        state = np.concatenate([np.asarray(belief.state[:3], dtype=float), measured_velocity(belief)])
+        return self.robot.torque_to_input(np.asarray(tau, dtype=float), state)
+
+    def force_input(self, force: float, torque: float, belief) -> np.ndarray:
         """The plant input that applies push force F and yaw torque N (the inputs of (6.85))."""
-        return self.input_for([force / self.m, torque / self.I], state)
+        return self.input_for([force / self.m, torque / self.I], belief)
 
 
 def sat(x, width: float):

@@ -34,15 +34,15 @@ class _DynamicManifold(Controller):
         x = brockett_from_chain(z)
         return x, np.array([w, v - w * z[2]]), z, w
 
-    def plant_input(self, u1, u2, z, w, state):
+    def plant_input(self, u1, u2, z, w, belief):
         """(6.88b) inverted: N = I u1, F = m (u2 + u1 z3 + omega^2 z2)."""
         m = self.model
-        return m.force_input(m.m * (u2 + u1 * z[2] + w * w * z[1]), m.I * u1, state)
+        return m.force_input(m.m * (u2 + u1 * z[2] + w * w * z[1]), m.I * u1, belief)
 
     def command(self, belief, reference, t):
         x, y, z, w = self.brockett_state(belief, reference, t)
         u1, u2 = self.law(x, y)
-        return self.plant_input(u1, u2, z, w, belief.state)
+        return self.plant_input(u1, u2, z, w, belief)
 
 
 class DynamicInvariantSpec(ControllerSpec):

@@ -81,4 +81,4 @@ class DynamicLinearization(Controller):
         cmd = ref.dddp + s.K2 * (ref.ddp - ddy) + s.K1 * (ref.dp - dy) + s.K0 * (ref.pose[:2] - pose[:2])
         jerk, dw = np.linalg.solve(np.column_stack([e, vs * ep]), cmd - 2.0 * xi * w * ep + v * w * w * e)
         self.rate = float(jerk)
-        return self.model.input_for(np.array([xi, dw]), belief.state)
+        return self.model.input_for(np.array([xi, dw]), belief)

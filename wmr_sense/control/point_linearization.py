@@ -81,4 +81,4 @@ class PointLinearization(Controller):
         if self.model is None:
             return self.robot.twist_to_input(cmd[0], cmd[1], state=belief.state)
         gains = np.array([self.spec.K_v, self.spec.K_omega])
-        return self.model.input_for(gains * (cmd - vel) + rate, belief.state)
+        return self.model.input_for(gains * (cmd - vel) + rate, belief)

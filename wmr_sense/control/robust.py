@@ -68,4 +68,4 @@ class LyapunovRobust(Controller):
             z = self.B.T @ self.P @ e
             ctl = ctl - s.rho_m_s2 * z / (np.linalg.norm(z) + s.smoothing) if np.any(z) else ctl
         u = R.T @ (ref.ddp + ctl) - np.array([-s.c_m * w * w, v * w])
-        return self.model.input_for(np.array([u[0], u[1] / s.c_m]), belief.state)
+        return self.model.input_for(np.array([u[0], u[1] / s.c_m]), belief)

@@ -84,7 +84,7 @@ class CartesianSliding(_Sliding):
         r = self.reaching(s)
         av = (dvd + v * de[2] * np.sin(e[2]) - dwd * e[1] - wd * de[1] - sp.Lambda1 * de[0] + r[0]) / np.cos(e[2])
         aw = dwd - sp.Lambda2 * de[2] - sp.Lambda0 * np.sign(e[2]) * np.sign(e[1]) * de[1] + r[1]
-        return self.model.input_for(np.array([av, aw]), belief.state)
+        return self.model.input_for(np.array([av, aw]), belief)
 
 
 class PolarSlidingSpec(_SlidingSpec):
@@ -137,4 +137,4 @@ class PolarSliding(_Sliding):
         r = self.reaching(s)
         v1 = (-dvd * c - F + Fd + dvd * np.cos(psid - ref.pose[2]) - sp.Lambda1 * (dl - dld) + r[0]) / c
         v2 = -sp.Lambda2 * dphit + r[1] - np.sign(psit) * dpsit * np.sign(phit)
-        return self.model.input_for(np.array([dvd + v1, dwd + v2]), belief.state)
+        return self.model.input_for(np.array([dvd + v1, dwd + v2]), belief)
