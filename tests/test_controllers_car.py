@@ -127,3 +127,16 @@ def test_c11_jacobian_and_error_decay():
     run = simulate(ctl, rob, ref, [-0.9, 0.2, 0.0, 0.0], 3.0, 0.001)
     e = np.array([ref.sample(t).pose[:2] - steering_point(x, D, 0.3) for t, x in zip(run.t, run.x)])
     assert e == pytest.approx(e[0] * np.exp(-np.outer(run.t, [1.0, 2.0])), abs=2e-3)
+
+
+def test_6_62_heading_needs_atan2_and_5_6_1_eps_needs_atan2():
+    """(6.62) phi = atan2(y', x') (the printed tan^-1 gives the wrong half-plane when driving
+    toward -x); Sec 5.6.1 eps = atan2(y, x) (the printed tg(y/x) flips the direction rule)."""
+    dp, ddp, dddp = np.array([-0.5, 0.1]), np.zeros(2), np.zeros(2)
+    phi = flat_inputs(dp, ddp, dddp, 0.5)[0]
+    assert phi == pytest.approx(np.arctan2(0.1, -0.5))
+    assert abs(np.arctan(0.1 / -0.5) - phi) > 3.0
+    x, y, heading = -2.0, 0.4, 0.0            # behind the goal, facing it
+    rule = lambda eps: np.cos(eps - heading) > 0   # True -> reverse
+    assert not rule(np.arctan2(y, x))              # atan2: drive forward toward the goal
+    assert rule(np.tan(y / x))                     # printed: would reverse away from it

@@ -160,3 +160,81 @@ def test_t3_robust_term_removes_the_push_deviation():
     assert np.all(np.diff(V[:400]) <= 1e-12)
     z = np.linalg.norm(e_rob @ (ctl.P @ ctl.B), axis=1)
     assert z[-1] == pytest.approx(0.02, rel=0.1)
+
+
+def test_c17_mrac_lyapunov_function_non_increasing():
+    """(7.39)-(7.40): V = [e^2 + (b1 - 1)^2/g1 + (b2 - b_rv)^2/g2]/2 with b1 = m^/m, b2 = K_a/m and the
+    effective gains g = gamma/m (the controller adapts m^ = m b1, K_a = m b2); V' = -b_rv e^2."""
+    m, I = 1.0, 0.5
+    rob = dynamic_diff_drive(mass_kg=m, inertia_kg_m2=I)
+    spec = {"type": "mrac", "mass0_kg": 3.0, "inertia0_kg_m2": 1.5, "K_a0": 4.0, "K_b0": 2.0,
+            "beta_rv": 10.0, "beta_romega": 10.0}
+    ctl, ref = build(spec, rob, CIRCLE)
+    from wmr_sense.sim.belief import Belief
+    x, dt, V = np.array([0.0, 0.0, 0.0, 0.0, 0.0]), 0.0005, []
+    for k in range(4000):
+        t = k * dt
+        u = ctl.command(Belief(t, x), ref, t)
+        if k > 0:
+            e = x[3:5] - ctl.vm
+            b = ctl.theta / np.array([m, m, I, I])
+            g = np.array([10.0, 10.0, 10.0, 10.0]) / np.array([m, m, I, I])
+            V.append(0.5 * (e[0] ** 2 + (b[0] - 1) ** 2 / g[0] + (b[1] - 10.0) ** 2 / g[1])
+                     + 0.5 * (e[1] ** 2 + (b[2] - 1) ** 2 / g[2] + (b[3] - 10.0) ** 2 / g[3]))
+        x = rob.step(x, u, dt)
+    V = np.array(V)
+    assert np.all(np.diff(V) <= 1e-3 * V[0]) and V[-1] < V[0]
+
+
+def test_7_77_printed_feedforward_breaks_V0():
+    """(7.77) with the book's v_d', omega_d' instead of v_m', omega_m': V0 is no longer monotone
+    (shown with K4 = K5 = 1; a high K4 only shrinks the violation)."""
+    from wmr_sense.control.lyapunov import c1_law, robot_frame_error
+    from wmr_sense.sim.belief import Belief
+    rob = dynamic_diff_drive(mass_kg=20.0, inertia_kg_m2=10.0, wheel_radius_m=0.1, half_track_m=0.25)
+    out = {}
+    for printed in (False, True):
+        ctl, ref = build({"type": "adaptive_backstepping", "K1": 3.0, "K2": 5.0, "K3": 2.0, "K4": 1.0, "K5": 1.0,
+                          "theta0": [2.0, 2.0], "gamma1": 1e-9, "gamma2": 1e-9}, rob, CIRCLE)
+        p0 = np.array([0.8, 0.3, 1.2])
+        r0 = ref.sample(0.0)
+        x = np.array([*p0, *c1_law(robot_frame_error(p0, r0.pose), *r0.twist, 3.0, 2.0, 5.0)])
+        V, dt = [], 0.001
+        for k in range(2000):
+            t = k * dt
+            r = ref.sample(t)
+            e = robot_frame_error(x[:3], r.pose)
+            vm = c1_law(e, *r.twist, 3.0, 2.0, 5.0)
+            V.append(0.5 * (e[0] ** 2 + e[1] ** 2) + (1 - np.cos(e[2])) / 5.0 + 0.5 * np.sum((x[3:] - vm) ** 2))
+            u = ctl.command(Belief(t, x), ref, t)
+            if printed:   # swap v_m', omega_m' for v_d', omega_d' in a1, a2 (theta = 2 known)
+                from wmr_sense.control.adaptive import kinematic_law
+                _, dvm, _, _ = kinematic_law(Belief(t, x), ref, t, 3.0, 2.0, 5.0)
+                corr = 2.0 * (np.asarray(r.accel) - dvm)
+                ab = np.array([u[0] + u[1], u[0] - u[1]]) + corr
+                u = np.array([(ab[0] + ab[1]) / 2, (ab[0] - ab[1]) / 2])
+            x = rob.step(x, u, dt)
+        out[printed] = np.array(V)
+    assert np.all(np.diff(out[False]) <= 1e-6)
+    assert np.max(np.diff(out[True])) > 1e-4
+
+
+def test_7_87c_polar_angle_needs_atan2():
+    """(7.87a) l' = v cos(psi - phi) holds with psi = atan2(y, x), not with the printed tan^-1(y/x)."""
+    x, y, phi, v = -1.0, 0.5, 0.3, 0.8
+    ldot = (x * v * np.cos(phi) + y * v * np.sin(phi)) / np.hypot(x, y)
+    l, psi, dl, _, _ = polar_state([x, y], phi, v, 0.0, np.zeros(2))
+    assert dl == pytest.approx(ldot)
+    printed = np.arctan(y / x)
+    assert abs(v * np.cos(printed - phi) - ldot) > 0.1
+
+
+def test_c19_surface_energy_decreases_outside_the_boundary_layer():
+    run, ref = sliding_run("sliding_mode", 0.05, push=-3.0, mismatch=1.2, T=2.0)
+    from wmr_sense.control.sliding_mode import CartesianSliding, CartesianSlidingSpec
+    from wmr_sense.sim.belief import Belief
+    ctl = CartesianSliding(CartesianSlidingSpec(type="sliding_mode"), dynamic_diff_drive())
+    s = np.array([ctl.surfaces(Belief(t, x), ref, t)[0] for t, x in zip(run.t, run.x)])
+    E = 0.5 * np.sum(s**2, axis=1)
+    outside = np.all(np.abs(s[:-1]) > 0.1, axis=1)
+    assert outside.sum() > 10 and np.all(np.diff(E)[outside] < 0)
