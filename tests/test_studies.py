@@ -150,7 +150,7 @@ def test_run_resume_and_report(tmp_path):
     path = write_study(tmp_path)
     out = tmp_path / "out"
     first = InProcessRunner()
-    res = run_study(path, out, first)
+    res = run_study(path, out, first, report=False)
     assert (res.planned, res.skipped, res.ran, res.failed) == (4, 0, 4, 0)
     with Store.read(out / "study.sqlite") as store:
         rows = store.trials()
@@ -162,7 +162,7 @@ def test_run_resume_and_report(tmp_path):
     assert len(set(rmse)) == 4 and all(v > 0 for v in rmse)
     # resume: nothing to do
     again = InProcessRunner()
-    res = run_study(path, out, again)
+    res = run_study(path, out, again, report=False)
     assert again.ran == [] and res.skipped == 4
     # --scale 2 adds only the new replicates
     more = InProcessRunner()
@@ -204,10 +204,10 @@ def test_a_raising_trial_is_stored_and_the_report_marks_it(tmp_path):
     assert "## Failed trials" in report and "**FAILED** (all 2 trials): RuntimeError: test fault" in report
     # failures are not retried unless asked
     runner = InProcessRunner()
-    run_study(path, out, runner)
+    run_study(path, out, runner, report=False)
     assert runner.ran == []
     runner = InProcessRunner()
-    run_study(path, out, runner, retry_failed=True)
+    run_study(path, out, runner, retry_failed=True, report=False)
     assert sorted(runner.ran) == sorted(r["key"] for r in bad)
     with Store.read(out / "study.sqlite") as store:
         attempts = {r["key"]: r["attempts"] for r in store.trials()}
@@ -217,12 +217,12 @@ def test_a_raising_trial_is_stored_and_the_report_marks_it(tmp_path):
 def test_a_changed_study_is_refused_unless_new(tmp_path):
     path = write_study(tmp_path, grid={"controller.K_x": [1.0]}, trials_per_point=1)
     out = tmp_path / "out"
-    run_study(path, out, InProcessRunner())
+    run_study(path, out, InProcessRunner(), report=False)
     write_study(tmp_path, grid={"controller.K_x": [1.5]}, trials_per_point=1)
     with pytest.raises(StoreError, match="different version of this study.*--new"):
         run_study(path, out, NoRunner())
     runner = InProcessRunner()
-    run_study(path, out, runner, new=True)
+    run_study(path, out, runner, new=True, report=False)
     assert len(runner.ran) == 1
     old = list(out.glob("study.sqlite.replaced-*"))
     assert len(old) == 1 and not old[0].name.endswith(("-wal", "-shm"))
@@ -237,7 +237,7 @@ def test_a_changed_study_is_refused_unless_new(tmp_path):
 def stored_study(tmp_path):
     path = write_study(tmp_path, trials_per_point=1)
     out = tmp_path / "out"
-    run_study(path, out, InProcessRunner())
+    run_study(path, out, InProcessRunner(), report=False)
     return path, out
 
 
@@ -300,7 +300,7 @@ def test_a_full_disk_stops_the_study_clearly_and_keeps_stored_trials(tmp_path, m
     with Store.read(out / "study.sqlite") as store:
         assert [r["key"] for r in store.trials()] == calls[:2]
     resumed = InProcessRunner()
-    run_study(path, out, resumed)
+    run_study(path, out, resumed, report=False)
     assert len(resumed.ran) == 4
 
 

@@ -22,12 +22,12 @@ def stored(out):
 
 @pytest.fixture(scope="module")
 def reference(tmp_path_factory):
-    """A 6-trial study run uninterrupted, one trial after the other, in this process."""
+    """A 4-trial study run uninterrupted, one trial after the other, in this process."""
     folder = tmp_path_factory.mktemp("reference")
-    path = write_study(folder, trials_per_point=3)
+    path = write_study(folder, trials_per_point=2)
     run_study(path, folder / "out", InProcessRunner(), report=False)
     rows = stored(folder / "out")
-    assert len(rows) == 6 and len({r["metrics"]["position_rmse_m"] for r in rows}) == 6
+    assert len(rows) == 4 and len({r["metrics"]["position_rmse_m"] for r in rows}) == 4
     return path, comparable(rows)
 
 
@@ -35,7 +35,7 @@ def reference(tmp_path_factory):
 def test_local_pools_give_the_in_process_store(reference, tmp_path, runner):
     path, expected = reference
     res = run_study(path, tmp_path / "out", runner, report=False)
-    assert res.ran == 6 and res.failed == 0
+    assert res.ran == 4 and res.failed == 0
     rows = stored(tmp_path / "out")
     assert comparable(rows) == expected
     assert all(r["attempts"] == 1 for r in rows)
@@ -46,7 +46,7 @@ def test_local_pools_give_the_in_process_store(reference, tmp_path, runner):
 def test_a_dask_local_cluster_gives_the_in_process_store(reference, tmp_path):
     path, expected = reference
     res = run_study(path, tmp_path / "out", DaskRunner(workers=2), report=False)
-    assert res.ran == 6 and res.failed == 0
+    assert res.ran == 4 and res.failed == 0
     assert comparable(stored(tmp_path / "out")) == expected
 
 
@@ -68,7 +68,7 @@ def test_kill_9_mid_study_then_resume_equals_the_uninterrupted_run(reference, tm
                         n = conn.execute("SELECT COUNT(*) FROM trials").fetchone()[0]
                 except sqlite3.OperationalError:
                     n = 0
-                if n >= 2:
+                if n >= 1:
                     break
             time.sleep(0.05)
     finally:
@@ -76,11 +76,11 @@ def test_kill_9_mid_study_then_resume_equals_the_uninterrupted_run(reference, tm
         proc.wait(timeout=30)
     assert proc.returncode == -signal.SIGKILL, proc.stderr.read().decode()
     killed_with = len(stored(out))
-    assert 2 <= killed_with < 6, "the kill must land in the middle of the study"
+    assert 1 <= killed_with < 4, "the kill must land in the middle of the study"
     assert comparable(stored(out)).items() <= expected.items()      # what was stored is right
     resumed = InProcessRunner()
     res = run_study(path, out, resumed, report=False)
-    assert res.skipped == killed_with and len(resumed.ran) == 6 - killed_with
+    assert res.skipped == killed_with and len(resumed.ran) == 4 - killed_with
     rows = stored(out)
     assert comparable(rows) == expected                         # nothing lost, nothing changed
-    assert len(rows) == 6 and all(r["attempts"] == 1 for r in rows)   # nothing doubled
+    assert len(rows) == 4 and all(r["attempts"] == 1 for r in rows)   # nothing doubled

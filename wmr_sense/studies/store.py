@@ -55,8 +55,8 @@ def _json_default(o):
     return str(o)
 
 
-def dumps(obj) -> str:
-    return json.dumps(obj, sort_keys=True, separators=(",", ":"), default=_json_default)
+def dumps(obj, sort_keys: bool = True) -> str:
+    return json.dumps(obj, sort_keys=sort_keys, separators=(",", ":"), default=_json_default)
 
 
 def _is_disk_full(exc: BaseException) -> bool:
@@ -164,7 +164,7 @@ class Store:
                 return row[0]
             entries = {"format_version": FORMAT_VERSION, "study_hash": study_hash,
                        "created_at": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
-                       "package_version": __version__, **{k: dumps(v) for k, v in meta.items()}}
+                       "package_version": __version__, **{k: dumps(v, sort_keys=False) for k, v in meta.items()}}
             with self.transaction():
                 self.conn.executemany("INSERT INTO meta (key, value) VALUES (?, ?)", entries.items())
         except sqlite3.DatabaseError as exc:
@@ -224,7 +224,7 @@ class Store:
     def set_meta(self, key: str, value) -> None:
         try:
             with self.transaction():
-                self.conn.execute("INSERT OR REPLACE INTO meta (key, value) VALUES (?, ?)", (key, dumps(value)))
+                self.conn.execute("INSERT OR REPLACE INTO meta (key, value) VALUES (?, ?)", (key, dumps(value, sort_keys=False)))
         except (sqlite3.DatabaseError, OSError) as exc:
             raise self._write_error(exc, f"record '{key}'") from None
 
