@@ -129,6 +129,15 @@ def _world_tables(world, textures: bool) -> _WorldTables:
                         np.concatenate(base), _textures(world) if textures else {})
 
 
+def _to_u8(col: np.ndarray) -> np.ndarray:
+    return np.rint(np.clip(np.asarray(col, dtype=np.float32) * 255.0, 0.0, 255.0)).astype(np.uint8)
+
+
+def _pixels(rgb: np.ndarray) -> np.ndarray:
+    """A uint8 RGB array viewed as one 3-byte element per pixel (for np.put / np.take)."""
+    return np.ascontiguousarray(rgb).reshape(-1).view(np.dtype((np.void, 3)))
+
+
 class Renderer:
     """Renders one camera (anything with width, height, ``central`` and ``rays(u, v)`` in its
     sensor frame) into a world."""
@@ -144,6 +153,7 @@ class Renderer:
         self.rows_per_tile = max(1, int(tile_rays) // (camera.width * n_sub))
         self._cache: Optional[dict] = {} if camera.width * camera.height * n_sub <= cache_rays else None
         self._tilted: dict = {}
+        self._valid: Optional[np.ndarray] = None
         self._world_key = None
         self._tables: Optional[_WorldTables] = None
         off = (np.arange(self.ss) + 0.5) / self.ss - 0.5
@@ -190,12 +200,14 @@ class Renderer:
         mesh_px = np.empty((H, W), dtype=np.int32)
         mask_col = np.asarray(self.shading.mask_color, dtype=np.float32)
         if n_sub == 1:        # one ray per pixel: write straight into the images
-            image[:] = np.rint(mask_col * 255.0).astype(np.uint8)
+            image[:] = _to_u8(mask_col)
             depth[:] = np.nan
             valid_px[:] = False
             mesh_px[:] = -1
-        table8 = None if table is None else np.rint(np.clip(table * 255.0, 0, 255)).astype(np.uint8)
-        image_px = image.reshape(-1).view(np.dtype((np.void, 3)))     # one element per pixel, for np.put
+        table8 = None if table is None else _to_u8(table)
+        mask8 = _to_u8(mask_col)
+        image_px = _pixels(image)
+        known_valid = self._valid is not None       # validity depends on the camera only
         for r0 in range(0, H, self.rows_per_tile):
             r1 = min(H, r0 + self.rows_per_tile)
             o, d, idx, n, reach = self._tile_rays(r0, r1)
@@ -203,55 +215,54 @@ class Renderer:
             ans = world.scene.cast_rays(o3d.core.Tensor.from_numpy(rays))
             dist = ans["t_hit"].numpy()
             mid = ans["geometry_ids"].numpy().view(np.int32)        # INVALID_ID -> -1
-            hit = mid >= 0
             face = np.take(tab.offsets, mid) + ans["primitive_ids"].numpy().view(np.int32)
-            miss = ~hit
-            any_miss = bool(miss.any())
-            if any_miss:
+            miss = (mid < 0) if mid.size and mid.min() < 0 else None
+            if miss is not None:
                 dist[miss] = np.nan
             # faces whose plane passes among the ray origins are seen from both sides: per ray
             redo = None
             if table is not None and reach > 0.0:
-                redo = np.take(plane_dist <= reach, face) & hit
+                redo = np.take(plane_dist <= reach, face)
                 redo = redo if redo.any() else None
-            if n_sub == 1 and table8 is not None and not tab.textures and redo is None:
-                # fastest path: look the shaded colour of each ray's face up, sky for misses
+            if table8 is not None and not tab.textures and redo is None:
+                # the common case: look the shaded colour of each ray's face up, sky for misses
                 u8 = np.take(table8, face, axis=0)
-                if any_miss:
-                    u8[miss] = np.rint(np.clip(self._sky(rays[miss, 3:]) * 255.0, 0, 255)).astype(np.uint8)
-                at = r0 * W + idx
-                np.put(image_px, at, u8.reshape(-1).view(np.dtype((np.void, 3))))
-                np.put(depth, at, dist)
-                np.put(mesh_px, at, mid)
-                np.put(valid_px, at, True)
-                continue
-            col = self._shade(tab, table, rays, hit, face, mid, dist, redo)
-            if not np.isfinite(col).all():
-                raise NumericalError(f"render produced non-finite colours in rows {r0}-{r1}")
+                if miss is not None:
+                    u8[miss] = _to_u8(self._sky(rays[miss, 3:]))
+            else:
+                col = self._shade(tab, table, rays, mid >= 0, face, mid, dist, redo)
+                if not np.isfinite(col).all():
+                    raise NumericalError(f"render produced non-finite colours in rows {r0}-{r1}")
+                u8 = _to_u8(col)
             if n_sub == 1:
                 at = r0 * W + idx
-                np.put(image_px, at, np.rint(np.clip(col * 255.0, 0.0, 255.0)).astype(np.uint8)
-                       .reshape(-1).view(np.dtype((np.void, 3))))
+                np.put(image_px, at, _pixels(u8))
                 np.put(depth, at, dist)
                 np.put(mesh_px, at, mid)
-                np.put(valid_px, at, True)
+                if not known_valid:
+                    np.put(valid_px, at, True)
                 continue
             shape = (r1 - r0, W, n_sub)
-            full = np.empty((n, 3), dtype=np.float32)
-            full[:] = mask_col
-            full[idx] = col
+            full = np.empty((n, 3), dtype=np.uint8)
+            full[:] = mask8
+            np.put(_pixels(full), idx, _pixels(u8))
+            image[r0:r1] = ((full.reshape(shape + (3,)).sum(axis=2, dtype=np.uint16) + n_sub // 2) // n_sub)
             d_sub = np.full(n, np.inf, dtype=np.float32)
-            d_sub[idx] = np.where(hit, dist, np.inf)
+            np.put(d_sub, idx, np.where(np.isnan(dist), np.inf, dist))
             m_sub = np.full(n, -1, dtype=np.int32)
-            m_sub[idx] = mid
-            ok = np.zeros(n, dtype=bool)
-            ok[idx] = True
+            np.put(m_sub, idx, mid)
             near = np.argmin(d_sub.reshape(shape), axis=2)[..., None]
-            image[r0:r1] = np.rint(np.clip(full.reshape(shape + (3,)).mean(axis=2) * 255.0, 0, 255)).astype(np.uint8)
             nearest = np.take_along_axis(d_sub.reshape(shape), near, axis=2)[..., 0]
             depth[r0:r1] = np.where(np.isfinite(nearest), nearest, np.nan)
             mesh_px[r0:r1] = np.take_along_axis(m_sub.reshape(shape), near, axis=2)[..., 0]
-            valid_px[r0:r1] = ok.reshape(shape).mean(axis=2) >= 0.5
+            if not known_valid:
+                ok = np.zeros(n, dtype=bool)
+                ok[idx] = True
+                valid_px[r0:r1] = ok.reshape(shape).sum(axis=2) * 2 >= n_sub
+        if known_valid:
+            valid_px[:] = self._valid
+        elif self._cache is not None:
+            self._valid = valid_px.copy()
         return RenderResult(image, depth, valid_px, mesh_px)
 
     def world_rays(self, sensor_tf: np.ndarray) -> list[np.ndarray]:
@@ -261,38 +272,39 @@ class Renderer:
 
     def _world_rays(self, r0: int, sensor_tf: np.ndarray) -> np.ndarray:
         """(n, 6) float32 world rays of the tile starting at row r0.  The rotation is split as
-        R = Rz(psi) R': the rays rotated by R' (the mount's tilt, fixed for a robot on the floor)
-        are cached per tile, so a frame only turns them by the heading psi, column by column (a
-        BLAS 3x3 product is slower here, and its threads contend on a busy machine)."""
+        R = Rz(psi) R': the rays turned by R' (the mount's tilt, fixed for a robot on the floor)
+        are kept per tile with their x, y parts as complex numbers, so a frame only multiplies
+        them by exp(i psi) and adds the position (a BLAS 3x3 product is slower here)."""
         o, d, idx, n, reach = self._tile_rays(r0, min(self.camera.height, r0 + self.rows_per_tile))
         R, t = np.asarray(sensor_tf[:3, :3], dtype=float), np.asarray(sensor_tf[:3, 3], dtype=float)
         k = 0 if np.hypot(R[0, 0], R[1, 0]) > 1e-3 else 1      # a column not along z
         psi = np.arctan2(R[1, k], R[0, k])
         c, s_ = np.cos(psi), np.sin(psi)
         tilt = np.array([[c, s_, 0.0], [-s_, c, 0.0], [0.0, 0.0, 1.0]]) @ R      # R' = Rz(-psi) R
-        key = self._tilted.get(r0)
-        if key is None or not np.array_equal(key[0], tilt):
-            rot = [None if v is None else (tilt.astype(np.float32) @ v.astype(np.float64)).astype(np.float32)
-                   for v in (o, d)]
-            key = (tilt, rot[0], rot[1])
+        entry = self._tilted.get(r0)
+        if entry is None or not np.array_equal(entry[0], tilt):
+            parts = []
+            for v in (d, o):
+                if v is None:
+                    parts += [None, None]
+                    continue
+                w = tilt @ v.astype(np.float64)
+                parts += [(w[0] + 1j * w[1]).astype(np.complex64), w[2].astype(np.float32)]
+            buf = np.empty((d.shape[1], 6), dtype=np.float32)
+            buf[:, 5] = parts[1]
+            entry = (tilt, buf, *parts)
             if self._cache is not None:
-                self._tilted[r0] = key
-        _, o_t, d_t = key
-        rays = np.empty((d.shape[1], 6), dtype=np.float32)
-        c32, s32 = np.float32(c), np.float32(s_)
-        for base, v in ((3, d_t), (0, o_t)):
-            if v is None:
-                continue
-            x, y = rays[:, base], rays[:, base + 1]
-            np.multiply(v[0], c32, out=x)
-            x -= v[1] * s32
-            np.multiply(v[0], s32, out=y)
-            y += v[1] * c32
-            rays[:, base + 2] = v[2]
-        if o_t is None:
+                self._tilted[r0] = entry
+        _, rays, d_xy, _, o_xy, o_z = entry
+        turn = np.complex64(c + 1j * s_)
+        np.multiply(d_xy, turn, out=rays[:, 3:5].view(np.complex64)[:, 0])
+        if o_xy is None:
             rays[:, :3] = t
         else:
-            rays[:, :3] += t.astype(np.float32)
+            xy = rays[:, 0:2].view(np.complex64)[:, 0]
+            np.multiply(o_xy, turn, out=xy)
+            xy += np.complex64(t[0] + 1j * t[1])
+            np.add(o_z, np.float32(t[2]), out=rays[:, 2])
         return rays
 
     def _sky(self, dirs: np.ndarray) -> np.ndarray:
