@@ -1,0 +1,36 @@
+"""The controller report: the same scenario, seed and estimator, truth- and estimate-fed."""
+import csv
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from wmr_sense.control.comparison import compare_controllers, run_metrics_for, write_report
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def test_metrics_closed_form():
+    t = np.linspace(0.0, 2.0, 21)
+    err = np.where(t < 1.0, 1.0 - t, 0.0)
+    sig = {"time_s": t, "true_x": err, "true_y": 0 * t, "ref_x": 0 * t, "ref_y": 0 * t,
+           "u_a": 3.0 + 0 * t, "u_b": 4.0 + 0 * t}
+    m = run_metrics_for(sig, converge_m=0.05)
+    assert m["final_error_m"] == 0.0
+    assert m["rms_error_m"] == pytest.approx(np.sqrt(np.mean(err**2)))
+    assert m["converge_time_s"] == pytest.approx(1.0)
+    assert m["effort_rms"] == pytest.approx(5.0)
+
+
+def test_parking_laws_truth_vs_odometry(tmp_path):
+    rows = compare_controllers(ROOT / "scenarios/book/t4_polar_parking_odometry.yaml",
+                               {"polar": {"type": "polar_parking", "rate_hz": 100, "K1": 3, "K2": 6, "q2": 1},
+                                "manifold": {"type": "invariant_manifold", "rate_hz": 100, "k1": 2, "k2": 5}},
+                               overrides={"duration_s": 6.0})
+    assert [r["controller"] for r in rows] == ["polar", "manifold"]
+    for r in rows:
+        assert r["truth_completed"] and r["estimate_completed"]
+        assert r["truth_final_error_m"] < 1e-3
+        assert r["estimate_final_error_m"] > r["truth_final_error_m"]   # odometry drift shows
+    csv_path, png = write_report(rows, tmp_path)
+    assert len(list(csv.DictReader(csv_path.open()))) == 2 and png.stat().st_size > 1000
