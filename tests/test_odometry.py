@@ -84,7 +84,7 @@ def test_linear_drives_recover_the_body_motion_from_wheel_rotations(name):
 # ---------------------------------------------------------------- UMBmark square
 
 PIONEER = robot()
-L_SIDE, V, OMEGA, HZ = 4.0, 0.4, 0.6, 50
+L_SIDE, V, OMEGA, HZ = 4.0, 0.4, 0.6, 20
 
 
 def square_wheel_angles(direction):

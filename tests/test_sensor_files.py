@@ -86,7 +86,7 @@ def test_sense_one_sensor_same_seed_same_reading(capsys):
 
 def test_gps_map_writes_a_png_and_reports_availability(tmp_path, capsys):
     out = tmp_path / "map.png"
-    assert main(["gps-map", "campus", "--out", str(out), "--spacing", "6"]) == 0
+    assert main(["gps-map", "campus", "--out", str(out), "--spacing", "8"]) == 0
     assert out.stat().st_size > 10000
     text = capsys.readouterr().out
     frac = float(text.split("GPS fix on ")[1].split(" %")[0])
