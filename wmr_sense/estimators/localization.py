@@ -139,6 +139,7 @@ class PoseFilter(Estimator):
         self._gyro_used = False
         self._ticks = TickOdometry()
         self._map_models: dict = {}
+        self._is_landmark: dict[str, bool] = {}
 
     # ---------------------------------------------------------------- configuration
     def make_core(self, x0, P0):
@@ -231,7 +232,10 @@ class PoseFilter(Estimator):
         entry = self.entries.get(m.sensor)
         if entry is None or not m.valid:
             return None
-        if takes_landmark(self.sensors[m.sensor]):
+        landmark = self._is_landmark.get(m.sensor)
+        if landmark is None:
+            landmark = self._is_landmark[m.sensor] = takes_landmark(self.sensors[m.sensor])
+        if landmark:
             return self._landmark_update(m, entry)
         model = self._model_for(m, entry)
         if model is None:
@@ -268,8 +272,8 @@ class PoseFilter(Estimator):
                 keep.append((z, model))
         if not keep:
             return UpdateReport(sensor, None, None, False, 0)
-        return self.apply_update(sensor, np.concatenate([z for z, _ in keep]),
-                                 StackedModel([md for _, md in keep]), t, gated=False)
+        model = keep[0][1] if len(keep) == 1 else StackedModel([md for _, md in keep])
+        return self.apply_update(sensor, np.concatenate([z for z, _ in keep]), model, t, gated=False)
 
     def prepare(self, model, m):
         """The model and reading restricted to the usable components: finite values (beacons out of
