@@ -120,14 +120,20 @@ def test_noise_is_seeded(room):
     assert np.array_equal(a, b, equal_nan=True) and not np.array_equal(a, c, equal_nan=True)
 
 
-def test_frame_recorder_writes_every_nth(room, tmp_path):
-    s = omni("analytic", width=160, height=120)
-    rec = CameraFrameRecorder(tmp_path, every=2)
+def test_frame_recorder_writes_every_nth_and_keeps_the_readings(room, tmp_path):
+    plain = omni("analytic", sigma=0.5, width=160, height=120)
+    recorded = omni("analytic", sigma=0.5, width=160, height=120)
+    rec = CameraFrameRecorder(tmp_path, every=2, rerun_path=tmp_path / "frames.rrd", recording_id="t")
+    rec.attach({"omni": recorded})
     for k in range(3):
-        t = truth_at(0.3, 0.2, 0.4)
+        t = truth_at(0.3 + 0.1 * k, 0.2, 0.4)
         t.t = 0.1 * k
-        rec("omni", s, t, room)
-    assert len(list((tmp_path / "frames" / "omni").glob("*.png"))) == 2
+        a = plain.measure(t, room, np.random.default_rng(k)).value
+        b = recorded.measure(t, room, np.random.default_rng(k)).value
+        assert np.array_equal(a, b, equal_nan=True)
+    rec.close()
+    assert len(list((tmp_path / "frames" / "omni").glob("*.png"))) == 2 == rec.written
+    assert (tmp_path / "frames.rrd").stat().st_size > 0
 
 
 @pytest.mark.slow
@@ -142,3 +148,13 @@ def test_render_command(tmp_path):
     assert out.is_file() and (tmp_path / "p.png").is_file() and (tmp_path / "v.png").is_file()
     bad = subprocess.run(cmd[:6] + ["--at", "1,2", "--out", str(out)], capture_output=True, text=True, cwd=tmp_path)
     assert bad.returncode == 2 and "error:" in bad.stderr and "--at" in bad.stderr
+
+
+@pytest.mark.slow
+def test_frames_command(tmp_path):
+    cmd = [sys.executable, "-m", "wmr_sense.cli", "frames", str(PROJECT_ROOT / "scenarios" / "omni_office.yaml"),
+           "--out", str(tmp_path / "run"), "--every", "2", "--duration", "0.3"]
+    r = subprocess.run(cmd, capture_output=True, text=True, cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert len(list((tmp_path / "run" / "frames" / "omni").glob("*.png"))) == 2
+    assert (tmp_path / "run" / "summary.json").is_file() and (tmp_path / "run" / "camera_frames.rrd").is_file()

@@ -1,9 +1,11 @@
 """Saving the camera frames of a run: every ``every``-th measurement of each camera sensor is
-rendered and written to ``<out_dir>/frames/<sensor>/<time_ns>.png`` and, if a rerun recording
-stream is given, logged as ``camera/<sensor>`` at the measurement time."""
+rendered and written to ``<out_dir>/frames/<sensor>/<time_ns>.png`` and, with ``rerun_path``,
+logged as ``camera/<sensor>`` on the ``sim_time`` timeline of a rerun recording (give it the
+run's recording id and the viewer merges it with the run's own ``recording.rrd``)."""
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Optional
 
 import cv2
 
@@ -11,16 +13,21 @@ from .sensor import CameraSensor
 
 
 class CameraFrameRecorder:
-    def __init__(self, out_dir: str | Path, every: int = 1, rerun_stream=None):
+    def __init__(self, out_dir: str | Path, every: int = 1, rerun_path: Optional[str | Path] = None,
+                 recording_id: str = "wmr_sense"):
         if every < 1:
             raise ValueError("every must be >= 1")
         self.out = Path(out_dir) / "frames"
         self.every = int(every)
-        self.rr = rerun_stream
+        self._rr_path = None if rerun_path is None else Path(rerun_path)
+        self._rr_id = recording_id
+        self._rec = None
         self._count: dict[str, int] = {}
+        self.written = 0
 
     def __call__(self, name: str, sensor, truth, world) -> None:
-        """Call after ``sensor.measure(truth, world, rng)``; non-camera sensors are ignored."""
+        """Call after ``sensor.measure(truth, world, rng)``; non-camera sensors are ignored.
+        Rendering draws no random numbers, so recording does not change a run."""
         if not isinstance(sensor, CameraSensor):
             return
         k = self._count.get(name, 0)
@@ -31,8 +38,32 @@ class CameraFrameRecorder:
         folder = self.out / name
         folder.mkdir(parents=True, exist_ok=True)
         cv2.imwrite(str(folder / f"{int(round(truth.t * 1e9)):013d}.png"), image[:, :, ::-1])
-        if self.rr is not None:
+        self.written += 1
+        if self._rr_path is not None:
             import rerun as rr
 
-            rr.set_time_seconds("sim_time", float(truth.t), recording=self.rr)
-            rr.log(f"camera/{name}", rr.Image(image), recording=self.rr)
+            if self._rec is None:
+                self._rec = rr.RecordingStream("wmr_sense", recording_id=self._rr_id)
+                self._rec.save(str(self._rr_path))
+            self._rec.set_time("sim_time", duration=float(truth.t))
+            self._rec.log(f"camera/{name}", rr.Image(image))
+
+    def attach(self, sensors: dict) -> None:
+        """Wrap the ``measure`` of every camera in ``sensors`` (name -> Sensor) so that each
+        measurement also records its frame; no change to the simulation loop is needed."""
+        for name, sensor in sensors.items():
+            if not isinstance(sensor, CameraSensor):
+                continue
+            inner = sensor.measure
+
+            def measure(truth, world, rng, _inner=inner, _name=name, _sensor=sensor):
+                m = _inner(truth, world, rng)
+                self(_name, _sensor, truth, world)
+                return m
+
+            sensor.measure = measure
+
+    def close(self) -> None:
+        if self._rec is not None:
+            self._rec.flush()
+            self._rec = None
