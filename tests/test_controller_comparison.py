@@ -34,3 +34,18 @@ def test_parking_laws_truth_vs_odometry(tmp_path):
         assert r["estimate_final_error_m"] > r["truth_final_error_m"]   # odometry drift shows
     csv_path, png = write_report(rows, tmp_path)
     assert len(list(csv.DictReader(csv_path.open()))) == 2 and png.stat().st_size > 1000
+
+
+def test_cli_compare_controllers(tmp_path, capsys):
+    from wmr_sense.cli import main
+
+    rc = main(["compare-controllers", str(ROOT / "scenarios/book/t4_polar_parking_odometry.yaml"),
+               "--controllers", str(ROOT / "scenarios/book/compare/parking.yaml"), "--duration", "1",
+               "--out", str(tmp_path / "cmp")])
+    assert rc == 0
+    out = capsys.readouterr().out
+    assert "polar_C4" in out and "invariant_manifold_C13" in out
+    assert (tmp_path / "cmp" / "comparison.csv").exists()
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("polar: 3\n")
+    assert main(["compare-controllers", str(ROOT / "scenarios/book/t4_polar_parking.yaml"), "--controllers", str(bad)]) == 2
