@@ -4,6 +4,7 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings, strategies as st
 
 from sensor_helpers import sensor, truth
 from wmr_sense.sensors.base import MeasurementModel, MountSpec
@@ -107,3 +108,15 @@ def test_range_noise_statistics():
 def test_dropout_in_the_noise_chain_gives_nan_and_all_lost_is_invalid():
     _, m = measure({"type": "beacon_ranger", "noise": [{"type": "dropout", "probability": 1.0}]}, (*HALL, 0.0), OFFICE)
     assert not m.valid and all(math.isnan(v) for v in m.value)
+
+
+@settings(max_examples=30, deadline=None)
+@given(x=st.floats(-20, 20), y=st.floats(-20, 20), phi=st.floats(-3.1, 3.1),
+       mx=st.floats(-0.3, 0.3), my=st.floats(-0.3, 0.3), yaw=st.floats(-180, 180))
+def test_beacon_jacobians_match_finite_differences_anywhere(x, y, phi, mx, my, yaw):
+    from wmr_sense.sensors.beacons import BeaconBearingModel, BeaconRangeModel
+    beacons = np.array([[30.0, 25.0, 3.0], [-27.0, 31.0, 3.0], [25.0, -30.0, 2.0]])
+    for cls in (BeaconRangeModel, BeaconBearingModel):
+        model = cls(beacons, np.array([mx, my]), 0.4, math.radians(yaw), 1e-4)
+        xs = np.array([x, y, phi])
+        assert model.H(xs) == pytest.approx(MeasurementModel.H(model, xs), abs=1e-5)

@@ -3,6 +3,7 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings, strategies as st
 
 from sensor_helpers import sensor, truth
 from wmr_sense.sensors import constellation as cst
@@ -146,3 +147,11 @@ def test_presets_give_the_book_accuracy_under_open_sky(preset, book_m):
         hdops.append(cst.dop(los[cst.elevation(los) > math.radians(s.spec.elevation_mask_deg)])["hdop"])
     drms = math.sqrt(s.uere_var) * np.median(hdops)
     assert drms == pytest.approx(book_m, rel=0.3)
+
+
+@settings(max_examples=30, deadline=None)
+@given(phi=st.floats(-3.1, 3.1), mx=st.floats(-0.4, 0.4), my=st.floats(-0.4, 0.4))
+def test_gps_jacobian_matches_finite_differences_anywhere(phi, mx, my):
+    model = sensor(GPS, mount=MountSpec(xyz=(mx, my, 0.5))).measurement_model()
+    x = np.array([3.0, -4.0, phi])
+    assert model.H(x) == pytest.approx(MeasurementModel.H(model, x), abs=1e-6)

@@ -226,3 +226,28 @@ def test_odometry_estimator_follows_every_drive(name, u, psi, opts):
 
 def test_ticks_to_angle():
     assert odo.ticks_to_angle([2000, -500], 2000) == pytest.approx([2 * math.pi, -math.pi / 2])
+
+
+@pytest.mark.parametrize("hz", [5, 50])
+def test_sampling_rate_error_is_the_midpoint_chord_error(hz):
+    """Finite sampling: on a half circle of radius R sampled every dtheta, each midpoint step is
+    R (dtheta - 2 sin(dtheta/2)) too long along its mid heading; the odometry's end error equals the
+    sum of those vectors (closed form) - about 100x smaller at 50 Hz than at 5 Hz."""
+    R, v, a, r = 1.0, 0.5, PIONEER.half_track, PIONEER.wheel_radius
+    omega = v / R
+    n = int(round(math.pi / omega * hz))
+    dth = math.pi / n
+    enc = sensor({"type": "wheel_encoders", "lines_per_rev": 200000, "rate_hz": hz}, name="enc")
+    g = np.random.default_rng(0)
+    enc.reset(g)
+    spec = parse(OdometrySpec, {"type": "odometry"}, "<test>")
+    est = Odometry(spec, PIONEER, {"enc": enc}, None, Belief(0.0, np.zeros(3)))
+    per_step = np.array([(R + a) * dth, (R - a) * dth]) / r
+    for k in range(n + 1):
+        est.update(enc.measure(truth(t=k / hz, wheel_angles=per_step * k, rob=PIONEER), None, g))
+    end = est.belief(0).state[:2]
+    true_end = np.array([0.0, 2 * R])                       # CCW half circle from the origin, heading +x
+    mids = (np.arange(n) + 0.5) * dth
+    delta = R * (dth - 2 * math.sin(dth / 2))
+    predicted = delta * np.array([np.cos(mids).sum(), np.sin(mids).sum()])
+    assert end - true_end == pytest.approx(predicted, abs=2e-5)
