@@ -4,7 +4,7 @@ import pytest
 
 from wmr_sense.sensors.cameras.design import design_hyperbolic, mirror_height
 from wmr_sense.sensors.cameras.hyperbolic import hyperbolic_camera, image_radius, mirror_radius
-from wmr_sense.sensors.cameras.mirror_trace import project_by_trace, trace
+from wmr_sense.sensors.cameras.mirror_trace import trace
 from wmr_sense.sensors.cameras.omni import SENSOR_FROM_ALIGNED
 from wmr_sense.sensors.cameras.parabolic import parabolic_camera
 from wmr_sense.sensors.cameras.pinhole import PinholeCamera

@@ -192,7 +192,7 @@ class Renderer:
         """Render the camera at ``sensor_tf`` (4x4, the sensor frame in the world)."""
         W, H, n_sub = self.camera.width, self.camera.height, self.ss * self.ss
         tab = self._prepare_world(world)
-        R, t = np.asarray(sensor_tf[:3, :3], dtype=float), np.asarray(sensor_tf[:3, 3], dtype=float)
+        t = np.asarray(sensor_tf[:3, 3], dtype=float)
         table, plane_dist = self._face_colors(tab, t) if self.shading.light_position_m is None else (None, None)
         image = np.empty((H, W, 3), dtype=np.uint8)
         depth = np.empty((H, W), dtype=np.float32)
@@ -210,8 +210,9 @@ class Renderer:
         known_valid = self._valid is not None       # validity depends on the camera only
         for r0 in range(0, H, self.rows_per_tile):
             r1 = min(H, r0 + self.rows_per_tile)
-            o, d, idx, n, reach = self._tile_rays(r0, r1)
-            rays = self._world_rays(r0, sensor_tf)
+            tile = self._tile_rays(r0, r1)
+            _, _, idx, n, reach = tile
+            rays = self._world_rays(r0, tile, sensor_tf)
             ans = world.scene.cast_rays(o3d.core.Tensor.from_numpy(rays))
             dist = ans["t_hit"].numpy()
             mid = ans["geometry_ids"].numpy().view(np.int32)        # INVALID_ID -> -1
@@ -268,14 +269,15 @@ class Renderer:
     def world_rays(self, sensor_tf: np.ndarray) -> list[np.ndarray]:
         """The (n, 6) float32 world rays (origin, direction) that :meth:`render` casts, per tile
         (for benchmarks and for casting them elsewhere)."""
-        return [self._world_rays(r0, sensor_tf) for r0 in range(0, self.camera.height, self.rows_per_tile)]
+        H, step = self.camera.height, self.rows_per_tile
+        return [self._world_rays(r0, self._tile_rays(r0, min(H, r0 + step)), sensor_tf) for r0 in range(0, H, step)]
 
-    def _world_rays(self, r0: int, sensor_tf: np.ndarray) -> np.ndarray:
+    def _world_rays(self, r0: int, tile, sensor_tf: np.ndarray) -> np.ndarray:
         """(n, 6) float32 world rays of the tile starting at row r0.  The rotation is split as
         R = Rz(psi) R': the rays turned by R' (the mount's tilt, fixed for a robot on the floor)
         are kept per tile with their x, y parts as complex numbers, so a frame only multiplies
         them by exp(i psi) and adds the position (a BLAS 3x3 product is slower here)."""
-        o, d, idx, n, reach = self._tile_rays(r0, min(self.camera.height, r0 + self.rows_per_tile))
+        o, d = tile[0], tile[1]
         R, t = np.asarray(sensor_tf[:3, :3], dtype=float), np.asarray(sensor_tf[:3, 3], dtype=float)
         k = 0 if np.hypot(R[0, 0], R[1, 0]) > 1e-3 else 1      # a column not along z
         psi = np.arctan2(R[1, k], R[0, k])
