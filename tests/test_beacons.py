@@ -120,3 +120,17 @@ def test_beacon_jacobians_match_finite_differences_anywhere(x, y, phi, mx, my, y
         model = cls(beacons, np.array([mx, my]), 0.4, math.radians(yaw), 1e-4)
         xs = np.array([x, y, phi])
         assert model.H(xs) == pytest.approx(MeasurementModel.H(model, xs), abs=1e-5)
+
+
+def test_stateful_noise_is_independent_per_beacon():
+    """A per-run bias: constant over a run for each beacon, drawn independently for each beacon."""
+    spec = {"type": "beacon_ranger", "noise": [{"type": "bias", "sigma": 0.05}]}
+    clean = np.array(measure(RANGER, (*HALL, 0.0), OFFICE)[1].value[:4])
+    s, first = measure(spec, (*HALL, 0.0), OFFICE)
+    second = s.measure(truth(pose=(*HALL, 0.0)), OFFICE, np.random.default_rng(9))
+    b1, b2 = np.array(first.value[:4]) - clean, np.array(second.value[:4]) - clean
+    assert b1 == pytest.approx(b2, abs=1e-12)              # constant within the run
+    assert len(set(np.round(b1, 12))) == 4                 # a different bias for each beacon
+    s.reset(np.random.default_rng(1))
+    third = s.measure(truth(pose=(*HALL, 0.0)), OFFICE, np.random.default_rng(2))
+    assert not np.allclose(np.array(third.value[:4]) - clean, b1)   # redrawn for a new run

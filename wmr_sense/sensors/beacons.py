@@ -6,7 +6,7 @@ it hits nothing before it (line of sight, 1 cm tolerance).  Ranges are 3-D dista
 beacon with the ``noise`` chain applied (m).  Bearings are angles of the beacon relative to the
 sensor's x axis (the robot's axis for a zero mount yaw), theta = wrap(atan2(dy, dx) - phi_s), the
 ``noise`` chain applied (rad), as a rotating head measures them (the scan's own motion is
-ignored).  With ``identities: ambiguous`` the bearings are reported without identities: the seen
+ignored); stateful pieces (bias, Gauss-Markov...) run independently per beacon.  With ``identities: ambiguous`` the bearings are reported without identities: the seen
 ones sorted in [0, 2pi), NaN-padded to the beacon count.  Unseen beacons are NaN; a reading with
 none seen is invalid.
 """
@@ -109,7 +109,8 @@ class _BeaconSensor(Sensor):
 
     def __init__(self, *args, **kwargs):
         super().__init__(*args, **kwargs)
-        self.chain = make_noise(self.spec.noise)
+        self.noise_variance = make_noise(self.spec.noise).variance()
+        self.chain = None                  # one error state per beacon, built at the first reading
         self.beacon_positions = None       # filled from the world at the first reading
 
     @property
@@ -117,7 +118,7 @@ class _BeaconSensor(Sensor):
         return math.atan2(self.mount_tf[1, 0], self.mount_tf[0, 0])
 
     def reset(self, rng):
-        self.chain.reset(rng)
+        self.chain = None                  # a new run: per-run constants are drawn afresh
 
     def beacons_of(self, world) -> tuple[list[int], np.ndarray]:
         chosen = [b for b in world.spec.beacons if b.kind == self.kind]
@@ -141,6 +142,8 @@ class _BeaconSensor(Sensor):
         ok = self.seen(world, origin, beacons)
         model = self._model(beacons)
         clean = model.h(truth.state[:3])
+        if self.chain is None:
+            self.chain = make_noise(self.spec.noise, shape=clean.shape)
         noisy = np.asarray(self.chain.apply(clean, 1.0 / self.spec.rate_hz, rng), dtype=float).reshape(-1)
         noisy = np.where(ok, noisy, np.nan)
         value, extra = self._report(noisy)
@@ -152,7 +155,7 @@ class _BeaconSensor(Sensor):
 
     def _model(self, beacons):
         lever = self.mount_tf[:2, 3].copy()
-        return self.model_class(beacons, lever, float(self.mount_tf[2, 3]), self.mount_yaw, self.chain.variance())
+        return self.model_class(beacons, lever, float(self.mount_tf[2, 3]), self.mount_yaw, self.noise_variance)
 
     def measurement_model(self, world=None):
         """The model over ``world``'s beacons of this kind (or those of the last reading)."""
