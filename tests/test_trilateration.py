@@ -66,3 +66,30 @@ def test_initial_pose_from_ranges_and_degenerate_inputs():
         trilaterate_linear([[0, 0], [1, 0], [2, 0]], [1, 1, 1])
     with pytest.raises(NumericalError):
         trilaterate_linear([[0, 0], [1, 0]], [1, 1])
+
+
+@pytest.mark.parametrize("kind", ["ranges", "bearings"])
+def test_filter_initialised_from_a_beacon_fix(kind):
+    """initialize_from: a wrong prior is replaced by the trilaterated / triangulated pose."""
+    from wmr_sense.estimators.base import make_estimator
+    from wmr_sense.sensors.base import Measurement
+    from wmr_sense.sensors.beacons import BeaconBearingModel, BeaconRangeModel
+    from wmr_sense.sim.belief import Belief
+
+    beacons = np.array([[0.0, 0.0, 2.5], [10.0, 0.0, 2.5], [0.0, 10.0, 2.5], [10.0, 10.0, 2.5]])
+    cls = BeaconRangeModel if kind == "ranges" else BeaconBearingModel
+    model = cls(beacons, np.array([0.1, 0.05]), 0.3, 0.2, 1e-6)
+
+    class Beacons:
+        def measurement_model(self):
+            return model
+
+    truth = np.array([3.0, 4.0, 0.5])
+    z = model.h(truth)
+    z[1] = np.nan                                                   # one beacon out of sight
+    est = make_estimator({"type": "ekf", "updates": ["b"], "initialize_from": "b", "initial_sigma_phi_deg": 1.0},
+                         None, {"b": Beacons()}, None, Belief(0.0, np.array([8.0, 1.0, 0.5])), "<t>")
+    est.update(Measurement("b", 0.0, z, True, "m"))
+    b = est.belief(0.0)
+    np.testing.assert_allclose(b.state, truth, atol=1e-4)
+    assert np.sqrt(b.cov[0, 0]) < 0.01

@@ -19,11 +19,12 @@ import numpy as np
 from pydantic import Field, model_validator
 
 from ..config import Finite, NonNegFloat, PositiveFloat, StrictModel, deg
-from ..errors import ConfigError
+from ..errors import ConfigError, WmrSenseError
 from ..sim.belief import Belief
 from .base import Estimator, EstimatorSpec, UpdateReport
 from .gating import NISGate
-from .kalman import is_spd
+from .kalman import is_spd, symmetrize
+from .trilateration import initial_pose_from_bearings, initial_pose_from_ranges
 from .models import ScaledNoiseModel, StackedModel, finite_rows
 from .motion import OdometryMotion, OdometryNoise
 
@@ -85,6 +86,7 @@ class PoseFilterSpec(EstimatorSpec):
     initial_sigma_xy_m: NonNegFloat = 0.1
     initial_sigma_phi_deg: NonNegFloat = 3.0
     initial_offset: tuple[Finite, Finite, Finite] = (0.0, 0.0, 0.0)   # x, y (m), phi (deg) added to the start
+    initialize_from: Optional[str] = None        # beacon ranger / bearing sensor: reset the pose at its first fix
     process_noise: OdometryNoise = OdometryNoise()
 
     def update_entries(self) -> list[UpdateEntry]:
@@ -140,6 +142,7 @@ class PoseFilter(Estimator):
         self._ticks = TickOdometry()
         self._map_models: dict = {}
         self._is_landmark: dict[str, bool] = {}
+        self._initialized = spec.initialize_from is None
 
     # ---------------------------------------------------------------- configuration
     def make_core(self, x0, P0):
@@ -149,6 +152,7 @@ class PoseFilter(Estimator):
         p = self.spec.prediction
         named = [(self.where("prediction.sensor"), p.sensor), (self.where("prediction.gyro"), p.gyro)]
         named += [(self.where(f"updates[{i}]"), e.sensor) for i, e in enumerate(self.entries.values())]
+        named += [(self.where("initialize_from"), self.spec.initialize_from)]
         for where, name in named:
             if name is not None and name not in self.sensors:
                 raise ConfigError(self.file, where, f"no mounted sensor named {name!r} "
@@ -217,6 +221,8 @@ class PoseFilter(Estimator):
     # ---------------------------------------------------------------- updates
     def update(self, m) -> Optional[UpdateReport]:
         p = self.spec.prediction
+        if not self._initialized and m.sensor == self.spec.initialize_from and m.valid:
+            self._initialize_from_fix(m)
         if m.sensor == p.gyro:
             if m.valid:
                 self._gyro_reading(m)
@@ -244,6 +250,40 @@ class PoseFilter(Estimator):
         if z.size == 0:
             return None
         return self.apply_update(m.sensor, z, model, m.time_s)
+
+    def _initialize_from_fix(self, m) -> None:
+        """Book Sec 12.6.2-12.6.3 as a filter initialiser: trilaterate (ranges) or triangulate
+        (bearings) the first reading with at least three beacons; the pose and its covariance
+        replace the prior (ranges leave the heading and its variance as they were)."""
+        model = self.sensors[m.sensor].measurement_model()
+        z = np.atleast_1d(np.asarray(m.value, dtype=float))
+        ok = np.isfinite(z)
+        if model is None or ok.sum() < 3 or not hasattr(model, "beacons"):
+            return
+        b, var = model.beacons[ok], float(model.variance)
+        x, P = self.core.x.copy(), self.core.P.copy()
+        c, s = np.cos(x[2]), np.sin(x[2])
+        lever = np.array([c * model.lever[0] - s * model.lever[1], s * model.lever[0] + c * model.lever[1]])
+        try:
+            if model.is_angle:
+                guess = np.array([x[0] + lever[0], x[1] + lever[1], x[2]])
+                pose, cov = initial_pose_from_bearings(b, z[ok] + model.mount_yaw, np.sqrt(var), guess)
+                x[2] = pose[2]
+                P[:] = 0.0
+                P[2, 2] = cov[2, 2]
+            else:
+                horiz = np.sqrt(np.maximum(z[ok] ** 2 - (b[:, 2] - model.height) ** 2, 0.0))
+                pose, cov = initial_pose_from_ranges(b, horiz, np.sqrt(var))
+                P[:2, :] = 0.0
+                P[:, :2] = 0.0
+            c, s = np.cos(x[2]), np.sin(x[2])
+            lever = np.array([c * model.lever[0] - s * model.lever[1], s * model.lever[0] + c * model.lever[1]])
+            x[:2] = pose[:2] - lever
+            P[:2, :2] = cov[:2, :2]
+        except (WmrSenseError, np.linalg.LinAlgError):
+            return
+        self.core.set(x, symmetrize(P) + 1e-12 * np.eye(len(x)))
+        self._initialized = True
 
     def _landmark_update(self, m, entry: UpdateEntry) -> Optional[UpdateReport]:
         """Rows (range, bearing, landmark id) of a landmark sensor; rows with id -1 (objects that

@@ -107,19 +107,29 @@ def bearing_jacobian(pose, beacons) -> np.ndarray:
     return np.stack([dy / rho2, -dx / rho2, -np.ones_like(dx)], axis=1)
 
 
-def triangulate_gauss_newton(beacons, bearings, x0, tol: float = 1e-12, max_iter: int = 50):
-    """Pose (x, y, phi) from N >= 3 bearings by Gauss-Newton; returns (pose, iterations)."""
+def triangulate_gauss_newton(beacons, bearings, x0, tol: float = 1e-12, max_iter: int = 100):
+    """Pose (x, y, phi) from N >= 3 bearings by Gauss-Newton from ``x0``; returns (pose, iterations).
+
+    Each step is halved until the squared residual falls (a backtracking line search): the
+    undamped Newton-Raphson of the book diverges from guesses outside a bound (L13639)."""
     if len(_beacons(beacons)) < 3:
         raise NumericalError("triangulation needs at least 3 beacons")
     p = np.asarray(x0, dtype=float)[:3].copy()
+    cost = float(np.sum(bearing_residuals(p, beacons, bearings) ** 2))
     for q in range(1, max_iter + 1):
         J = bearing_jacobian(p, beacons)
         res = bearing_residuals(p, beacons, bearings)
         step = np.linalg.lstsq(J, -res, rcond=None)[0]
-        p = p + step
-        p[2] = float(wrap_angle(p[2]))
-        if not np.all(np.isfinite(p)):
-            raise NumericalError("triangulation Gauss-Newton diverged")
+        for _ in range(30):
+            trial = p + step
+            trial[2] = float(wrap_angle(trial[2]))
+            new = float(np.sum(bearing_residuals(trial, beacons, bearings) ** 2))
+            if np.isfinite(new) and new <= cost:
+                break
+            step = 0.5 * step
+        else:
+            return p, q
+        p, cost = trial, new
         if np.linalg.norm(step) < tol:
             return p, q
     return p, max_iter
@@ -150,6 +160,10 @@ def initial_pose_from_ranges(beacons, ranges, sigma_m: float, heading: float = 0
 
 
 def initial_pose_from_bearings(beacons, bearings, sigma_rad: float, x0):
-    """A filter initialiser: (pose, covariance) from bearings by Gauss-Newton from ``x0``."""
-    pose = triangulate_gauss_newton(beacons, bearings, x0)[0]
+    """A filter initialiser: (pose, covariance) from bearings by Gauss-Newton, started from ``x0``
+    and from the beacons' centroid (the best fit of the two is kept)."""
+    b = _beacons(beacons)
+    starts = [np.asarray(x0, dtype=float)[:3], np.array([*b.mean(axis=0), float(np.asarray(x0)[2])])]
+    fits = [triangulate_gauss_newton(beacons, bearings, s)[0] for s in starts]
+    pose = min(fits, key=lambda p: float(np.sum(bearing_residuals(p, beacons, bearings) ** 2)))
     return pose, bearing_fix_covariance(beacons, pose, sigma_rad)
