@@ -97,3 +97,17 @@ def test_convergence_time_and_distance():
     assert c["after_s"] == 4.0 and c["after_m"] == 4.0
     err[-1, 0] = 1.0
     assert convergence(t, truth, err, 0.3)["after_s"] is None
+
+
+def test_estimation_summary_merges_filter_events_and_gate_counts():
+    from wmr_sense.estimators.metrics import estimation_summary
+    T, X, E, P, reports, est = toy_run(None, seed=3, steps=200)
+    sig = {"time_s": T}
+    for i, c in enumerate(("x", "y", "phi")):
+        sig[f"true_{c}"], sig[f"est_{c}"], sig[f"est_var_{c}"] = X[:, i], E[:, i], P[:, i, i]
+    est.events.append({"time_s": 1.0, "kind": "divergence", "message": "test"})
+    s = estimation_summary(est, sig, reports)
+    assert s["divergence"][0]["message"] == "test" and not s["consistent"]
+    assert s["gate"]["gps"]["accepted"] == 20
+    truth_like = type("T", (), {"uses_truth": True})()
+    assert estimation_summary(truth_like, sig, reports) == {}

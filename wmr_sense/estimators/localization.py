@@ -309,11 +309,13 @@ class PoseFilter(Estimator):
             except (np.linalg.LinAlgError, ValueError):
                 continue
             if self.gate.check(sensor, value, int(inn.nu.size)):
-                keep.append((z, model))
+                keep.append((z, model, (inn, value)))
         if not keep:
             return UpdateReport(sensor, None, None, False, 0)
-        model = keep[0][1] if len(keep) == 1 else StackedModel([md for _, md in keep])
-        return self.apply_update(sensor, np.concatenate([z for z, _ in keep]), model, t, gated=False)
+        if len(keep) == 1:
+            return self.apply_update(sensor, keep[0][0], keep[0][1], t, gated=False, pre=keep[0][2])
+        return self.apply_update(sensor, np.concatenate([k[0] for k in keep]), StackedModel([k[1] for k in keep]), t,
+                                 gated=False)
 
     def prepare(self, model, m):
         """The model and reading restricted to the usable components: finite values (beacons out of
@@ -340,11 +342,13 @@ class PoseFilter(Estimator):
             return None
         return model if entry.r_scale == 1.0 else ScaledNoiseModel(model, entry.r_scale)
 
-    def apply_update(self, sensor: str, z, model, t: float, gated: bool = True) -> UpdateReport:
-        """Gate (unless already ``gated=False``) and apply one reading ``z`` through ``model``."""
+    def apply_update(self, sensor: str, z, model, t: float, gated: bool = True, pre=None) -> UpdateReport:
+        """Gate (unless already ``gated=False``) and apply one reading ``z`` through ``model``;
+        ``pre`` = (innovation, NIS) already computed for it at the current state."""
         try:
-            inn = self.core.innovation(z, model)
-            value = float(inn.nu @ np.linalg.solve(inn.S, inn.nu))
+            inn, value = pre if pre is not None else (self.core.innovation(z, model), None)
+            if value is None:
+                value = float(inn.nu @ np.linalg.solve(inn.S, inn.nu))
         except (np.linalg.LinAlgError, ValueError) as exc:
             self._diverge(t, f"{sensor} innovation failed: {exc}")
             return UpdateReport(sensor, None, None, False, int(np.size(z)))

@@ -168,3 +168,17 @@ def metrics_from_signals(signals: dict, updates=(), **kwargs) -> dict:
     out = consistency_metrics(signals["time_s"], truth, est, P, updates, **kwargs)
     out["covariance_logged"] = "full" if full else "diagonal"
     return out
+
+
+def estimation_summary(estimator, signals: dict, updates=(), **kwargs) -> dict:
+    """What a run's summary.json carries for a filtering estimator: :func:`metrics_from_signals`,
+    the NIS-gate counts per sensor and the filter's own divergence events (non-finite or
+    non-positive-definite steps it refused) ahead of the NEES-based ones.  Empty for the truth
+    pass-through or an estimator without a covariance."""
+    if getattr(estimator, "uses_truth", False) or not np.any(np.isfinite(signals.get("est_var_x", [np.nan]))):
+        return {}
+    out = metrics_from_signals(signals, updates, **kwargs)
+    gate = getattr(estimator, "gate", None)
+    out["gate"] = gate.counts() if gate is not None else {}
+    out["divergence"] = list(getattr(estimator, "events", [])) + out["divergence"]
+    return out

@@ -265,7 +265,7 @@ class ParticleLocalizer(PoseFilter):
         """Landmark observations: one joint likelihood (no NIS gate in a particle filter)."""
         return self.apply_update(sensor, np.concatenate([z for z, _ in obs]), StackedModel([md for _, md in obs]), t)
 
-    def apply_update(self, sensor: str, z, model, t: float, gated: bool = True) -> UpdateReport:
+    def apply_update(self, sensor: str, z, model, t: float, gated: bool = True, pre=None) -> UpdateReport:
         self._need_core()
         core = self.core
         try:
