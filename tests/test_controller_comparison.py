@@ -22,6 +22,7 @@ def test_metrics_closed_form():
     assert m["effort_rms"] == pytest.approx(5.0)
 
 
+@pytest.mark.slow
 def test_parking_laws_truth_vs_odometry(tmp_path):
     rows = compare_controllers(ROOT / "scenarios/book/t4_polar_parking_odometry.yaml",
                                {"polar": {"type": "polar_parking", "rate_hz": 100, "K1": 3, "K2": 6, "q2": 1},

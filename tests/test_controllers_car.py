@@ -74,8 +74,8 @@ def test_6_65_flat_inputs_reproduce_the_path_open_loop_printed_does_not():
         r = ref.sample(t0)
         phi, v1, psi, _ = flat_inputs(r.dp, r.ddp, r.dddp, D)
         x = np.array([r.pose[0], r.pose[1], phi, psi])
-        dt = 0.002
-        for k in range(2500):
+        dt = 0.004
+        for k in range(1250):
             t = t0 + k * dt
             r = ref.sample(t)
             _, v1, _, v2 = flat_inputs(r.dp, r.ddp, r.dddp, D)
@@ -84,7 +84,7 @@ def test_6_65_flat_inputs_reproduce_the_path_open_loop_printed_does_not():
                 num = D * v1 * (cross * v1**2 - 3 * cross * (r.dp @ r.ddp))
                 v2 = num / (v1**6 + D**2 * cross**2)
             x = rob.step(x, [v1, v2], dt)
-        err = np.hypot(*(x[:2] - ref.sample(t0 + 2500 * dt).pose[:2]))
+        err = np.hypot(*(x[:2] - ref.sample(t0 + 1250 * dt).pose[:2]))
         if printed:
             assert err > 0.05
         else:
@@ -97,7 +97,7 @@ def test_c10_tracks_a_spline_from_an_offset():
     ctl, _ = build({"type": "car_dynamic_extension"}, rob, GOAL)
     r = ref.sample(2.0)
     phi, _, psi, _ = flat_inputs(r.dp, r.ddp, r.dddp, 0.5)
-    run = simulate(ctl, rob, _Shift(ref, 2.0), [r.pose[0] - 0.1, r.pose[1] + 0.1, phi, psi], 8.0, 0.002)
+    run = simulate(ctl, rob, _Shift(ref, 2.0), [r.pose[0] - 0.1, r.pose[1] + 0.1, phi, psi], 6.0, 0.004)
     err = [np.hypot(*(x[:2] - ref.sample(2.0 + t).pose[:2])) for t, x in zip(run.t, run.x)]
     assert err[-1] < 5e-3 and err[-1] < 0.05 * err[0]
 

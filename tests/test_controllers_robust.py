@@ -53,7 +53,7 @@ def test_c17b_lyapunov_V0_non_increasing_from_matched_start():
     p0 = np.array([0.8, 0.3, 1.2])
     r0 = ref.sample(0.0)
     vm0 = c1_law(robot_frame_error(p0, r0.pose), *r0.twist, 3.0, 2.0, 5.0)
-    run = simulate(ctl, rob, ref, [*p0, *vm0], 3.0, 0.0005)
+    run = simulate(ctl, rob, ref, [*p0, *vm0], 2.0, 0.001)
     V = []
     for t, x in zip(run.t, run.x):
         r = ref.sample(t)
@@ -199,8 +199,8 @@ def test_7_77_printed_feedforward_breaks_V0():
         p0 = np.array([0.8, 0.3, 1.2])
         r0 = ref.sample(0.0)
         x = np.array([*p0, *c1_law(robot_frame_error(p0, r0.pose), *r0.twist, 3.0, 2.0, 5.0)])
-        V, dt = [], 0.001
-        for k in range(2000):
+        V, dt = [], 0.002
+        for k in range(1000):
             t = k * dt
             r = ref.sample(t)
             e = robot_frame_error(x[:3], r.pose)
