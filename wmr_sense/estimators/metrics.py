@@ -180,5 +180,7 @@ def estimation_summary(estimator, signals: dict, updates=(), **kwargs) -> dict:
     out = metrics_from_signals(signals, updates, **kwargs)
     gate = getattr(estimator, "gate", None)
     out["gate"] = gate.counts() if gate is not None else {}
-    out["divergence"] = list(getattr(estimator, "events", [])) + out["divergence"]
+    own = list(getattr(estimator, "events", []))
+    out["divergence"] = own + out["divergence"]
+    out["consistent"] = bool(out["consistent"] and not own)
     return out
