@@ -52,10 +52,6 @@ def diff_drive(r=0.05, a=0.2, limits=None):
     return DiffDrive(r, a, FOOT, limits or Limits())
 
 
-def unwrap_err(a):
-    return (np.asarray(a) + np.pi) % (2 * np.pi) - np.pi
-
-
 def dynamic_diff_drive(**geometry):
     """The (3.30) plant; keyword arguments override the geometry (book yaw gain by default)."""
     from wmr_sense.robots.dynamic_diff_drive import DynamicDiffDrive, DynamicDiffDriveGeometry
@@ -74,3 +70,10 @@ def dynamic_omni(**geometry):
 
 T7_REFERENCE = {"type": "azimuth_line", "start": [0.0, 0.0], "azimuth_deg": 45.0, "speed_m_s": 0.05,
                 "ramp_s": 2.0, "duration_s": 20.0, "heading_keyframes": [[0, 0], [10, 0], [20, 90]]}
+
+
+def rear_car(steer_deg=40.0, rate_deg=200.0):
+    """Rear-drive car (2.52), D = 0.5 m, with steering-angle and steering-rate limits."""
+    from wmr_sense.robots import CarRear
+
+    return CarRear(0.1, 0.5, 0.2, FOOT, Limits(steer_angle=np.radians(steer_deg), steer_rate=np.radians(rate_deg)))

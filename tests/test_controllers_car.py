@@ -3,20 +3,16 @@ C10 flatness / dynamic extension (6.61-6.75, corrected 6.62/6.65), C11 point lin
 import numpy as np
 import pytest
 
-from control_helpers import FOOT, build, simulate
+from control_helpers import build, rear_car, simulate
 from wmr_sense.control.car_flatness import flat_inputs, steering_point, steering_point_jacobian
 from wmr_sense.control.common import GainConditionWarning
-from wmr_sense.robots import CarRear, Limits
 
 GOAL = {"type": "goal", "pose": [0.0, 0.0, 0.0]}
 
 
-def car(steer_deg=40.0, rate_deg=200.0):
-    return CarRear(0.1, 0.5, 0.2, FOOT, Limits(steer_angle=np.radians(steer_deg), steer_rate=np.radians(rate_deg)))
-
 
 def test_c5_step1_V_decreases_5_87_corrected_and_parks():
-    rob = car(60.0, 2000.0)
+    rob = rear_car(60.0, 2000.0)
     spec = {"type": "car_parking", "speed_m_s": 0.3, "q1": 10.0, "K1": 2.0, "K2": 6.0, "steer_horizon_s": 0.005}
     ctl, ref = build(spec, rob, GOAL)
     dt = 0.005
@@ -39,7 +35,7 @@ def test_c5_step1_V_decreases_5_87_corrected_and_parks():
 
 
 def test_c5_direction_rule_and_gain_warning():
-    rob = car()
+    rob = rear_car()
     with pytest.warns(GainConditionWarning, match="5.89"):
         ctl, ref = build({"type": "car_parking", "K2": 0.4, "q1": 1.0}, rob, GOAL)
     from wmr_sense.sim.belief import Belief
@@ -50,7 +46,7 @@ def test_c5_direction_rule_and_gain_warning():
 
 
 def test_pure_pursuit_follows_a_circle_within_steering_limits():
-    rob = car(30.0, 90.0)
+    rob = rear_car(30.0, 90.0)
     ctl, ref = build({"type": "pure_pursuit", "lookahead_m": 0.8, "speed_m_s": 0.5}, rob,
                      {"type": "circle", "center": [0, 0], "radius_m": 3.0, "speed_m_s": 0.5})
     run = simulate(ctl, rob, ref, [3.3, 0.0, np.pi / 2, 0.0], 25.0, 0.01, control_every=5)
@@ -66,7 +62,7 @@ def spline_ref():
 
 
 def test_6_65_flat_inputs_reproduce_the_path_open_loop_printed_does_not():
-    rob = car(89.0, 1e4)
+    rob = rear_car(89.0, 1e4)
     ref = spline_ref()
     D = 0.5
     for printed in (False, True):
@@ -92,7 +88,7 @@ def test_6_65_flat_inputs_reproduce_the_path_open_loop_printed_does_not():
 
 
 def test_c10_tracks_a_spline_from_an_offset():
-    rob = car(45.0, 300.0)
+    rob = rear_car(45.0, 300.0)
     ref = spline_ref()
     ctl, _ = build({"type": "car_dynamic_extension"}, rob, GOAL)
     r = ref.sample(2.0)
@@ -116,12 +112,12 @@ def test_c11_jacobian_and_error_decay():
     D, L = 0.5, 0.3
     s = np.array([0.2, -0.1, 0.4, 0.3])
     u, h = np.array([0.6, 0.8]), 1e-6
-    rob = car(89.0, 1e4)
+    rob = rear_car(89.0, 1e4)
     fd = (steering_point(rob.step(s, u, h), D, L) - steering_point(s, D, L)) / h
     H = steering_point_jacobian(s[2], s[3], D, L)
     assert fd == pytest.approx(H @ u, abs=1e-4)
     assert np.linalg.det(H) == pytest.approx(L / np.cos(s[3]))
-    rob = car(80.0, 1e4)
+    rob = rear_car(80.0, 1e4)
     ctl, ref = build({"type": "car_point_linearization", "L_m": 0.3, "k_p1": 1.0, "k_p2": 2.0}, rob,
                      {"type": "line", "start": [0.0, 0.0], "speed_m_s": 0.5})
     run = simulate(ctl, rob, ref, [-0.9, 0.2, 0.0, 0.0], 3.0, 0.001)

@@ -5,12 +5,11 @@ import warnings
 import numpy as np
 import pytest
 
-from control_helpers import FOOT, build, diff_drive, dynamic_diff_drive, simulate
-from wmr_sense.control.chained import (brockett_from_chain, car_chain, manifold_coordinates, manifold_system,
-                                       place_two_poles, unicycle_chain)
+from control_helpers import build, diff_drive, dynamic_diff_drive, rear_car, simulate
+from wmr_sense.control.chained import (brockett_from_chain, manifold_coordinates, manifold_system, place_two_poles,
+                                       unicycle_chain)
 from wmr_sense.control.common import GainConditionWarning
 from wmr_sense.control.dynamic_invariant import invariant_s3
-from wmr_sense.robots import CarRear, Limits
 
 GOAL = {"type": "goal", "pose": [0.0, 0.0, 0.0]}
 T5B_START = [-1.5, 4.0, -2.3]
@@ -154,12 +153,9 @@ def test_6_98_corrected_s4_is_invariant_printed_is_not():
         assert abs(printed) > 1e-3 * abs(x[0]) ** 4
 
 
-def car(steer_deg=35.0, rate_deg=90.0):
-    return CarRear(0.1, 0.5, 0.2, FOOT, Limits(steer_angle=np.radians(steer_deg), steer_rate=np.radians(rate_deg)))
-
 
 def test_c16_car_parks_z_decays_and_steering_stays_in_limits():
-    rob = car()
+    rob = rear_car(35.0, 90.0)
     ctl, ref = build({"type": "car_invariant_manifold", "k1": 2.0, "k2": 0.0, "k3": 4.0}, rob, GOAL)
     assert ctl.g == pytest.approx([-30.0, -84.0])
     run = simulate(ctl, rob, ref, [-2.0, 0.2, 0.0, 0.0], 8.0, 0.002)

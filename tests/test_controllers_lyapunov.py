@@ -3,7 +3,7 @@ closed loop, the book's V' identity, and the (5.58d) sign misprint."""
 import numpy as np
 import pytest
 
-from control_helpers import build, diff_drive, simulate, unwrap_err
+from control_helpers import build, diff_drive, simulate
 from wmr_sense.control.lyapunov import robot_frame_error
 
 CIRCLE = {"type": "circle", "center": [0.0, 0.0], "radius_m": 1.0, "speed_m_s": 0.5}
@@ -32,10 +32,9 @@ def test_c1_V_non_increasing_and_matches_5_56(K_y):
 
 
 def test_c1_drives_a_car_through_twist_to_input():
-    from wmr_sense.robots import CarRear, Limits
-    from control_helpers import FOOT
+    from control_helpers import rear_car
 
-    car = CarRear(0.1, 0.5, 0.2, FOOT, Limits(steer_angle=np.radians(40), steer_rate=np.radians(120)))
+    car = rear_car(40.0, 120.0)
     ctl, ref = build({"type": "lyapunov_tracking", "K_x": 1.0, "K_phi": 2.0}, car,
                      {"type": "line", "start": [0, 0], "speed_m_s": 0.5})
     run = simulate(ctl, car, ref, [0.0, 0.3, 0.0, 0.0], 20.0, 0.01)

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from control_helpers import build, dynamic_diff_drive, simulate
-from wmr_sense.control.sliding_mode import desired_frame_error, polar_state
+from wmr_sense.control.sliding_mode import polar_state
 
 CIRCLE = {"type": "circle", "center": [0.0, 0.0], "radius_m": 1.0, "speed_m_s": 0.5}
 LINE45 = {"type": "line", "start": [0.0, 0.0], "heading_deg": 45.0, "speed_m_s": 0.5 * np.sqrt(2)}
@@ -116,8 +116,6 @@ def test_7_93a_F_is_the_second_derivative_of_l():
     u = np.array([0.2, 0.1])
     h = 1e-4
     ls = [polar_state(rob.step(x, u, dt)[:2], 0, 0, 0, np.zeros(2))[0] for dt in (0.0, h, 2 * h)]
-    ls_m = polar_state(rob.step(x, u, h)[:2], 0, 0, 0, np.zeros(2))[0]
-    l0 = polar_state(x[:2], 0, 0, 0, np.zeros(2))[0]
     dd = (ls[2] - 2 * ls[1] + ls[0]) / h**2
     l, psi, dl, dpsi, F = polar_state(x[:2], x[2], x[3], x[4], np.zeros(2))
     vdot = rob.state_derivative(x, u)[3]
@@ -125,7 +123,6 @@ def test_7_93a_F_is_the_second_derivative_of_l():
     printed = (x[3] ** 2 / l) * np.sin(a) ** 2 + x[3] * x[4] * np.cos(a)
     assert dd == pytest.approx(vdot * np.cos(a) + F, abs=2e-3)
     assert abs(dd - (vdot * np.cos(a) + printed)) > 0.05
-    assert ls_m > 0 and l0 > 0
 
 
 def robust_run(K, rho, push):
