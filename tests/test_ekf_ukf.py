@@ -209,3 +209,61 @@ def test_landmark_rows_are_gated_one_by_one_and_stacked(kind):
     assert rep.accepted and rep.dim == 4
     assert est.gate.counts()["lm"] == {"accepted": 2, "rejected": 1}
     assert np.hypot(*est.belief(0.0).state[:2]) < 0.05
+
+
+def test_real_dgps_50_m_jump_is_rejected_on_the_campus():
+    """The committed GPS sensor and its own model: a 50 m jump injected into one fix is gated."""
+    from wmr_sense.robots.loader import load_robot
+    from wmr_sense.sensors.base import MountSpec, Truth
+    from wmr_sense.sensors.loader import load_sensor_file
+    from wmr_sense.world import World
+
+    world = World.load("campus")
+    robot = load_robot("robots/diff_drive.yaml")
+    gps = load_sensor_file("sensors/gps_differential.yaml", "gps")
+    gps.mount = MountSpec(xyz=(-0.1, 0.0, 0.4))
+    gps.mount_tf = gps.mount.transform()
+    rng = np.random.default_rng(0)
+    gps.reset(rng)
+    est = make_estimator({"type": "ekf", "updates": ["gps"], "initial_sigma_xy_m": 2.0}, robot, {"gps": gps}, world,
+                         Belief(0.0, np.array([0.0, 0.0, 0.0])), "<t>")
+    state, dt, u = np.zeros(3), 0.1, np.array([0.3, 0.02])
+    reports = []
+    for k in range(1, 401):
+        state = robot.step(state, u, dt)
+        est.predict(u, dt, k * dt)
+        if k % 10 == 0:
+            m = gps.measure(Truth(k * dt, state.copy(), robot.input_to_twist(u, state), np.zeros(2), np.zeros(2), robot),
+                            world, rng)
+            if k == 300:
+                m.value = (np.asarray(m.value, float) + [50.0, 0.0]).tolist()
+            reports.append((k, est.update(m)))
+    jump = dict(reports)[300]
+    assert not jump.accepted and jump.nis > 100
+    assert est.gate.counts()["gps"]["rejected"] >= 1
+    assert sum(r.accepted for _, r in reports if r is not None) >= 35
+    assert np.hypot(*(est.belief(40.0).state[:2] - state[:2])) < 3.0
+
+
+def test_omnidirectional_bearings_update_through_the_camera_model():
+    """Camera bearings (az, el per landmark, NaN when unseen) via measurement_model(world)."""
+    from wmr_sense.sensors.base import MountSpec
+    from wmr_sense.sensors.cameras.bearings import BearingModel
+
+    lms = np.array([[5.0, 0.0, 1.0], [0.0, 5.0, 1.5], [-4.0, -3.0, 0.5], [3.0, -4.0, 1.0]])
+    model = BearingModel(lms, MountSpec(xyz=(0.0, 0.0, 0.5)).transform(), np.radians(0.5))
+
+    class Omni:
+        def measurement_model(self, world=None):
+            return model
+
+    truth = np.array([0.2, -0.1, 0.3])
+    z = model.h(truth).reshape(-1, 2)
+    z[2] = np.nan                                          # one landmark not seen
+    for kind in ("ekf", "ukf"):
+        est = make_estimator({"type": kind, "updates": ["omni"], "initial_sigma_xy_m": 0.3, "initial_sigma_phi_deg": 10},
+                             None, {"omni": Omni()}, object(), Belief(0.0, np.zeros(3)), "<t>")
+        for _ in range(3):
+            rep = est.update(Measurement("omni", 0.0, z, True, "rad"))
+        assert rep.accepted and rep.dim == 6
+        np.testing.assert_allclose(est.belief(0.0).state, truth, atol=0.02)
