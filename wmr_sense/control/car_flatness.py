@@ -43,7 +43,8 @@ class CarDynamicExtension(Controller):
     (6.74) u2 = (w2 - x3 w1 - 3 x2 z1 z2)/z1^2 gives y1''' = w1, y2''' = w2 (6.75), and
     w_i = y_di''' + K2 (y_di'' - y_i'') + K1 (y_di' - y_i') + K0 (y_di - y_i) (6.56).
     Gains: the cubic must be Hurwitz, K2 K1 > K0 (checked at load).  The integrators start from
-    the car's speed and the reference's acceleration; car input (2.68)-(2.69).  Drive: car_rear.
+    the reference's x_d', x_d'' (the car should start moving with it); car input (2.68)-(2.69).
+    Drive: car_rear.
     """
 
     type_name = "car_dynamic_extension"
