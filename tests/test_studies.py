@@ -146,7 +146,7 @@ def test_confidence_interval_covers_the_mean_95_percent_of_the_time():
 
 
 # ---------------------------------------------------------------------------- running, resuming, reports
-def test_run_resume_and_report(tmp_path):
+def test_run_resume_and_report(tmp_path, capsys):
     path = write_study(tmp_path)
     out = tmp_path / "out"
     first = InProcessRunner()
@@ -166,8 +166,10 @@ def test_run_resume_and_report(tmp_path):
     assert again.ran == [] and res.skipped == 4
     # --scale 2 adds only the new replicates
     more = InProcessRunner()
-    res = run_study(path, out, more, scale=2)
+    res = run_study(path, out, more, scale=2, progress=True)
     assert len(more.ran) == 4 and res.planned == 8
+    bar = capsys.readouterr().err
+    assert "8/8" in bar and ("trial/s" in bar or "s/trial" in bar)     # tqdm's bar with its rate and ETA
     with Store.read(out / "study.sqlite") as store:
         rows2 = store.trials()
     assert comparable(rows2).items() >= comparable(rows).items() and len(rows2) == 8

@@ -97,3 +97,30 @@ def test_labelled_mapping_axis_and_sampled_axis_report(tmp_path):
 
     table = pq.read_table(out / "results.parquet").to_pydict()
     assert table["controller"][0].startswith("{") and len(table["reference.period_s"]) == 12
+
+
+def test_a_full_disk_while_reporting_keeps_the_old_report_and_the_store(tmp_path, monkeypatch):
+    import errno
+    from pathlib import Path
+
+    from wmr_sense.errors import WmrSenseError
+
+    path = write_study(tmp_path, trials_per_point=1, grid={}, metrics=["tracking_rms_m"])
+    out, _ = fill_store(tmp_path, path, lambda t, m: 0.5)
+    write_report(out)
+    before = (out / "report.md").read_text()
+    real = Path.write_bytes
+
+    def full(self, data):
+        if self.name.startswith(".report.md"):
+            real(self, data[: len(data) // 2])           # a partial temporary file, then ENOSPC
+            raise OSError(errno.ENOSPC, "No space left on device")
+        return real(self, data)
+
+    monkeypatch.setattr(Path, "write_bytes", full)
+    with pytest.raises(WmrSenseError, match="disk is full: could not write .*report.md; the study store is unaffected"):
+        write_report(out)
+    assert (out / "report.md").read_text() == before
+    assert not list(out.glob(".report.md.tmp-*"))
+    with Store.read(out / "study.sqlite") as store:
+        assert len(store.trials()) == 1

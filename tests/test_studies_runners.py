@@ -51,6 +51,26 @@ def test_a_dask_local_cluster_gives_the_in_process_store(reference, tmp_path):
 
 
 @pytest.mark.slow
+def test_an_existing_dask_scheduler_gives_the_in_process_store(reference, tmp_path):
+    from distributed import LocalCluster
+
+    path, expected = reference
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        runner = DaskRunner(scheduler=cluster.scheduler_address)
+        res = run_study(path, tmp_path / "out", runner, report=False)
+    assert res.ran == 4
+    assert comparable(stored(tmp_path / "out")) == expected
+
+
+def test_an_unreachable_dask_scheduler_is_a_clear_error(reference, tmp_path):
+    from wmr_sense.errors import WmrSenseError
+
+    path, _ = reference
+    with pytest.raises(WmrSenseError, match="cannot reach the Dask scheduler at tcp://127.0.0.1:9"):
+        run_study(path, tmp_path / "out", DaskRunner(scheduler="tcp://127.0.0.1:9"), report=False)
+
+
+@pytest.mark.slow
 def test_kill_9_mid_study_then_resume_equals_the_uninterrupted_run(reference, tmp_path):
     path, expected = reference
     out = tmp_path / "out"

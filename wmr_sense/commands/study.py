@@ -41,8 +41,12 @@ def run(args) -> int:
 
     runner = make_runner(args)
     print(f"study {args.study}: running on a {runner.describe()}", file=sys.stderr)
-    res = run_study(args.study, args.out, runner, retry_failed=args.retry_failed, new=args.new,
-                    scale=args.scale, progress=False if args.quiet else None)
+    try:
+        res = run_study(args.study, args.out, runner, retry_failed=args.retry_failed, new=args.new,
+                        scale=args.scale, progress=False if args.quiet else None)
+    except KeyboardInterrupt:
+        print("interrupted: the finished trials are stored; run the same command again to resume", file=sys.stderr)
+        return 130
     out = Path(args.out).resolve()
     print(f"{res.planned} trials: {res.skipped} already stored, {res.ran} run now, {res.failed} of them failed")
     if res.failed:

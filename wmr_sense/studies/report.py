@@ -155,7 +155,7 @@ def _numeric(values) -> bool:
 def _save(fig, path: Path, right: float = 0.97) -> None:
     import matplotlib.pyplot as plt
 
-    fig.subplots_adjust(left=0.14, right=right, bottom=0.14, top=0.91)    # fixed margins: tight_layout is slow
+    fig.subplots_adjust(left=0.14, right=right, bottom=0.17, top=0.91)    # fixed margins: tight_layout is slow
     buf = io.BytesIO()
     fig.savefig(buf, format="png")
     plt.close(fig)
@@ -208,6 +208,7 @@ def plot_metric_vs_axis(path: Path, metric: str, axis: Axis, axes: list[Axis], t
             ax.plot(dead, [0.0] * len(dead), "x", color="red", markersize=10, mew=2,
                     label="all trials failed" if series == min(groups) else None)
     if not numeric:
+        ax.set_xlim(-0.5, len(order) - 0.5)
         ax.set_xticks(range(len(order)))
         ax.set_xticklabels([axis.label(raw[k]) for k in order], rotation=15)
     ax.set_xlabel(axis.path)

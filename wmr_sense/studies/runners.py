@@ -83,7 +83,7 @@ class DaskRunner:
             raise WmrSenseError("Dask is not installed: pip install 'dask[distributed]'") from None
         if self.scheduler:
             try:
-                return Client(self.scheduler, timeout="10s"), None
+                return Client(self.scheduler, timeout="5s"), None
             except (OSError, TimeoutError) as exc:
                 raise WmrSenseError(f"cannot reach the Dask scheduler at {self.scheduler}: {exc}") from None
         cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True,
