@@ -54,6 +54,27 @@ def test_bad_camera_files_name_the_field(data, field):
     assert exc.value.field.startswith(field)
 
 
+def test_unified_preset_is_the_hyperbolic_camera():
+    """mirror: unified with the Table 9.1 (corrected) preset of the Example 4.1 mirror images
+    points where the physical hyperbolic camera does."""
+    hyp = load_sensor_file(PROJECT_ROOT / "sensors" / "omni_hyperbolic.yaml").camera
+    from wmr_sense.sensors.cameras.design import design_hyperbolic
+    d = design_hyperbolic(0.008, 0.030, 240, 1.0e-5, 1.2)
+    a, dist = d.q ** 2 / (2 * d.p), 2 * d.c
+    uni = sensor_from_dict("u", {"type": "omni_camera", "mirror": {
+        "shape": "unified", "preset": "hyperbolic", "a_m": a, "d_m": dist, "l_f_m": 0.008, "t_pixel_m": 1.0e-5,
+        "max_elevation_deg": float(np.degrees(hyp.elevation_max))}}, "u.yaml", "").camera
+    P = np.random.default_rng(3).normal(size=(200, 3)) * [3, 3, 0.5] - [0, 0, 0.3]
+    uv_h, ok_h = hyp.project(P)
+    uv_u, ok_u = uni.project(P)
+    assert (ok_h == ok_u).all() and ok_h.sum() > 100
+    assert np.abs(uv_h[ok_h] - uv_u[ok_h]).max() < 1e-9
+    assert uni.rim_radius_px == pytest.approx(240.0, abs=1e-6)
+    with pytest.raises(ConfigError):
+        sensor_from_dict("u", {"type": "omni_camera", "mirror": {"shape": "unified", "xi": 0.5, "gamma_px": 100,
+                                                                "max_elevation_deg": 40}}, "u.yaml", "")
+
+
 def omni(mode, sigma=0.0, mirror="omni_hyperbolic", **over):
     from wmr_sense.config import load_yaml
     data = load_yaml(PROJECT_ROOT / "sensors" / f"{mirror}.yaml")

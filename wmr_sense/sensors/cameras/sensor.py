@@ -146,6 +146,10 @@ class UnifiedMirror(StrictModel):
             missing = [k for k in need[self.preset] if getattr(self, k) is None]
             if missing or self.xi is not None or self.gamma_px is not None:
                 raise ValueError(f"preset {self.preset} needs {', '.join(need[self.preset])} (and no xi/gamma_px)")
+        xi, _ = self.xi_gamma()
+        if np.sin(deg(self.max_elevation_deg)) >= xi:
+            raise ValueError(f"max_elevation_deg must stay below the model's horizon asin(xi) = "
+                             f"{np.degrees(np.arcsin(xi)):.2f} deg")
         return self
 
     def xi_gamma(self) -> tuple[float, float]:
