@@ -2,7 +2,6 @@
 
 The setups under estimators/ must parse; the long runs are marked slow (each 15-60 s of wall
 time on two shared cores)."""
-from pathlib import Path
 
 import numpy as np
 import pytest

@@ -93,15 +93,6 @@ class PoseFilterSpec(EstimatorSpec):
         return [UpdateEntry(sensor=u) if isinstance(u, str) else u for u in self.updates]
 
 
-def sensor_model(sensor, world):
-    """(model, on_map): the sensor's measurement model; range sensors build theirs on the world
-    map (``measurement_model(world)``), which does not change during a run and may be cached."""
-    fn = sensor.measurement_model
-    if "world" in inspect.signature(fn).parameters:
-        return (fn(world) if world is not None else None), True
-    return fn(), False
-
-
 def takes_landmark(sensor) -> bool:
     """True for landmark sensors: ``measurement_model(world, landmark=i)`` per observed landmark."""
     fn = getattr(sensor, "measurement_model", None)
@@ -142,6 +133,7 @@ class PoseFilter(Estimator):
         self._ticks = TickOdometry()
         self._map_models: dict = {}
         self._is_landmark: dict[str, bool] = {}
+        self._world_arg: dict[str, bool] = {}
         self._initialized = spec.initialize_from is None
 
     # ---------------------------------------------------------------- configuration
@@ -317,6 +309,11 @@ class PoseFilter(Estimator):
         return self.apply_update(sensor, np.concatenate([k[0] for k in keep]), StackedModel([k[1] for k in keep]), t,
                                  gated=False)
 
+    def _takes_world(self, name: str) -> bool:
+        if name not in self._world_arg:
+            self._world_arg[name] = "world" in inspect.signature(self.sensors[name].measurement_model).parameters
+        return self._world_arg[name]
+
     def prepare(self, model, m):
         """The model and reading restricted to the usable components: finite values (beacons out of
         sight are NaN) and, for range scans, the beams flagged valid in ``extra['beam_valid']``."""
@@ -334,10 +331,12 @@ class PoseFilter(Estimator):
             for_m = getattr(sensor, "measurement_model_for", None)
             if for_m is not None:
                 model = for_m(m)
+            elif self._takes_world(m.sensor):
+                # range sensors build their model on the world map: it does not change, keep it
+                model = sensor.measurement_model(self.world) if self.world is not None else None
+                self._map_models[m.sensor] = model
             else:
-                model, on_map = sensor_model(sensor, self.world)
-                if on_map:
-                    self._map_models[m.sensor] = model
+                model = sensor.measurement_model()
         if model is None:
             return None
         return model if entry.r_scale == 1.0 else ScaledNoiseModel(model, entry.r_scale)

@@ -28,7 +28,7 @@ from ..sensors.base import MeasurementModel
 from .base import UpdateReport, register_estimator
 from .ekf import EKFCore
 from .kalman import symmetrize
-from .localization import PoseFilter, PoseFilterSpec, ScaledNoiseModel
+from .localization import PoseFilter, PoseFilterSpec
 
 HALF_PI = 0.5 * math.pi
 
