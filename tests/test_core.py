@@ -100,3 +100,24 @@ def test_field_paths_drop_pydantic_tags():
     with pytest.raises(ConfigError) as e:
         parse(_Scaled, {"table": {"a": 1.0, "b": -2.0}}, "f.yaml")
     assert e.value.field == "table.b"
+
+
+def test_field_paths_skip_discriminated_union_tags():
+    from typing import Annotated, Literal, Union
+
+    from pydantic import Field
+
+    class White(StrictModel):
+        type: Literal["white"]
+        sigma: PositiveFloat
+
+    class Bias(StrictModel):
+        type: Literal["bias"]
+        value: float
+
+    class Chain(StrictModel):
+        noise: list[Annotated[Union[White, Bias], Field(discriminator="type")]]
+
+    with pytest.raises(ConfigError) as e:
+        parse(Chain, {"noise": [{"type": "bias", "value": 1.0}, {"type": "white", "sigma": -1.0}]}, "n.yaml")
+    assert e.value.field == "noise[1].sigma"

@@ -69,6 +69,8 @@ def _real_loc(loc: tuple, data: Any) -> tuple:
             node = node[item]
         elif not isinstance(node, (dict, list, tuple)) or (isinstance(item, str) and ("[" in item or "-" in item)):
             continue
+        elif isinstance(node, dict) and item == node.get("type"):
+            continue   # the tag of a discriminated union
         else:
             out.append(item)   # a missing key: name it
             node = None
