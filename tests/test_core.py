@@ -121,3 +121,13 @@ def test_field_paths_skip_discriminated_union_tags():
     with pytest.raises(ConfigError) as e:
         parse(Chain, {"noise": [{"type": "bias", "value": 1.0}, {"type": "white", "sigma": -1.0}]}, "n.yaml")
     assert e.value.field == "noise[1].sigma"
+
+
+def test_measurement_json_keeps_integers_and_nulls_non_finite():
+    from wmr_sense.sensors.base import Measurement
+
+    assert Measurement("enc", 0.5, np.array([3, -2]), True, "tick").as_json() == {
+        "time_s": 0.5, "valid": True, "value": [3, -2], "unit": "tick"}
+    j = Measurement("l", 0.0, np.array([1.5, np.nan, np.inf]), True, "m").as_json()
+    assert j["value"] == [1.5, None, None]
+    assert Measurement("s", 0.0, float("nan"), False, "m").as_json()["value"] is None

@@ -54,12 +54,22 @@ class Measurement:
     extra: dict = field(default_factory=dict)
 
     def as_json(self) -> dict:
-        v = np.asarray(self.value, dtype=float)
-        value = v.item() if v.ndim == 0 else v.tolist()
-        clean = (lambda a: None if a is None or not np.isfinite(a) else a)
-        value = clean(value) if v.ndim == 0 else [
-            [clean(b) for b in a] if isinstance(a, list) else clean(a) for a in value]
+        """``time_s``, ``valid``, ``value`` (a number or nested lists; integers stay integers,
+        non-finite numbers become null) and ``unit``."""
+        raw = np.asarray(self.value)
+        if raw.dtype.kind in "iub":
+            value = raw.tolist()
+        else:
+            v = np.asarray(raw, dtype=float)
+            value = np.where(np.isfinite(v), v, np.nan).tolist()
+            value = _nan_to_none(value)
         return {"time_s": float(self.time_s), "valid": bool(self.valid), "value": value, "unit": self.unit}
+
+
+def _nan_to_none(x):
+    if isinstance(x, list):
+        return [_nan_to_none(a) for a in x]
+    return None if x != x else x
 
 
 class MeasurementModel:
