@@ -4,14 +4,14 @@ from __future__ import annotations
 
 from typing import Literal, Optional
 
-from wmr_sense.config import PositiveFloat
+from wmr_sense.config import NonNegFloat
 from wmr_sense.control.base import register_controller
 from wmr_sense.control.lyapunov import LyapunovSpec, LyapunovTracking
 
 
 class FaultySpec(LyapunovSpec):
     type: Literal["test_faulty_tracking"]
-    fail_at_s: Optional[PositiveFloat] = None    # raise once the run reaches this time
+    fail_at_s: Optional[NonNegFloat] = None    # raise once the run reaches this time
 
 
 @register_controller

@@ -63,6 +63,15 @@ def test_a_combination_that_fails_only_together_is_named(tmp_path):
     assert "physics_rate_hz=40" in info.value.message and "controller.rate_hz=50" in info.value.message
 
 
+def test_a_scenario_that_cannot_run_is_caught_by_the_probe_run(tmp_path):
+    path = write_study(tmp_path, plugins=[PLUGINS], overrides={**NOISY, "controller.type": "test_faulty_tracking"},
+                       grid={"controller.fail_at_s": [0.0, 0.2]})
+    with pytest.raises(ConfigError) as info:
+        run_study(path, tmp_path / "out", NoRunner())
+    assert info.value.field == "scenario"
+    assert "3-tick trial run of point 0 failed" in info.value.message and "RuntimeError: test fault" in info.value.message
+
+
 def test_cli_prints_file_and_field_and_exits_2(tmp_path, capsys):
     path = write_study(tmp_path, grid={"controller.K_x": [0.0]})
     assert cli_main(["study", str(path), "--out", str(tmp_path / "o"), "--quiet"]) == 2

@@ -7,7 +7,6 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Optional
 
-from ..config import resolve_path
 from ..errors import ConfigError
 from .plan import Trial, study_trials, trial_overrides
 from .report import write_report
@@ -28,15 +27,9 @@ class StudyOutcome:
     store: Path
 
 
-def plugin_refs(study: Study) -> tuple:
-    """Plugin entries as workers import them: ``.py`` files as absolute paths."""
-    return tuple(str(resolve_path(p, study.file).resolve()) if p.endswith(".py") else p
-                 for p in study.spec.plugins)
-
-
 def trial_task(study: Study, trial: Trial) -> TrialTask:
     return TrialTask(trial.key, str(study.scenario_path), trial_overrides(study, trial),
-                     tuple(study.spec.metrics), plugin_refs(study))
+                     tuple(study.spec.metrics), study.plugin_refs)
 
 
 def pending_trials(trials: list[Trial], statuses: dict, retry_failed: bool) -> list[Trial]:

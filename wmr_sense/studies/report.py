@@ -33,6 +33,24 @@ METRIC_MEANINGS = {
 }
 
 
+COUNT_MEANINGS = {
+    "readings": "number of readings sensor '{}' produced",
+    "valid": "number of valid readings of sensor '{}'",
+    "updates": "number of readings of sensor '{}' the estimator processed",
+    "rejected": "number of readings of sensor '{}' the estimator's gate refused (outliers by its NIS test)",
+}
+
+
+def metric_meaning(metric: str) -> str | None:
+    """A sentence saying what a metric is, for readers of the report (None when unknown)."""
+    parts = metric.split(".")
+    if len(parts) == 3 and parts[0] == "sensors" and parts[2] in COUNT_MEANINGS:
+        return COUNT_MEANINGS[parts[2]].format(parts[1])
+    if len(parts) == 2 and parts[0] == "events":
+        return f"number of '{parts[1]}' events in the run"
+    return METRIC_MEANINGS.get(metric)
+
+
 def _safe(name: str) -> str:
     return re.sub(r"[^A-Za-z0-9]+", "_", name).strip("_")
 
@@ -307,8 +325,9 @@ def report_markdown(meta: dict, trials: list[dict], pstats: list[dict], plots: d
         L.append("")
     for m in spec["metrics"]:
         L += [f"## `{m}`", ""]
-        if m in METRIC_MEANINGS:
-            L += [METRIC_MEANINGS[m] + ".", ""]
+        meaning = metric_meaning(m)
+        if meaning:
+            L += [meaning[0].upper() + meaning[1:] + ".", ""]
         heads = [a.path for a in axes]
         L.append("| point | " + " | ".join(f"`{h}`" for h in heads) + (" | " if heads else "") + "n | mean | std | 95% CI | note |")
         L.append("|" + "---|" * (len(heads) + 6))

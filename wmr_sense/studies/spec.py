@@ -142,6 +142,12 @@ class Study:
     hash: str
 
     @property
+    def plugin_refs(self) -> tuple:
+        """Plugin entries as workers import them: ``.py`` files as absolute paths."""
+        return tuple(str(resolve_path(p, self.file).resolve()) if p.endswith(".py") else p
+                     for p in self.spec.plugins)
+
+    @property
     def axes(self) -> list[Axis]:
         out = []
         for path, a in self.spec.grid.items():

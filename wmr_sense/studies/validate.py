@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import copy
 
-from ..errors import ConfigError
+from ..errors import ConfigError, WmrSenseError
 from .plan import Point, study_points
 from .spec import Axis, Study, value_label
 from .trial import SENSOR_COUNTS, as_number, import_plugins, summary_value
@@ -43,9 +43,12 @@ def _blame(study: Study, point: Point, exc: ConfigError) -> ConfigError:
         except ConfigError as e:
             return ConfigError(study.file, _axis_field(axis, value),
                                f"value {value_label(value)} does not fit the scenario: {e.line()}")
-    combo = ", ".join(f"{k}={value_label(v)}" for k, v in point.params.items())
     return ConfigError(study.file, "grid" if study.spec.grid else "sample",
-                       f"the combination {combo} does not fit the scenario: {exc.line()}")
+                       f"the combination {_describe(point)} does not fit the scenario: {exc.line()}")
+
+
+def _describe(point: Point) -> str:
+    return ", ".join(f"{k}={value_label(v)}" for k, v in point.params.items()) or "the base scenario"
 
 
 def _axis_field(axis: Axis, value) -> str:
@@ -55,11 +58,12 @@ def _axis_field(axis: Axis, value) -> str:
 
 
 def _check_plugins(study: Study) -> None:
-    for i, ref in enumerate(study.spec.plugins):
+    for i, ref in enumerate(study.plugin_refs):
         try:
             import_plugins([ref])
         except Exception as exc:
-            raise ConfigError(study.file, f"plugins[{i}]", f"cannot import '{ref}': {type(exc).__name__}: {exc}") from None
+            raise ConfigError(study.file, f"plugins[{i}]",
+                              f"cannot import '{study.spec.plugins[i]}': {type(exc).__name__}: {exc}") from None
 
 
 def validate_study(study: Study) -> int:
@@ -75,10 +79,17 @@ def validate_study(study: Study) -> int:
             sc = _build(study, {**_probe_overrides(study), **p.params})
         except ConfigError as exc:
             raise _blame(study, p, exc) from None
+        except WmrSenseError as exc:
+            raise ConfigError(study.file, "grid" if study.spec.grid else "scenario",
+                              f"building point {p.index} ({_describe(p)}) failed: {exc}") from None
         first = first or sc
     probe = _build(study, {**_probe_overrides(study), **points[0].params,
                            "duration_s": PROBE_TICKS / first.spec.physics_rate_hz})
-    summary = run_scenario(probe)
+    try:
+        summary = run_scenario(probe)
+    except Exception as exc:
+        raise ConfigError(study.file, "scenario", f"a {PROBE_TICKS}-tick trial run of point 0 failed, so every trial "
+                                                  f"would: {type(exc).__name__}: {exc}") from None
     for i, m in enumerate(study.spec.metrics):
         parts = m.split(".")
         if parts[0] == "sensors" and len(parts) == 3 and parts[2] in SENSOR_COUNTS:
