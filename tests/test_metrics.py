@@ -109,5 +109,10 @@ def test_estimation_summary_merges_filter_events_and_gate_counts():
     s = estimation_summary(est, sig, reports)
     assert s["divergence"][0]["message"] == "test" and not s["consistent"]
     assert s["gate"]["gps"]["accepted"] == 20
+    full = {k: v for k, v in sig.items() if not k.startswith("est_var")}
+    for n, (i, j) in zip(("xx", "xy", "xphi", "yy", "yphi", "phiphi"), [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)]):
+        full[f"est_cov_{n}"] = P[:, i, j]
+    s_full = estimation_summary(est, full, reports)
+    assert s_full["covariance_logged"] == "full" and s_full["nees_mean"] is not None
     truth_like = type("T", (), {"uses_truth": True})()
     assert estimation_summary(truth_like, sig, reports) == {}

@@ -156,7 +156,7 @@ def covariances_from_signals(signals: dict) -> tuple[np.ndarray, bool]:
             P[:, i, j] = P[:, j, i] = signals[f"est_cov_{c}"]
         return P, True
     for i, c in enumerate(("x", "y", "phi")):
-        P[:, i, i] = signals[f"est_var_{c}"]
+        P[:, i, i] = signals.get(f"est_var_{c}", np.full(n, np.nan))
     return P, False
 
 
@@ -175,7 +175,7 @@ def estimation_summary(estimator, signals: dict, updates=(), **kwargs) -> dict:
     the NIS-gate counts per sensor and the filter's own divergence events (non-finite or
     non-positive-definite steps it refused) ahead of the NEES-based ones.  Empty for the truth
     pass-through or an estimator without a covariance."""
-    if getattr(estimator, "uses_truth", False) or not np.any(np.isfinite(signals.get("est_var_x", [np.nan]))):
+    if getattr(estimator, "uses_truth", False) or not np.any(np.isfinite(covariances_from_signals(signals)[0])):
         return {}
     out = metrics_from_signals(signals, updates, **kwargs)
     gate = getattr(estimator, "gate", None)
