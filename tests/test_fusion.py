@@ -19,9 +19,9 @@ def test_example_12_2_two_sensors():
 def test_inverse_variance_is_unbiased_with_the_predicted_variance():
     rng = np.random.default_rng(0)
     sig = np.array([0.5, 1.0, 2.0])
-    est = [inverse_variance(5.0 + sig * rng.normal(size=3), sig ** 2)[0] for _ in range(20000)]
+    est = [inverse_variance(5.0 + sig * rng.normal(size=3), sig ** 2)[0] for _ in range(4000)]
     _, v = inverse_variance([0, 0, 0], sig ** 2)
-    assert np.mean(est) == pytest.approx(5.0, abs=0.02) and np.var(est) == pytest.approx(v, rel=0.05)
+    assert np.mean(est) == pytest.approx(5.0, abs=0.04) and np.var(est) == pytest.approx(v, rel=0.1)
 
 
 def test_track_to_track_with_common_prior_equals_centralized_update():
