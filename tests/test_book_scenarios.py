@@ -1,5 +1,6 @@
 """scenarios/book/*.yaml: every worked example loads and runs through the simulator; the full
-runs (slow) reach the book's end states."""
+runs (slow) reach the book's end states.  scenarios/controllers/*.yaml: every other controller
+on its drive (most fed by wheel odometry) loads and runs."""
 import warnings
 from pathlib import Path
 
@@ -10,7 +11,9 @@ from wmr_sense.control.error_plots import plot_errors, robot_frame_errors
 from wmr_sense.sim.run import run_scenario
 from wmr_sense.sim.scenario import load_scenario
 
-BOOK = sorted((Path(__file__).resolve().parent.parent / "scenarios" / "book").glob("*.yaml"))
+SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
+BOOK = sorted((SCENARIOS / "book").glob("*.yaml"))
+CONTROLLERS = sorted((SCENARIOS / "controllers").glob("*.yaml"))
 
 
 def load(path, **overrides):
@@ -24,7 +27,7 @@ def test_every_worked_example_has_a_scenario():
     assert {"t1", "t2", "t3", "t4", "t5a", "t5b", "t5c", "t6", "t7", "t8", "t11"} <= names
 
 
-@pytest.mark.parametrize("path", BOOK, ids=[p.stem for p in BOOK])
+@pytest.mark.parametrize("path", BOOK + CONTROLLERS, ids=[p.stem for p in BOOK + CONTROLLERS])
 def test_book_scenario_runs(path):
     summary = run_scenario(load(path, duration_s=0.5))
     assert summary["completed"]

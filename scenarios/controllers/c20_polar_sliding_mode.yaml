@@ -1,0 +1,13 @@
+# C20 (Sec 7.5): polar sliding mode (pole at (-6, -1), so the heading is never tangent to a circle about it), a line.
+name: c20_polar_sliding_mode
+world: calibration
+robot: {model: diff_drive_dynamic, geometry: {wheel_radius_m: 0.05, half_track_m: 0.2, mass_kg: 10.0, inertia_kg_m2: 2.0,
+        c1_N_s: 0.5, c2_N_m_s: 0.05, push: {force_N: -3.0}}, footprint: {shape: circle, radius_m: 0.2, height_m: 0.2}}
+start_pose: [-3.0, 0.1, 5.0]
+duration_s: 10
+seed: 1
+physics_rate_hz: 500
+feedback: estimate
+estimator: {type: truth}
+controller: {type: polar_sliding_mode, rate_hz: 500, boundary_layer: 0.05, K1: 1.0, K2: 1.0, model_mass_kg: 12.0, model_inertia_kg_m2: 2.4, origin: [-6.0, -1.0]}
+reference: {type: line, start: [-3.0, 0.0], heading_deg: 0, speed_m_s: 0.5}
