@@ -16,11 +16,11 @@ from wmr_sense.world import World
 OUT = PROJECT_ROOT / "docs" / "img"
 
 
-def camera(file: str, z: float, ss: int = 3, rpy=(0.0, 0.0, 0.0), **over):
+def camera(file: str, z: float, light: dict, ss: int = 3, rpy=(0.0, 0.0, 0.0)):
     s = load_sensor_file(PROJECT_ROOT / "sensors" / file)
     s.mount = MountSpec(xyz=(0.0, 0.0, z), rpy_deg=rpy)
     s.mount_tf = s.mount.transform()
-    s.renderer = Renderer(s.camera, s.spec.shading, ss)
+    s.renderer = Renderer(s.camera, s.spec.shading.model_copy(update=light), ss)
     return s
 
 
@@ -30,9 +30,9 @@ def save(name: str, image: np.ndarray) -> None:
     print(f"{path.relative_to(PROJECT_ROOT)}  {image.shape[1]}x{image.shape[0]}  {path.stat().st_size // 1024} KB")
 
 
-def views(world: World, tag: str, pose, persp) -> None:
+def views(world: World, tag: str, pose, persp, light: dict) -> None:
     truth = Truth(0.0, np.array(pose, dtype=float), np.zeros(3), np.zeros(2), np.zeros(2))
-    omni = camera("omni_hyperbolic.yaml", 0.5)
+    omni = camera("omni_hyperbolic.yaml", 0.5, light)
     img = omni.render(truth, world).image
     save(f"{tag}_hyperbolic", img)
     save(f"{tag}_panorama", Unwarper.panorama(omni.camera, 1440, elevation_min=np.radians(-30))(img))
@@ -40,15 +40,17 @@ def views(world: World, tag: str, pose, persp) -> None:
     save(f"{tag}_perspective",
          Unwarper.perspective(omni.camera, 480, 360, np.radians(fov), np.radians(pan), np.radians(tilt))(img))
     for file, name in (("omni_parabolic.yaml", "parabolic"), ("omni_spherical.yaml", "spherical")):
-        save(f"{tag}_{name}", camera(file, 0.5).render(truth, world).image)
-    pin = camera("camera_pinhole_vga.yaml", 0.45, rpy=(0.0, 5.0, 0.0))
+        save(f"{tag}_{name}", camera(file, 0.5, light).render(truth, world).image)
+    pin = camera("camera_pinhole_vga.yaml", 0.45, light, rpy=(0.0, 5.0, 0.0))
     save(f"{tag}_pinhole", pin.render(truth, world).image)
 
 
 def main() -> None:
     OUT.mkdir(parents=True, exist_ok=True)
-    views(World.load("office"), "office", (15.0, 3.0, np.radians(20.0)), (20.0, -8.0, 70.0))
-    views(World.load("campus"), "campus", (2.0, -3.0, np.radians(60.0)), (30.0, 0.0, 80.0))
+    lamp = {"light_position_m": (15.5, 3.5, 2.4), "ambient": 0.35, "light_intensity": 0.75, "shadows": True}
+    sun = {"light_direction": (0.45, -0.35, 0.82), "ambient": 0.35, "light_intensity": 0.7, "shadows": True}
+    views(World.load("office"), "office", (15.0, 3.0, np.radians(20.0)), (20.0, -8.0, 70.0), lamp)
+    views(World.load("campus"), "campus", (2.0, -3.0, np.radians(60.0)), (30.0, 0.0, 80.0), sun)
 
 
 if __name__ == "__main__":

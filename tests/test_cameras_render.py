@@ -199,3 +199,26 @@ def test_golden_renders(room, name):
     want = cv2.imread(str(path))[:, :, ::-1].astype(int)
     diff = np.abs(img.astype(int) - want).max(axis=2)
     assert diff.mean() < 0.5 and (diff > 8).mean() < 0.005
+
+
+def test_shadow_of_a_box_under_a_zenith_sun(tmp_path):
+    """Light straight from above: floor points below the floating box get only the ambient term,
+    the others ambient + intensity (hit points from the depth image, so independent of the
+    shadow rays)."""
+    world = build_world(tmp_path, [("floor", box((20, 20, 0.1), (0, 0, -0.05)), "grey"),
+                                   ("plate", box((0.5, 0.5, 0.1), (3.0, 0.0, 1.0)), "grey")],
+                        {"grey": (0.5, 0.5, 0.5)})
+    sh = Shading(light_direction=(0.0, 0.0, 1.0), ambient=0.3, light_intensity=0.6, shadows=True)
+    cam = pinhole(320, 240, scale=0.5)
+    tf = se3((0.0, 0.0, 0.5), (0.0, np.radians(12.0), 0.0))
+    res = Renderer(cam, sh).render(world, tf)
+    u, v = np.meshgrid(np.arange(320.0), np.arange(240.0))
+    _, d, _ = cam.rays(u.ravel(), v.ravel())
+    p = tf[:3, 3] + (d @ tf[:3, :3].T) * res.depth_m.reshape(-1, 1)
+    floor = (res.mesh_id.ravel() == 0)
+    inside = floor & (np.abs(p[:, 0] - 3.0) < 0.23) & (np.abs(p[:, 1]) < 0.23)
+    outside = floor & ((np.abs(p[:, 0] - 3.0) > 0.27) | (np.abs(p[:, 1]) > 0.27))
+    g = res.image.reshape(-1, 3)[:, 1].astype(float)
+    assert inside.sum() > 50 and outside.sum() > 1000
+    assert np.abs(g[inside] - 0.5 * 0.3 * 255).max() <= 1.0
+    assert np.abs(g[outside] - 0.5 * 0.9 * 255).max() <= 1.0

@@ -5,6 +5,8 @@ its ray, cast all rays through ``World.cast``, shade the hits.
   Lambertian under one light (directional, or a point light when ``light_position_m`` is set)
   plus an ambient term; rays that escape see a sky gradient (or the ground colour below the
   horizon).
+- Shadows (``shadows: true``): each lit hit casts one ray toward the light; if it is blocked
+  (before the point light), only the ambient term remains.
 - Masks: pixels the camera cannot see through (beyond the mirror rim, on the camera's own
   reflection) are ``mask_color``; supersampled pixels on a mask edge blend.
 - Antialiasing: ``supersample`` s casts s x s rays per pixel on a regular sub-grid and
@@ -48,6 +50,7 @@ class Shading(StrictModel):
     ground_color: Color = (0.3, 0.3, 0.3)                 # escaping rays below the horizon
     mask_color: Color = (0.0, 0.0, 0.0)
     textures: bool = True
+    shadows: bool = False       # cast a shadow ray per lit hit (doubles the cost; indoors use a point light)
 
 
 @dataclass
@@ -235,6 +238,9 @@ class Renderer:
                 if not np.isfinite(col).all():
                     raise NumericalError(f"render produced non-finite colours in rows {r0}-{r1}")
                 u8 = _to_u8(col)
+            if self.shading.shadows:
+                sel, factor = self._shadowed(world, tab, rays, face, dist)
+                u8[sel] = np.rint(u8[sel] * factor[:, None]).astype(np.uint8)
             if n_sub == 1:
                 at = r0 * W + idx
                 np.put(image_px, at, _pixels(u8))
@@ -308,6 +314,34 @@ class Renderer:
             xy += np.complex64(t[0] + 1j * t[1])
             np.add(o_z, np.float32(t[2]), out=rays[:, 2])
         return rays
+
+    def _shadowed(self, world, tab, rays, face, dist) -> tuple[np.ndarray, np.ndarray]:
+        """Rays whose hit point the light does not reach, and the factor ambient / (ambient +
+        I n.L) that leaves them only the ambient light."""
+        sh = self.shading
+        hits = np.flatnonzero(np.isfinite(dist))
+        f = face[hits]
+        d = rays[hits, 3:]
+        n = tab.normals[f] * -np.sign(np.einsum("ij,ij->i", tab.normals[f], d))[:, None]
+        p = rays[hits, :3] + d * dist[hits, None]
+        if sh.light_position_m is not None:
+            L = np.asarray(sh.light_position_m) - p
+            reach = np.linalg.norm(L, axis=1)
+            L /= reach[:, None]
+        else:
+            L = np.broadcast_to(np.asarray(sh.light_direction) / np.linalg.norm(sh.light_direction), p.shape)
+            reach = np.full(len(p), np.inf)
+        ndl = np.einsum("ij,ij->i", n, L)
+        lit = np.flatnonzero(ndl > 0.0)
+        if not lit.size:
+            return hits[:0], np.zeros(0)
+        srays = np.empty((lit.size, 6), dtype=np.float32)
+        srays[:, :3] = p[lit] + 1e-4 * (n[lit] + L[lit])
+        srays[:, 3:] = L[lit]
+        t = world.scene.cast_rays(o3d.core.Tensor.from_numpy(srays))["t_hit"].numpy()
+        blocked = t < reach[lit] - 2e-4
+        k = lit[blocked]
+        return hits[k], sh.ambient / (sh.ambient + sh.light_intensity * ndl[k])
 
     def _sky(self, dirs: np.ndarray) -> np.ndarray:
         """Colour of escaping rays: horizon-to-zenith gradient above, ground below."""
