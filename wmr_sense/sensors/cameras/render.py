@@ -171,9 +171,9 @@ class Renderer:
             return self._cache[r0]
         rows = np.arange(r0, r1, dtype=float)
         cols = np.arange(self.camera.width, dtype=float)
-        shape = (rows.size, cols.size, self._sub_u.size)
-        u = np.broadcast_to(cols[None, :, None] + self._sub_u[None, None, :], shape)
-        v = np.broadcast_to(rows[:, None, None] + self._sub_v[None, None, :], shape)
+        shape = (self._sub_u.size, rows.size, cols.size)       # sub-sample planes, then rows and columns
+        u = np.broadcast_to(cols[None, None, :] + self._sub_u[:, None, None], shape)
+        v = np.broadcast_to(rows[None, :, None] + self._sub_v[:, None, None], shape)
         o, d, valid = self.camera.rays(u.ravel(), v.ravel())
         idx = np.flatnonzero(valid)
         o = None if o is None else o[idx]
@@ -249,23 +249,23 @@ class Renderer:
                 if not known_valid:
                     np.put(valid_px, at, True)
                 continue
-            shape = (r1 - r0, W, n_sub)
+            shape = (n_sub, r1 - r0, W)
             full = np.empty((n, 3), dtype=np.uint8)
             full[:] = mask8
             np.put(_pixels(full), idx, _pixels(u8))
-            image[r0:r1] = ((full.reshape(shape + (3,)).sum(axis=2, dtype=np.uint16) + n_sub // 2) // n_sub)
+            image[r0:r1] = (full.reshape(shape + (3,)).sum(axis=0, dtype=np.uint16) + n_sub // 2) // n_sub
             d_sub = np.full(n, np.inf, dtype=np.float32)
             np.put(d_sub, idx, np.where(np.isnan(dist), np.inf, dist))
             m_sub = np.full(n, -1, dtype=np.int32)
             np.put(m_sub, idx, mid)
-            near = np.argmin(d_sub.reshape(shape), axis=2)[..., None]
-            nearest = np.take_along_axis(d_sub.reshape(shape), near, axis=2)[..., 0]
+            near = np.argmin(d_sub.reshape(shape), axis=0)[None]
+            nearest = np.take_along_axis(d_sub.reshape(shape), near, axis=0)[0]
             depth[r0:r1] = np.where(np.isfinite(nearest), nearest, np.nan)
-            mesh_px[r0:r1] = np.take_along_axis(m_sub.reshape(shape), near, axis=2)[..., 0]
+            mesh_px[r0:r1] = np.take_along_axis(m_sub.reshape(shape), near, axis=0)[0]
             if not known_valid:
                 ok = np.zeros(n, dtype=bool)
                 ok[idx] = True
-                valid_px[r0:r1] = ok.reshape(shape).sum(axis=2) * 2 >= n_sub
+                valid_px[r0:r1] = ok.reshape(shape).sum(axis=0) * 2 >= n_sub
         if known_valid:
             valid_px[:] = self._valid
         elif self._cache is not None:
