@@ -235,3 +235,10 @@ def test_c19_surface_energy_decreases_outside_the_boundary_layer():
     E = 0.5 * np.sum(s**2, axis=1)
     outside = np.all(np.abs(s[:-1]) > 0.1, axis=1)
     assert outside.sum() > 10 and np.all(np.diff(E)[outside] < 0)
+
+
+def test_c17b_projection_bounds_are_validated():
+    from wmr_sense.errors import ConfigError
+    rob = dynamic_diff_drive()
+    with pytest.raises(ConfigError, match="theta0"):
+        build({"type": "adaptive_backstepping", "theta0": [20.0, 1.0]}, rob, CIRCLE)

@@ -5,6 +5,7 @@ from __future__ import annotations
 from typing import Literal, Optional
 
 import numpy as np
+from pydantic import model_validator
 
 from ..config import PositiveFloat
 from .base import Controller, ControllerSpec, register_controller
@@ -93,6 +94,12 @@ class AdaptiveBacksteppingSpec(ControllerSpec):
     theta_max: PositiveFloat = 10.0   # projection of the estimates onto [theta_min, theta_max]
     theta_min: PositiveFloat = 0.01
     sign_beta: tuple[Literal[-1, 1], Literal[-1, 1]] = (1, 1)
+
+    @model_validator(mode="after")
+    def _bounds(self):
+        if not self.theta_min < self.theta_max or not all(self.theta_min <= t <= self.theta_max for t in self.theta0):
+            raise ValueError("need theta_min < theta_max and theta0 inside [theta_min, theta_max]")
+        return self
 
 
 @register_controller
