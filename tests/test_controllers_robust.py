@@ -90,8 +90,9 @@ def test_c19_tracks_under_mismatch_and_push():
 
 
 def test_c20_drives_l_and_phi_errors_to_zero_under_mismatch_and_push():
-    """The surfaces' targets l~ -> 0, phi~ -> 0 are reached; the sgn(phi~)|psi~| term leaves an
-    along-track (psi~) offset once phi~ slides at 0 (Filippov), which the book does not discuss."""
+    """The surfaces' targets l~ -> 0, phi~ -> 0 are reached fast; the along-track (polar-angle)
+    error then decays only at the rate v_d / (l cos(psi - phi)) (with l = l_d, phi = phi_d the
+    kinematics give psi~' = -(v_d / (l cos(psi - phi))) sin psi~), here about 0.1 /s."""
     run, ref = sliding_run("polar_sliding_mode", 0.05, push=-3.0, mismatch=1.2, T=6.0)
     o = np.array([-3.0, -1.0])
     x, r = run.x[-1], ref.sample(run.t[-1])
