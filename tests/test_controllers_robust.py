@@ -100,6 +100,17 @@ def test_c20_drives_l_and_phi_errors_to_zero_under_mismatch_and_push():
     assert abs(l - ld) < 1e-2 and abs(x[2] - r.pose[2]) < 1e-2
     _, e = reaching_time(run, ref)
     assert e[-1] < 0.5 * e[0]
+    psit, rate = [], []
+    for t, x in zip(run.t, run.x):
+        r = ref.sample(t)
+        l, psi, *_ = polar_state(x[:2], x[2], 0, 0, o)
+        psid = polar_state(r.pose[:2], 0, 0, 0, o)[1]
+        psit.append(psi - psid)
+        rate.append(r.twist[0] / (l * np.cos(psi - x[2])))
+    psit, rate = np.array(psit), np.array(rate)
+    k = len(run.t) // 2                    # from mid-run, once l~ and phi~ have converged
+    pred = psit[k] * np.exp(-np.cumsum(rate[k:]) * 0.002)
+    assert psit[-1] == pytest.approx(pred[-1], rel=0.1)
 
 
 @pytest.mark.parametrize("kind", ["sliding_mode", "polar_sliding_mode"])
