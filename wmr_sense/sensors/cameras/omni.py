@@ -104,7 +104,7 @@ class OmniCamera:
             uv, ok = project_by_trace(self.physical, self.mirror, p, np.nan_to_num(uv, nan=0.0))
         else:
             ok &= elevation(p) <= self.elevation_max
-        o, d, valid = self.rays(uv[:, 0], uv[:, 1]) if len(p) else (None, np.zeros((0, 3)), np.zeros(0, bool))
+        valid = self.rays(uv[:, 0], uv[:, 1])[2] if len(p) else np.zeros(0, dtype=bool)
         ok &= valid & self.in_image(uv)
         return uv, ok
 
