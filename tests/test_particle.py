@@ -129,3 +129,46 @@ def test_pf_needs_reset_and_uniform_prior_needs_world():
         pf.belief(0.0)
     with pytest.raises(WmrSenseError):
         pf.reset(np.random.default_rng(0))
+
+
+def test_beam_axes_are_the_mean_rays():
+    from wmr_sense.estimators.particle import beam_axes
+    from wmr_sense.sensors.range_model import ExpectedRange
+    a = np.radians([-10.0, 0.0, 10.0, 80.0, 90.0, 100.0])
+    dirs = np.column_stack([np.cos(a), np.sin(a), np.zeros(6)])
+    ex = ExpectedRange(None, np.tile([0.1, 0.0, 0.3], (6, 1)), dirs, [0, 0, 0, 1, 1, 1], 2, 5.0)
+    o, d = beam_axes(ex)
+    np.testing.assert_allclose(d, [[1, 0, 0], [0, 1, 0]], atol=1e-12)
+    np.testing.assert_allclose(o, [[0.1, 0, 0.3]] * 2)
+
+
+@pytest.mark.slow
+def test_pf_tracks_with_the_sonar_ring_in_the_office():
+    """Sonar ring (24 cones) likelihood field from a Gaussian prior: the PF keeps the pose."""
+    from wmr_sense.robots.loader import load_robot
+    from wmr_sense.sensors.base import MountSpec, Truth
+    from wmr_sense.sensors.loader import load_sensor_file
+    from wmr_sense.world import World
+
+    world = World.load("office")
+    robot = load_robot("robots/diff_drive.yaml")
+    sonar = load_sensor_file("sensors/sonar_ring24.yaml", "sonar")
+    sonar.mount = MountSpec(xyz=(0.0, 0.0, 0.3))
+    sonar.mount_tf = sonar.mount.transform()
+    rng = np.random.default_rng(0)
+    sonar.reset(rng)
+    start = np.array([11.0, 2.5, 0.3])
+    spec = {"type": "pf", "prediction": {"source": "command"}, "updates": ["sonar"], "particles": 1000,
+            "initial_sigma_xy_m": 0.5, "initial_sigma_phi_deg": 10.0,
+            "range_likelihood": {"sigma_hit_m": 0.3, "max_beams": 24}}
+    pf = make_estimator(spec, robot, {"sonar": sonar}, world, Belief(0.0, start + [0.3, -0.2, 0.1]), "<t>")
+    pf.reset(np.random.default_rng(1))
+    state, dt = start.copy(), 0.05
+    for k in range(1, 301):
+        u = np.array([0.3, 0.2 * np.sin(0.3 * k * dt)])
+        state = robot.step(state, u, dt)
+        pf.predict(u, dt, k * dt)
+        if k % 2 == 0:
+            tr = Truth(k * dt, state.copy(), robot.input_to_twist(u, state), np.zeros(2), np.zeros(2), robot)
+            pf.update(sonar.measure(tr, world, rng))
+    assert np.hypot(*(pf.belief(15.0).state[:2] - state[:2])) < 0.3

@@ -103,6 +103,15 @@ class LikelihoodField:
         return np.where(inside, self.distance[ij[..., 0], ij[..., 1]], self.max_distance)
 
 
+def beam_axes(expected) -> tuple[np.ndarray, np.ndarray]:
+    """Per-beam body-frame origin and unit axis: the mean of the beam's rays (one ray for a laser)."""
+    starts = expected._starts
+    counts = np.diff(np.r_[starts, len(expected.beam)])[:, None]
+    o = np.add.reduceat(expected.origins_b, starts, axis=0) / counts
+    d = np.add.reduceat(expected.directions_b, starts, axis=0)
+    return o, d / np.linalg.norm(d, axis=1, keepdims=True)
+
+
 class ParticleCore:
     """Particles (M, 3) and normalized weights; the mean and covariance stand in for (x, P)."""
 
@@ -226,7 +235,7 @@ class ParticleLocalizer(PoseFilter):
 
     def make_core(self, x0, P0):
         self._x0, self._P0 = x0, P0
-        self._fields: dict[str, LikelihoodField] = {}
+        self._fields: dict[str, tuple] = {}     # sensor -> (likelihood field, beam axes)
         return None
 
     def reset(self, rng: np.random.Generator) -> None:
@@ -333,14 +342,13 @@ class ParticleLocalizer(PoseFilter):
         return np.sum(np.log(hit + z_rand), axis=1)
 
     def _field_distances(self, sensor, ex, beams, ranges, p) -> np.ndarray:
-        """(M, K) distance from each particle's beam end points to the nearest wall."""
-        first = ex._starts[beams]
-        o, d = ex.origins_b[first], ex.directions_b[first]
+        """(M, K) distance from each particle's beam end points to the nearest wall; a beam that
+        is a bundle of rays (a sonar cone) ends along its mean ray."""
         if sensor not in self._fields:
-            self._fields[sensor] = LikelihoodField(self.world, float(np.mean(ex.origins_b[:, 2])),
-                                                   self.spec.range_likelihood.field_resolution_m)
-        lf = self._fields[sensor]
-        end = o[:, :2] + ranges[:, None] * d[:, :2]                      # body-frame end points (K, 2)
+            self._fields[sensor] = (LikelihoodField(self.world, float(np.mean(ex.origins_b[:, 2])),
+                                                    self.spec.range_likelihood.field_resolution_m), beam_axes(ex))
+        lf, (o, d) = self._fields[sensor]
+        end = o[beams, :2] + ranges[:, None] * d[beams, :2]               # body-frame end points (K, 2)
         c, s = np.cos(p[:, 2])[:, None], np.sin(p[:, 2])[:, None]
         wx = p[:, 0:1] + c * end[None, :, 0] - s * end[None, :, 1]
         wy = p[:, 1:2] + s * end[None, :, 0] + c * end[None, :, 1]
