@@ -15,7 +15,8 @@ from wmr_sense.cli import main
 def test_run_writes_every_output(tmp_path, root, capsys):
     out = tmp_path / "run"
     assert main(["run", str(root / "scenarios/default.yaml"), "--out", str(out), "--duration", "3", "--quiet"]) == 0
-    for name in ("summary.json", "signals.parquet", "measurements.parquet", "trajectory.png", "recording.rrd"):
+    for name in ("summary.json", "signals.parquet", "measurements.parquet", "trajectory.png", "errors.png",
+                 "recording.rrd"):
         assert (out / name).stat().st_size > 0, name
     s = json.loads((out / "summary.json").read_text())
     for key in ("config_hash", "seed", "package_version", "wall_time_s", "sim_time_s", "real_time_factor",

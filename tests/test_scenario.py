@@ -69,3 +69,14 @@ def test_mutated_scenarios_load_or_raise_config_error(data, default_scenario_dat
         assert isinstance(load_scenario(p), Scenario)
     except ConfigError:
         pass
+
+
+def test_start_velocity_sets_a_dynamic_plant_and_is_refused_by_a_kinematic_one(root, write_scenario):
+    data = yaml.safe_load((root / "scenarios/book/t5c_extended_integrator.yaml").read_text())
+    sc = load_scenario(write_scenario(data))
+    assert list(sc.start_state[3:]) == [-1.0, 1.0]
+    d = yaml.safe_load((root / "scenarios/default.yaml").read_text())
+    d["start_velocity"] = [0.5, 0.0]
+    with pytest.raises(ConfigError) as e:
+        load_scenario(write_scenario(d, "kin.yaml"))
+    assert e.value.field == "start_velocity"

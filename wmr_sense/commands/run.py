@@ -46,5 +46,5 @@ def run(args) -> int:
     if "position_rmse_m" in m:
         print(f"estimation: position RMSE {m['position_rmse_m']:.3f} m, heading RMSE {m['heading_rmse_rad']:.4f} rad")
     print(f"tracking: RMS {m.get('tracking_rms_m', float('nan')):.3f} m, final {m.get('tracking_final_m', float('nan')):.3f} m")
-    print(f"outputs in {out.resolve()}: summary.json signals.parquet measurements.parquet trajectory.png recording.rrd")
+    print(f"outputs in {out.resolve()}: summary.json signals.parquet measurements.parquet trajectory.png errors.png recording.rrd")
     return 0

@@ -11,6 +11,7 @@ from .loader import ROBOT_TYPES, load_robot
 from .mecanum import Mecanum
 from .omni3 import LAYOUTS_DEG, Omni3
 from .tricycle import Tricycle
+from . import dynamic_diff_drive, dynamic_omni3  # noqa: E402,F401  (register the dynamic plants)
 
 __all__ = [
     "ROBOT_TYPES", "LAYOUTS_DEG", "PSI_MAX_RAD", "BicycleModel", "CarFront", "CarRear", "DiffDrive",

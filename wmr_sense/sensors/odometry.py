@@ -72,8 +72,9 @@ def linear_drive_increment(robot, dtheta) -> np.ndarray:
 def body_increment(robot, dtheta, steer: float | None = None, wheelbase_ratio: float = 1.0,
                    use_steering: bool = False, book_form: bool = False) -> np.ndarray:
     """The odometry increment of ``robot`` for wheel rotations ``dtheta`` (rad, the model's wheel
-    order), with the nominal track ``2a / e_b`` (``wheelbase_ratio`` e_b = b_actual/b_nominal)."""
-    name = robot.name
+    order), with the nominal track ``2a / e_b`` (``wheelbase_ratio`` e_b = b_actual/b_nominal).
+    A dynamic plant (``diff_drive_dynamic``, ``omni3_dynamic``) has the wheels of its kinematic drive."""
+    name = robot.name.removesuffix("_dynamic")
     dl = robot.wheel_radius * np.asarray(dtheta, dtype=float)
     if name == "diff_drive":
         return diff_drive_increment(dl[1], dl[0], robot.half_track / wheelbase_ratio)

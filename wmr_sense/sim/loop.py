@@ -200,7 +200,10 @@ class Simulation:
             if k == n:
                 break
             prev_speeds = self._truth.wheel_speeds
-            self.state = np.asarray(robot.step(self.state, self.u, dt), dtype=float)
+            if getattr(robot, "step_takes_time", False):     # plants with time-windowed disturbances
+                self.state = np.asarray(robot.step(self.state, self.u, dt, t=t), dtype=float)
+            else:
+                self.state = np.asarray(robot.step(self.state, self.u, dt), dtype=float)
             self.wheel_angles = self.wheel_angles + prev_speeds * dt
             c5 = clock()
             sc.estimator.predict(self.u, dt, t + dt)

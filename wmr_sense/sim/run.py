@@ -62,6 +62,7 @@ def summarize(sc: Scenario, result: RunResult) -> dict:
 
 
 def write_outputs(folder: Path, sc: Scenario, result: RunResult, summary: dict) -> None:
+    from ..control.error_plots import plot_errors
     from ..viz.recording import write_recording
     from ..viz.trajectory import plot_trajectory
 
@@ -70,6 +71,7 @@ def write_outputs(folder: Path, sc: Scenario, result: RunResult, summary: dict) 
     plot_trajectory(folder / "trajectory.png", sc.world, signals, result.log.events,
                     f"{sc.spec.name}: {sc.robot.name}, {sc.controller.type_name}, {sc.estimator.type_name}",
                     show_estimate=not getattr(sc.estimator, "uses_truth", False))
+    plot_errors(signals, folder / "errors.png", f"{sc.spec.name}: tracking errors")
     every = max(1, int(round(len(signals["time_s"]) / max(1.0, summary["sim_time_s"] * 10))))
     write_recording(folder / "recording.rrd", sc.world, sc.robot, signals, f"{sc.spec.name}-{sc.spec.seed}", every)
     (folder / "summary.json").write_text(json.dumps(summary, indent=2, default=_json_default) + "\n")

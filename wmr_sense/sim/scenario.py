@@ -30,6 +30,7 @@ class ScenarioSpec(StrictModel):
     world: str = Field(min_length=1)
     robot: Union[str, dict[str, Any]]
     start_pose: Optional[tuple[Finite, Finite, Finite]] = None     # x, y, yaw_deg
+    start_velocity: Optional[tuple[Finite, Finite]] = None         # v (m/s), omega (rad/s): dynamic plants
     duration_s: PositiveFloat = 60.0
     seed: int = Field(0, ge=0, le=2**63 - 1)
     physics_rate_hz: PositiveFloat = 100.0
@@ -157,7 +158,13 @@ def load_scenario(path: str | Path, overrides: Optional[dict[str, Any]] = None) 
         sensors[name] = s
         sensor_ticks[name] = period_ticks(s.rate_hz, base_ns, file, f"sensors.{name}.rate_hz")
     sx, sy, syaw = spec.start_pose if spec.start_pose is not None else world.spec.start_pose
-    start_state = np.asarray(robot.initial_state(sx, sy, deg(syaw)), dtype=float)
+    if spec.start_velocity is None:
+        start_state = np.asarray(robot.initial_state(sx, sy, deg(syaw)), dtype=float)
+    elif "v" in getattr(robot, "state_names", ()) and "omega" in robot.state_names:
+        start_state = np.asarray(robot.initial_state(sx, sy, deg(syaw), *spec.start_velocity), dtype=float)
+    else:
+        raise ConfigError(file, "start_velocity", f"robot '{robot.name}' has no velocity state "
+                                                  "(only dynamic plants such as diff_drive_dynamic do)")
     est_data, est_file = spec.estimator, file
     if isinstance(est_data, str):
         est_path = resolve_path(est_data, file)
