@@ -389,3 +389,11 @@ def test_regressions_found_by_fuzzing(tmp_path, where, field):
     d = _calibration_dict()
     where(d)
     _expect(_write(tmp_path, d), field)
+
+
+def test_open_plane_has_a_floor_and_no_obstacle():
+    w = World.load("open_plane")
+    assert [e.obstacle for e in w.entities] == [False]
+    assert np.all(np.isinf(w.obstacle_distance([[0.0, 0.0, 0.2], [90.0, -90.0, 0.2]])))
+    down = w.cast([[50.0, -70.0, 1.0]], [[0.0, 0.0, -1.0]])
+    assert down.distance[0] == pytest.approx(1.0, abs=1e-6)
