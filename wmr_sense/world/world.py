@@ -171,7 +171,9 @@ class World:
         self.entity_material = np.array([e.material_id for e in self.entities], dtype=np.int32)
         self._material_lut = np.append(self.entity_material, np.int32(NO_ID))   # [-1] -> NO_ID
         self.scene = self._build_scene(self.entities)
-        self._obstacle_scene = self._build_scene([e for e in self.entities if e.obstacle])
+        obstacles = [e for e in self.entities if e.obstacle]
+        # an empty Open3D scene answers distances to the origin: keep None and answer inf instead
+        self._obstacle_scene = self._build_scene(obstacles) if obstacles else None
 
     # ------------------------------------------------------------------ loading
     @classmethod
@@ -272,8 +274,10 @@ class World:
                              make_point=make_point, make_normal=make_normal)
 
     def obstacle_distance(self, points) -> np.ndarray:
-        """Unsigned distance (m) from each (N, 3) point to the nearest obstacle surface."""
+        """Unsigned distance (m) from each (N, 3) point to the nearest obstacle surface (inf: none)."""
         q = np.ascontiguousarray(np.asarray(points, dtype=np.float32).reshape(-1, 3))
+        if self._obstacle_scene is None:
+            return np.full(q.shape[0], np.inf)
         return self._obstacle_scene.compute_distance(o3d.core.Tensor(q)).numpy().astype(np.float64)
 
     def section(self, z: float = 0.3, obstacles_only: bool = True) -> np.ndarray:
