@@ -131,3 +131,24 @@ def test_measurement_json_keeps_integers_and_nulls_non_finite():
     j = Measurement("l", 0.0, np.array([1.5, np.nan, np.inf]), True, "m").as_json()
     assert j["value"] == [1.5, None, None]
     assert Measurement("s", 0.0, float("nan"), False, "m").as_json()["value"] is None
+
+
+def test_field_paths_skip_tags_of_any_discriminator_field():
+    from typing import Annotated, Literal, Union
+
+    from pydantic import Field
+
+    class Para(StrictModel):
+        shape: Literal["parabolic"]
+        a_m: PositiveFloat
+
+    class Sphere(StrictModel):
+        shape: Literal["spherical"]
+        radius_m: PositiveFloat
+
+    class Cam(StrictModel):
+        mirror: Annotated[Union[Para, Sphere], Field(discriminator="shape")]
+
+    with pytest.raises(ConfigError) as e:
+        parse(Cam, {"mirror": {"shape": "parabolic", "a_m": 0.0}}, "c.yaml")
+    assert e.value.field == "mirror.a_m"

@@ -69,8 +69,8 @@ def _real_loc(loc: tuple, data: Any) -> tuple:
             node = node[item]
         elif not isinstance(node, (dict, list, tuple)) or (isinstance(item, str) and ("[" in item or "-" in item)):
             continue
-        elif isinstance(node, dict) and item == node.get("type"):
-            continue   # the tag of a discriminated union
+        elif isinstance(node, dict) and isinstance(item, str) and item in [v for v in node.values() if isinstance(v, str)]:
+            continue   # the tag of a discriminated union (the value of its discriminator field)
         else:
             out.append(item)   # a missing key: name it
             node = None
