@@ -13,6 +13,7 @@ rate includes start-up.
 from __future__ import annotations
 
 import argparse
+import os
 import subprocess
 import sys
 import tempfile
@@ -59,6 +60,7 @@ def study_file(folder: Path, trials: int, duration: float) -> Path:
 
 def measure(name: str, runner, path: Path, folder: Path) -> dict:
     out = folder / name
+    load0 = os.getloadavg()[0]
     t0 = time.perf_counter()
     run_study(path, out, runner, report=False, progress=False)
     wall = time.perf_counter() - t0
@@ -73,7 +75,9 @@ def measure(name: str, runner, path: Path, folder: Path) -> dict:
     span = last_end - max(t_first_done.values())
     done_after = sum(1 for r in rows if r["finished_at"] > max(t_first_done.values()))
     first = [min(rs, key=lambda r: r["started_at"]) for rs in by_worker.values()]
-    return {"name": name, "trials": len(rows), "wall_s": wall,
+    cpu = sum(r["cpu_time_s"] for r in steady) / len(steady) if steady else float("nan")
+    return {"name": name, "trials": len(rows), "wall_s": wall, "load": (load0 + os.getloadavg()[0]) / 2,
+            "cpu_per_trial_s": cpu, "core_share": sum(r["cpu_time_s"] for r in rows) / (wall * len(by_worker)),
             "end_to_end_per_min": 60 * len(rows) / wall,
             "steady_per_min": 60 * done_after / span if span > 0 else float("nan"),
             "workers": len(by_worker),
@@ -106,11 +110,14 @@ def main() -> None:
         if not args.skip_dask:
             results.append(measure("dask-2", DaskRunner(workers=2), path, folder))
     print(f"\n{args.trials} trials of {args.duration:g} s simulated each (default scenario + encoder dead reckoning)")
+    print(f"{os.cpu_count()} cores; 'load' is the 1-min load average during the run (other users' processes "
+          f"included): with load above the core count the workers share the cores and rates drop")
     print(f"{'runner':8} {'workers':>7} {'wall s':>7} {'trials/min':>10} {'steady/min':>10} "
-          f"{'1st trial s':>11} {'later s':>8}")
+          f"{'1st trial s':>11} {'later s':>8} {'cpu/trial s':>11} {'core share':>10} {'load':>5}")
     for r in results:
         print(f"{r['name']:8} {r['workers']:7d} {r['wall_s']:7.1f} {r['end_to_end_per_min']:10.1f} "
-              f"{r['steady_per_min']:10.1f} {r['first_trial_s']:11.2f} {r['later_trial_s']:8.2f}")
+              f"{r['steady_per_min']:10.1f} {r['first_trial_s']:11.2f} {r['later_trial_s']:8.2f} "
+              f"{r['cpu_per_trial_s']:11.2f} {r['core_share']:10.2f} {r['load']:5.1f}")
     one, two = results[0], results[1]
     print(f"\nspeed-up 2 workers / 1 worker: steady {two['steady_per_min'] / one['steady_per_min']:.2f}x, "
           f"end-to-end {two['end_to_end_per_min'] / one['end_to_end_per_min']:.2f}x (target >= 1.7x)")

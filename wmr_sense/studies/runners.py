@@ -105,7 +105,7 @@ class DaskRunner:
                     exc = fut.exception()
                     yield {"key": key_of[fut.key], "status": "failed", "metrics": {m: None for m in tasks[0].metrics},
                            "summary": None, "error": f"{type(exc).__name__}: {exc}", "wall_time_s": None,
-                           "started_at": None, "finished_at": None, "worker": None}
+                           "cpu_time_s": None, "started_at": None, "finished_at": None, "worker": None}
                 else:
                     yield fut.result()
                 fut.release()

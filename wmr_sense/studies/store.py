@@ -35,6 +35,7 @@ CREATE TABLE IF NOT EXISTS trials (
     summary TEXT,
     error TEXT,
     wall_time_s REAL,
+    cpu_time_s REAL,
     started_at REAL,
     finished_at REAL,
     worker TEXT,
@@ -204,8 +205,8 @@ class Store:
         row = (trial.key, trial.point.index, trial.point.key, dumps(trial.point.params), trial.replicate,
                trial.seed, result["status"], dumps(result["metrics"]),
                None if result.get("summary") is None else dumps(result["summary"]), result.get("error"),
-               result.get("wall_time_s"), result.get("started_at"), result.get("finished_at"),
-               result.get("worker"))
+               result.get("wall_time_s"), result.get("cpu_time_s"), result.get("started_at"),
+               result.get("finished_at"), result.get("worker"))
         try:
             with self.transaction():
                 self._insert(row)
@@ -215,9 +216,9 @@ class Store:
     def _insert(self, row: tuple) -> None:
         self.conn.execute(
             "INSERT INTO trials (key, point_index, point_key, params, replicate, seed, status, metrics, summary,"
-            " error, wall_time_s, started_at, finished_at, worker) VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?)"
+            " error, wall_time_s, cpu_time_s, started_at, finished_at, worker) VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)"
             " ON CONFLICT(key) DO UPDATE SET status=excluded.status, metrics=excluded.metrics,"
-            " summary=excluded.summary, error=excluded.error, wall_time_s=excluded.wall_time_s,"
+            " summary=excluded.summary, error=excluded.error, wall_time_s=excluded.wall_time_s, cpu_time_s=excluded.cpu_time_s,"
             " started_at=excluded.started_at, finished_at=excluded.finished_at, worker=excluded.worker,"
             " attempts=trials.attempts + 1", row)
 

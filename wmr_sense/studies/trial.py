@@ -94,7 +94,7 @@ def run_trial(task: TrialTask) -> dict:
     from ..sim.run import run_scenario
     from ..sim.scenario import load_scenario
 
-    started = time.time()
+    started, cpu0 = time.time(), time.process_time()
     worker = f"{socket.gethostname()}:{os.getpid()}"
     try:
         import_plugins(task.plugins)
@@ -103,10 +103,11 @@ def run_trial(task: TrialTask) -> dict:
         return {"key": task.key, "status": "ok", "metrics": collect_metrics(summary, task.metrics),
                 "summary": _strip_timing(summary), "error": None,
                 "wall_time_s": float(summary.get("wall_time_s", time.time() - started)),
-                "started_at": started, "finished_at": time.time(), "worker": worker}
+                "cpu_time_s": time.process_time() - cpu0, "started_at": started, "finished_at": time.time(),
+                "worker": worker}
     except Exception as exc:   # recorded with the trial; the study goes on
         tb = traceback.format_exception(type(exc), exc, exc.__traceback__)
         return {"key": task.key, "status": "failed", "metrics": {m: None for m in task.metrics},
                 "summary": None, "error": f"{type(exc).__name__}: {exc}\n" + "".join(tb[-6:]),
-                "wall_time_s": time.time() - started, "started_at": started,
-                "finished_at": time.time(), "worker": worker}
+                "wall_time_s": time.time() - started, "cpu_time_s": time.process_time() - cpu0,
+                "started_at": started, "finished_at": time.time(), "worker": worker}
