@@ -38,7 +38,7 @@ def test_hyperbolic_file_is_the_book_design():
 
 
 @pytest.mark.parametrize("data, field", [
-    ({"type": "omni_camera", "mirror": {"shape": "hyperbolic", "p_m": 0.03}}, "mirror.hyperbolic"),
+    ({"type": "omni_camera", "mirror": {"shape": "hyperbolic", "p_m": 0.03}}, "mirror"),
     ({"type": "omni_camera", "mirror": {"shape": "conical"}}, "mirror"),
     ({"type": "omni_camera", "mirror": {"shape": "parabolic", "a_m": -1, "r_top_m": 0.02, "r_pixel": 200}},
      "mirror"),

@@ -1,12 +1,10 @@
-"""``wmr-sense frames SCENARIO --out DIR [--every N]``: run a scenario (as ``wmr-sense run``) and
-also render every N-th frame of each camera into DIR/frames/<camera>/ and DIR/camera_frames.rrd."""
+"""``wmr-sense frames SCENARIO --out DIR [--every N]``: ``wmr-sense run --camera-frames N``
+under a name of its own: the run's outputs plus every N-th frame of each camera."""
 from __future__ import annotations
 
-import shutil
-import tempfile
-from pathlib import Path
+import argparse
 
-from ..errors import ConfigError
+from . import run as run_command
 
 
 def register(sub) -> None:
@@ -19,30 +17,9 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    from ..sensors.cameras.frames import CameraFrameRecorder
-    from ..sensors.cameras.sensor import CameraSensor
-    from ..sim.run import run_scenario
-    from ..sim.scenario import load_scenario
+    from ..errors import ConfigError
 
     if args.every < 1:
         raise ConfigError("<command line>", "--every", "must be >= 1")
-    overrides = {} if args.duration is None else {"duration_s": args.duration}
-    sc = load_scenario(args.scenario, overrides)
-    if not any(isinstance(s, CameraSensor) for s in sc.sensors.values()):
-        raise ConfigError(args.scenario, "sensors", "the scenario has no camera sensor")
-    out = Path(args.out).resolve()
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.frames-", dir=out.parent))
-    try:
-        rec = CameraFrameRecorder(tmp, args.every, tmp / "camera_frames.rrd", f"{sc.spec.name}-{sc.spec.seed}")
-        rec.attach(sc.sensors)
-        summary = run_scenario(sc, out)
-        rec.close()
-        if (tmp / "frames").exists():
-            shutil.move(str(tmp / "frames"), str(out / "frames"))
-        if (tmp / "camera_frames.rrd").exists():
-            shutil.move(str(tmp / "camera_frames.rrd"), str(out / "camera_frames.rrd"))
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
-    print(f"{summary.get('scenario', '')}: {rec.written} camera frames -> {out / 'frames'}")
-    return 0
+    return run_command.run(argparse.Namespace(scenario=args.scenario, out=args.out, seed=None,
+                                              duration=args.duration, camera_frames=args.every, quiet=True))

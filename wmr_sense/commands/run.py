@@ -14,6 +14,8 @@ def register(sub) -> None:
     p.add_argument("--out", default=None, help="output folder (default: out/<scenario name>)")
     p.add_argument("--seed", type=int, default=None, help="run seed (overrides the scenario's)")
     p.add_argument("--duration", type=float, default=None, help="simulated seconds (overrides the scenario's)")
+    p.add_argument("--camera-frames", type=int, default=0, metavar="N",
+                   help="also save every N-th frame of each camera (frames/<camera>/*.png, camera_frames.rrd)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
 
@@ -31,13 +33,24 @@ def scenario_overrides(args: argparse.Namespace) -> dict:
     return over
 
 
+def _has_camera(sc) -> bool:
+    from ..sensors.cameras.sensor import CameraSensor
+
+    return any(isinstance(s, CameraSensor) for s in sc.sensors.values())
+
+
 def run(args) -> int:
     from ..sim.run import run_scenario
     from ..sim.scenario import load_scenario
 
+    if args.camera_frames < 0:
+        raise ConfigError("<command line>", "--camera-frames", "must be a whole number >= 0")
     sc = load_scenario(args.scenario, scenario_overrides(args))
+    if args.camera_frames and not _has_camera(sc):
+        raise ConfigError(args.scenario, "sensors", "--camera-frames needs a camera sensor in the scenario")
     out = Path(args.out) if args.out else Path("out") / sc.spec.name
-    summary = run_scenario(sc, out, progress=not args.quiet and sys.stderr.isatty())
+    summary = run_scenario(sc, out, progress=not args.quiet and sys.stderr.isatty(),
+                           camera_frames=args.camera_frames)
     m = summary["metrics"]
     print(f"scenario {summary['scenario']}: {summary['sim_time_s']:.1f} s simulated in "
           f"{summary['wall_time_s']:.2f} s (real-time factor {summary['real_time_factor']:.1f})")
@@ -46,5 +59,7 @@ def run(args) -> int:
     if "position_rmse_m" in m:
         print(f"estimation: position RMSE {m['position_rmse_m']:.3f} m, heading RMSE {m['heading_rmse_rad']:.4f} rad")
     print(f"tracking: RMS {m.get('tracking_rms_m', float('nan')):.3f} m, final {m.get('tracking_final_m', float('nan')):.3f} m")
+    if "camera_frames_written" in summary:
+        print(f"camera frames: {summary['camera_frames_written']} in {out.resolve() / 'frames'}")
     print(f"outputs in {out.resolve()}: summary.json signals.parquet measurements.parquet trajectory.png errors.png recording.rrd")
     return 0

@@ -88,30 +88,48 @@ def replace_folder(tmp: Path, out_dir: Path) -> None:
         shutil.rmtree(backup, ignore_errors=True)
 
 
-def run_scenario(sc: Scenario, out_dir: str | Path | None = None, progress: bool = False) -> dict:
-    """Run ``sc``; with ``out_dir`` write the outputs there.  Returns the summary."""
-    bar = None
-    if progress:
-        from tqdm import tqdm
+def run_scenario(sc: Scenario, out_dir: str | Path | None = None, progress: bool = False,
+                 camera_frames: int = 0) -> dict:
+    """Run ``sc``; with ``out_dir`` write the outputs there.  Returns the summary.
 
-        bar = tqdm(total=100, desc=sc.spec.name, unit="%", file=sys.stderr, leave=False,
-                   bar_format="{l_bar}{bar}| {n_fmt}% [{elapsed}<{remaining}]")
-
-        def tick(frac, _bar=bar):
-            _bar.update(int(frac * 100) - _bar.n)
-    result = run_loop(sc, tick if bar else None)
-    if bar is not None:
-        bar.close()
-    summary = summarize(sc, result)
+    ``camera_frames = N`` (with ``out_dir``) also renders every N-th frame of each camera into
+    ``frames/<camera>/`` and ``camera_frames.rrd`` (same recording id as ``recording.rrd``, so the
+    viewer merges them); rendering draws no random numbers, so the run is unchanged."""
+    tmp = None
     if out_dir is not None:
         out_dir = Path(out_dir).resolve()
         out_dir.parent.mkdir(parents=True, exist_ok=True)
         tmp = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.tmp-", dir=out_dir.parent))
         tmp.chmod(0o755)
-        try:
+    try:
+        recorder = None
+        if camera_frames and tmp is not None:
+            from ..sensors.cameras.frames import CameraFrameRecorder
+
+            recorder = CameraFrameRecorder(tmp, camera_frames, tmp / "camera_frames.rrd",
+                                           f"{sc.spec.name}-{sc.spec.seed}")
+            recorder.attach(sc.sensors)
+        result = _run_with_progress(sc, progress)
+        if recorder is not None:
+            recorder.close()
+        summary = summarize(sc, result)
+        if recorder is not None:
+            summary["camera_frames_written"] = recorder.written
+        if tmp is not None:
             write_outputs(tmp, sc, result, summary)
             replace_folder(tmp, out_dir)
-        except BaseException:
+    except BaseException:
+        if tmp is not None:
             shutil.rmtree(tmp, ignore_errors=True)
-            raise
+        raise
     return summary
+
+
+def _run_with_progress(sc: Scenario, progress: bool) -> RunResult:
+    if not progress:
+        return run_loop(sc)
+    from tqdm import tqdm
+
+    with tqdm(total=100, desc=sc.spec.name, unit="%", file=sys.stderr, leave=False,
+              bar_format="{l_bar}{bar}| {n_fmt}% [{elapsed}<{remaining}]") as bar:
+        return run_loop(sc, lambda frac: bar.update(int(frac * 100) - bar.n))
