@@ -5,6 +5,7 @@ import json
 import subprocess
 import sys
 
+import numpy as np
 import pyarrow.parquet as pq
 import pytest
 import yaml
@@ -114,3 +115,22 @@ def test_recording_holds_world_meshes_and_robot_motion(tmp_path, root):
             assert f"/world/meshes/{e.name}" in rows
     assert rows["/world/robot"] == 21        # 10 poses per simulated second, 0..2 s
     assert rows["/errors/tracking_m"] == 21
+
+
+def test_camera_frames_are_saved_without_changing_the_run(tmp_path, root):
+    import pyarrow.parquet as pq
+
+    from wmr_sense.sim.run import run_scenario
+    from wmr_sense.sim.scenario import load_scenario
+
+    path = root / "scenarios/omni_office.yaml"
+    with_frames = run_scenario(load_scenario(path, {"duration_s": 0.3}), tmp_path / "a", camera_frames=2)
+    run_scenario(load_scenario(path, {"duration_s": 0.3}), tmp_path / "b")
+    pngs = sorted((tmp_path / "a" / "frames").glob("*/*.png"))
+    assert len(pngs) == with_frames["camera_frames_written"] >= 1
+    assert (tmp_path / "a" / "camera_frames.rrd").stat().st_size > 0
+    a, b = (pq.read_table(tmp_path / d / "signals.parquet").to_pydict() for d in ("a", "b"))
+    assert a.keys() == b.keys() and all(np.array_equal(a[k], b[k], equal_nan=True) for k in a)
+    a, b = (pq.read_table(tmp_path / d / "measurements.parquet").to_pydict() for d in ("a", "b"))
+    assert a["time_s"] == b["time_s"] and a["sensor"] == b["sensor"]
+    assert all(np.array_equal(x, y, equal_nan=True) for x, y in zip(a["value"], b["value"]))
