@@ -76,11 +76,12 @@ def trial_table(meta: dict, trials: list[dict]) -> tuple[list[str], list[dict]]:
     """One flat row per trial (parameters, seed, status, metrics, timing, error)."""
     axes = [a.path for a in axes_from_meta(meta)]
     metrics = list(meta["study_spec"]["metrics"])
-    cols = ["point", *axes, "replicate", "seed", "status", *metrics, "trial_wall_time_s", "worker", "error"]
+    cols = ["point", *axes, "replicate", "seed", "status", *metrics, "trial_wall_time_s", "trial_cpu_time_s",
+            "worker", "error"]
     rows = []
     for t in trials:
         row = {"point": t["point_index"], "replicate": t["replicate"], "seed": t["seed"], "status": t["status"],
-               "trial_wall_time_s": t["wall_time_s"], "worker": t["worker"],
+               "trial_wall_time_s": t["wall_time_s"], "trial_cpu_time_s": t["cpu_time_s"], "worker": t["worker"],
                "error": (t["error"] or "").split("\n", 1)[0] or None}
         row.update({a: _cell(t["params"].get(a)) for a in axes})
         row.update({m: t["metrics"].get(m) for m in metrics})
