@@ -17,13 +17,17 @@ def test_run_writes_every_output(tmp_path, root, capsys):
     out = tmp_path / "run"
     assert main(["run", str(root / "scenarios/default.yaml"), "--out", str(out), "--duration", "3", "--quiet"]) == 0
     for name in ("summary.json", "signals.parquet", "measurements.parquet", "trajectory.png", "errors.png",
-                 "recording.rrd"):
+                 "recording.rrd", "estimate_trajectory.png", "estimate_errors.png", "estimate_consistency.png"):
         assert (out / name).stat().st_size > 0, name
     s = json.loads((out / "summary.json").read_text())
     for key in ("config_hash", "seed", "package_version", "wall_time_s", "sim_time_s", "real_time_factor",
                 "events", "metrics"):
         assert key in s
     assert s["sim_time_s"] == pytest.approx(3.0)
+    assert s["estimator"] == "ekf" and s["feedback"] == "estimate"
+    for key in ("position_rmse_m", "nees_mean", "nees_share_in_band", "consistent", "gate_rejections"):
+        assert key in s["metrics"], key
+    assert set(s["estimation"]["gate"]) == {"compass", "beacons"}
     sig = pq.read_table(out / "signals.parquet")
     assert sig.num_rows == 61 and "true_x" in sig.column_names   # 20 Hz log over 3 s
     assert str(out) in capsys.readouterr().out

@@ -58,6 +58,10 @@ def run(args) -> int:
         print(f"event at {ev['time_s']:.2f} s: {ev['kind']}: {ev.get('message', '')}")
     if "position_rmse_m" in m:
         print(f"estimation: position RMSE {m['position_rmse_m']:.3f} m, heading RMSE {m['heading_rmse_rad']:.4f} rad")
+    if m.get("nees_mean") is not None:
+        print(f"consistency: mean NEES {m['nees_mean']:.2f} (95% band {summary['estimation']['nees_band'][0]:.2f}-"
+              f"{summary['estimation']['nees_band'][1]:.2f}), {100 * m['nees_share_in_band']:.0f}% of the time in the "
+              f"band, {'consistent' if m['consistent'] else 'INCONSISTENT'}; {m.get('gate_rejections', 0)} gated out")
     print(f"tracking: RMS {m.get('tracking_rms_m', float('nan')):.3f} m, final {m.get('tracking_final_m', float('nan')):.3f} m")
     if "camera_frames_written" in summary:
         print(f"camera frames: {summary['camera_frames_written']} in {out.resolve() / 'frames'}")

@@ -80,6 +80,7 @@ class Simulation:
             scenario.estimator.truth_source = lambda: self._truth
         for name, sensor in scenario.sensors.items():
             sensor.reset(self.rngs.get(f"sensor/{name}"))
+        scenario.estimator.reset(self.rngs.get("estimator"))
         scenario.controller.reset()
 
     # ------------------------------------------------------------------ truth

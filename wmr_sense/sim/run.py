@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import __version__
+from ..estimators.metrics import estimation_summary
 from .loop import RunResult, run_loop
 from .metrics import run_metrics
 from .scenario import Scenario
@@ -25,6 +26,9 @@ def _json_default(o):
     if isinstance(o, np.ndarray):
         return o.tolist()
     return str(o)
+
+
+HEADLINE_ESTIMATION = ("nees_mean", "nees_share_in_band", "inside_2sigma_share", "consistent")
 
 
 def summarize(sc: Scenario, result: RunResult) -> dict:
@@ -39,6 +43,14 @@ def summarize(sc: Scenario, result: RunResult) -> dict:
         c["updates"] = c.get("updates", 0) + 1
         c["rejected"] = c.get("rejected", 0) + int(not rep.accepted)
     rtf = result.sim_time_s / result.wall_time_s if result.wall_time_s > 0 else float("inf")
+    estimation = estimation_summary(sc.estimator, signals, result.log.updates)
+    metrics = run_metrics(signals, getattr(sc.estimator, "uses_truth", False))
+    for key in HEADLINE_ESTIMATION:
+        if key in estimation:
+            metrics[key] = estimation[key]
+    if estimation:
+        metrics["gate_rejections"] = int(sum(c.get("rejected", 0) for c in estimation.get("gate", {}).values()))
+    events = list(result.log.events) + [dict(e, kind="divergence") for e in estimation.get("divergence", [])]
     return {
         "scenario": sc.spec.name,
         "scenario_file": sc.file,
@@ -55,14 +67,16 @@ def summarize(sc: Scenario, result: RunResult) -> dict:
         "sim_time_s": result.sim_time_s,
         "real_time_factor": rtf,
         "stage_time_s": result.stage_time_s,
-        "events": result.log.events,
+        "events": sorted(events, key=lambda e: e["time_s"]),
         "sensors": counts,
-        "metrics": run_metrics(signals, getattr(sc.estimator, "uses_truth", False)),
+        "metrics": metrics,
+        "estimation": estimation,
     }
 
 
 def write_outputs(folder: Path, sc: Scenario, result: RunResult, summary: dict) -> None:
     from ..control.error_plots import plot_errors
+    from ..viz.estimation_plots import write_estimation_plots
     from ..viz.recording import write_recording
     from ..viz.trajectory import plot_trajectory
 
@@ -72,6 +86,8 @@ def write_outputs(folder: Path, sc: Scenario, result: RunResult, summary: dict) 
                     f"{sc.spec.name}: {sc.robot.name}, {sc.controller.type_name}, {sc.estimator.type_name}",
                     show_estimate=not getattr(sc.estimator, "uses_truth", False))
     plot_errors(signals, folder / "errors.png", f"{sc.spec.name}: tracking errors")
+    if summary["estimation"]:
+        write_estimation_plots(folder, signals, result.log.updates, sc.world, f"{sc.spec.name}: {sc.estimator.type_name}")
     every = max(1, int(round(len(signals["time_s"]) / max(1.0, summary["sim_time_s"] * 10))))
     write_recording(folder / "recording.rrd", sc.world, sc.robot, signals, f"{sc.spec.name}-{sc.spec.seed}", every)
     (folder / "summary.json").write_text(json.dumps(summary, indent=2, default=_json_default) + "\n")
