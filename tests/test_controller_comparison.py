@@ -33,20 +33,39 @@ def test_parking_laws_truth_vs_odometry(tmp_path):
         assert r["truth_completed"] and r["estimate_completed"]
         assert r["truth_final_error_m"] < 1e-3
         assert r["estimate_final_error_m"] > r["truth_final_error_m"]   # odometry drift shows
-    csv_path, png = write_report(rows, tmp_path)
+    csv_path, md, png, over_time = write_report(rows, tmp_path)
     assert len(list(csv.DictReader(csv_path.open()))) == 2 and png.stat().st_size > 1000
+    assert md.read_text().count("\n") == 4 and over_time.stat().st_size > 1000
 
 
 def test_cli_compare_controllers(tmp_path, capsys):
     from wmr_sense.cli import main
 
-    rc = main(["compare-controllers", str(ROOT / "scenarios/book/t4_polar_parking_odometry.yaml"),
+    rc = main(["compare", str(ROOT / "scenarios/book/t4_polar_parking_odometry.yaml"),
                "--controllers", str(ROOT / "scenarios/book/compare/parking.yaml"), "--duration", "1",
                "--out", str(tmp_path / "cmp")])
     assert rc == 0
     out = capsys.readouterr().out
     assert "polar_C4" in out and "invariant_manifold_C13" in out
-    assert (tmp_path / "cmp" / "comparison.csv").exists()
+    for name in ("comparison.csv", "comparison.md", "comparison.png", "comparison_errors.png"):
+        assert (tmp_path / "cmp" / name).exists()
     bad = tmp_path / "bad.yaml"
     bad.write_text("polar: 3\n")
-    assert main(["compare-controllers", str(ROOT / "scenarios/book/t4_polar_parking.yaml"), "--controllers", str(bad)]) == 2
+    assert main(["compare", str(ROOT / "scenarios/book/t4_polar_parking.yaml"), "--controllers", str(bad)]) == 2
+
+
+def test_compare_own_controller_truth_vs_estimate(tmp_path, capsys):
+    """The default scenario: the same seed truth-fed and estimate-fed; truth-fed control tracks
+    at least as well, and the estimate-fed run's estimation error is the EKF's."""
+    from wmr_sense.cli import main
+
+    assert main(["compare", str(ROOT / "scenarios/default.yaml"), "--duration", "4", "--out", str(tmp_path / "c")]) == 0
+    out = capsys.readouterr().out
+    assert "lyapunov_tracking" in out and "degradation" in out
+    text = (tmp_path / "c" / "comparison.md").read_text()
+    assert text.startswith("| controller |") and "lyapunov_tracking" in text
+    rows = list(csv.DictReader((tmp_path / "c" / "comparison.csv").open()))
+    assert len(rows) == 1
+    r = rows[0]
+    assert 0.0 < float(r["estimate_estimation_rmse_m"]) < 0.1
+    assert float(r["truth_rms_error_m"]) <= float(r["estimate_rms_error_m"]) + 0.02

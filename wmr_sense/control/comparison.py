@@ -1,9 +1,10 @@
-"""Controller report: one scenario (world, robot, sensors, estimator, reference, seed) run with a set
-of controllers, each fed by the truth and by the estimate, and a table of how much each degrades.
+"""Truth-fed against estimate-fed: one scenario (world, robot, sensors, estimator, reference, seed)
+run with one or several controllers, each fed by the truth and by the estimate.
 
 Metrics per run (truth pose against the reference): final and RMS position error, the time after
-which the error stays below ``converge_m``, and the control effort RMS |u| (in the robot's input
-units).  ``degradation`` = RMS error estimate-fed / RMS error truth-fed.
+which the error stays below ``converge_m``, the control effort RMS |u| (in the robot's input
+units), and the estimate's own position RMSE.  ``degradation`` = RMS error estimate-fed / RMS
+error truth-fed: "which controller degrades least when it only has the estimate?"
 """
 from __future__ import annotations
 
@@ -50,16 +51,65 @@ def compare_controllers(scenario_path: str | Path, controllers: dict[str, dict],
                 warnings.simplefilter("ignore")
                 sc = load_scenario(scenario_path, ov)
             result = run_loop(sc)
-            m = run_metrics_for(result.log.signals(), converge_m)
+            signals = result.log.signals()
+            m = run_metrics_for(signals, converge_m)
             m["completed"] = bool(result.completed)
+            m["estimation_rmse_m"] = float(np.sqrt(np.mean((signals["est_x"] - signals["true_x"]) ** 2
+                                                           + (signals["est_y"] - signals["true_y"]) ** 2)))
             row.update({f"{feedback}_{k}": v for k, v in m.items()})
+            row[f"{feedback}_signals"] = signals
         row["degradation"] = row["estimate_rms_error_m"] / max(row["truth_rms_error_m"], 1e-12)
         rows.append(row)
     return rows
 
 
+TABLE = [("RMS error truth-fed (m)", "truth_rms_error_m"), ("RMS error estimate-fed (m)", "estimate_rms_error_m"),
+         ("final error truth-fed (m)", "truth_final_error_m"), ("final error estimate-fed (m)", "estimate_final_error_m"),
+         ("converged truth-fed (s)", "truth_converge_time_s"), ("converged estimate-fed (s)", "estimate_converge_time_s"),
+         ("effort estimate-fed", "estimate_effort_rms"), ("estimate RMSE (m)", "estimate_estimation_rmse_m"),
+         ("degradation", "degradation")]
+
+
+def markdown_table(rows: list[dict]) -> str:
+    """The comparison as a Markdown table, one row per controller."""
+    head = "| controller | " + " | ".join(t for t, _ in TABLE) + " |"
+    sep = "|---|" + "---:|" * len(TABLE)
+    lines = [head, sep]
+    for r in rows:
+        lines.append(f"| {r['controller']} | " + " | ".join(f"{r[k]:.4g}" for _, k in TABLE) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def _plot_errors_over_time(rows: list[dict], path: Path) -> Path:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
+    for r in rows:
+        for feedback, style in (("truth", "--"), ("estimate", "-")):
+            sig = r[f"{feedback}_signals"]
+            err = np.hypot(sig["true_x"] - sig["ref_x"], sig["true_y"] - sig["ref_y"])
+            ax1.plot(sig["time_s"], err, style, lw=1.2, label=f"{r['controller']}, {feedback}-fed")
+        sig = r["estimate_signals"]
+        ax2.plot(sig["time_s"], np.hypot(sig["est_x"] - sig["true_x"], sig["est_y"] - sig["true_y"]),
+                 lw=1.0, label=f"{r['controller']} (estimate-fed run)")
+    ax1.set_ylabel("tracking error (m)")
+    ax2.set_ylabel("estimation error (m)")
+    ax2.set_xlabel("t (s)")
+    for ax in (ax1, ax2):
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path
+
+
 def write_report(rows: list[dict], folder: str | Path) -> list[Path]:
-    """comparison.csv and comparison.png (RMS error truth- vs estimate-fed per controller)."""
+    """comparison.csv, comparison.md, comparison.png (RMS error truth- vs estimate-fed per
+    controller) and comparison_errors.png (tracking and estimation errors over time)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -68,10 +118,13 @@ def write_report(rows: list[dict], folder: str | Path) -> list[Path]:
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     csv_path = folder / "comparison.csv"
+    fields = [k for k in rows[0] if not k.endswith("_signals")]
     with csv_path.open("w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=list(rows[0]))
+        w = csv.DictWriter(f, fieldnames=fields, extrasaction="ignore")
         w.writeheader()
         w.writerows(rows)
+    md_path = folder / "comparison.md"
+    md_path.write_text(markdown_table(rows))
     names = [r["controller"] for r in rows]
     x = np.arange(len(rows))
     fig, ax = plt.subplots(figsize=(max(5, 1.2 * len(rows)), 4))
@@ -85,4 +138,4 @@ def write_report(rows: list[dict], folder: str | Path) -> list[Path]:
     png = folder / "comparison.png"
     fig.savefig(png, dpi=100)
     plt.close(fig)
-    return [csv_path, png]
+    return [csv_path, md_path, png, _plot_errors_over_time(rows, folder / "comparison_errors.png")]

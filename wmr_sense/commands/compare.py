@@ -1,0 +1,54 @@
+"""``wmr-sense compare SCENARIO [--controllers SET.yaml] [--out DIR] [--duration S]``: the scenario
+run truth-fed and estimate-fed with the same seed - with its own controller, or with every
+controller of a set (same world, robot, sensors, estimator and reference) - and a side-by-side
+table and plots of the tracking and estimation errors."""
+from __future__ import annotations
+
+from pathlib import Path
+
+from ..errors import ConfigError
+
+
+def register(sub) -> None:
+    p = sub.add_parser("compare", help="run a scenario truth-fed and estimate-fed (one controller or a set)")
+    p.add_argument("scenario", help="scenario file (YAML)")
+    p.add_argument("--controllers", default=None,
+                   help="YAML mapping name -> controller entry; default: the scenario's own controller")
+    p.add_argument("--out", default=None, help="output folder (default: out/<scenario>-compare)")
+    p.add_argument("--duration", type=float, default=None, help="simulated seconds (overrides the scenario's)")
+    p.add_argument("--converge-m", type=float, default=0.05, help="error below which a run counts as converged")
+    p.set_defaults(func=run)
+
+
+def _controller_set(args) -> dict:
+    from ..config import load_yaml
+
+    if args.controllers is None:
+        data = load_yaml(args.scenario)
+        ctl = data.get("controller")
+        if not isinstance(ctl, dict):
+            raise ConfigError(args.scenario, "controller", "required: a controller mapping with type:")
+        return {str(ctl.get("type", "controller")): ctl}
+    ctl = load_yaml(args.controllers)
+    if not ctl or not all(isinstance(v, dict) for v in ctl.values()):
+        raise ConfigError(args.controllers, "", "expected a mapping: name -> controller entry (with type:)")
+    return ctl
+
+
+def run(args) -> int:
+    from ..control.comparison import TABLE, compare_controllers, write_report
+
+    over = {}
+    if args.duration is not None:
+        if not args.duration > 0:
+            raise ConfigError("<command line>", "--duration", "must be a positive number of seconds")
+        over["duration_s"] = args.duration
+    rows = compare_controllers(args.scenario, _controller_set(args), args.converge_m, over)
+    out = Path(args.out) if args.out else Path("out") / f"{Path(args.scenario).stem}-compare"
+    paths = write_report(rows, out)
+    w = max(12, *(len(r["controller"]) + 2 for r in rows))
+    print(f"{'':<{w}}" + "".join(f"{r['controller']:>16}" for r in rows))
+    for title, key in TABLE:
+        print(f"{title:<30}" + "".join(f"{r[key]:>16.4g}" for r in rows))
+    print("outputs:", " ".join(str(p) for p in paths))
+    return 0
