@@ -4,11 +4,11 @@ a Dask LocalCluster of 2 workers, all in the same run (targets: 2 workers >= 1.7
 Dask within 10 % of the 2-worker pool).  Also a profile of a worker's first trial (imports,
 world loading) against its later ones, the start-up that the per-worker caches remove.
 
-Each configuration runs the whole study (validation, store, runner) into a fresh folder; the
-rate counts only the trials after each worker's first one (steady state), and the end-to-end
-rate includes start-up.
+Each configuration runs the whole study (validation, store, runner) into a fresh folder, in
+round robin ``--repeats`` times (the best run is shown: the machine may be shared); the steady
+rate counts only the trials after each worker's first one, the end-to-end rate includes start-up.
 
-    python benchmarks/study.py [--trials 16] [--duration 2.0] [--skip-dask]
+    python benchmarks/study.py [--trials 16] [--duration 2.0] [--repeats 2] [--skip-dask]
 """
 from __future__ import annotations
 
@@ -60,6 +60,7 @@ def study_file(folder: Path, trials: int, duration: float) -> Path:
 
 def measure(name: str, runner, path: Path, folder: Path) -> dict:
     out = folder / name
+    out.parent.mkdir(parents=True, exist_ok=True)
     load0 = os.getloadavg()[0]
     t0 = time.perf_counter()
     run_study(path, out, runner, report=False, progress=False)
@@ -90,6 +91,7 @@ def main() -> None:
     ap.add_argument("--trials", type=int, default=16, help="trials in the study (even)")
     ap.add_argument("--duration", type=float, default=2.0, help="simulated seconds per trial")
     ap.add_argument("--skip-dask", action="store_true")
+    ap.add_argument("--repeats", type=int, default=2, help="runs of each runner (round robin); the best is shown")
     args = ap.parse_args()
 
     scenario = str(PROJECT_ROOT / "scenarios" / "default.yaml")
@@ -106,9 +108,16 @@ def main() -> None:
     with tempfile.TemporaryDirectory(prefix="wmr-study-bench-") as tmp:
         folder = Path(tmp)
         path = study_file(folder, args.trials, args.duration)
-        results = [measure("pool-1", LocalPool(1), path, folder), measure("pool-2", LocalPool(2), path, folder)]
+        configs = [("pool-1", lambda: LocalPool(1)), ("pool-2", lambda: LocalPool(2))]
         if not args.skip_dask:
-            results.append(measure("dask-2", DaskRunner(workers=2), path, folder))
+            configs.append(("dask-2", lambda: DaskRunner(workers=2)))
+        best: dict = {}
+        for rep in range(args.repeats):          # round robin, so load changes hit every runner alike
+            for name, make in configs:
+                r = measure(name, make(), path, folder / f"r{rep}")
+                if name not in best or r["end_to_end_per_min"] > best[name]["end_to_end_per_min"]:
+                    best[name] = r
+        results = [best[name] for name, _ in configs]
     print(f"\n{args.trials} trials of {args.duration:g} s simulated each (default scenario + encoder dead reckoning)")
     print(f"{os.cpu_count()} cores; 'load' is the 1-min load average during the run (other users' processes "
           f"included): with load above the core count the workers share the cores and rates drop")
