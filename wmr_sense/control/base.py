@@ -11,6 +11,7 @@ import numpy as np
 
 from ..config import PositiveFloat, StrictModel, parse
 from ..errors import ConfigError
+from ..registry import find_type, import_all
 
 
 class ControllerSpec(StrictModel):
@@ -55,25 +56,14 @@ def register_controller(cls: type[Controller]) -> type[Controller]:
 
 
 def _import_controller_modules() -> None:
-    import importlib
-    import pkgutil
-
-    from .. import control as pkg
-
-    for info in pkgutil.iter_modules(pkg.__path__):
-        if info.name not in ("base", "references"):
-            importlib.import_module(f"{pkg.__name__}.{info.name}")
+    import_all("wmr_sense.control", ("base", "references"))
 
 
 def make_controller(data: dict, robot: Any, file: str, field: str = "controller") -> Controller:
     """Build the controller a scenario names (``type``), checking that it fits the drive."""
     _import_controller_modules()
-    kind = data.get("type") if isinstance(data, dict) else None
-    kind = kind if isinstance(kind, str) else None
-    if kind not in CONTROLLER_TYPES:
-        raise ConfigError(file, f"{field}.type",
-                          f"unknown controller type {kind!r} (allowed: {', '.join(sorted(CONTROLLER_TYPES))})")
-    cls = CONTROLLER_TYPES[kind]
+    cls = find_type(CONTROLLER_TYPES, data, file, field, "controller")
+    kind = cls.type_name
     if cls.drives and getattr(robot, "name", None) not in cls.drives:
         raise ConfigError(file, f"{field}.type",
                           f"controller '{kind}' drives {', '.join(cls.drives)}, not '{getattr(robot, 'name', '?')}'")

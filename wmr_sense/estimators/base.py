@@ -12,7 +12,7 @@ from typing import Any, ClassVar, Optional
 import numpy as np
 
 from ..config import StrictModel, parse
-from ..errors import ConfigError
+from ..registry import find_type, import_all
 from ..sim.belief import Belief
 
 
@@ -74,25 +74,13 @@ def register_estimator(cls: type[Estimator]) -> type[Estimator]:
 
 
 def _import_estimator_modules() -> None:
-    import importlib
-    import pkgutil
-
-    from .. import estimators as pkg
-
-    for info in pkgutil.iter_modules(pkg.__path__):
-        if info.name != "base":
-            importlib.import_module(f"{pkg.__name__}.{info.name}")
+    import_all("wmr_sense.estimators", ("base",))
 
 
 def make_estimator(data: dict, robot, sensors: dict, world, initial: Belief, file: str,
                    field: str = "estimator") -> Estimator:
     _import_estimator_modules()
-    kind = data.get("type") if isinstance(data, dict) else None
-    kind = kind if isinstance(kind, str) else None
-    if not isinstance(kind, str) or kind not in ESTIMATOR_TYPES:
-        raise ConfigError(file, f"{field}.type",
-                          f"unknown estimator type {kind!r} (allowed: {', '.join(sorted(ESTIMATOR_TYPES))})")
-    cls = ESTIMATOR_TYPES[kind]
+    cls = find_type(ESTIMATOR_TYPES, data, file, field, "estimator")
     spec = parse(cls.spec_model, data, file, prefix=field)
     if "field" in inspect.signature(cls.__init__).parameters:   # estimators that name their fields
         return cls(spec, robot, sensors, world, initial, file, field=field)

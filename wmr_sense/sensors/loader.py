@@ -8,6 +8,7 @@ from pydantic import Field
 
 from ..config import PositiveFloat, NonNegFloat, StrictModel, load_yaml, parse, resolve_path
 from ..errors import ConfigError
+from ..registry import find_type, import_all
 from .base import SENSOR_TYPES, FailureWindow, MountSpec, Sensor
 
 
@@ -32,26 +33,14 @@ def _merge(base: dict, over: dict) -> dict:
 
 def _import_sensor_modules() -> None:
     """Sensor types register themselves on import; import every module of the package."""
-    import importlib
-    import pkgutil
-
-    from .. import sensors as pkg
-
-    for info in pkgutil.iter_modules(pkg.__path__):
-        if info.name not in ("base", "loader"):
-            importlib.import_module(f"{pkg.__name__}.{info.name}")
+    import_all("wmr_sense.sensors", ("base", "loader"))
 
 
 def sensor_from_dict(name: str, data: dict, file: str, field: str,
                      mount: MountSpec | None = None, failures=None) -> Sensor:
     """Build one sensor from its (merged) file contents."""
     _import_sensor_modules()
-    kind = data.get("type")
-    if not isinstance(kind, str) or kind not in SENSOR_TYPES:
-        allowed = ", ".join(sorted(SENSOR_TYPES)) or "none registered"
-        raise ConfigError(file, f"{field}.type" if field else "type",
-                          f"unknown sensor type {kind!r} (allowed: {allowed})")
-    cls = SENSOR_TYPES[kind]
+    cls = find_type(SENSOR_TYPES, data, file, field, "sensor")
     spec = parse(cls.spec_model, data, file, prefix=field)
     return cls(name, spec, mount, failures)
 
