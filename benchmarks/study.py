@@ -49,7 +49,7 @@ print(t1 - t0, t2 - t1, t3 - t2, t4 - t3, t5 - t4)
 def study_file(folder: Path, trials: int, duration: float) -> Path:
     data = {"name": "benchmark", "scenario": str(PROJECT_ROOT / "scenarios" / "default.yaml"), "seed": 1,
             "trials_per_point": trials // 2,
-            "overrides": {"duration_s": duration, "sensors.encoders": {"spec": "sensors/encoders_pioneer.yaml"},
+            "overrides": {"duration_s": duration, "sensors": {"encoders": {"spec": "sensors/encoders_pioneer.yaml"}},
                           "estimator": {"type": "odometry", "encoders": "encoders"}},
             "grid": {"controller.K_x": [0.8, 1.6]},
             "metrics": ["position_rmse_m", "tracking_rms_m"]}
@@ -95,7 +95,7 @@ def main() -> None:
     args = ap.parse_args()
 
     scenario = str(PROJECT_ROOT / "scenarios" / "default.yaml")
-    over = {"duration_s": args.duration, "seed": 1, "sensors.encoders": {"spec": "sensors/encoders_pioneer.yaml"},
+    over = {"duration_s": args.duration, "seed": 1, "sensors": {"encoders": {"spec": "sensors/encoders_pioneer.yaml"}},
             "estimator": {"type": "odometry", "encoders": "encoders"}}
     prof = subprocess.run([sys.executable, "-c", COLD_PROFILE.format(over=over, scenario=scenario)],
                           capture_output=True, text=True, check=True).stdout.split()

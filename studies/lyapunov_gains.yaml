@@ -1,6 +1,7 @@
 # Gain study of the book's Lyapunov tracker C1 (5.57) on the default scenario: the robot starts
 # 0.5 m beside the figure-eight, heading 30 deg off, and must converge onto it.  Ground-truth
-# feedback and no sensors, so every trial of a point is the same: one seed per point.
+# feedback, no sensors and the truth estimator, so every trial of a point is the same: one seed
+# per point.
 name: lyapunov_gains
 description: >
   How the gains K_x and K_phi of the Lyapunov tracking controller C1 (Tzafestas eq. 5.57) trade
@@ -12,6 +13,8 @@ trials_per_point: 1
 overrides:
   duration_s: 20
   feedback: truth
+  sensors: {}
+  estimator: {type: truth}
   start_pose: [14.0, 3.25, 56.57]
 grid:
   controller.K_x: [0.3, 1.0, 3.0]

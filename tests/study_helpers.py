@@ -5,11 +5,11 @@ from pathlib import Path
 
 import yaml
 
-from wmr_sense.config import PROJECT_ROOT
 from wmr_sense.studies.trial import TIMING_FIELDS, run_trial
 
-DEFAULT_SCENARIO = str(PROJECT_ROOT / "scenarios" / "default.yaml")
-PLUGINS = str(Path(__file__).resolve().parent / "study_plugins.py")
+HERE = Path(__file__).resolve().parent
+BASE_SCENARIO = str(HERE / "study_scenario.yaml")
+PLUGINS = str(HERE / "study_plugins.py")
 
 # Dead reckoning from slipping encoders: the metrics depend on the seed.
 NOISY = {"duration_s": 0.4, "sensors.encoders": {"spec": "sensors/encoders_pioneer.yaml"},
@@ -17,7 +17,7 @@ NOISY = {"duration_s": 0.4, "sensors.encoders": {"spec": "sensors/encoders_pione
 
 
 def write_study(folder: Path, name: str = "study", **fields) -> Path:
-    data = {"name": name, "scenario": DEFAULT_SCENARIO, "seed": 11, "trials_per_point": 2,
+    data = {"name": name, "scenario": BASE_SCENARIO, "seed": 11, "trials_per_point": 2,
             "overrides": dict(NOISY),
             "grid": {"sensors.encoders.slip_sigma_m_per_sqrt_m": [0.01, 0.05]},
             "metrics": ["position_rmse_m", "tracking_rms_m"]}

@@ -28,6 +28,11 @@ METRIC_MEANINGS = {
     "position_error_final_m": "distance between the estimated and the true position at the end (m)",
     "position_error_max_m": "largest distance between the estimated and the true position (m)",
     "path_length_m": "distance travelled by the robot (m)",
+    "nees_mean": "mean normalized estimation error squared of the pose (3 for a consistent filter)",
+    "nees_share_in_band": "share of samples whose pose NEES lies inside the 95 % chi-square(3) band",
+    "inside_2sigma_share": "share of samples whose true position lies inside the filter's 2-sigma position ellipse",
+    "consistent": "1 when at least 80 % of the NEES samples lie in the band and the filter never diverged, else 0",
+    "gate_rejections": "number of measurements the filter's gate refused, all sensors",
     "wall_time_s": "computer time the run took (s); depends on the machine",
     "completed": "1 when the run reached its end, 0 when it stopped early (collision, divergence)",
 }
