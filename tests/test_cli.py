@@ -138,3 +138,18 @@ def test_camera_frames_are_saved_without_changing_the_run(tmp_path, root):
     a, b = (pq.read_table(tmp_path / d / "measurements.parquet").to_pydict() for d in ("a", "b"))
     assert a["time_s"] == b["time_s"] and a["sensor"] == b["sensor"]
     assert all(np.array_equal(x, y, equal_nan=True) for x, y in zip(a["value"], b["value"]))
+
+
+def test_set_changes_scenario_fields_by_dotted_path(tmp_path, root):
+    out = tmp_path / "r"
+    assert main(["run", str(root / "scenarios/default.yaml"), "--out", str(out), "--duration", "1", "--quiet",
+                 "--set", "feedback=truth", "--set", "controller.K_x=2.5", "--set", "seed=7"]) == 0
+    s = json.loads((out / "summary.json").read_text())
+    assert s["feedback"] == "truth" and s["seed"] == 7
+
+
+@pytest.mark.parametrize("item,msg", [("feedback", "expected PATH=VALUE"), ("controller.K_x=[1", "not valid YAML"),
+                                      ("controller.K_x=-1", "controller.K_x")])
+def test_bad_set_is_a_one_line_error(root, item, msg, capsys):
+    assert main(["run", str(root / "scenarios/default.yaml"), "--set", item]) == 2
+    assert msg in capsys.readouterr().err

@@ -80,3 +80,17 @@ def test_start_velocity_sets_a_dynamic_plant_and_is_refused_by_a_kinematic_one(r
     with pytest.raises(ConfigError) as e:
         load_scenario(write_scenario(d, "kin.yaml"))
     assert e.value.field == "start_velocity"
+
+
+def test_dynamic_plants_take_no_kinematic_limits_and_no_kinematic_law(root, write_scenario):
+    from wmr_sense.robots import load_robot
+
+    with pytest.raises(ConfigError) as e:
+        load_robot({"model": "omni3_dynamic", "geometry": {}, "limits": {"wheel_speed_rad_s": 5},
+                    "footprint": {"shape": "circle", "radius_m": 0.2, "height_m": 0.2}}, "r.yaml")
+    assert e.value.field == "limits"
+    data = yaml.safe_load((root / "scenarios/book/t7_omni_resolved_acceleration.yaml").read_text())
+    data["controller"] = {"type": "lyapunov_tracking"}
+    with pytest.raises(ConfigError) as e:
+        load_scenario(write_scenario(data))
+    assert e.value.field == "controller.type" and "torque" in e.value.message

@@ -2,7 +2,6 @@
 # F = -200 N along the body x (the book's value; it gives no mass: m = 100 kg is used, so the push
 # is 2 m/s^2, below rho = 3 m/s^2).  Robust gain 0.96 as the book's K_rob; the nominal comparison:
 # --set controller.K1=0.16 --set controller.K2=0.16 --set controller.rho_m_s2=0 (a persistent deviation).
-# The push acts from t = 0 (the simulator does not pass the time to the plant yet).
 name: t3_robust_push
 world: calibration
 robot: {model: diff_drive_dynamic, geometry: {wheel_radius_m: 0.05, half_track_m: 0.2, mass_kg: 100.0, inertia_kg_m2: 20.0,

@@ -7,6 +7,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..errors import ConfigError
+from .run import add_set_option, parse_sets
 
 
 def register(sub) -> None:
@@ -16,6 +17,7 @@ def register(sub) -> None:
                    help="YAML mapping name -> controller entry; default: the scenario's own controller")
     p.add_argument("--out", default=None, help="output folder (default: out/<scenario>-compare)")
     p.add_argument("--duration", type=float, default=None, help="simulated seconds (overrides the scenario's)")
+    add_set_option(p)
     p.add_argument("--converge-m", type=float, default=0.05, help="error below which a run counts as converged")
     p.set_defaults(func=run)
 
@@ -38,12 +40,18 @@ def _controller_set(args) -> dict:
 def run(args) -> int:
     from ..control.comparison import TABLE, compare_controllers, write_report
 
-    over = {}
+    over = parse_sets(args.set)
+    controller_sets = {k.split(".", 1)[1]: over.pop(k) for k in list(over) if k.startswith("controller.")}
+    if controller_sets and args.controllers is not None:
+        raise ConfigError("<command line>", "--set", "controller.* fields go into the --controllers file, not --set")
     if args.duration is not None:
         if not args.duration > 0:
             raise ConfigError("<command line>", "--duration", "must be a positive number of seconds")
         over["duration_s"] = args.duration
-    rows = compare_controllers(args.scenario, _controller_set(args), args.converge_m, over)
+    controllers = _controller_set(args)
+    if controller_sets:
+        controllers = {name: {**ctl, **controller_sets} for name, ctl in controllers.items()}
+    rows = compare_controllers(args.scenario, controllers, args.converge_m, over)
     out = Path(args.out) if args.out else Path("out") / f"{Path(args.scenario).stem}-compare"
     paths = write_report(rows, out)
     w = max(12, *(len(r["controller"]) + 2 for r in rows))

@@ -22,4 +22,5 @@ def run(args) -> int:
     if args.every < 1:
         raise ConfigError("<command line>", "--every", "must be >= 1")
     return run_command.run(argparse.Namespace(scenario=args.scenario, out=args.out, seed=None,
-                                              duration=args.duration, camera_frames=args.every, quiet=True))
+                                              duration=args.duration, camera_frames=args.every, quiet=True,
+                                              set=[]))

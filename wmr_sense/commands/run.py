@@ -14,14 +14,37 @@ def register(sub) -> None:
     p.add_argument("--out", default=None, help="output folder (default: out/<scenario name>)")
     p.add_argument("--seed", type=int, default=None, help="run seed (overrides the scenario's)")
     p.add_argument("--duration", type=float, default=None, help="simulated seconds (overrides the scenario's)")
+    add_set_option(p)
     p.add_argument("--camera-frames", type=int, default=0, metavar="N",
                    help="also save every N-th frame of each camera (frames/<camera>/*.png, camera_frames.rrd)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
 
 
-def scenario_overrides(args: argparse.Namespace) -> dict:
+def add_set_option(p) -> None:
+    p.add_argument("--set", action="append", default=[], metavar="PATH=VALUE",
+                   help="change one scenario field by dotted path, e.g. --set controller.K_x=2 "
+                        "--set feedback=truth (VALUE is read as YAML); repeatable")
+
+
+def parse_sets(items: list[str]) -> dict:
+    """``--set a.b=VALUE`` items -> {dotted path: YAML value}."""
+    import yaml
+
     over = {}
+    for item in items:
+        path, sep, text = item.partition("=")
+        if not sep or not path.strip():
+            raise ConfigError("<command line>", "--set", f"expected PATH=VALUE, got {item!r}")
+        try:
+            over[path.strip()] = yaml.safe_load(text)
+        except yaml.YAMLError:
+            raise ConfigError("<command line>", "--set", f"the value of {path.strip()} is not valid YAML") from None
+    return over
+
+
+def scenario_overrides(args: argparse.Namespace) -> dict:
+    over = parse_sets(getattr(args, "set", []))
     if args.seed is not None:
         if args.seed < 0:
             raise ConfigError("<command line>", "--seed", "must be a non-negative integer")

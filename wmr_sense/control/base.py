@@ -67,7 +67,7 @@ def make_controller(data: dict, robot: Any, file: str, field: str = "controller"
     if cls.drives and getattr(robot, "name", None) not in cls.drives:
         raise ConfigError(file, f"{field}.type",
                           f"controller '{kind}' drives {', '.join(cls.drives)}, not '{getattr(robot, 'name', '?')}'")
-    if not cls.drives and not cls.torque_capable and hasattr(robot, "reduced_dynamics"):
+    if not cls.drives and not cls.torque_capable and getattr(robot, "dynamic", False):
         raise ConfigError(file, f"{field}.type",
                           f"controller '{kind}' is kinematic and robot '{robot.name}' takes torques; use a "
                           "torque-level law (e.g. lyapunov_backstepping, point_linearization)")

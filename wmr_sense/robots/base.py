@@ -106,6 +106,8 @@ class RobotModel:
     drive_inputs: tuple[int, ...] = ()
     #: True for drives with a steering angle in the state (their YAML limits take steer_* keys)
     steered: bool = False
+    #: a dynamic plant (torque or voltage inputs): kinematic limits do not apply, kinematic laws cannot drive it
+    dynamic: bool = False
     #: the pydantic schema of the YAML ``geometry`` section; ``from_geometry`` builds the model
     Geometry: type | None = None
 

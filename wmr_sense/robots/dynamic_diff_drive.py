@@ -73,6 +73,7 @@ class DynamicDiffDrive(DiffDrive):
     """(3.30)/(7.88) truth plant; kinematics, wheel maps and footprint as :class:`DiffDrive`."""
 
     name = "diff_drive_dynamic"
+    dynamic = True
     state_names = ("x", "y", "phi", "v", "omega")
     Geometry = DynamicDiffDriveGeometry
     #: ``step`` takes the time ``t=`` (for a push in a time window): the simulator should pass it

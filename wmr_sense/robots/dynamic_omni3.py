@@ -57,6 +57,7 @@ class DynamicOmni3(Omni3):
     """(3.77) truth plant; wheel maps and footprint as :class:`Omni3` (Watanabe layout)."""
 
     name = "omni3_dynamic"
+    dynamic = True
     state_names = ("x", "y", "phi", "vx_world", "vy_world", "omega")
     input_names = ("tau1", "tau2", "tau3")
     Geometry = DynamicOmni3Geometry

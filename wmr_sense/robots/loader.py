@@ -98,9 +98,11 @@ class RobotFileBase(StrictModel):
 @lru_cache(maxsize=None)
 def file_schema(cls: type[RobotModel]) -> type[RobotFileBase]:
     """The pydantic schema of a whole robot file of type ``cls``."""
-    limits = SteerLimitsConfig if cls.steered else WheelLimitsConfig
-    return create_model(f"{cls.__name__}File", __base__=RobotFileBase, model=(Literal[cls.name], ...),
-                        geometry=(cls.Geometry, ...), limits=(limits, Field(default_factory=limits)))
+    fields = {"model": (Literal[cls.name], ...), "geometry": (cls.Geometry, ...)}
+    if not cls.dynamic:        # a dynamic plant clips its torques itself: no kinematic limits to set
+        limits = SteerLimitsConfig if cls.steered else WheelLimitsConfig
+        fields["limits"] = (limits, Field(default_factory=limits))
+    return create_model(f"{cls.__name__}File", __base__=RobotFileBase, **fields)
 
 
 def _join(prefix: str, name: str) -> str:
@@ -127,4 +129,5 @@ def load_robot(source, file: str = "<inline>", prefix: str = "") -> RobotModel:
         raise ConfigError(file, _join(prefix, "model"), f"unknown robot model {model!r}; allowed: {allowed}")
     cls = ROBOT_TYPES[model]
     cfg = parse(file_schema(cls), data, file, prefix)
-    return cls.from_geometry(cfg.geometry, cfg.footprint.build(), cfg.limits.build())
+    limits = cfg.limits.build() if hasattr(cfg, "limits") else Limits()
+    return cls.from_geometry(cfg.geometry, cfg.footprint.build(), limits)

@@ -45,7 +45,7 @@ def footprint_probes(footprint, spacing_m: float = 0.02) -> tuple[np.ndarray, fl
     h = getattr(footprint, "height_m", 0.3) or 0.3
     zs = np.linspace(0.05, h, 3)
     if getattr(footprint, "shape", "circle") == "circle":
-        xy, radius = np.zeros((1, 2)), float(footprint.radius_m)
+        xy, radius = np.array([[getattr(footprint, "offset_x_m", 0.0) or 0.0, 0.0]]), float(footprint.radius_m)
     else:
         L, W = footprint.length_m, footprint.width_m
         x0 = getattr(footprint, "offset_x_m", 0.0) or 0.0

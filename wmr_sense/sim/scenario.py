@@ -145,9 +145,9 @@ def load_scenario(path: str | Path, overrides: Optional[dict[str, Any]] = None) 
     spec = parse(ScenarioSpec, data, file)
     world = load_world_cached(spec.world, file)
     if isinstance(spec.robot, str):
-        robot = load_robot(resolve_path(spec.robot, file))
+        robot = load_robot(spec.robot, file, "robot")
     else:
-        robot = load_robot(spec.robot, file)
+        robot = load_robot(spec.robot, file, "robot")
     base_ns = int(round(NS_PER_S / spec.physics_rate_hz))
     if abs(base_ns * spec.physics_rate_hz - NS_PER_S) > 1e-6 * NS_PER_S:
         raise ConfigError(file, "physics_rate_hz", "must give a whole number of nanoseconds per tick")
