@@ -97,7 +97,7 @@ def test_cast_accepts_unnormalized_directions_and_one_origin(cal):
     assert np.allclose(a.distance, b.distance, atol=TOL)
     assert np.array_equal(a.mesh_id, b.mesh_id)
     assert a.distance.dtype == np.float64 and a.point.shape == (500, 3)
-    assert a.material_id.dtype == np.int32 and a.mesh_id.dtype == np.int32 and a.primitive_id.dtype == np.int64
+    assert a.material_id.dtype == np.int32 and a.mesh_id.dtype == np.int32 and a.primitive_id.dtype == np.int32
 
 
 # ------------------------------------------------------------------------------ closed forms

@@ -21,7 +21,7 @@ class Hits:
     normal: np.ndarray        # (N, 3) float64, unit (zero on a miss)
     material_id: np.ndarray   # (N,) int32 index into World.materials
     mesh_id: np.ndarray       # (N,) int32 index into World.entities
-    primitive_id: np.ndarray  # (N,) int64 triangle index within that entity
+    primitive_id: np.ndarray  # (N,) int32 triangle index within that entity
 
     @property
     def hit(self) -> np.ndarray:

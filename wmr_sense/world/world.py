@@ -237,7 +237,7 @@ class World:
         ans = self.scene.cast_rays(o3d.core.Tensor.from_numpy(rays))
         t32 = ans["t_hit"].numpy()
         t = t32.astype(np.float64)
-        mesh_id = ans["geometry_ids"].numpy().astype(np.int32)     # INVALID_ID (2**32 - 1) -> -1
+        mesh_id = ans["geometry_ids"].numpy().view(np.int32)       # INVALID_ID (2**32 - 1) -> -1, no copy
         miss = mesh_id == NO_ID
         if np.isfinite(max_range):
             miss |= t > max_range
@@ -246,7 +246,7 @@ class World:
             t[miss] = np.inf
             mesh_id[miss] = NO_ID
         material_id = self._material_lut.take(mesh_id)              # index -1 -> NO_ID
-        prim = ans["primitive_ids"].numpy().astype(np.int64)
+        prim = ans["primitive_ids"].numpy().view(np.int32)         # INVALID_ID -> -1, no copy
         if any_miss:
             prim[miss] = NO_ID
         n32 = ans["primitive_normals"].numpy()
