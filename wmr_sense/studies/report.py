@@ -196,8 +196,10 @@ def plot_metric_vs_axis(path: Path, metric: str, axis: Axis, axes: list[Axis], t
 
     others = [a for a in axes if a.kind == "grid" and a.path != axis.path]
     groups = defaultdict(lambda: defaultdict(list))
+    names = {}
     for t in trials:
         series = tuple(value_label(t["params"][a.path]) for a in others)
+        names[series] = ", ".join(f"{a.path}={a.label(t['params'][a.path])}" for a in others) or None
         groups[series][value_label(t["params"][axis.path])].append(t)
     raw = {value_label(t["params"][axis.path]): t["params"][axis.path] for t in trials}
     numeric = _numeric(raw.values())
@@ -221,8 +223,7 @@ def plot_metric_vs_axis(path: Path, metric: str, axis: Axis, axes: list[Axis], t
             mean.append(s.mean)
             lo.append(s.ci_low if math.isfinite(s.ci_low) else s.mean)
             hi.append(s.ci_high if math.isfinite(s.ci_high) else s.mean)
-        label = ", ".join(f"{a.path}={a.label(v)}" for a, v in zip(others, series)) or None
-        line, = ax.plot(xs, mean, "o-" if numeric else "o", label=label)
+        line, = ax.plot(xs, mean, "o-" if numeric else "o", label=names[series])
         if numeric and len(xs) > 1:
             ax.fill_between(xs, lo, hi, color=line.get_color(), alpha=0.2, linewidth=0)
         else:
