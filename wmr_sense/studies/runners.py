@@ -16,6 +16,9 @@ from .trial import TrialTask, run_trial
 
 # Imported once by the fork server / each Dask worker at start: the simulator, loaded.
 PRELOAD = ["wmr_sense.studies.warm"]
+# Dask's statistical profiler samples every worker thread's stack every 10 ms: about a third more
+# CPU per trial of pure-Python simulation (benchmarks/study.py).  Off for the workers we start.
+DASK_WORKER_CONFIG = {"distributed.worker.profile.enabled": False}
 
 
 def default_workers() -> int:
@@ -86,8 +89,11 @@ class DaskRunner:
                 return Client(self.scheduler, timeout="5s"), None
             except (OSError, TimeoutError) as exc:
                 raise WmrSenseError(f"cannot reach the Dask scheduler at {self.scheduler}: {exc}") from None
-        cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True,
-                               dashboard_address=None, silence_logs=logging.ERROR, preload=PRELOAD)
+        import dask
+
+        with dask.config.set(DASK_WORKER_CONFIG):      # handed to the worker processes by their nannies
+            cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True,
+                                   dashboard_address=None, silence_logs=logging.ERROR, preload=PRELOAD)
         return Client(cluster), cluster
 
     def results(self, tasks: Iterable[TrialTask]) -> Iterator[dict]:
