@@ -70,7 +70,6 @@ def test_an_unreachable_dask_scheduler_is_a_clear_error(reference, tmp_path):
         run_study(path, tmp_path / "out", DaskRunner(scheduler="tcp://127.0.0.1:9"), report=False)
 
 
-@pytest.mark.slow
 def test_kill_9_mid_study_then_resume_equals_the_uninterrupted_run(reference, tmp_path):
     path, expected = reference
     out = tmp_path / "out"
