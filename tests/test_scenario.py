@@ -94,3 +94,18 @@ def test_dynamic_plants_take_no_kinematic_limits_and_no_kinematic_law(root, writ
     with pytest.raises(ConfigError) as e:
         load_scenario(write_scenario(data))
     assert e.value.field == "controller.type" and "torque" in e.value.message
+
+
+def test_overrides_are_not_mutated_and_hash_follows_referenced_files(root, tmp_path, write_scenario):
+    over = {"controller": {"type": "lyapunov_tracking", "rate_hz": 20}, "controller.K_x": 2.0}
+    before = copy.deepcopy(over)
+    load_scenario(root / "scenarios/default.yaml", over)
+    assert over == before
+    d = yaml.safe_load((root / "scenarios/default.yaml").read_text())
+    gyro = tmp_path / "gyro.yaml"
+    gyro.write_text((root / "sensors/gyro_mems.yaml").read_text())
+    d["sensors"]["gyro"]["spec"] = str(gyro)
+    h1 = load_scenario(write_scenario(d)).config_hash
+    gyro.write_text(gyro.read_text() + "\n# a comment changes the file\n")
+    h2 = load_scenario(write_scenario(d)).config_hash
+    assert h1 != h2

@@ -59,7 +59,7 @@ def set_dotted(data: dict, path: str, value: Any, file: str = "<overrides>") -> 
         if not isinstance(nxt, dict):
             raise ConfigError(file, path, f"'{'.'.join(keys[:i + 1])}' is not a mapping")
         node = nxt
-    node[keys[-1]] = value
+    node[keys[-1]] = copy.deepcopy(value)   # never share (and later mutate) the caller's objects
 
 
 def period_ticks(rate_hz: float, base_ns: int, file: str, field: str) -> int:
@@ -79,6 +79,7 @@ class Scenario:
     spec: ScenarioSpec
     file: str
     data: dict                 # the validated raw mapping (after overrides)
+    inputs: tuple              # the files the scenario refers to (world, robot, sensors, estimator)
     world: Any
     robot: Any
     sensors: dict
@@ -93,8 +94,13 @@ class Scenario:
 
     @property
     def config_hash(self) -> str:
-        blob = json.dumps(self.data, sort_keys=True, default=str).encode()
-        return hashlib.sha256(blob).hexdigest()[:16]
+        """Hash of the scenario mapping and of every file it refers to (world, robot, sensor and
+        estimator files): a changed sensor file changes the hash."""
+        h = hashlib.sha256(json.dumps(self.data, sort_keys=True, default=str).encode())
+        for path in self.inputs:
+            h.update(str(path).encode())
+            h.update(Path(path).read_bytes())
+        return h.hexdigest()[:16]
 
     @property
     def n_ticks(self) -> int:
@@ -144,8 +150,10 @@ def load_scenario(path: str | Path, overrides: Optional[dict[str, Any]] = None) 
         set_dotted(data, key, value, file)
     spec = parse(ScenarioSpec, data, file)
     world = load_world_cached(spec.world, file)
+    inputs = [world.file]
     if isinstance(spec.robot, str):
         robot = load_robot(spec.robot, file, "robot")
+        inputs.append(str(resolve_path(spec.robot, file)))
     else:
         robot = load_robot(spec.robot, file, "robot")
     base_ns = int(round(NS_PER_S / spec.physics_rate_hz))
@@ -154,6 +162,8 @@ def load_scenario(path: str | Path, overrides: Optional[dict[str, Any]] = None) 
     sensors, sensor_ticks = {}, {}
     for name, entry in spec.sensors.items():
         s = mounted_sensor(name, entry, file)
+        if entry.spec is not None:
+            inputs.append(str(resolve_path(entry.spec, file)))
         _check_mount(s, robot, file, name)
         sensors[name] = s
         sensor_ticks[name] = period_ticks(s.rate_hz, base_ns, file, f"sensors.{name}.rate_hz")
@@ -169,11 +179,12 @@ def load_scenario(path: str | Path, overrides: Optional[dict[str, Any]] = None) 
     if isinstance(est_data, str):
         est_path = resolve_path(est_data, file)
         est_data, est_file = load_yaml(est_path), str(est_path)
+        inputs.append(est_file)
     initial = Belief(0.0, start_state.copy())
     estimator = make_estimator(est_data, robot, sensors, world, initial, est_file)
     controller = make_controller(spec.controller, robot, file)
     controller_ticks = period_ticks(controller.rate_hz, base_ns, file, "controller.rate_hz")
     reference = make_reference(spec.reference, file)
     log_ticks = period_ticks(spec.log_rate_hz or spec.physics_rate_hz, base_ns, file, "log_rate_hz")
-    return Scenario(spec, file, data, world, robot, sensors, estimator, controller, reference,
+    return Scenario(spec, file, data, tuple(inputs), world, robot, sensors, estimator, controller, reference,
                     start_state, base_ns, sensor_ticks, controller_ticks, log_ticks)
