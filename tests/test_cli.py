@@ -153,3 +153,14 @@ def test_set_changes_scenario_fields_by_dotted_path(tmp_path, root):
 def test_bad_set_is_a_one_line_error(root, item, msg, capsys):
     assert main(["run", str(root / "scenarios/default.yaml"), "--set", item]) == 2
     assert msg in capsys.readouterr().err
+
+
+def test_validate_checks_study_files(tmp_path, root, capsys):
+    good = root / "studies/lyapunov_gains.yaml"
+    text = good.read_text().replace("controller.K_x: [0.3, 1.0, 3.0]", "controller.K_x: [0.3, -1.0, 3.0]")
+    bad = tmp_path / "bad_study.yaml"
+    bad.write_text(text.replace("../scenarios/default.yaml", str(root / "scenarios/default.yaml")))
+    assert main(["validate", str(good), str(bad)]) == 2
+    cap = capsys.readouterr()
+    assert f"ok: {good} (study)" in cap.out
+    assert f"error: {bad}:grid.controller.K_x[1]:" in cap.err

@@ -1,4 +1,4 @@
-"""``wmr-sense validate FILE...``: check world, robot, sensor, estimator and scenario files."""
+"""``wmr-sense validate FILE...``: check world, robot, sensor, estimator, scenario and study files."""
 from __future__ import annotations
 
 import sys
@@ -7,7 +7,7 @@ from ..errors import ConfigError
 
 
 def register(sub) -> None:
-    p = sub.add_parser("validate", help="check world, robot, sensor, estimator and scenario files")
+    p = sub.add_parser("validate", help="check world, robot, sensor, estimator, scenario and study files")
     p.add_argument("files", nargs="+")
     p.set_defaults(func=run)
 
@@ -15,6 +15,8 @@ def register(sub) -> None:
 def file_kind(data: dict) -> str:
     if "meshes" in data:
         return "world"
+    if "trials_per_point" in data or "grid" in data or "sample" in data or "metrics" in data:
+        return "study"
     if "model" in data:
         return "robot"
     if "controller" in data or "reference" in data or "world" in data:
@@ -41,6 +43,11 @@ def check(path: str) -> str:
         from ..robots import load_robot
 
         load_robot(path)
+    elif kind == "study":
+        from ..studies.spec import load_study
+        from ..studies.validate import validate_study
+
+        validate_study(load_study(path))
     elif kind == "scenario":
         from ..sim.scenario import load_scenario
 
