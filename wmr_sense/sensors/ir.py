@@ -29,7 +29,7 @@ from ..config import Finite, NonNegFloat, PositiveFloat
 from .base import MeasurementModel, RayRequest, RaySensor, register_sensor
 from .noise import LookupTable, LookupTableSpec
 from .range_model import BeamRangeModel, ExpectedRange
-from .ranging import RangeNoise, RangeSpec, material_table
+from .ranging import RangeNoise, RangeSpec, axis_reading_point, material_table
 
 SPEED_OF_LIGHT_M_S = 299_792_458.0
 _AXIS = np.array([[1.0, 0.0, 0.0]])
@@ -124,8 +124,7 @@ class _IrRanger(RaySensor):
         return float(value[0]), bool(valid[0]), {**extra, "amplitude": float(amp[0])}
 
     def reading_points(self, measurement, truth) -> np.ndarray:
-        tf = self.sensor_tf(truth)
-        return (tf[:3, 3] + tf[:3, 0] * float(measurement.value))[None, :] if measurement.valid else np.zeros((0, 3))
+        return axis_reading_point(self, measurement, truth)
 
     def measurement_model(self, world=None) -> Optional[MeasurementModel]:
         if world is None:

@@ -77,6 +77,14 @@ def material_table(world, key: str, build):
     return per_world[key]
 
 
+def axis_reading_point(sensor, measurement, truth) -> np.ndarray:
+    """World point of a single-beam reading along the sensor's x axis ((0, 3) when invalid; plots)."""
+    if not measurement.valid:
+        return np.zeros((0, 3))
+    tf = sensor.sensor_tf(truth)
+    return (tf[:3, 3] + tf[:3, 0] * float(measurement.value))[None, :]
+
+
 def rays_in_world(sensor_tf: np.ndarray, directions_s: np.ndarray):
     """Origins (N, 3) and directions (N, 3) in the world of rays leaving the sensor frame's
     origin along ``directions_s`` (sensor frame)."""

@@ -33,7 +33,7 @@ from scipy.special import j1
 from ..config import PositiveFloat, deg
 from .base import MeasurementModel, RayRequest, RaySensor, register_sensor
 from .range_model import BeamRangeModel, ExpectedRange
-from .ranging import (SURFACE_OFFSET_M, RangeNoise, RangeSpec, material_table, planar_directions, rays_in_world,
+from .ranging import (SURFACE_OFFSET_M, RangeNoise, RangeSpec, axis_reading_point, material_table, planar_directions, rays_in_world,
                       visible)
 
 GAMMA_AIR = 1.4            # ratio of specific heats of dry air
@@ -334,8 +334,7 @@ class Sonar(RaySensor):
 
     def reading_points(self, measurement, truth) -> np.ndarray:
         """World point of a valid reading along the axis (for plots)."""
-        tf = self.sensor_tf(truth)
-        return (tf[:3, 3] + tf[:3, 0] * float(measurement.value))[None, :] if measurement.valid else np.zeros((0, 3))
+        return axis_reading_point(self, measurement, truth)
 
     def measurement_model(self, world=None) -> Optional[MeasurementModel]:
         if world is None:
