@@ -21,6 +21,13 @@ PRELOAD = ["wmr_sense.studies.warm"]
 DASK_WORKER_CONFIG = {"distributed.worker.profile.enabled": False}
 
 
+def single_threaded_casts(workers: int) -> None:
+    """With several worker processes, each casts on one thread (inherited by the workers we
+    start): N processes x all-core casts would oversubscribe the cores."""
+    if workers > 1:
+        os.environ.setdefault("WMR_SENSE_CAST_THREADS", "1")
+
+
 def default_workers() -> int:
     return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1)
 
@@ -50,6 +57,7 @@ class LocalPool:
         tasks = list(tasks)
         if not tasks:
             return
+        single_threaded_casts(min(self.workers, len(tasks)))
         with ProcessPoolExecutor(min(self.workers, len(tasks)), mp_context=pool_context()) as ex:
             futures = [ex.submit(run_trial, t) for t in tasks]
             try:
@@ -91,6 +99,7 @@ class DaskRunner:
                 raise WmrSenseError(f"cannot reach the Dask scheduler at {self.scheduler}: {exc}") from None
         import dask
 
+        single_threaded_casts(self.workers)
         with dask.config.set(DASK_WORKER_CONFIG):      # handed to the worker processes by their nannies
             cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True,
                                    dashboard_address=None, silence_logs=logging.ERROR, preload=PRELOAD)

@@ -125,6 +125,16 @@ def _prepare_rays(rays: np.ndarray, o: np.ndarray, d: np.ndarray) -> None:
         f.result()
 
 
+def cast_threads() -> int:
+    """Threads Embree may use per cast: ``WMR_SENSE_CAST_THREADS`` (0 = all cores, the default).
+    Study workers set 1, so that N single-threaded worker processes share N cores without
+    oversubscribing them."""
+    try:
+        return max(0, int(os.environ.get("WMR_SENSE_CAST_THREADS", "0")))
+    except ValueError:
+        return 0
+
+
 class World:
     """A loaded world file with its ray-casting scene (see ``docs/worlds.md``)."""
 
@@ -234,7 +244,7 @@ class World:
         rays = np.empty((n, 6), dtype=np.float32)
         d32 = rays[:, 3:]
         _prepare_rays(rays, o_in, d_in)
-        ans = self.scene.cast_rays(o3d.core.Tensor.from_numpy(rays))
+        ans = self.scene.cast_rays(o3d.core.Tensor.from_numpy(rays), nthreads=cast_threads())
         t32 = ans["t_hit"].numpy()
         t = t32.astype(np.float64)
         mesh_id = ans["geometry_ids"].numpy().view(np.int32)       # INVALID_ID (2**32 - 1) -> -1, no copy

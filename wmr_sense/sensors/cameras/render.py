@@ -32,6 +32,7 @@ import open3d as o3d
 
 from ...config import NonNegFloat, Probability, StrictModel, Vec3
 from ...errors import NumericalError
+from ...world.world import cast_threads
 
 _INVALID = 4294967295    # Open3D RaycastingScene.INVALID_ID
 
@@ -216,7 +217,7 @@ class Renderer:
             tile = self._tile_rays(r0, r1)
             _, _, idx, n, reach = tile
             rays = self._world_rays(r0, tile, sensor_tf)
-            ans = world.scene.cast_rays(o3d.core.Tensor.from_numpy(rays))
+            ans = world.scene.cast_rays(o3d.core.Tensor.from_numpy(rays), nthreads=cast_threads())
             dist = ans["t_hit"].numpy()
             mid = ans["geometry_ids"].numpy().view(np.int32)        # INVALID_ID -> -1
             face = np.take(tab.offsets, mid) + ans["primitive_ids"].numpy().view(np.int32)
@@ -338,7 +339,7 @@ class Renderer:
         srays = np.empty((lit.size, 6), dtype=np.float32)
         srays[:, :3] = p[lit] + 1e-4 * (n[lit] + L[lit])
         srays[:, 3:] = L[lit]
-        t = world.scene.cast_rays(o3d.core.Tensor.from_numpy(srays))["t_hit"].numpy()
+        t = world.scene.cast_rays(o3d.core.Tensor.from_numpy(srays), nthreads=cast_threads())["t_hit"].numpy()
         blocked = t < reach[lit] - 2e-4
         k = lit[blocked]
         return hits[k], sh.ambient / (sh.ambient + sh.light_intensity * ndl[k])
