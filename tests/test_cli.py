@@ -119,6 +119,7 @@ def test_recording_holds_world_meshes_and_robot_motion(tmp_path, root):
             assert f"/world/meshes/{e.name}" in rows
     assert rows["/world/robot"] == 21        # 10 poses per simulated second, 0..2 s
     assert rows["/errors/tracking_m"] == 21
+    assert rows["/world/estimate_2sigma"] == 21   # the EKF's covariance over time
 
 
 def test_camera_frames_are_saved_without_changing_the_run(tmp_path, root):
@@ -164,3 +165,12 @@ def test_validate_checks_study_files(tmp_path, root, capsys):
     cap = capsys.readouterr()
     assert f"ok: {good} (study)" in cap.out
     assert f"error: {bad}:grid.controller.K_x[1]:" in cap.err
+
+
+def test_two_sigma_ellipse_points_closed_form():
+    from wmr_sense.viz.recording import ellipse_points
+
+    pts = ellipse_points([1.0, 2.0], [[4.0, 0.0], [0.0, 1.0]])
+    d = pts - [1.0, 2.0]
+    assert np.allclose((d[:, 0] / 4.0) ** 2 + (d[:, 1] / 2.0) ** 2, 1.0)   # semi-axes 2 sigma = 4 and 2
+    assert ellipse_points([0, 0], [[np.nan, 0], [0, 1]]) is None and ellipse_points([0, 0], [[1, 2], [2, 1]]) is None

@@ -11,8 +11,22 @@ def _rgba(color) -> list[int]:
     return [int(round(255 * c)) for c in color] + [255]
 
 
+def ellipse_points(mean_xy, cov_xy, n_sigma: float = 2.0, n: int = 48) -> np.ndarray | None:
+    """(n + 1, 2) points of the n-sigma ellipse of a 2x2 position covariance (None if not PD)."""
+    c = np.asarray(cov_xy, dtype=float)
+    if not np.all(np.isfinite(c)):
+        return None
+    w, v = np.linalg.eigh(0.5 * (c + c.T))
+    if w.min() <= 0.0:
+        return None
+    a = np.linspace(0.0, 2.0 * np.pi, n + 1)
+    circle = np.stack([np.cos(a), np.sin(a)], axis=1)
+    return np.asarray(mean_xy) + n_sigma * (circle * np.sqrt(w)) @ v.T
+
+
 def write_recording(path: Path, world, robot, signals: dict, recording_id: str, every: int = 1) -> Path:
-    """World meshes (static), the true and estimated robot poses, reference and errors."""
+    """World meshes (static), the true and estimated robot poses with the estimate's 2-sigma
+    position ellipse, the reference and the errors over time."""
     rec = rr.RecordingStream("wmr_sense", recording_id=recording_id)
     rec.save(str(path))
     rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
@@ -39,6 +53,12 @@ def write_recording(path: Path, world, robot, signals: dict, recording_id: str, 
             rec.log(f"world/{ent}", rr.Transform3D(
                 translation=[signals[f"{px}_x"][i], signals[f"{px}_y"][i], 0.0],
                 rotation=rr.RotationAxisAngle(axis=[0, 0, 1], radians=float(signals[f"{px}_phi"][i]))))
+        ell = ellipse_points([signals["est_x"][i], signals["est_y"][i]],
+                             [[signals["est_cov_xx"][i], signals["est_cov_xy"][i]],
+                              [signals["est_cov_xy"][i], signals["est_cov_yy"][i]]])
+        if ell is not None:
+            rec.log("world/estimate_2sigma", rr.LineStrips3D([np.column_stack([ell, np.full(len(ell), 0.03)])],
+                                                            colors=[[240, 140, 20, 255]]))
         err = float(np.hypot(signals["true_x"][i] - signals["ref_x"][i], signals["true_y"][i] - signals["ref_y"][i]))
         rec.log("errors/tracking_m", rr.Scalars(err))
         est = float(np.hypot(signals["est_x"][i] - signals["true_x"][i], signals["est_y"][i] - signals["true_y"][i]))
