@@ -13,6 +13,8 @@ from wmr_sense.sim.belief import Belief
 
 SETUPS = sorted((PROJECT_ROOT / "estimators").glob("*.yaml"))
 
+# The default scenario's EKF sensors.  The sonar ring and the laser are left out to save time: every
+# sensor draws from its own random stream, so the EKF sees the very same readings without them.
 OFFICE_EKF_SENSORS = {
     "encoders": {"spec": "sensors/encoders_pioneer.yaml"},
     "gyro": {"spec": "sensors/gyro_mems.yaml", "mount": {"xyz": [0, 0, 0.2]}},
@@ -36,19 +38,18 @@ def test_every_setup_parses_and_names_its_sensors(path):
     assert est.type_name == data["type"]
 
 
-def _run(scenario, overrides, seed_estimator=7):
+def _run(scenario, overrides):
     from wmr_sense.sim.loop import run_loop
     from wmr_sense.sim.scenario import load_scenario
 
     sc = load_scenario(PROJECT_ROOT / "scenarios" / scenario, overrides)
-    sc.estimator.reset(np.random.default_rng(seed_estimator))
     res = run_loop(sc)
     return sc, res, metrics_from_signals(res.log.signals(), res.log.updates)
 
 
 @pytest.mark.slow
 def test_ekf_in_the_loop_is_consistent_and_tracks():
-    sc, res, m = _run("estimation_office.yaml", {"duration_s": 40, "sensors": OFFICE_EKF_SENSORS})
+    sc, res, m = _run("default.yaml", {"duration_s": 40, "sensors": OFFICE_EKF_SENSORS})
     assert res.completed and not m["divergence"] and m["consistent"], m
     assert m["nees_share_in_band"] > 0.85 and 1.5 < m["nees_mean"] < 6.0
     assert m["position_rmse_m"] < 0.05 and m["covariance_logged"] == "full"
@@ -61,7 +62,7 @@ def test_ekf_in_the_loop_is_consistent_and_tracks():
 def test_ekf_with_r_ten_times_too_small_is_flagged():
     est = load_yaml(PROJECT_ROOT / "estimators" / "ekf_odometry_gyro_compass_beacons.yaml")
     est["updates"] = [{"sensor": "compass", "r_scale": 3.0}, {"sensor": "beacons", "r_scale": 0.1}]
-    _, _, m = _run("estimation_office.yaml", {"duration_s": 40, "sensors": OFFICE_EKF_SENSORS, "estimator": est})
+    _, _, m = _run("default.yaml", {"duration_s": 40, "sensors": OFFICE_EKF_SENSORS, "estimator": est})
     assert not m["consistent"] and m["nees_mean"] > 9.35
 
 
