@@ -31,6 +31,10 @@ stamp=.venv/.wmr-sense-installed
 if [ ! -f "$stamp" ] || [ pyproject.toml -nt "$stamp" ]; then
     echo "setup: installing wmr-sense and its dependencies into .venv (a few minutes the first time)"
     .venv/bin/python -m pip install -q --upgrade pip 2>/dev/null >/dev/null || true
-    .venv/bin/python -m pip install -q -e '.[dev]'
+    if ! .venv/bin/python -m pip install -q -e '.[dev]' > .venv/install.log 2>&1; then
+        cat .venv/install.log >&2
+        echo "error: installing wmr-sense into .venv failed (log above, also in .venv/install.log)" >&2
+        exit 2
+    fi
     touch "$stamp"
 fi
