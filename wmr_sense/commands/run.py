@@ -88,5 +88,5 @@ def run(args) -> int:
     print(f"tracking: RMS {m.get('tracking_rms_m', float('nan')):.3f} m, final {m.get('tracking_final_m', float('nan')):.3f} m")
     if "camera_frames_written" in summary:
         print(f"camera frames: {summary['camera_frames_written']} in {out.resolve() / 'frames'}")
-    print(f"outputs in {out.resolve()}: summary.json signals.parquet measurements.parquet trajectory.png errors.png recording.rrd")
+    print(f"outputs in {out.resolve()}: {' '.join(sorted(p.name for p in out.iterdir()))}")
     return 0
