@@ -58,3 +58,10 @@ def test_error_plot_from_logged_signals(tmp_path):
     assert err[0] == pytest.approx([0.0, -1.0, -np.pi / 2])      # 1 m ahead in x is to the robot's right
     out = plot_errors(sig, tmp_path / "errors.png", "test")
     assert out.stat().st_size > 1000
+
+
+def test_t4_parks_from_an_ekf_estimate():
+    """T4 fed by an EKF (encoders + ceiling beacons): parks within 2 cm, the filter consistent."""
+    s = run_scenario(load(SCENARIOS / "book" / "t4_polar_parking_ekf.yaml"))
+    assert s["completed"] and s["metrics"]["tracking_final_m"] < 0.02
+    assert s["metrics"]["consistent"] and s["metrics"]["position_rmse_m"] < 0.05
