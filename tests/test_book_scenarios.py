@@ -38,7 +38,8 @@ FINAL = {"t1_mrac_circle": 0.01, "t2_adaptive_backstepping_line": 0.01, "t2_adap
          "t4_polar_parking": 1e-3, "t4_polar_parking_odometry": 0.05, "t5a_parallel_parking_dynamic": 1e-3,
          "t5b_invariant_manifold": 1e-3, "t5c_extended_integrator": 1e-3, "t6_car_invariant_manifold": 5e-3,
          "t7_omni_resolved_acceleration": 1e-4, "t8_omni_computed_torque": 1e-4,
-         "t3_robust_push": 0.25, "t11_backstepping_proxy": 0.06}
+         "t3_robust_push": 0.25, "t11_backstepping_proxy": 0.06,
+         "t4_polar_parking_ekf": 0.02, "t3_robust_push_ekf": 0.27}
 
 
 @pytest.mark.slow
@@ -65,3 +66,24 @@ def test_t4_parks_from_an_ekf_estimate():
     s = run_scenario(load(SCENARIOS / "book" / "t4_polar_parking_ekf.yaml"))
     assert s["completed"] and s["metrics"]["tracking_final_m"] < 0.02
     assert s["metrics"]["consistent"] and s["metrics"]["position_rmse_m"] < 0.05
+
+
+def test_t3_torque_law_tracks_from_an_ekf_estimate_as_from_the_truth():
+    """The torque-level robust law fed by the EKF (pose from odometry + beacons, velocities from
+    the encoders) tracks within 2 cm RMS of the same run fed by the truth."""
+    path = SCENARIOS / "book" / "t3_robust_push_ekf.yaml"
+    est = run_scenario(load(path, duration_s=12.0))
+    truth = run_scenario(load(path, duration_s=12.0, feedback="truth"))
+    assert est["completed"] and truth["completed"] and est["metrics"]["consistent"]
+    assert abs(est["metrics"]["tracking_rms_m"] - truth["metrics"]["tracking_rms_m"]) < 0.02
+
+
+def test_dynamic_velocity_states_come_from_the_estimated_twist():
+    from wmr_sense.estimators.base import fill_velocity_states
+
+    s = np.array([0.0, 0.0, np.pi / 2, 9.0, 9.0])
+    fill_velocity_states(s, ("x", "y", "phi", "v", "omega"), np.array([0.4, 0.0, 0.1]))
+    assert list(s[3:]) == [0.4, 0.1]
+    s = np.array([0.0, 0.0, np.pi / 2, 9.0, 9.0, 9.0])
+    fill_velocity_states(s, ("x", "y", "phi", "vx_world", "vy_world", "omega"), np.array([0.4, 0.0, 0.1]))
+    assert np.allclose(s[3:], [0.0, 0.4, 0.1])     # body forward at heading 90 deg is world +y

@@ -65,6 +65,17 @@ class Estimator:
         raise NotImplementedError
 
 
+def fill_velocity_states(state: np.ndarray, names, twist: np.ndarray) -> None:
+    """A dynamic plant's velocity states from the estimated body twist (vx, vy, omega), so
+    torque-level laws read the estimate, not the start state's velocities."""
+    names = tuple(names)
+    if names[3:5] == ("v", "omega"):
+        state[3], state[4] = twist[0], twist[2]
+    elif names[3:6] == ("vx_world", "vy_world", "omega"):
+        c, s = np.cos(state[2]), np.sin(state[2])
+        state[3], state[4], state[5] = c * twist[0] - s * twist[1], s * twist[0] + c * twist[1], twist[2]
+
+
 ESTIMATOR_TYPES: dict[str, type[Estimator]] = {}
 
 

@@ -18,7 +18,7 @@ from ..errors import ConfigError
 from ..sensors.encoders import WheelEncoders
 from ..sensors.odometry import body_increment, integrate, ticks_to_angle
 from ..sim.belief import Belief
-from .base import Estimator, EstimatorSpec, UpdateReport, register_estimator
+from .base import Estimator, EstimatorSpec, UpdateReport, fill_velocity_states, register_estimator
 from .motion import OdometryNoise, odometry_jacobians
 
 
@@ -79,4 +79,6 @@ class Odometry(Estimator):
         return UpdateReport(m.sensor, accepted=True, dim=0)
 
     def belief(self, t):
-        return Belief(t, self.state.copy(), self.cov.copy(), self.twist.copy())
+        state = self.state.copy()
+        fill_velocity_states(state, getattr(self.robot, "state_names", ()), self.twist)
+        return Belief(t, state, self.cov.copy(), self.twist.copy())

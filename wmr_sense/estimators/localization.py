@@ -21,7 +21,7 @@ from pydantic import Field, model_validator
 from ..config import Finite, NonNegFloat, PositiveFloat, StrictModel, deg
 from ..errors import ConfigError, WmrSenseError
 from ..sim.belief import Belief
-from .base import Estimator, EstimatorSpec, UpdateReport
+from .base import Estimator, EstimatorSpec, UpdateReport, fill_velocity_states
 from .gating import NISGate
 from .kalman import is_spd, symmetrize
 from .trilateration import initial_pose_from_bearings, initial_pose_from_ranges
@@ -381,5 +381,6 @@ class PoseFilter(Estimator):
     def belief(self, t) -> Belief:
         state = self.template.copy()
         state[:3] = self.core.x[:3]
+        fill_velocity_states(state, getattr(self.robot, "state_names", ()), self._twist)
         return Belief(float(t), state, self.core.P[:3, :3].copy(), self._twist.copy(),
                       {"diverged": self.diverged, "gate": self.gate.counts()})
