@@ -9,6 +9,7 @@ import pytest
 
 from camera_scenes import box, build_world, room_world
 from wmr_sense.geometry import se3
+from wmr_sense.sensors.cameras import kernels
 from wmr_sense.sensors.cameras.bearings import detect_blobs
 from wmr_sense.sensors.cameras.design import design_hyperbolic
 from wmr_sense.sensors.cameras.hyperbolic import hyperbolic_camera
@@ -141,6 +142,30 @@ def test_fast_cast_agrees_with_world_cast(room):
     both = np.isfinite(dist)
     assert (both == np.isfinite(res.depth_m)).all()
     assert np.abs(dist[both] - res.depth_m[both]).max() < 1e-4
+
+
+def test_face_table_shading_matches_per_ray_shading(room):
+    """The fast path (one shaded colour per face, compiled lookup and scatter) against per-ray
+    Lambert shading under a point light so far away that its direction is the sun's."""
+    sun = np.array([0.5, 0.3, 0.8])
+    far = POSE[:3, 3] + 1e7 * sun / np.linalg.norm(sun)
+    for cam in (hyper(160, 120, scale=0.25), sphere_cam(160, 120, scale=0.25), pinhole(160, 120, scale=0.25)):
+        a = Renderer(cam, Shading(light_direction=tuple(sun))).render(room, POSE)
+        b = Renderer(cam, Shading(light_position_m=tuple(far))).render(room, POSE)
+        assert np.abs(a.image.astype(int) - b.image.astype(int)).max() <= 1
+        assert np.array_equal(a.mesh_id, b.mesh_id) and np.array_equal(a.valid, b.valid)
+
+
+def test_ray_transform_kernel_matches_numpy():
+    rng = np.random.default_rng(3)
+    R = se3((0.0, 0.0, 0.0), rng.uniform(-1, 1, 3))[:3, :3].astype(np.float32)
+    t = rng.normal(size=3).astype(np.float32)
+    o, d = rng.normal(size=(50, 3)).astype(np.float32), rng.normal(size=(50, 3)).astype(np.float32)
+    out = np.empty((50, 6), dtype=np.float32)
+    kernels.transform_rays(o, d, R, t, out)
+    assert np.allclose(out[:, :3], o @ R.T + t, atol=1e-6) and np.allclose(out[:, 3:], d @ R.T, atol=1e-6)
+    kernels.transform_rays(np.zeros((0, 3), np.float32), d, R, t, out)
+    assert np.allclose(out[:, :3], t, atol=0) and np.allclose(out[:, 3:], d @ R.T, atol=1e-6)
 
 
 def test_tiles_and_uncached_rays_give_the_same_image(room):

@@ -19,8 +19,9 @@ its ray, cast all rays through ``World.cast``, shade the hits.
   ``World.cast`` uses; geometry id = entity index), skipping ``World.cast``'s float64
   post-processing, which costs as much as the cast itself.  Faces are flat, so with a
   directional light and a central camera the shaded colour of every triangle is computed once
-  per frame and each ray only looks its triangle up; textures, point lights and non-central
-  mirrors shade per ray.
+  per frame and each ray only looks its triangle up; textures, point lights, shadows and
+  non-central mirrors shade per ray.  The per-ray passes (ray transform, face lookup, writing
+  the images) are compiled loops (``kernels.py``).
 """
 from __future__ import annotations
 
@@ -33,6 +34,7 @@ import open3d as o3d
 from ...config import NonNegFloat, Probability, StrictModel, Vec3
 from ...errors import NumericalError
 from ...world.world import cast_threads
+from . import kernels
 
 _INVALID = 4294967295    # Open3D RaycastingScene.INVALID_ID
 
@@ -128,18 +130,13 @@ def _world_tables(world, textures: bool) -> _WorldTables:
         anchor.append(tri[:, 0])
         base.append(np.broadcast_to(np.asarray(world.materials[e.material_id].color, dtype=float), nrm.shape))
         n += len(nrm)
-    offsets.append(n + 1)      # a miss (geometry and primitive id -1 as int32) -> the dummy face n
+    offsets.append(n + 1)      # a miss gets the dummy face offsets[-1] - 1 = n
     return _WorldTables(np.asarray(offsets, dtype=np.int64), np.concatenate(normals), np.concatenate(anchor),
                         np.concatenate(base), _textures(world) if textures else {})
 
 
 def _to_u8(col: np.ndarray) -> np.ndarray:
     return np.rint(np.clip(np.asarray(col, dtype=np.float32) * 255.0, 0.0, 255.0)).astype(np.uint8)
-
-
-def _pixels(rgb: np.ndarray) -> np.ndarray:
-    """A uint8 RGB array viewed as one 3-byte element per pixel (for np.put / np.take)."""
-    return np.ascontiguousarray(rgb).reshape(-1).view(np.dtype((np.void, 3)))
 
 
 class Renderer:
@@ -156,8 +153,9 @@ class Renderer:
         n_sub = self.ss * self.ss
         self.rows_per_tile = max(1, int(tile_rays) // (camera.width * n_sub))
         self._cache: Optional[dict] = {} if camera.width * camera.height * n_sub <= cache_rays else None
-        self._tilted: dict = {}
+        self._buffers: dict = {}
         self._valid: Optional[np.ndarray] = None
+        self._blank: Optional[tuple] = None
         self._world_key = None
         self._tables: Optional[_WorldTables] = None
         off = (np.arange(self.ss) + 0.5) / self.ss - 0.5
@@ -165,9 +163,9 @@ class Renderer:
 
     # ------------------------------------------------------------------ rays
     def _tile_rays(self, r0: int, r1: int):
-        """Sensor-frame rays of rows r0..r1 (sub-pixel grid): (origins (3, n) or None,
-        directions (3, n), flat indices of the valid sub-rays, number of sub-rays, the largest
-        distance of an origin from the sensor origin)."""
+        """Sensor-frame rays of rows r0..r1 (sub-pixel grid): (origins (n, 3) float32, no rows
+        for a central camera, directions (n, 3) float32, flat indices of the valid sub-rays,
+        number of sub-rays, the largest distance of an origin from the sensor origin)."""
         if self._cache is not None and r0 in self._cache:
             return self._cache[r0]
         rows = np.arange(r0, r1, dtype=float)
@@ -177,10 +175,10 @@ class Renderer:
         v = np.broadcast_to(rows[None, :, None] + self._sub_v[:, None, None], shape)
         o, d, valid = self.camera.rays(u.ravel(), v.ravel())
         idx = np.flatnonzero(valid)
-        o = None if o is None else o[idx]
-        reach = 0.0 if o is None or not len(o) else float(np.linalg.norm(o, axis=1).max())
-        o = None if o is None else np.ascontiguousarray(o.T, dtype=np.float32)
-        entry = (o, np.ascontiguousarray(d[idx].T, dtype=np.float32), idx, valid.size, reach)
+        o = np.zeros((0, 3)) if o is None else o[idx]
+        reach = float(np.linalg.norm(o, axis=1).max()) if len(o) else 0.0
+        entry = (np.ascontiguousarray(o, dtype=np.float32), np.ascontiguousarray(d[idx], dtype=np.float32),
+                 idx, valid.size, reach)
         if self._cache is not None:
             self._cache[r0] = entry
         return entry
@@ -198,19 +196,13 @@ class Renderer:
         tab = self._prepare_world(world)
         t = np.asarray(sensor_tf[:3, 3], dtype=float)
         table, plane_dist = self._face_colors(tab, t) if self.shading.light_position_m is None else (None, None)
-        image = np.empty((H, W, 3), dtype=np.uint8)
-        depth = np.empty((H, W), dtype=np.float32)
-        valid_px = np.empty((H, W), dtype=bool)
-        mesh_px = np.empty((H, W), dtype=np.int32)
-        mask_col = np.asarray(self.shading.mask_color, dtype=np.float32)
-        if n_sub == 1:        # one ray per pixel: write straight into the images
-            image[:] = _to_u8(mask_col)
-            depth[:] = np.nan
-            valid_px[:] = False
-            mesh_px[:] = -1
+        mask8 = _to_u8(self.shading.mask_color)
+        if self._blank is None:        # what no ray reaches: copied, which is faster than filling
+            self._blank = (np.broadcast_to(mask8, (H, W, 3)).copy(), np.full((H, W), np.nan, dtype=np.float32),
+                           np.zeros((H, W), dtype=bool), np.full((H, W), -1, dtype=np.int32))
+        image, depth, valid_px, mesh_px = (b.copy() for b in self._blank)
+        targets = (image.reshape(-1, 3), depth.reshape(-1), mesh_px.reshape(-1))   # one ray per pixel
         table8 = None if table is None else _to_u8(table)
-        mask8 = _to_u8(mask_col)
-        image_px = _pixels(image)
         known_valid = self._valid is not None       # validity depends on the camera only
         for r0 in range(0, H, self.rows_per_tile):
             r1 = min(H, r0 + self.rows_per_tile)
@@ -218,47 +210,42 @@ class Renderer:
             _, _, idx, n, reach = tile
             rays = self._world_rays(r0, tile, sensor_tf)
             ans = world.scene.cast_rays(o3d.core.Tensor.from_numpy(rays), nthreads=cast_threads())
-            dist = ans["t_hit"].numpy()
-            mid = ans["geometry_ids"].numpy().view(np.int32)        # INVALID_ID -> -1
-            face = np.take(tab.offsets, mid) + ans["primitive_ids"].numpy().view(np.int32)
-            miss = (mid < 0) if mid.size and mid.min() < 0 else None
-            if miss is not None:
-                dist[miss] = np.nan
+            dist = ans["t_hit"].numpy()                                 # inf for a miss
+            mid = ans["geometry_ids"].numpy().view(np.int32)            # INVALID_ID -> -1
+            face = kernels.hit_faces(mid, ans["primitive_ids"].numpy().view(np.int32), tab.offsets)
             # faces whose plane passes among the ray origins are seen from both sides: per ray
             redo = None
             if table is not None and reach > 0.0:
                 redo = np.take(plane_dist <= reach, face)
                 redo = redo if redo.any() else None
-            if table8 is not None and not tab.textures and redo is None:
-                # the common case: look the shaded colour of each ray's face up, sky for misses
-                u8 = np.take(table8, face, axis=0)
-                if miss is not None:
-                    u8[miss] = _to_u8(self._sky(rays[miss, 3:]))
+            if table8 is not None and not tab.textures and redo is None and not self.shading.shadows:
+                palette, pick = table8, face    # the common case: each ray looks its face's colour up
+                miss = np.flatnonzero(mid < 0)
             else:
                 col = self._shade(tab, table, rays, mid >= 0, face, mid, dist, redo)
                 if not np.isfinite(col).all():
                     raise NumericalError(f"render produced non-finite colours in rows {r0}-{r1}")
-                u8 = _to_u8(col)
-            if self.shading.shadows:
-                sel, factor = self._shadowed(world, tab, rays, face, dist)
-                u8[sel] = np.rint(u8[sel] * factor[:, None]).astype(np.uint8)
+                palette, pick, miss = _to_u8(col), np.arange(len(col)), None
+                if self.shading.shadows:
+                    sel, factor = self._shadowed(world, tab, rays, face, dist)
+                    palette[sel] = np.rint(palette[sel] * factor[:, None]).astype(np.uint8)
             if n_sub == 1:
                 at = r0 * W + idx
-                np.put(image_px, at, _pixels(u8))
-                np.put(depth, at, dist)
-                np.put(mesh_px, at, mid)
+                kernels.scatter_rays(at, palette, pick, dist, mid, np.nan, *targets)
+                if miss is not None and miss.size:
+                    targets[0][at[miss]] = _to_u8(self._sky(rays[miss, 3:]))
                 if not known_valid:
                     np.put(valid_px, at, True)
                 continue
             shape = (n_sub, r1 - r0, W)
             full = np.empty((n, 3), dtype=np.uint8)
             full[:] = mask8
-            np.put(_pixels(full), idx, _pixels(u8))
-            image[r0:r1] = (full.reshape(shape + (3,)).sum(axis=0, dtype=np.uint16) + n_sub // 2) // n_sub
             d_sub = np.full(n, np.inf, dtype=np.float32)
-            np.put(d_sub, idx, np.where(np.isnan(dist), np.inf, dist))
             m_sub = np.full(n, -1, dtype=np.int32)
-            np.put(m_sub, idx, mid)
+            kernels.scatter_rays(idx, palette, pick, dist, mid, np.inf, full, d_sub, m_sub)
+            if miss is not None and miss.size:
+                full[idx[miss]] = _to_u8(self._sky(rays[miss, 3:]))
+            image[r0:r1] = (full.reshape(shape + (3,)).sum(axis=0, dtype=np.uint16) + n_sub // 2) // n_sub
             near = np.argmin(d_sub.reshape(shape), axis=0)[None]
             nearest = np.take_along_axis(d_sub.reshape(shape), near, axis=0)[0]
             depth[r0:r1] = np.where(np.isfinite(nearest), nearest, np.nan)
@@ -274,46 +261,23 @@ class Renderer:
         return RenderResult(image, depth, valid_px, mesh_px)
 
     def world_rays(self, sensor_tf: np.ndarray) -> list[np.ndarray]:
-        """The (n, 6) float32 world rays (origin, direction) that :meth:`render` casts, per tile
-        (for benchmarks and for casting them elsewhere)."""
+        """Copies of the (n, 6) float32 world rays (origin, direction) that :meth:`render`
+        casts, per tile (for benchmarks and for casting them elsewhere)."""
         H, step = self.camera.height, self.rows_per_tile
-        return [self._world_rays(r0, self._tile_rays(r0, min(H, r0 + step)), sensor_tf) for r0 in range(0, H, step)]
+        return [self._world_rays(r0, self._tile_rays(r0, min(H, r0 + step)), sensor_tf).copy()
+                for r0 in range(0, H, step)]
 
     def _world_rays(self, r0: int, tile, sensor_tf: np.ndarray) -> np.ndarray:
-        """(n, 6) float32 world rays of the tile starting at row r0.  The rotation is split as
-        R = Rz(psi) R': the rays turned by R' (the mount's tilt, fixed for a robot on the floor)
-        are kept per tile with their x, y parts as complex numbers, so a frame only multiplies
-        them by exp(i psi) and adds the position (a BLAS 3x3 product is slower here)."""
+        """(n, 6) float32 world rays of the tile starting at row r0, in a buffer kept per tile
+        while the rays are cached."""
         o, d = tile[0], tile[1]
-        R, t = np.asarray(sensor_tf[:3, :3], dtype=float), np.asarray(sensor_tf[:3, 3], dtype=float)
-        k = 0 if np.hypot(R[0, 0], R[1, 0]) > 1e-3 else 1      # a column not along z
-        psi = np.arctan2(R[1, k], R[0, k])
-        c, s_ = np.cos(psi), np.sin(psi)
-        tilt = np.array([[c, s_, 0.0], [-s_, c, 0.0], [0.0, 0.0, 1.0]]) @ R      # R' = Rz(-psi) R
-        entry = self._tilted.get(r0)
-        if entry is None or not np.array_equal(entry[0], tilt):
-            parts = []
-            for v in (d, o):
-                if v is None:
-                    parts += [None, None]
-                    continue
-                w = tilt @ v.astype(np.float64)
-                parts += [(w[0] + 1j * w[1]).astype(np.complex64), w[2].astype(np.float32)]
-            buf = np.empty((d.shape[1], 6), dtype=np.float32)
-            buf[:, 5] = parts[1]
-            entry = (tilt, buf, *parts)
+        rays = self._buffers.get(r0)
+        if rays is None:
+            rays = np.empty((len(d), 6), dtype=np.float32)
             if self._cache is not None:
-                self._tilted[r0] = entry
-        _, rays, d_xy, _, o_xy, o_z = entry
-        turn = np.complex64(c + 1j * s_)
-        np.multiply(d_xy, turn, out=rays[:, 3:5].view(np.complex64)[:, 0])
-        if o_xy is None:
-            rays[:, :3] = t
-        else:
-            xy = rays[:, 0:2].view(np.complex64)[:, 0]
-            np.multiply(o_xy, turn, out=xy)
-            xy += np.complex64(t[0] + 1j * t[1])
-            np.add(o_z, np.float32(t[2]), out=rays[:, 2])
+                self._buffers[r0] = rays
+        kernels.transform_rays(o, d, np.asarray(sensor_tf[:3, :3], dtype=np.float32),
+                               np.asarray(sensor_tf[:3, 3], dtype=np.float32), rays)
         return rays
 
     def _shadowed(self, world, tab, rays, face, dist) -> tuple[np.ndarray, np.ndarray]:

@@ -1,0 +1,57 @@
+"""The renderer's per-ray loops, compiled with Numba (one pass over a tile's rays each, where
+NumPy needs several: these loops are what keeps a render close to the cost of its ray cast).
+
+Serial on purpose: the ray cast between them already uses every core, and the loops are bound
+by memory, not arithmetic.  ``cache=True`` keeps the compiled code next to this file.
+"""
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+
+@numba.njit(cache=True)
+def transform_rays(origins: np.ndarray, dirs: np.ndarray, R: np.ndarray, t: np.ndarray, out: np.ndarray) -> None:
+    """Sensor-frame rays to world rays into ``out`` (n, 6) float32: origin R o + t (t alone when
+    ``origins`` has no rows, a central camera), direction R d.  origins (0 or n, 3), dirs (n, 3)."""
+    central = origins.shape[0] == 0
+    for i in range(dirs.shape[0]):
+        for k in range(3):
+            out[i, 3 + k] = R[k, 0] * dirs[i, 0] + R[k, 1] * dirs[i, 1] + R[k, 2] * dirs[i, 2]
+            if central:
+                out[i, k] = t[k]
+            else:
+                out[i, k] = R[k, 0] * origins[i, 0] + R[k, 1] * origins[i, 1] + R[k, 2] * origins[i, 2] + t[k]
+
+
+@numba.njit(cache=True)
+def hit_faces(geometry_ids: np.ndarray, primitive_ids: np.ndarray, offsets: np.ndarray) -> np.ndarray:
+    """Global face index of each ray's hit (entity offset + primitive); misses (geometry id -1)
+    get the dummy face ``offsets[-1] - 1``."""
+    out = np.empty(geometry_ids.shape[0], dtype=np.int64)
+    dummy = offsets[-1] - 1
+    for i in range(geometry_ids.shape[0]):
+        g = geometry_ids[i]
+        out[i] = dummy if g < 0 else offsets[g] + primitive_ids[i]
+    return out
+
+
+@numba.njit(cache=True)
+def scatter_rays(at: np.ndarray, palette: np.ndarray, pick: np.ndarray, t_hit: np.ndarray,
+                 geometry_ids: np.ndarray, miss_depth: float, image: np.ndarray, depth: np.ndarray,
+                 mesh: np.ndarray) -> None:
+    """Write ray i into flat slot ``at[i]``: colour ``palette[pick[i]]`` (uint8 RGB), depth
+    ``t_hit[i]`` (``miss_depth`` for a miss) and entity id (-1 for a miss)."""
+    for i in range(at.shape[0]):
+        j = at[i]
+        c = pick[i]
+        image[j, 0] = palette[c, 0]
+        image[j, 1] = palette[c, 1]
+        image[j, 2] = palette[c, 2]
+        g = geometry_ids[i]
+        if g < 0:
+            depth[j] = miss_depth
+            mesh[j] = -1
+        else:
+            depth[j] = t_hit[i]
+            mesh[j] = g
