@@ -55,3 +55,25 @@ def scatter_rays(at: np.ndarray, palette: np.ndarray, pick: np.ndarray, t_hit: n
         else:
             depth[j] = t_hit[i]
             mesh[j] = g
+
+
+@numba.njit(cache=True)
+def resolve_subsamples(colors: np.ndarray, depth_sub: np.ndarray, mesh_sub: np.ndarray, n_sub: int,
+                       image: np.ndarray, depth: np.ndarray, mesh: np.ndarray) -> None:
+    """Pixels from their s x s sub-rays, stored as n_sub planes of m pixels (sub-ray k of pixel p
+    at k m + p): the rounded mean colour, and the nearest sub-ray's depth (NaN if none hits)
+    and entity id."""
+    m = image.shape[0]
+    for p in range(m):
+        best = 0
+        for c in range(3):
+            acc = 0
+            for k in range(n_sub):
+                acc += colors[k * m + p, c]
+            image[p, c] = (acc + n_sub // 2) // n_sub
+        for k in range(1, n_sub):
+            if depth_sub[k * m + p] < depth_sub[best * m + p]:
+                best = k
+        d = depth_sub[best * m + p]
+        depth[p] = d if d < np.inf else np.nan
+        mesh[p] = mesh_sub[best * m + p]

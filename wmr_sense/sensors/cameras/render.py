@@ -156,6 +156,7 @@ class Renderer:
         self._buffers: dict = {}
         self._valid: Optional[np.ndarray] = None
         self._blank: Optional[tuple] = None
+        self._blank_sub: dict = {}
         self._world_key = None
         self._tables: Optional[_WorldTables] = None
         off = (np.arange(self.ss) + 0.5) / self.ss - 0.5
@@ -201,7 +202,7 @@ class Renderer:
             self._blank = (np.broadcast_to(mask8, (H, W, 3)).copy(), np.full((H, W), np.nan, dtype=np.float32),
                            np.zeros((H, W), dtype=bool), np.full((H, W), -1, dtype=np.int32))
         image, depth, valid_px, mesh_px = (b.copy() for b in self._blank)
-        targets = (image.reshape(-1, 3), depth.reshape(-1), mesh_px.reshape(-1))   # one ray per pixel
+        targets = (image.reshape(-1, 3), depth.reshape(-1), mesh_px.reshape(-1))
         table8 = None if table is None else _to_u8(table)
         known_valid = self._valid is not None       # validity depends on the camera only
         for r0 in range(0, H, self.rows_per_tile):
@@ -237,23 +238,19 @@ class Renderer:
                 if not known_valid:
                     np.put(valid_px, at, True)
                 continue
-            shape = (n_sub, r1 - r0, W)
-            full = np.empty((n, 3), dtype=np.uint8)
-            full[:] = mask8
-            d_sub = np.full(n, np.inf, dtype=np.float32)
-            m_sub = np.full(n, -1, dtype=np.int32)
+            if n not in self._blank_sub:
+                self._blank_sub[n] = (np.broadcast_to(mask8, (n, 3)).copy(), np.full(n, np.inf, dtype=np.float32),
+                                      np.full(n, -1, dtype=np.int32))
+            full, d_sub, m_sub = (b.copy() for b in self._blank_sub[n])
             kernels.scatter_rays(idx, palette, pick, dist, mid, np.inf, full, d_sub, m_sub)
             if miss is not None and miss.size:
                 full[idx[miss]] = _to_u8(self._sky(rays[miss, 3:]))
-            image[r0:r1] = (full.reshape(shape + (3,)).sum(axis=0, dtype=np.uint16) + n_sub // 2) // n_sub
-            near = np.argmin(d_sub.reshape(shape), axis=0)[None]
-            nearest = np.take_along_axis(d_sub.reshape(shape), near, axis=0)[0]
-            depth[r0:r1] = np.where(np.isfinite(nearest), nearest, np.nan)
-            mesh_px[r0:r1] = np.take_along_axis(m_sub.reshape(shape), near, axis=0)[0]
+            rows = slice(r0 * W, r1 * W)
+            kernels.resolve_subsamples(full, d_sub, m_sub, n_sub, targets[0][rows], targets[1][rows], targets[2][rows])
             if not known_valid:
                 ok = np.zeros(n, dtype=bool)
                 ok[idx] = True
-                valid_px[r0:r1] = ok.reshape(shape).sum(axis=0) * 2 >= n_sub
+                valid_px[r0:r1] = ok.reshape(n_sub, r1 - r0, W).sum(axis=0) * 2 >= n_sub
         if known_valid:
             valid_px[:] = self._valid
         elif self._cache is not None:
