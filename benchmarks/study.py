@@ -4,9 +4,10 @@ a Dask LocalCluster of 2 workers, all in the same run (targets: 2 workers >= 1.7
 Dask within 10 % of the 2-worker pool).  Also a profile of a worker's first trial (imports,
 world loading) against its later ones, the start-up that the per-worker caches remove.
 
-Each configuration runs the whole study (validation, store, runner) into a fresh folder, in
-round robin ``--repeats`` times (the best run is shown: the machine may be shared); the steady
-rate counts only the trials after each worker's first one, the end-to-end rate includes start-up.
+Each configuration runs the whole study (validation, store, runner) into a fresh folder, in a
+fresh process (so each pays its own worker start-up, as ``wmr-sense study`` does), in round robin
+``--repeats`` times (the best run is shown: the machine may be shared); the steady rate counts
+only the trials after each worker's first one, the end-to-end rate includes start-up.
 
     python benchmarks/study.py [--trials 16] [--duration 2.0] [--repeats 2] [--skip-dask]
 """
@@ -24,7 +25,7 @@ from pathlib import Path
 import yaml
 
 from wmr_sense.config import PROJECT_ROOT
-from wmr_sense.studies import DaskRunner, LocalPool, Store, run_study
+from wmr_sense.studies import Store
 
 COLD_PROFILE = """
 import time
@@ -58,13 +59,25 @@ def study_file(folder: Path, trials: int, duration: float) -> Path:
     return path
 
 
-def measure(name: str, runner, path: Path, folder: Path) -> dict:
+RUN_ONE = """
+import sys, time
+from wmr_sense.studies import DaskRunner, LocalPool, run_study
+runner = {runner}
+t0 = time.perf_counter()
+run_study({path!r}, {out!r}, runner, report=False, progress=False)
+print(time.perf_counter() - t0)
+"""
+RUNNERS = {"pool-1": "LocalPool(1)", "pool-2": "LocalPool(2)", "dask-2": "DaskRunner(workers=2)"}
+
+
+def measure(name: str, path: Path, folder: Path) -> dict:
+    """Run the study on one runner in a fresh process, as ``wmr-sense study`` would: it pays its
+    own start-up (fork server or LocalCluster, imports, worlds)."""
     out = folder / name
     out.parent.mkdir(parents=True, exist_ok=True)
     load0 = os.getloadavg()[0]
-    t0 = time.perf_counter()
-    run_study(path, out, runner, report=False, progress=False)
-    wall = time.perf_counter() - t0
+    code = RUN_ONE.format(runner=RUNNERS[name], path=str(path), out=str(out))
+    wall = float(subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout)
     with Store.read(out / "study.sqlite") as store:
         rows = store.trials()
     by_worker = defaultdict(list)
@@ -108,16 +121,14 @@ def main() -> None:
     with tempfile.TemporaryDirectory(prefix="wmr-study-bench-") as tmp:
         folder = Path(tmp)
         path = study_file(folder, args.trials, args.duration)
-        configs = [("pool-1", lambda: LocalPool(1)), ("pool-2", lambda: LocalPool(2))]
-        if not args.skip_dask:
-            configs.append(("dask-2", lambda: DaskRunner(workers=2)))
+        configs = ["pool-1", "pool-2"] + ([] if args.skip_dask else ["dask-2"])
         best: dict = {}
         for rep in range(args.repeats):          # round robin, so load changes hit every runner alike
-            for name, make in configs:
-                r = measure(name, make(), path, folder / f"r{rep}")
+            for name in configs:
+                r = measure(name, path, folder / f"r{rep}")
                 if name not in best or r["end_to_end_per_min"] > best[name]["end_to_end_per_min"]:
                     best[name] = r
-        results = [best[name] for name, _ in configs]
+        results = [best[name] for name in configs]
     print(f"\n{args.trials} trials of {args.duration:g} s simulated each (default scenario + encoder dead reckoning)")
     print(f"{os.cpu_count()} cores; 'load' is the 1-min load average during the run (other users' processes "
           f"included): with load above the core count the workers share the cores and rates drop")

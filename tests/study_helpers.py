@@ -5,6 +5,7 @@ from pathlib import Path
 
 import yaml
 
+from wmr_sense.studies import Runner
 from wmr_sense.studies.trial import TIMING_FIELDS, run_trial
 
 HERE = Path(__file__).resolve().parent
@@ -27,7 +28,7 @@ def write_study(folder: Path, name: str = "study", **fields) -> Path:
     return path
 
 
-class InProcessRunner:
+class InProcessRunner(Runner):
     """Runs trials one after the other in this process (test helper; counts the calls)."""
 
     def __init__(self):

@@ -11,16 +11,34 @@ import pytest
 from study_helpers import NOISY, PLUGINS, InProcessRunner, comparable, write_study
 from wmr_sense.cli import main as cli_main
 from wmr_sense.errors import ConfigError
-from wmr_sense.studies import Store, StoreError, load_study, run_study, study_points, study_trials
+from wmr_sense.studies import Runner, Store, StoreError, load_study, run_study, study_points, study_trials
 from wmr_sense.studies.plan import sample_unit
 from wmr_sense.studies.report import write_report
 from wmr_sense.studies.stats import summarize
 from wmr_sense.studies.validate import validate_study
 
 
-class NoRunner:
+class NoRunner(Runner):
     def results(self, tasks):
         raise AssertionError("a trial ran although the study is invalid")
+
+
+class RecordingRunner(InProcessRunner):
+    """Records when the study starts and stops it."""
+
+    def __init__(self):
+        super().__init__()
+        self.events = []
+
+    def start(self):
+        self.events.append("start")
+
+    def stop(self):
+        self.events.append("stop")
+
+    def results(self, tasks):
+        self.events.append("results")
+        yield from super().results(tasks)
 
 
 # ---------------------------------------------------------------------------- validation
@@ -51,6 +69,18 @@ def test_invalid_studies_are_caught_before_any_trial(tmp_path, fields, field, wo
     assert err.field == field, err.line()
     assert words in err.line()
     assert not (tmp_path / "out" / "study.sqlite").exists()
+
+
+def test_the_runner_starts_before_validation_and_is_stopped_whatever_happens(tmp_path):
+    bad = write_study(tmp_path, grid={"controler.K_x": [1.0]})
+    runner = RecordingRunner()
+    with pytest.raises(ConfigError):
+        run_study(bad, tmp_path / "bad", runner)
+    assert runner.events == ["start", "stop"]
+    good = write_study(tmp_path, name="good", overrides=dict(NOISY, duration_s=0.2), trials_per_point=1)
+    runner = RecordingRunner()
+    run_study(good, tmp_path / "good", runner, report=False)
+    assert runner.events == ["start", "results", "stop"] and runner.ran
 
 
 def test_a_combination_that_fails_only_together_is_named(tmp_path):

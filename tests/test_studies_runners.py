@@ -103,3 +103,18 @@ def test_kill_9_mid_study_then_resume_equals_the_uninterrupted_run(reference, tm
     rows = stored(out)
     assert comparable(rows) == expected                         # nothing lost, nothing changed
     assert len(rows) == 4 and all(r["attempts"] == 1 for r in rows)   # nothing doubled
+
+
+def test_pool_workers_cast_on_one_thread_even_from_a_fork_server_started_without_it(monkeypatch):
+    """The fork server keeps the environment it started with; a multi-worker pool sets the
+    cast threads in each worker (unless the user chose them)."""
+    from concurrent.futures import ProcessPoolExecutor
+
+    from wmr_sense.studies.runners import CAST_THREADS_ENV, _pool_worker_init, pool_context
+
+    monkeypatch.delenv(CAST_THREADS_ENV, raising=False)
+    LocalPool(1).start()                # the server now runs without the variable
+    for workers, want in ((2, "1"), (1, None)):
+        with ProcessPoolExecutor(workers, mp_context=pool_context(), initializer=_pool_worker_init,
+                                 initargs=(workers,)) as ex:
+            assert ex.submit(os.getenv, CAST_THREADS_ENV).result() == want

@@ -42,10 +42,18 @@ def run_study(study_file: str | Path, out_dir: str | Path, runner, retry_failed:
               report: bool = True) -> StudyOutcome:
     """Run (or resume) the study in ``study_file`` into ``out_dir``, then (``report``) write
     its results and report; ``progress`` None shows a bar only when stderr is a terminal."""
-    from tqdm import tqdm
-
     if scale < 1:
         raise ConfigError("<command line>", "--scale", "must be a whole number >= 1")
+    runner.start()          # workers start up while the study is checked
+    try:
+        return _run_started(study_file, out_dir, runner, retry_failed, new, scale, progress, report)
+    finally:
+        runner.stop()
+
+
+def _run_started(study_file, out_dir, runner, retry_failed, new, scale, progress, report) -> StudyOutcome:
+    from tqdm import tqdm
+
     study = load_study(study_file)
     validate_study(study)
     trials = study_trials(study, scale)

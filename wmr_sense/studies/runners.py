@@ -1,13 +1,16 @@
 """Runners: where trials execute.  A local process pool (concurrent.futures) or a Dask
 ``distributed`` cluster (an existing scheduler or a LocalCluster).  Both only map the pure
 :func:`run_trial` over tasks and yield results as they finish; the study process alone writes
-the store.  Each worker process keeps its own caches (worlds via ``load_world_cached``)."""
+the store.  Each worker process keeps its own caches (worlds via ``load_world_cached``).
+
+Worker start-up (importing the simulator, seconds) begins in :meth:`Runner.start`, which the
+study calls before it validates the study file, so the two overlap."""
 from __future__ import annotations
 
 import logging
 import multiprocessing as mp
 import os
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import Future, ProcessPoolExecutor, ThreadPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
 from typing import Iterable, Iterator
 
@@ -21,28 +24,68 @@ PRELOAD = ["wmr_sense.studies.warm"]
 DASK_WORKER_CONFIG = {"distributed.worker.profile.enabled": False}
 
 
-def single_threaded_casts(workers: int) -> None:
-    """With several worker processes, each casts on one thread (inherited by the workers we
-    start): N processes x all-core casts would oversubscribe the cores."""
-    if workers > 1:
-        os.environ.setdefault("WMR_SENSE_CAST_THREADS", "1")
+CAST_THREADS_ENV = "WMR_SENSE_CAST_THREADS"
+
+
+def cast_threads_env(workers: int) -> dict:
+    """With several worker processes, each casts on one thread (unless the user set
+    ``WMR_SENSE_CAST_THREADS``): N processes x all-core casts would oversubscribe the cores."""
+    return {CAST_THREADS_ENV: os.environ.get(CAST_THREADS_ENV, "1")} if workers > 1 else {}
+
+
+def _pool_worker_init(workers: int) -> None:
+    """Pool workers fork from the fork server, whose environment is the one it started with:
+    the cast threads are set in each worker instead."""
+    os.environ.update(cast_threads_env(workers))
 
 
 def default_workers() -> int:
     return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1)
 
 
+def has_fork_server() -> bool:
+    return "forkserver" in mp.get_all_start_methods()
+
+
 def pool_context():
     """'forkserver' (workers fork from a clean server that preloaded the simulator) where the
     platform has it, else 'spawn'.  Never plain 'fork' of a process that may hold threads."""
-    if "forkserver" in mp.get_all_start_methods():
+    if has_fork_server():
         ctx = mp.get_context("forkserver")
         ctx.set_forkserver_preload(PRELOAD)
         return ctx
     return mp.get_context("spawn")
 
 
-class LocalPool:
+def start_fork_server(extra: tuple[str, ...] = ()) -> None:
+    """Start the fork server now (where the platform has one): it imports the simulator (and
+    ``extra`` modules) while the study is validated, and every worker forks from it ready."""
+    if has_fork_server():
+        from multiprocessing import forkserver
+
+        mp.get_context("forkserver").set_forkserver_preload(PRELOAD + list(extra))
+        forkserver.ensure_running()
+
+
+class Runner:
+    """What :func:`run_study` needs of a runner.  ``start`` may begin the slow set-up in the
+    background; ``results`` yields each trial's result as it finishes; ``stop`` ends what
+    ``start`` began if ``results`` never ran (an invalid study, nothing left to run)."""
+
+    def describe(self) -> str:
+        raise NotImplementedError
+
+    def start(self) -> None:
+        pass
+
+    def stop(self) -> None:
+        pass
+
+    def results(self, tasks: Iterable[TrialTask]) -> Iterator[dict]:
+        raise NotImplementedError
+
+
+class LocalPool(Runner):
     """``--workers N`` processes on this machine."""
 
     def __init__(self, workers: int | None = None):
@@ -53,12 +96,15 @@ class LocalPool:
     def describe(self) -> str:
         return f"local pool, {self.workers} worker{'s' if self.workers > 1 else ''}"
 
+    def start(self) -> None:
+        start_fork_server()
+
     def results(self, tasks: Iterable[TrialTask]) -> Iterator[dict]:
         tasks = list(tasks)
         if not tasks:
             return
-        single_threaded_casts(min(self.workers, len(tasks)))
-        with ProcessPoolExecutor(min(self.workers, len(tasks)), mp_context=pool_context()) as ex:
+        n = min(self.workers, len(tasks))
+        with ProcessPoolExecutor(n, mp_context=pool_context(), initializer=_pool_worker_init, initargs=(n,)) as ex:
             futures = [ex.submit(run_trial, t) for t in tasks]
             try:
                 for fut in as_completed(futures):
@@ -72,7 +118,7 @@ class LocalPool:
                     fut.cancel()
 
 
-class DaskRunner:
+class DaskRunner(Runner):
     """Dask distributed: ``scheduler`` = ``tcp://HOST:PORT`` of a running cluster, or None to
     start a LocalCluster of ``workers`` single-threaded worker processes.  Workers need the
     package installed and the study's files at the same paths (a shared checkout)."""
@@ -81,6 +127,7 @@ class DaskRunner:
         self.scheduler = scheduler
         self.workers = workers or default_workers()
         self.prefix = prefix
+        self._connecting: Future | None = None
 
     def describe(self) -> str:
         if self.scheduler:
@@ -99,11 +146,36 @@ class DaskRunner:
                 raise WmrSenseError(f"cannot reach the Dask scheduler at {self.scheduler}: {exc}") from None
         import dask
 
-        single_threaded_casts(self.workers)
-        with dask.config.set(DASK_WORKER_CONFIG):      # handed to the worker processes by their nannies
+        # LocalCluster workers fork from the fork server too (Dask's own option), with the
+        # simulator imported: seconds less start-up than spawning fresh interpreters.
+        method = "forkserver" if has_fork_server() else "spawn"
+        with dask.config.set({**DASK_WORKER_CONFIG, "distributed.worker.multiprocessing-method": method}):
             cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True,
-                                   dashboard_address=None, silence_logs=logging.ERROR, preload=PRELOAD)
+                                   dashboard_address=None, silence_logs=logging.ERROR, preload=PRELOAD,
+                                   env=cast_threads_env(self.workers))
         return Client(cluster), cluster
+
+    def start(self) -> None:
+        """Connect (or start the LocalCluster, whose workers import the simulator) in a
+        background thread while the study is validated."""
+        if self._connecting is None:
+            if not self.scheduler:
+                start_fork_server(("distributed",))
+            ex = ThreadPoolExecutor(1, thread_name_prefix="wmr-dask-start")
+            self._connecting = ex.submit(self._client)
+            ex.shutdown(wait=False)          # the thread ends when the connection is made
+
+    def stop(self) -> None:
+        if self._connecting is None:
+            return
+        connecting, self._connecting = self._connecting, None
+        try:
+            client, cluster = connecting.result()
+        except WmrSenseError:
+            return
+        client.close()
+        if cluster is not None:
+            cluster.close()
 
     def results(self, tasks: Iterable[TrialTask]) -> Iterator[dict]:
         from distributed import as_completed as dask_completed
@@ -111,7 +183,8 @@ class DaskRunner:
         tasks = list(tasks)
         if not tasks:
             return
-        client, cluster = self._client()
+        self.start()
+        client, _ = self._connecting.result()
         try:
             futures = client.map(run_trial, tasks, key=[f"{self.prefix}-{t.key}" for t in tasks], pure=False)
             key_of = {f.key: t.key for f, t in zip(futures, tasks)}
@@ -125,6 +198,4 @@ class DaskRunner:
                     yield fut.result()
                 fut.release()
         finally:
-            client.close()
-            if cluster is not None:
-                cluster.close()
+            self.stop()
