@@ -118,3 +118,22 @@ def test_pool_workers_cast_on_one_thread_even_from_a_fork_server_started_without
         with ProcessPoolExecutor(workers, mp_context=pool_context(), initializer=_pool_worker_init,
                                  initargs=(workers,)) as ex:
             assert ex.submit(os.getenv, CAST_THREADS_ENV).result() == want
+
+
+def _worker_state():
+    import sys as _sys
+
+    return os.getenv("WMR_SENSE_CAST_THREADS"), "wmr_sense.studies.warm" in _sys.modules
+
+
+@pytest.mark.slow
+def test_dask_local_workers_start_with_the_simulator_loaded_and_single_threaded_casts(monkeypatch):
+    monkeypatch.delenv("WMR_SENSE_CAST_THREADS", raising=False)
+    runner = DaskRunner(workers=2)
+    runner.start()
+    try:
+        client, _ = runner._connecting.result()
+        assert sorted(client.run(_worker_state).values()) == [("1", True), ("1", True)]
+    finally:
+        runner.stop()
+    assert runner._connecting is None
