@@ -157,6 +157,7 @@ class Renderer:
         self._valid: Optional[np.ndarray] = None
         self._blank: Optional[tuple] = None
         self._blank_sub: dict = {}
+        self._sides: Optional[tuple] = None
         self._world_key = None
         self._tables: Optional[_WorldTables] = None
         off = (np.arange(self.ss) + 0.5) / self.ss - 0.5
@@ -196,14 +197,14 @@ class Renderer:
         W, H, n_sub = self.camera.width, self.camera.height, self.ss * self.ss
         tab = self._prepare_world(world)
         t = np.asarray(sensor_tf[:3, 3], dtype=float)
-        table, plane_dist = self._face_colors(tab, t) if self.shading.light_position_m is None else (None, None)
+        directional = self.shading.light_position_m is None
+        table, table8, plane_dist = self._face_colors(tab, t) if directional else (None, None, None)
         mask8 = _to_u8(self.shading.mask_color)
         if self._blank is None:        # what no ray reaches: copied, which is faster than filling
             self._blank = (np.broadcast_to(mask8, (H, W, 3)).copy(), np.full((H, W), np.nan, dtype=np.float32),
                            np.zeros((H, W), dtype=bool), np.full((H, W), -1, dtype=np.int32))
         image, depth, valid_px, mesh_px = (b.copy() for b in self._blank)
         targets = (image.reshape(-1, 3), depth.reshape(-1), mesh_px.reshape(-1))
-        table8 = None if table is None else _to_u8(table)
         known_valid = self._valid is not None       # validity depends on the camera only
         for r0 in range(0, H, self.rows_per_tile):
             r1 = min(H, r0 + self.rows_per_tile)
@@ -326,14 +327,22 @@ class Renderer:
             lam = normals @ (L / np.linalg.norm(L))
         return sh.ambient + sh.light_intensity * np.clip(lam, 0.0, None)
 
-    def _face_colors(self, tab: _WorldTables, viewpoint: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Per-face shaded colour seen from ``viewpoint`` (the face turned toward it), with a
-        trailing dummy row for misses, and each face plane's distance from the viewpoint."""
-        signed = np.einsum("ij,ij->i", tab.normals, viewpoint - tab.anchor)
-        lam = self._light(tab.normals * np.sign(signed)[:, None], None)
-        table = np.zeros((len(lam) + 1, 3), dtype=np.float32)
-        table[:-1] = tab.base * lam[:, None]
-        return table, np.append(np.abs(signed), np.inf)
+    def _face_colors(self, tab: _WorldTables, viewpoint: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Per-face shaded colour seen from ``viewpoint`` (the side turned toward it), float and
+        uint8, with a trailing dummy row for misses, and each face plane's distance from the
+        viewpoint.  Both sides' colours are computed once per world (the light is directional)."""
+        if self._sides is None or self._sides[0] is not tab:
+            lam_front, lam_back = self._light(tab.normals, None), self._light(-tab.normals, None)
+            front, back = tab.base * lam_front[:, None], tab.base * lam_back[:, None]
+            self._sides = (tab, front, back, _to_u8(front), _to_u8(back), np.einsum("ij,ij->i", tab.normals, tab.anchor))
+        _, front, back, front8, back8, n_dot_anchor = self._sides
+        signed = tab.normals @ viewpoint - n_dot_anchor
+        facing = (signed >= 0.0)[:, None]
+        table = np.zeros((len(signed) + 1, 3), dtype=np.float32)
+        table[:-1] = np.where(facing, front, back)
+        table8 = np.zeros((len(signed) + 1, 3), dtype=np.uint8)
+        table8[:-1] = np.where(facing, front8, back8)
+        return table, table8, np.append(np.abs(signed), np.inf)
 
     def _shade(self, tab, table, rays, hit, face, gid, dist, redo=None) -> np.ndarray:
         """Colours of one tile's rays: the per-face table where it applies, per-ray Lambert
