@@ -43,6 +43,15 @@ class Controller:
     def command(self, belief, reference, t: float) -> np.ndarray:
         raise NotImplementedError
 
+    def tracked_point(self, state) -> np.ndarray:
+        """The point the law steers onto the reference: Q, unless a point-C law overrides it.
+        ``state`` is one state or states as columns (dim, N); returns (2,) or (2, N)."""
+        return np.asarray(state[:2], dtype=float)
+
+    @property
+    def tracked_point_label(self) -> str:
+        return "Q"
+
     def reset(self) -> None:
         """Start of a run: clear internal states (integrators, adaptive estimates)."""
 

@@ -119,6 +119,13 @@ class CarPointLinearization(Controller):
         if spec.L_m == 0.0:
             raise ConfigError(file, "controller.L_m", "L must be non-zero (det H = L / cos psi)")
 
+    def tracked_point(self, state):
+        return steering_point(state, self.robot.wheelbase, self.spec.L_m)
+
+    @property
+    def tracked_point_label(self) -> str:
+        return f"C, {self.spec.L_m:g} m beyond the front wheel"
+
     def command(self, belief, reference, t):
         s, D, st = self.spec, self.robot.wheelbase, np.asarray(belief.state, dtype=float)
         ref = reference.sample(t)

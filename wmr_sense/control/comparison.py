@@ -1,9 +1,10 @@
 """Truth-fed against estimate-fed: one scenario (world, robot, sensors, estimator, reference, seed)
 run with one or several controllers, each fed by the truth and by the estimate.
 
-Metrics per run (truth pose against the reference): final and RMS position error, the time after
-which the error stays below ``converge_m``, the control effort RMS |u| (in the robot's input
-units), and the estimate's own position RMSE.  ``degradation`` = RMS error estimate-fed / RMS
+Metrics per run (the true position of the point each law tracks - Q, or point C for the point-C
+laws - against the reference): final and RMS position error, the time after which the error stays
+below ``converge_m``, the control effort RMS |u| (in the robot's input units), and the estimate's
+own position RMSE.  ``degradation`` = RMS error estimate-fed / RMS
 error truth-fed: "which controller degrades least when it only has the estimate?"
 """
 from __future__ import annotations
@@ -17,10 +18,21 @@ import numpy as np
 from ..errors import ConfigError
 
 
-def run_metrics_for(signals: dict, converge_m: float) -> dict:
-    """Tracking metrics of one run from its logged signals."""
+def tracking_error(signals: dict, point=None, state_names=("x", "y", "phi")) -> np.ndarray:
+    """|p - reference| per logged sample, p the true tracked point: ``point`` maps the true states
+    as columns (dim, N) to points (2, N) (a controller's ``tracked_point``); None: Q."""
+    if point is None:
+        p = np.vstack([signals["true_x"], signals["true_y"]])
+    else:
+        p = point(np.vstack([signals[f"true_{n}"] for n in state_names]))
+    return np.hypot(p[0] - signals["ref_x"], p[1] - signals["ref_y"])
+
+
+def run_metrics_for(signals: dict, converge_m: float, err: np.ndarray | None = None) -> dict:
+    """Tracking metrics of one run from its logged signals; ``err`` is the tracked point's
+    :func:`tracking_error` (default: Q's)."""
     t = signals["time_s"]
-    err = np.hypot(signals["true_x"] - signals["ref_x"], signals["true_y"] - signals["ref_y"])
+    err = tracking_error(signals) if err is None else err
     u = np.column_stack([signals[k] for k in sorted(signals) if k.startswith("u_")])
     above = np.nonzero(err > converge_m)[0]
     if len(above) == 0:
@@ -52,12 +64,14 @@ def compare_controllers(scenario_path: str | Path, controllers: dict[str, dict],
                 sc = load_scenario(scenario_path, ov)
             result = run_loop(sc)
             signals = result.log.signals()
-            m = run_metrics_for(signals, converge_m)
+            err = tracking_error(signals, sc.controller.tracked_point, sc.robot.state_names)
+            m = run_metrics_for(signals, converge_m, err)
+            row["point"] = sc.controller.tracked_point_label
+            row[f"{feedback}_signals"] = dict(signals, tracking_error=err)
             m["completed"] = bool(result.completed)
             m["estimation_rmse_m"] = float(np.sqrt(np.mean((signals["est_x"] - signals["true_x"]) ** 2
                                                            + (signals["est_y"] - signals["true_y"]) ** 2)))
             row.update({f"{feedback}_{k}": v for k, v in m.items()})
-            row[f"{feedback}_signals"] = signals
         row["degradation"] = row["estimate_rms_error_m"] / max(row["truth_rms_error_m"], 1e-12)
         rows.append(row)
     return rows
@@ -72,11 +86,11 @@ TABLE = [("RMS error truth-fed (m)", "truth_rms_error_m"), ("RMS error estimate-
 
 def markdown_table(rows: list[dict]) -> str:
     """The comparison as a Markdown table, one row per controller."""
-    head = "| controller | " + " | ".join(t for t, _ in TABLE) + " |"
-    sep = "|---|" + "---:|" * len(TABLE)
+    head = "| controller | tracked point | " + " | ".join(t for t, _ in TABLE) + " |"
+    sep = "|---|---|" + "---:|" * len(TABLE)
     lines = [head, sep]
     for r in rows:
-        lines.append(f"| {r['controller']} | " + " | ".join(f"{r[k]:.4g}" for _, k in TABLE) + " |")
+        lines.append(f"| {r['controller']} | {r['point']} | " + " | ".join(f"{r[k]:.4g}" for _, k in TABLE) + " |")
     return "\n".join(lines) + "\n"
 
 
@@ -90,12 +104,12 @@ def _plot_errors_over_time(rows: list[dict], path: Path) -> Path:
     for r in rows:
         for feedback, style in (("truth", "--"), ("estimate", "-")):
             sig = r[f"{feedback}_signals"]
-            err = np.hypot(sig["true_x"] - sig["ref_x"], sig["true_y"] - sig["ref_y"])
-            ax1.plot(sig["time_s"], err, style, lw=1.2, label=f"{r['controller']}, {feedback}-fed")
+            ax1.plot(sig["time_s"], sig["tracking_error"], style, lw=1.2,
+                     label=f"{r['controller']} ({r['point']}), {feedback}-fed")
         sig = r["estimate_signals"]
         ax2.plot(sig["time_s"], np.hypot(sig["est_x"] - sig["true_x"], sig["est_y"] - sig["true_y"]),
                  lw=1.0, label=f"{r['controller']} (estimate-fed run)")
-    ax1.set_ylabel("tracking error (m)")
+    ax1.set_ylabel("tracked point error (m)")
     ax2.set_ylabel("estimation error (m)")
     ax2.set_xlabel("t (s)")
     for ax in (ax1, ax2):

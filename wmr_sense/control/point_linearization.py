@@ -76,6 +76,13 @@ class PointLinearization(Controller):
         dMinv = np.array([[-np.sin(ph), np.cos(ph)], [-np.cos(ph) / c, -np.sin(ph) / c]]) * vel[1]
         return Minv @ u, dMinv @ u + Minv @ du, vel
 
+    def tracked_point(self, state):
+        return point_ahead(state, self.spec.c_m)
+
+    @property
+    def tracked_point_label(self) -> str:
+        return f"C, {self.spec.c_m:g} m ahead"
+
     def command(self, belief, reference, t):
         cmd, rate, vel = self.kinematic(belief, reference, t)
         if self.model is None:

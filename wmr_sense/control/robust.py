@@ -12,6 +12,7 @@ from ..errors import ConfigError
 from ..geometry import rot2
 from .base import Controller, ControllerSpec, register_controller
 from .common import TorqueModel, measured_velocity
+from .point_linearization import point_ahead
 
 
 class RobustSpec(ControllerSpec):
@@ -51,11 +52,18 @@ class LyapunovRobust(Controller):
         Ac = self.A - self.B @ self.K
         self.P = solve_continuous_lyapunov(Ac.T, -np.eye(4))
 
+    def tracked_point(self, state):
+        return point_ahead(state, self.spec.c_m)
+
+    @property
+    def tracked_point_label(self) -> str:
+        return f"C, {self.spec.c_m:g} m ahead"
+
     def error(self, belief, reference, t):
         c, pose = self.spec.c_m, belief.pose
         v, w = measured_velocity(belief)
         R = rot2(pose[2])
-        z1 = pose[:2] + c * R[:, 0]
+        z1 = point_ahead(pose, c)
         z2 = R @ np.array([v, c * w])
         ref = reference.sample(t)
         return np.concatenate([z1 - ref.pose[:2], z2 - ref.dp]), ref, R, v, w
