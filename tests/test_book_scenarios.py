@@ -93,3 +93,14 @@ def test_dynamic_velocity_states_come_from_the_estimated_twist():
     s = np.array([0.0, 0.0, np.pi / 2, 9.0, 9.0, 9.0])
     fill_velocity_states(s, ("x", "y", "phi", "vx_world", "vy_world", "omega"), np.array([0.4, 0.0, 0.1]))
     assert np.allclose(s[3:], [0.0, 0.4, 0.1])     # body forward at heading 90 deg is world +y
+
+
+@pytest.mark.parametrize("law", ["lyapunov_tracking", "point_linearization", "dynamic_linearization"])
+def test_laws_without_an_omni_torque_stage_are_refused_on_the_omni_plant(law):
+    """omni3_dynamic takes wheel torques and has no (5.49) reduced dynamics: kinematic laws and the
+    diff-drive torque stages of C3/C9 are errors at load (they used to fail at the first command)."""
+    from wmr_sense.errors import ConfigError
+
+    with pytest.raises(ConfigError, match="omni3_dynamic") as e:
+        load(SCENARIOS / "book" / "t7_omni_resolved_acceleration.yaml", controller={"type": law})
+    assert e.value.field == "controller.type"

@@ -69,15 +69,24 @@ def _import_controller_modules() -> None:
 
 
 def make_controller(data: dict, robot: Any, file: str, field: str = "controller") -> Controller:
-    """Build the controller a scenario names (``type``), checking that it fits the drive."""
+    """Build the controller a scenario names (``type``), checking that it fits the drive:
+    a law with ``drives`` runs only on those robot models (e.g. ``omni_computed_torque`` on
+    ``omni3_dynamic``, ``mrac`` on ``diff_drive_dynamic``); any other law runs on every kinematic
+    drive, and on a torque plant (``dynamic``: ``diff_drive_dynamic``, ``omni3_dynamic``) only if
+    it is ``torque_capable`` and the plant has ``reduced_dynamics`` (``diff_drive_dynamic``)."""
     _import_controller_modules()
     cls = find_type(CONTROLLER_TYPES, data, file, field, "controller")
     kind = cls.type_name
-    if cls.drives and getattr(robot, "name", None) not in cls.drives:
-        raise ConfigError(file, f"{field}.type",
-                          f"controller '{kind}' drives {', '.join(cls.drives)}, not '{getattr(robot, 'name', '?')}'")
-    if not cls.drives and not cls.torque_capable and getattr(robot, "dynamic", False):
-        raise ConfigError(file, f"{field}.type",
-                          f"controller '{kind}' is kinematic and robot '{robot.name}' takes torques; use a "
-                          "torque-level law (e.g. lyapunov_backstepping, point_linearization)")
+    name = getattr(robot, "name", "?")
+    if cls.drives and name not in cls.drives:
+        raise ConfigError(file, f"{field}.type", f"controller '{kind}' drives {', '.join(cls.drives)}, not '{name}'")
+    if not cls.drives and getattr(robot, "dynamic", False):
+        if not cls.torque_capable:
+            raise ConfigError(file, f"{field}.type",
+                              f"controller '{kind}' is kinematic and robot '{name}' takes torques; use a "
+                              "torque-level law (e.g. lyapunov_backstepping, point_linearization)")
+        if not hasattr(robot, "reduced_dynamics"):
+            raise ConfigError(file, f"{field}.type",
+                              f"controller '{kind}' has a torque stage for the reduced dynamics (5.49) of "
+                              f"diff_drive_dynamic only, not for '{name}'")
     return cls(parse(cls.spec_model, data, file, prefix=field), robot, file)

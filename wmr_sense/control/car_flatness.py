@@ -1,5 +1,10 @@
 """Trajectory tracking of the rear-drive car (2.52): C10 dynamic extension through the (2,4) chain
-(Example 6.7, 6.61-6.75) and C11 static linearization at a point ahead (Example 6.8)."""
+(Example 6.7, 6.61-6.75) and C11 static linearization at a point ahead (Example 6.8).
+
+:func:`flat_inputs` is the open-loop flatness map (6.61)-(6.65) from the flat output (x, y) to the
+car's state and inputs; C10 does not need it (its (6.56) feedback works on the output's
+derivatives directly), it is the corrected (6.62)/(6.65) the tests check against the printed forms
+and the way to put a car on a reference (its phi and psi)."""
 from __future__ import annotations
 
 from typing import Literal, Optional
