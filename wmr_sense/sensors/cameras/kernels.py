@@ -13,15 +13,25 @@ import numpy as np
 @numba.njit(cache=True)
 def transform_rays(origins: np.ndarray, dirs: np.ndarray, R: np.ndarray, t: np.ndarray, out: np.ndarray) -> None:
     """Sensor-frame rays to world rays into ``out`` (n, 6) float32: origin R o + t (t alone when
-    ``origins`` has no rows, a central camera), direction R d.  origins (0 or n, 3), dirs (n, 3)."""
+    ``origins`` has no rows, a central camera), direction R d.  origins (0 or n, 3), dirs (n, 3).
+    R and t are held in locals: the compiler cannot tell that ``out`` does not overlap them."""
+    r00, r01, r02 = R[0, 0], R[0, 1], R[0, 2]
+    r10, r11, r12 = R[1, 0], R[1, 1], R[1, 2]
+    r20, r21, r22 = R[2, 0], R[2, 1], R[2, 2]
+    tx, ty, tz = t[0], t[1], t[2]
     central = origins.shape[0] == 0
     for i in range(dirs.shape[0]):
-        for k in range(3):
-            out[i, 3 + k] = R[k, 0] * dirs[i, 0] + R[k, 1] * dirs[i, 1] + R[k, 2] * dirs[i, 2]
-            if central:
-                out[i, k] = t[k]
-            else:
-                out[i, k] = R[k, 0] * origins[i, 0] + R[k, 1] * origins[i, 1] + R[k, 2] * origins[i, 2] + t[k]
+        x, y, z = dirs[i, 0], dirs[i, 1], dirs[i, 2]
+        out[i, 3] = r00 * x + r01 * y + r02 * z
+        out[i, 4] = r10 * x + r11 * y + r12 * z
+        out[i, 5] = r20 * x + r21 * y + r22 * z
+        if central:
+            out[i, 0], out[i, 1], out[i, 2] = tx, ty, tz
+        else:
+            x, y, z = origins[i, 0], origins[i, 1], origins[i, 2]
+            out[i, 0] = r00 * x + r01 * y + r02 * z + tx
+            out[i, 1] = r10 * x + r11 * y + r12 * z + ty
+            out[i, 2] = r20 * x + r21 * y + r22 * z + tz
 
 
 @numba.njit(cache=True)
@@ -37,13 +47,15 @@ def hit_faces(geometry_ids: np.ndarray, primitive_ids: np.ndarray, offsets: np.n
 
 
 @numba.njit(cache=True)
-def scatter_rays(at: np.ndarray, palette: np.ndarray, pick: np.ndarray, t_hit: np.ndarray,
+def scatter_rays(base: int, at: np.ndarray, palette: np.ndarray, pick: np.ndarray, t_hit: np.ndarray,
                  geometry_ids: np.ndarray, miss_depth: float, image: np.ndarray, depth: np.ndarray,
-                 mesh: np.ndarray) -> None:
-    """Write ray i into flat slot ``at[i]``: colour ``palette[pick[i]]`` (uint8 RGB), depth
-    ``t_hit[i]`` (``miss_depth`` for a miss) and entity id (-1 for a miss)."""
+                 mesh: np.ndarray) -> int:
+    """Write ray i into flat slot ``base + at[i]``: colour ``palette[pick[i]]`` (uint8 RGB),
+    depth ``t_hit[i]`` (``miss_depth`` for a miss) and entity id (-1 for a miss).  Returns the
+    number of misses."""
+    misses = 0
     for i in range(at.shape[0]):
-        j = at[i]
+        j = base + at[i]
         c = pick[i]
         image[j, 0] = palette[c, 0]
         image[j, 1] = palette[c, 1]
@@ -52,9 +64,11 @@ def scatter_rays(at: np.ndarray, palette: np.ndarray, pick: np.ndarray, t_hit: n
         if g < 0:
             depth[j] = miss_depth
             mesh[j] = -1
+            misses += 1
         else:
             depth[j] = t_hit[i]
             mesh[j] = g
+    return misses
 
 
 @numba.njit(cache=True)

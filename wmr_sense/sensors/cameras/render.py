@@ -220,31 +220,30 @@ class Renderer:
             if table is not None and reach > 0.0:
                 redo = np.take(plane_dist <= reach, face)
                 redo = redo if redo.any() else None
-            if table8 is not None and not tab.textures and redo is None and not self.shading.shadows:
+            sky = table8 is not None and not tab.textures and redo is None and not self.shading.shadows
+            if sky:
                 palette, pick = table8, face    # the common case: each ray looks its face's colour up
-                miss = np.flatnonzero(mid < 0)
             else:
                 col = self._shade(tab, table, rays, mid >= 0, face, mid, dist, redo)
                 if not np.isfinite(col).all():
                     raise NumericalError(f"render produced non-finite colours in rows {r0}-{r1}")
-                palette, pick, miss = _to_u8(col), np.arange(len(col)), None
+                palette, pick = _to_u8(col), np.arange(len(col))     # sky included
                 if self.shading.shadows:
                     sel, factor = self._shadowed(world, tab, rays, face, dist)
                     palette[sel] = np.rint(palette[sel] * factor[:, None]).astype(np.uint8)
             if n_sub == 1:
-                at = r0 * W + idx
-                kernels.scatter_rays(at, palette, pick, dist, mid, np.nan, *targets)
-                if miss is not None and miss.size:
-                    targets[0][at[miss]] = _to_u8(self._sky(rays[miss, 3:]))
+                if kernels.scatter_rays(r0 * W, idx, palette, pick, dist, mid, np.nan, *targets) and sky:
+                    miss = np.flatnonzero(mid < 0)
+                    targets[0][r0 * W + idx[miss]] = _to_u8(self._sky(rays[miss, 3:]))
                 if not known_valid:
-                    np.put(valid_px, at, True)
+                    np.put(valid_px, r0 * W + idx, True)
                 continue
             if n not in self._blank_sub:
                 self._blank_sub[n] = (np.broadcast_to(mask8, (n, 3)).copy(), np.full(n, np.inf, dtype=np.float32),
                                       np.full(n, -1, dtype=np.int32))
             full, d_sub, m_sub = (b.copy() for b in self._blank_sub[n])
-            kernels.scatter_rays(idx, palette, pick, dist, mid, np.inf, full, d_sub, m_sub)
-            if miss is not None and miss.size:
+            if kernels.scatter_rays(0, idx, palette, pick, dist, mid, np.inf, full, d_sub, m_sub) and sky:
+                miss = np.flatnonzero(mid < 0)
                 full[idx[miss]] = _to_u8(self._sky(rays[miss, 3:]))
             rows = slice(r0 * W, r1 * W)
             kernels.resolve_subsamples(full, d_sub, m_sub, n_sub, targets[0][rows], targets[1][rows], targets[2][rows])
