@@ -70,12 +70,30 @@ print(time.perf_counter() - t0)
 RUNNERS = {"pool-1": "LocalPool(1)", "pool-2": "LocalPool(2)", "dask-2": "DaskRunner(workers=2)"}
 
 
+def cpu_ticks() -> list[int]:
+    """The machine's CPU time counters (Linux /proc/stat: user nice system idle iowait irq
+    softirq steal), or [] elsewhere."""
+    try:
+        with open("/proc/stat") as f:
+            return [int(x) for x in f.readline().split()[1:9]]
+    except OSError:
+        return []
+
+
+def steal_share(before: list[int], after: list[int]) -> float:
+    """Share of the machine's CPU time the hypervisor gave to others (steal) in between."""
+    if not before or not after:
+        return float("nan")
+    d = [a - b for a, b in zip(after, before)]
+    return d[7] / max(1, sum(d))
+
+
 def measure(name: str, path: Path, folder: Path) -> dict:
     """Run the study on one runner in a fresh process, as ``wmr-sense study`` would: it pays its
     own start-up (fork server or LocalCluster, imports, worlds)."""
     out = folder / name
     out.parent.mkdir(parents=True, exist_ok=True)
-    load0 = os.getloadavg()[0]
+    load0, ticks0 = os.getloadavg()[0], cpu_ticks()
     code = RUN_ONE.format(runner=RUNNERS[name], path=str(path), out=str(out))
     wall = float(subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout)
     with Store.read(out / "study.sqlite") as store:
@@ -91,6 +109,7 @@ def measure(name: str, path: Path, folder: Path) -> dict:
     first = [min(rs, key=lambda r: r["started_at"]) for rs in by_worker.values()]
     cpu = sum(r["cpu_time_s"] for r in steady) / len(steady) if steady else float("nan")
     return {"name": name, "trials": len(rows), "wall_s": wall, "load": (load0 + os.getloadavg()[0]) / 2,
+            "steal": steal_share(ticks0, cpu_ticks()),
             "cpu_per_trial_s": cpu, "core_share": sum(r["cpu_time_s"] for r in rows) / (wall * len(by_worker)),
             "end_to_end_per_min": 60 * len(rows) / wall,
             "steady_per_min": 60 * done_after / span if span > 0 else float("nan"),
@@ -130,14 +149,16 @@ def main() -> None:
                     best[name] = r
         results = [best[name] for name in configs]
     print(f"\n{args.trials} trials of {args.duration:g} s simulated each (default scenario + encoder dead reckoning)")
-    print(f"{os.cpu_count()} cores; 'load' is the 1-min load average during the run (other users' processes "
+    print(f"{os.cpu_count()} cores; 'steal' is the share of the machine's CPU time the hypervisor gave to other "
+          f"machines during the run (on a virtual machine two busy vCPUs may get less than two cores)")
+    print(f"'load' is the 1-min load average during the run (other users' processes "
           f"included): with load above the core count the workers share the cores and rates drop")
     print(f"{'runner':8} {'workers':>7} {'wall s':>7} {'trials/min':>10} {'steady/min':>10} "
-          f"{'1st trial s':>11} {'later s':>8} {'cpu/trial s':>11} {'core share':>10} {'load':>5}")
+          f"{'1st trial s':>11} {'later s':>8} {'cpu/trial s':>11} {'core share':>10} {'load':>5} {'steal':>6}")
     for r in results:
         print(f"{r['name']:8} {r['workers']:7d} {r['wall_s']:7.1f} {r['end_to_end_per_min']:10.1f} "
               f"{r['steady_per_min']:10.1f} {r['first_trial_s']:11.2f} {r['later_trial_s']:8.2f} "
-              f"{r['cpu_per_trial_s']:11.2f} {r['core_share']:10.2f} {r['load']:5.1f}")
+              f"{r['cpu_per_trial_s']:11.2f} {r['core_share']:10.2f} {r['load']:5.1f} {100 * r['steal']:5.1f}%")
     one, two = results[0], results[1]
     print(f"\nspeed-up 2 workers / 1 worker: steady {two['steady_per_min'] / one['steady_per_min']:.2f}x, "
           f"end-to-end {two['end_to_end_per_min'] / one['end_to_end_per_min']:.2f}x (target >= 1.7x)")
