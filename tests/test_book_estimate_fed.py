@@ -102,8 +102,8 @@ def true_s3(sig, goal, k1):
 def test_t5c_s3_decays_as_the_book_until_the_estimate_noise_floor():
     """T5c at the book's dt = 0.01 s: truth-fed the true s3 (corrected (6.123)) decays as
     s3(0) e^{-3t} (fitted rate within 5 %, every sample within 20 %); estimate-fed it decays at
-    least as fast down to a floor of 4 sigma_e, from 0.05 s on (the filter's twist starts at rest,
-    not at the start velocity (-1, 1), so the first command kicks s3 up by 16 %).  The run is 3.5 s
+    least as fast down to a floor of 4 sigma_e from the start (the filter's twist starts at the
+    start velocity (-1, 1); from rest, the first command kicked s3 up by 16 %).  The run is 3.5 s
     long: the law then drives off the goal (k2 s3 / x1 with the estimate's s3 error as x1 -> 0;
     docs/controllers.md)."""
     (_, sig_e, err_e), (_, sig_t, err_t), s = twins("t5c_extended_integrator")
@@ -113,8 +113,7 @@ def test_t5c_s3_decays_as_the_book_until_the_estimate_noise_floor():
     book = s3_t[0] * np.exp(-3.0 * t)
     assert np.polyfit(t, np.log(np.abs(s3_t)), 1)[0] == pytest.approx(-3.0, rel=0.05)
     assert np.all(np.abs(s3_t / book - 1.0) < 0.2)
-    late = t >= 0.05
-    assert np.all(np.abs(s3_e[late]) <= 1.05 * np.abs(book[late]) + 4 * s)
+    assert np.all(np.abs(s3_e) <= 1.05 * np.abs(book) + 4 * s)
     assert abs(s3_e[t == 1.0][0]) < 0.1 * abs(book[0])
     assert err_t[-1] < 0.08 and err_e[-1] < err_t[-1] + 3 * s
 

@@ -95,6 +95,22 @@ def test_dynamic_velocity_states_come_from_the_estimated_twist():
     assert np.allclose(s[3:], [0.0, 0.4, 0.1])     # body forward at heading 90 deg is world +y
 
 
+def test_estimators_start_from_the_start_velocity():
+    """twist_of_state inverts fill_velocity_states, and a filter's first belief carries the
+    scenario's start velocity (T5c starts moving at v = -1, omega = 1)."""
+    from wmr_sense.estimators.base import fill_velocity_states, twist_of_state
+
+    names = ("x", "y", "phi", "vx_world", "vy_world", "omega")
+    s = np.array([0.0, 0.0, 0.7, 0.0, 0.0, 0.0])
+    fill_velocity_states(s, names, np.array([0.4, -0.2, 0.1]))
+    assert np.allclose(twist_of_state(s, names), [0.4, -0.2, 0.1])
+    assert np.allclose(twist_of_state(np.array([0.0, 0.0, 0.3, -1.0, 1.0]), ("x", "y", "phi", "v", "omega")),
+                       [-1.0, 0.0, 1.0])
+    sc = load(SCENARIOS / "book" / "t5c_extended_integrator_ekf.yaml")
+    belief = sc.estimator.belief(0.0)
+    assert np.allclose(belief.twist, [-1.0, 0.0, 1.0]) and np.allclose(belief.state[3:], [-1.0, 1.0])
+
+
 @pytest.mark.parametrize("law", ["lyapunov_tracking", "point_linearization", "dynamic_linearization"])
 def test_laws_without_an_omni_torque_stage_are_refused_on_the_omni_plant(law):
     """omni3_dynamic takes wheel torques and has no (5.49) reduced dynamics: kinematic laws and the

@@ -76,6 +76,23 @@ def fill_velocity_states(state: np.ndarray, names, twist: np.ndarray) -> None:
         state[3], state[4], state[5] = c * twist[0] - s * twist[1], s * twist[0] + c * twist[1], twist[2]
 
 
+def twist_of_state(state: np.ndarray, names) -> np.ndarray:
+    """The body twist (vx, vy, omega) held in a dynamic plant's velocity states (the inverse of
+    :func:`fill_velocity_states`); zeros for a kinematic state."""
+    names, state = tuple(names), np.asarray(state, dtype=float)
+    if names[3:5] == ("v", "omega"):
+        return np.array([state[3], 0.0, state[4]])
+    if names[3:6] == ("vx_world", "vy_world", "omega"):
+        c, s = np.cos(state[2]), np.sin(state[2])
+        return np.array([c * state[3] + s * state[4], -s * state[3] + c * state[4], state[5]])
+    return np.zeros(3)
+
+
+def initial_twist(initial) -> np.ndarray:
+    """An estimator's starting twist: the initial belief's (the scenario's start velocity)."""
+    return np.zeros(3) if initial.twist is None else np.array(initial.twist, dtype=float)
+
+
 ESTIMATOR_TYPES: dict[str, type[Estimator]] = {}
 
 

@@ -18,7 +18,7 @@ from ..errors import ConfigError
 from ..sensors.encoders import WheelEncoders
 from ..sensors.odometry import body_increment, integrate, ticks_to_angle
 from ..sim.belief import Belief
-from .base import Estimator, EstimatorSpec, UpdateReport, fill_velocity_states, register_estimator
+from .base import Estimator, EstimatorSpec, UpdateReport, fill_velocity_states, initial_twist, register_estimator
 from .motion import OdometryNoise, odometry_jacobians
 
 
@@ -52,7 +52,7 @@ class Odometry(Estimator):
         self.state = np.array(initial.state, dtype=float)
         self.cov = np.zeros((3, 3)) if initial.cov is None else np.array(initial.cov, dtype=float)
         self.last_ticks = None
-        self.twist = np.zeros(3)
+        self.twist = initial_twist(initial)
         self.last_t = None
 
     def predict(self, u, dt, t):

@@ -21,7 +21,7 @@ from pydantic import Field, model_validator
 from ..config import Finite, NonNegFloat, PositiveFloat, StrictModel, deg
 from ..errors import ConfigError, WmrSenseError
 from ..sim.belief import Belief
-from .base import Estimator, EstimatorSpec, UpdateReport, fill_velocity_states
+from .base import Estimator, EstimatorSpec, UpdateReport, fill_velocity_states, initial_twist
 from .gating import NISGate
 from .kalman import is_spd, symmetrize
 from .trilateration import initial_pose_from_bearings, initial_pose_from_ranges
@@ -125,7 +125,7 @@ class PoseFilter(Estimator):
         self.diverged = False
         self.t = float(initial.t)
         self._t_last_increment = float(initial.t)
-        self._twist = np.zeros(3)
+        self._twist = initial_twist(initial)
         self._gyro_dphi = 0.0
         self._gyro_var = 0.0
         self._gyro_t: Optional[float] = None

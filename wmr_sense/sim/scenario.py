@@ -142,7 +142,7 @@ def load_scenario(path: str | Path, overrides: Optional[dict[str, Any]] = None) 
     """Load and build a scenario; ``overrides`` maps dotted paths to values (studies, CLI)."""
     from ..control.base import make_controller
     from ..control.references import make_reference
-    from ..estimators.base import make_estimator
+    from ..estimators.base import make_estimator, twist_of_state
     from ..robots import load_robot
     file = str(path)
     data = copy.deepcopy(load_yaml(path))
@@ -180,7 +180,7 @@ def load_scenario(path: str | Path, overrides: Optional[dict[str, Any]] = None) 
         est_path = resolve_path(est_data, file)
         est_data, est_file = load_yaml(est_path), str(est_path)
         inputs.append(est_file)
-    initial = Belief(0.0, start_state.copy())
+    initial = Belief(0.0, start_state.copy(), twist=twist_of_state(start_state, getattr(robot, "state_names", ())))
     estimator = make_estimator(est_data, robot, sensors, world, initial, est_file)
     controller = make_controller(spec.controller, robot, file)
     controller_ticks = period_ticks(controller.rate_hz, base_ns, file, "controller.rate_hz")
