@@ -47,6 +47,8 @@ def test_cli_compare_controllers(tmp_path, capsys):
     assert rc == 0
     out = capsys.readouterr().out
     assert "polar_C4" in out and "invariant_manifold_C13" in out
+    point_row = next(line for line in out.splitlines() if line.startswith("tracked point"))
+    assert point_row.split()[2:] == ["Q", "Q"]         # both parking laws steer the axle midpoint
     for name in ("comparison.csv", "comparison.md", "comparison.png", "comparison_errors.png"):
         assert (tmp_path / "cmp" / name).exists()
     bad = tmp_path / "bad.yaml"

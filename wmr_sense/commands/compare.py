@@ -54,9 +54,11 @@ def run(args) -> int:
     rows = compare_controllers(args.scenario, controllers, args.converge_m, over)
     out = Path(args.out) if args.out else Path("out") / f"{Path(args.scenario).stem}-compare"
     paths = write_report(rows, out)
-    w = max(12, *(len(r["controller"]) + 2 for r in rows))
-    print(f"{'':<{w}}" + "".join(f"{r['controller']:>16}" for r in rows))
+    w = max(len(title) for title, _ in TABLE) + 2
+    col = max(16, *(len(r["controller"]) + 2 for r in rows), *(len(r["point"]) + 2 for r in rows))
+    print(f"{'':<{w}}" + "".join(f"{r['controller']:>{col}}" for r in rows))
+    print(f"{'tracked point':<{w}}" + "".join(f"{r['point']:>{col}}" for r in rows))
     for title, key in TABLE:
-        print(f"{title:<30}" + "".join(f"{r[key]:>16.4g}" for r in rows))
+        print(f"{title:<{w}}" + "".join(f"{r[key]:>{col}.4g}" for r in rows))
     print("outputs:", " ".join(str(p) for p in paths))
     return 0
