@@ -21,10 +21,10 @@ from wmr_sense.sim.scenario import load_scenario
 BOOK = Path(__file__).resolve().parent.parent / "scenarios" / "book"
 
 
-def run(stem, feedback, **overrides):
+def run(stem, feedback, folder=BOOK, **overrides):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        sc = load_scenario(BOOK / f"{stem}_ekf.yaml", dict(overrides, feedback=feedback))
+        sc = load_scenario(folder / f"{stem}_ekf.yaml", dict(overrides, feedback=feedback))
     result = run_loop(sc)
     s = summarize(sc, result)
     assert s["completed"] and s["events"] == [], s["events"]
@@ -33,10 +33,11 @@ def run(stem, feedback, **overrides):
     return s["metrics"], sig, err
 
 
-def twins(stem, **overrides):
-    """(estimate-fed, truth-fed) runs; the estimate-fed filter is consistent.  Returns the metrics,
-    signals and truth-vs-reference position errors of both, and sigma_e."""
-    est, truth = run(stem, "estimate", **overrides), run(stem, "truth", **overrides)
+def twins(stem, folder=BOOK, **overrides):
+    """(estimate-fed, truth-fed) runs of ``folder/stem_ekf.yaml``; the estimate-fed filter is
+    consistent.  Returns the metrics, signals and truth-vs-reference position errors of both, and
+    sigma_e."""
+    est, truth = run(stem, "estimate", folder, **overrides), run(stem, "truth", folder, **overrides)
     m = est[0]
     assert m["consistent"] and m["nees_share_in_band"] > 0.85 and m["gate_rejections"] == 0
     return est, truth, m["position_rmse_m"]
@@ -135,3 +136,69 @@ def test_t11_backstepping_proxy_tracks_from_the_estimate_as_from_the_truth():
     2 sigma_e of the truth-fed run."""
     (_, _, err_e), (_, _, err_t), s = twins("t11_backstepping_proxy", duration_s=7.5)
     assert abs(rms(err_e) - rms(err_t)) < 2 * s and abs(err_e[-1] - err_t[-1]) < 2 * s
+
+
+def brockett(sig, goal):
+    """(x1, x2, x3) of (2.64) from the true pose in the goal frame: P = x1^2 + x2^2, s = x3."""
+    return np.array([brockett_from_chain(unicycle_chain(goal_frame_pose(np.array(p), goal)))
+                     for p in zip(sig["true_x"], sig["true_y"], sig["true_phi"])])
+
+
+def decay_rate(t, y):
+    return float(np.polyfit(t, np.log(np.abs(y)), 1)[0])
+
+
+def test_t5b_P_and_s_decay_as_the_book_down_to_the_estimate_noise_floor():
+    """T5b (C13, k1 = 4, k2 = 10, the book's dt = 0.01 s) along the true pose: truth-fed P and s
+    decay at rates within 5 % of the book's -8 and -10 /s (each sample within 25 % of P(0) e^{-8t},
+    s(0) e^{-10t} over 0.8 s); estimate-fed P decays at the book's rate too, |s| stays below
+    1.1 |s(0)| e^{-10t} + 3 sigma and sqrt(P) below sqrt(P(0) e^{-8t}) + 10 sigma (sigma: the
+    filter's position RMSE after the 60 m/s start, t > 0.5 s).  Estimate-fed the robot does not
+    park: P -> 0 lets the k2 s x2 / P terms amplify the estimate's s error and it keeps moving
+    within 10 sigma of the goal (docs/controllers.md)."""
+    (_, sig_e, _), (_, sig_t, _), _ = twins("t5b_invariant_manifold")
+    goal = np.array([-1.8, -2.0, 0.0])
+    t = sig_t["time_s"]
+    early = t < 0.8
+    est_err = np.hypot(sig_e["est_x"] - sig_e["true_x"], sig_e["est_y"] - sig_e["true_y"])
+    sigma = rms(est_err[t > 0.5])
+    assert sigma < 0.015
+    for sig in (sig_t, sig_e):
+        b = brockett(sig, goal)
+        P, s = b[:, 0] ** 2 + b[:, 1] ** 2, b[:, 2]
+        assert P[0] == pytest.approx(9.22390, abs=1e-5) and s[0] == pytest.approx(-3.00549, abs=1e-5)
+        P_book, s_book = P[0] * np.exp(-8.0 * t), s[0] * np.exp(-10.0 * t)
+        assert decay_rate(t[early], P[early]) == pytest.approx(-8.0, rel=0.05)
+        if sig is sig_t:
+            assert decay_rate(t[early], s[early]) == pytest.approx(-10.0, rel=0.05)
+            assert np.all(np.abs(P[early] / P_book[early] - 1.0) < 0.25)
+            assert np.all(np.abs(s[early] / s_book[early] - 1.0) < 0.25)
+            assert np.sqrt(P[-1]) < 1e-4
+        else:
+            assert np.all(np.abs(s) <= 1.1 * np.abs(s_book) + 3 * sigma)
+            assert np.all(np.sqrt(P) <= np.sqrt(P_book) + 10 * sigma)
+    dist = np.hypot(sig_e["true_x"] - goal[0], sig_e["true_y"] - goal[1])
+    assert dist[t > 1.0].max() < 10 * sigma and dist[-1] > 1e-3
+
+
+def test_t6_car_parks_from_the_estimate_within_its_steering_limits():
+    """T6 (C16, g = (-30, -84)) on robots/car.yaml, 4 s: after the speed-limited start x1 = x - x_goal
+    decays at k1 = 2 /s (fitted 1-3.5 s, within 5 %) in both runs; the 5 cm approach time
+    estimate-fed within 0.1 s of truth-fed; truth-fed 1.4 mm from the goal, estimate-fed within
+    sigma_e of that.  Both keep |psi| <= 35 deg, |psi'| <= 60 deg/s; estimate-fed the steering
+    reaches its limit as x1 -> 0 (z = (s3/x1, s4/x1^2) amplifies the estimate's error) while
+    v1 = -k1 x1 -> 0.  The filter's psi is the encoders' steering angle (0.1 deg resolution)."""
+    (_, sig_e, _), (_, sig_t, _), s = twins("t6_car_invariant_manifold", duration_s=4.0)
+    goal = np.array([1.0, -2.0])
+    t = sig_t["time_s"]
+    fit = (t > 1.0) & (t < 3.5)
+    d = [np.hypot(sig["true_x"] - goal[0], sig["true_y"] - goal[1]) for sig in (sig_e, sig_t)]
+    for sig in (sig_e, sig_t):
+        assert decay_rate(t[fit], sig["true_x"][fit] - goal[0]) == pytest.approx(-2.0, rel=0.05)
+        psi = sig["true_psi"]
+        assert np.abs(psi).max() <= np.radians(35.0) + 1e-9
+        assert np.abs(np.diff(psi) / np.diff(t)).max() <= np.radians(60.0) * (1 + 1e-9)
+        assert np.abs(sig["est_psi"] - psi).max() <= np.radians(0.05) + 1e-9
+    assert d[1][-1] < 2e-3 and d[0][-1] < d[1][-1] + s
+    assert settle_time(t, d[0], 0.05) == pytest.approx(settle_time(t, d[1], 0.05), abs=0.1)
+    assert np.abs(sig_t["true_psi"]).max() < np.radians(10.0)

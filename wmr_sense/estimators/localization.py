@@ -215,6 +215,9 @@ class PoseFilter(Estimator):
         p = self.spec.prediction
         if not self._initialized and m.sensor == self.spec.initialize_from and m.valid:
             self._initialize_from_fix(m)
+        if m.valid and getattr(self.robot, "steered", False) and isinstance(m.extra, dict) \
+                and "steer_angle_rad" in m.extra:
+            self.template[3] = m.extra["steer_angle_rad"]   # a steered drive's psi: the encoder's reading
         if m.sensor == p.gyro:
             if m.valid:
                 self._gyro_reading(m)
