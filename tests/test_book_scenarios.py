@@ -43,9 +43,11 @@ FINAL = {"t1_mrac_line": 0.01, "t2_adaptive_backstepping_line": 0.01, "t2_adapti
          "t4_polar_parking_ekf": 0.02, "t3_robust_push_ekf": 0.27, "t1_mrac_line_ekf": 0.04,
          "t2_adaptive_backstepping_line_ekf": 0.02, "t2_adaptive_backstepping_circle_ekf": 0.02,
          "t5a_parallel_parking_dynamic_ekf": 0.12,      # wanders about the goal (docs/controllers.md)
-         "t5c_extended_integrator_ekf": 0.12,           # 3.5 s: stops before the law drives off
+         "t5c_extended_integrator_ekf": 0.15,           # 3.5 s: stops before the law drives off
          "t7_omni_resolved_acceleration_ekf": 0.015, "t8_omni_computed_torque_ekf": 0.015,
-         "t11_backstepping_proxy_ekf": 0.06}
+         "t11_backstepping_proxy_ekf": 0.06,
+         "t5b_invariant_manifold_ekf": 0.1,             # wanders within ~6 cm of the goal
+         "t6_car_invariant_manifold_ekf": 0.02}
 
 
 @pytest.mark.slow

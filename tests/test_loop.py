@@ -32,6 +32,27 @@ class ProbeSensor(Sensor):
         return float(truth.state[0] + self.spec.sigma_m * rng.standard_normal()), True, {}
 
 
+class WheelTapSpec(SensorSpec):
+    type: Literal["test_wheel_tap"]
+
+
+@register_sensor
+class WheelTap(Sensor):
+    """Keeps the true pose and wheel angles of every reading."""
+
+    type_name = "test_wheel_tap"
+    spec_model = WheelTapSpec
+    unit = "rad"
+
+    def reset(self, rng):
+        super().reset(rng)
+        self.taps = []
+
+    def _measure(self, truth, world, rng):
+        self.taps.append((truth.state[:3].copy(), truth.wheel_angles.copy()))
+        return 0.0, True, {}
+
+
 class RecorderSpec(EstimatorSpec):
     type: Literal["test_recorder"]
     offset_x_m: float = 0.0
@@ -106,6 +127,22 @@ def test_same_seed_same_run_bit_for_bit(base, write_scenario):
     base["seed"] = 2
     c = run_loop(load_scenario(write_scenario(base, "c.yaml")))
     assert not np.array_equal([m.value for m in a.log.measurements], [m.value for m in c.log.measurements])
+
+
+def test_wheel_angles_turn_with_the_command_that_moves_the_robot(base, write_scenario):
+    """Over every physics tick the true wheel angles advance as the pose does (2.41: heading
+    change = r (dtheta_R - dtheta_L) / 2a), also on the ticks where the controller has just
+    changed the command (the angles once advanced with the previous command's speeds)."""
+    base.update(duration_s=3.0, sensors={"tap": {"inline": {"type": "test_wheel_tap", "rate_hz": 100.0}}})
+    sc = load_scenario(write_scenario(base))
+    run_loop(sc)
+    poses, angles = (np.array(v) for v in zip(*sc.sensors["tap"].taps))
+    r, a = sc.robot.wheel_radius, sc.robot.half_track
+    d_ang = np.diff(angles, axis=0)
+    d_phi = np.angle(np.exp(1j * np.diff(poses[:, 2])))
+    assert np.abs(sc.robot.wheel_speeds(np.array([1.0, 0.0, 0.0])) - 1.0 / r).max() < 1e-12   # (right, left)
+    assert np.abs(np.diff(poses[:, 2])).max() > 1e-3                                          # it turns
+    assert np.abs(r * (d_ang[:, 0] - d_ang[:, 1]) / (2 * a) - d_phi).max() < 1e-9
 
 
 def test_controller_reads_the_belief_unless_feedback_truth(base, write_scenario):

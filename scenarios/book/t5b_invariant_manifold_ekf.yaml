@@ -4,10 +4,9 @@
 # same seed): an EKF from encoder odometry (read at the 100 Hz control rate) and the 4 ceiling
 # beacons.  Shifted by (-1.8, -2) from the book (t5b is shifted by (+1, -1.5)): goal
 # (-1.8, -2, 0), start (-3.3, 2, -131.78 deg), where 3-4 beacons are in sight all along the path.
-# Physics at 1000 Hz (the law still at the book's 100 Hz): the law starts at v = 60 m/s,
-# omega = 16 rad/s, and the simulated wheel angles advance over each tick with the speeds of the
-# previous command (sim/loop.py), so the encoders lag the motion by one physics tick; at 100 Hz
-# that is 0.6 m and 0.16 rad at the start and the filter is inconsistent (NEES in band 78 %).
+# Physics at the book's 100 Hz.  The law starts at v = 60 m/s, omega = 16 rad/s: the encoders
+# follow because the simulated wheels turn with the command that moves the robot over each tick
+# (they once turned with the previous command's speeds: 0.6 m behind at the start, NEES in band 78 %).
 # Measured (seed 1): P and s decay as the book's until P ~ (5 cm)^2, |s| ~ 7e-3 (about 1 s);
 # then the robot does not park but keeps moving within 7 cm of the goal: P -> 0 lets the terms
 # k2 s x2 / P, k2 s x1 / P of (6.117a) amplify the estimate's ~8 mm error (as T5a; docs/controllers.md).
@@ -17,7 +16,7 @@ robot: {model: diff_drive, geometry: {wheel_radius_m: 0.05, half_track_m: 0.15},
 start_pose: [-3.3, 2.0, -131.78029288008658]
 duration_s: 3
 seed: 1
-physics_rate_hz: 1000
+physics_rate_hz: 100
 feedback: estimate
 estimator: estimators/ekf_odometry_beacons_calibration.yaml
 sensors:

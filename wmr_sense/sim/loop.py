@@ -84,14 +84,17 @@ class Simulation:
         scenario.controller.reset()
 
     # ------------------------------------------------------------------ truth
-    def _make_truth(self, t: float) -> Truth:
+    def _wheel_speeds(self, state: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The body twist and wheel speeds of ``state`` moving under input ``u``."""
         robot = self.sc.robot
-        xdot = robot.state_derivative(self.state, self.u)
-        twist = body_twist(self.state, xdot)
-        wheel_speeds = np.asarray(robot.wheel_speeds(twist), dtype=float)
+        twist = body_twist(state, robot.state_derivative(state, u))
+        return twist, np.asarray(robot.wheel_speeds(twist), dtype=float)
+
+    def _make_truth(self, t: float) -> Truth:
+        twist, wheel_speeds = self._wheel_speeds(self.state, self.u)
         if self.wheel_angles is None:
             self.wheel_angles = np.zeros_like(wheel_speeds)
-        return Truth(t, self.state.copy(), twist, self.wheel_angles.copy(), wheel_speeds, robot,
+        return Truth(t, self.state.copy(), twist, self.wheel_angles.copy(), wheel_speeds, self.sc.robot,
                      None, self.history.at)
 
     def _floor_material(self):
@@ -200,12 +203,14 @@ class Simulation:
             c4 = clock()
             if k == n:
                 break
-            prev_speeds = self._truth.wheel_speeds
+            # the wheels turn with the input that moves the robot over this step (trapezoid in
+            # the speeds: exact for constant-twist kinematic steps, second order for dynamic plants)
+            start_speeds = self._wheel_speeds(self.state, self.u)[1]
             if getattr(robot, "step_takes_time", False):     # plants with time-windowed disturbances
                 self.state = np.asarray(robot.step(self.state, self.u, dt, t=t), dtype=float)
             else:
                 self.state = np.asarray(robot.step(self.state, self.u, dt), dtype=float)
-            self.wheel_angles = self.wheel_angles + prev_speeds * dt
+            self.wheel_angles = self.wheel_angles + 0.5 * (start_speeds + self._wheel_speeds(self.state, self.u)[1]) * dt
             c5 = clock()
             sc.estimator.predict(self.u, dt, t + dt)
             c6 = clock()
