@@ -168,6 +168,26 @@ def test_ray_transform_kernel_matches_numpy():
     assert np.allclose(out[:, :3], t, atol=0) and np.allclose(out[:, 3:], d @ R.T, atol=1e-6)
 
 
+@pytest.mark.parametrize("n_sub", [4, 9])
+def test_subsample_kernel_matches_numpy(n_sub):
+    """Rounded mean colour, nearest depth (NaN if none hits) and its entity, against NumPy."""
+    rng = np.random.default_rng(n_sub)
+    m = 500
+    colors = rng.integers(0, 256, (n_sub * m, 3)).astype(np.uint8)
+    d_sub = np.where(rng.random(n_sub * m) < 0.3, np.inf, rng.random(n_sub * m)).astype(np.float32)
+    d_sub[: 2 * m: 2] = np.inf                                   # some pixels see nothing at all
+    d_sub[m: m + 100] = d_sub[:100]                               # ties: the first sub-ray wins
+    m_sub = rng.integers(-1, 30, n_sub * m).astype(np.int32)
+    image, depth, mesh = np.empty((m, 3), np.uint8), np.empty(m, np.float32), np.empty(m, np.int32)
+    kernels.resolve_subsamples(colors, d_sub, m_sub, n_sub, image, depth, mesh)
+    want = (colors.reshape(n_sub, m, 3).sum(axis=0, dtype=np.int64) + n_sub // 2) // n_sub
+    near = np.argmin(d_sub.reshape(n_sub, m), axis=0)
+    nearest = d_sub.reshape(n_sub, m)[near, np.arange(m)]
+    assert np.array_equal(image, want)
+    assert np.array_equal(depth, np.where(np.isfinite(nearest), nearest, np.nan), equal_nan=True)
+    assert np.array_equal(mesh, m_sub.reshape(n_sub, m)[near, np.arange(m)])
+
+
 def test_tiles_and_uncached_rays_give_the_same_image(room):
     cam = hyper(200, 150, scale=200 / 640)
     a = Renderer(cam, supersample=2).render(room, POSE)

@@ -75,19 +75,27 @@ def scatter_rays(base: int, at: np.ndarray, palette: np.ndarray, pick: np.ndarra
 def resolve_subsamples(colors: np.ndarray, depth_sub: np.ndarray, mesh_sub: np.ndarray, n_sub: int,
                        image: np.ndarray, depth: np.ndarray, mesh: np.ndarray) -> None:
     """Pixels from their s x s sub-rays, stored as n_sub planes of m pixels (sub-ray k of pixel p
-    at k m + p): the rounded mean colour, and the nearest sub-ray's depth (NaN if none hits)
-    and entity id."""
+    at k m + p): the rounded mean colour (a float quotient of integers, truncated: exact, and
+    faster than integer division), and the nearest sub-ray's depth (NaN if none hits) and
+    entity id."""
     m = image.shape[0]
+    half = n_sub // 2
     for p in range(m):
+        r = half
+        g = half
+        b = half
         best = 0
-        for c in range(3):
-            acc = 0
-            for k in range(n_sub):
-                acc += colors[k * m + p, c]
-            image[p, c] = (acc + n_sub // 2) // n_sub
-        for k in range(1, n_sub):
-            if depth_sub[k * m + p] < depth_sub[best * m + p]:
+        nearest = depth_sub[p]
+        for k in range(n_sub):
+            q = k * m + p
+            r += colors[q, 0]
+            g += colors[q, 1]
+            b += colors[q, 2]
+            if depth_sub[q] < nearest:
+                nearest = depth_sub[q]
                 best = k
-        d = depth_sub[best * m + p]
-        depth[p] = d if d < np.inf else np.nan
+        image[p, 0] = np.uint8(r / n_sub)
+        image[p, 1] = np.uint8(g / n_sub)
+        image[p, 2] = np.uint8(b / n_sub)
+        depth[p] = nearest if nearest < np.inf else np.nan
         mesh[p] = mesh_sub[best * m + p]
