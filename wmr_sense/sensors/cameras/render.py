@@ -200,10 +200,14 @@ class Renderer:
         directional = self.shading.light_position_m is None
         table, table8, plane_dist = self._face_colors(tab, t) if directional else (None, None, None)
         mask8 = _to_u8(self.shading.mask_color)
-        if self._blank is None:        # what no ray reaches: copied, which is faster than filling
-            self._blank = (np.broadcast_to(mask8, (H, W, 3)).copy(), np.full((H, W), np.nan, dtype=np.float32),
-                           np.zeros((H, W), dtype=bool), np.full((H, W), -1, dtype=np.int32))
-        image, depth, valid_px, mesh_px = (b.copy() for b in self._blank)
+        if self._blank is not None:    # what no ray reaches: copied, which is faster than filling
+            image, depth, valid_px, mesh_px = (b.copy() for b in self._blank)
+        else:
+            image, depth, valid_px, mesh_px = (np.broadcast_to(mask8, (H, W, 3)).copy(),
+                                               np.full((H, W), np.nan, dtype=np.float32),
+                                               np.zeros((H, W), dtype=bool), np.full((H, W), -1, dtype=np.int32))
+            if self._cache is not None:          # a cached (bounded) image: keep the blank for next frames
+                self._blank = tuple(b.copy() for b in (image, depth, valid_px, mesh_px))
         targets = (image.reshape(-1, 3), depth.reshape(-1), mesh_px.reshape(-1))
         known_valid = self._valid is not None       # validity depends on the camera only
         for r0 in range(0, H, self.rows_per_tile):
