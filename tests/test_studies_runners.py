@@ -123,17 +123,20 @@ def test_pool_workers_cast_on_one_thread_even_from_a_fork_server_started_without
 def _worker_state():
     import sys as _sys
 
-    return os.getenv("WMR_SENSE_CAST_THREADS"), "wmr_sense.studies.warm" in _sys.modules
+    import dask
+
+    quiet = (dask.config.get("distributed.worker.profile.enabled"), dask.config.get("distributed.admin.tick.interval"))
+    return os.getenv("WMR_SENSE_CAST_THREADS"), "wmr_sense.studies.warm" in _sys.modules, quiet
 
 
 @pytest.mark.slow
-def test_dask_local_workers_start_with_the_simulator_loaded_and_single_threaded_casts(monkeypatch):
+def test_dask_local_workers_start_with_the_simulator_loaded_single_threaded_casts_and_quiet_monitors(monkeypatch):
     monkeypatch.delenv("WMR_SENSE_CAST_THREADS", raising=False)
     runner = DaskRunner(workers=2)
     runner.start()
     try:
         client, _ = runner._connecting.result()
-        assert sorted(client.run(_worker_state).values()) == [("1", True), ("1", True)]
+        assert sorted(client.run(_worker_state).values()) == [("1", True, (False, "2s"))] * 2
     finally:
         runner.stop()
     assert runner._connecting is None

@@ -21,7 +21,13 @@ from .trial import TrialTask, run_trial
 PRELOAD = ["wmr_sense.studies.warm"]
 # Dask's statistical profiler samples every worker thread's stack every 10 ms: about a third more
 # CPU per trial of pure-Python simulation (benchmarks/study.py).  Off for the workers we start.
-DASK_WORKER_CONFIG = {"distributed.worker.profile.enabled": False}
+# Its monitors (event-loop ticks every 20 ms, system statistics every 0.5 s, worker memory every
+# 0.1 s) wake a thread that takes the GIL from the trial: 10-15 % longer trials on two cores.
+# Only diagnostics and the dashboard use them; slower for the cluster we start.
+DASK_WORKER_CONFIG = {"distributed.worker.profile.enabled": False,
+                      "distributed.admin.tick.interval": "2s",
+                      "distributed.admin.system-monitor.interval": "5s",
+                      "distributed.worker.memory.monitor-interval": "1s"}
 
 
 CAST_THREADS_ENV = "WMR_SENSE_CAST_THREADS"
