@@ -90,8 +90,10 @@ class Simulation:
         twist = body_twist(state, robot.state_derivative(state, u))
         return twist, np.asarray(robot.wheel_speeds(twist), dtype=float)
 
-    def _make_truth(self, t: float) -> Truth:
-        twist, wheel_speeds = self._wheel_speeds(self.state, self.u)
+    def _make_truth(self, t: float, motion=None) -> Truth:
+        """The truth at ``t``; ``motion``: the (twist, wheel speeds) of the current state and
+        input when the last step already computed them."""
+        twist, wheel_speeds = motion if motion is not None else self._wheel_speeds(self.state, self.u)
         if self.wheel_angles is None:
             self.wheel_angles = np.zeros_like(wheel_speeds)
         return Truth(t, self.state.copy(), twist, self.wheel_angles.copy(), wheel_speeds, self.sc.robot,
@@ -178,19 +180,20 @@ class Simulation:
     def _loop(self, n: int, dt: float) -> tuple[int, bool]:
         sc, robot, clock = self.sc, self.sc.robot, time.perf_counter
         completed = True
-        k = 0
+        k, motion = 0, None
         for k in range(n + 1):
             t_ns = k * sc.base_ns
             t = t_ns / NS_PER_S
             c0 = clock()
-            self._truth = self._make_truth(t)
+            self._truth = self._make_truth(t, motion)
             self.history.push(self._truth)
             self._sense(k, t)
             c1 = clock()
             self._deliver(t_ns)
             belief = sc.estimator.belief(t)
             c2 = clock()
-            if k % sc.controller_ticks == 0 and k < n:
+            commanded = k % sc.controller_ticks == 0 and k < n
+            if commanded:
                 cmd = np.asarray(sc.controller.command(self._belief_for_control(t), sc.reference, t), dtype=float)
                 if not np.all(np.isfinite(cmd)):
                     self.log.event(t, "numerical", message="the controller returned a non-finite command")
@@ -205,12 +208,13 @@ class Simulation:
                 break
             # the wheels turn with the input that moves the robot over this step (trapezoid in
             # the speeds: exact for constant-twist kinematic steps, second order for dynamic plants)
-            start_speeds = self._wheel_speeds(self.state, self.u)[1]
+            start_speeds = self._wheel_speeds(self.state, self.u)[1] if commanded else self._truth.wheel_speeds
             if getattr(robot, "step_takes_time", False):     # plants with time-windowed disturbances
                 self.state = np.asarray(robot.step(self.state, self.u, dt, t=t), dtype=float)
             else:
                 self.state = np.asarray(robot.step(self.state, self.u, dt), dtype=float)
-            self.wheel_angles = self.wheel_angles + 0.5 * (start_speeds + self._wheel_speeds(self.state, self.u)[1]) * dt
+            motion = self._wheel_speeds(self.state, self.u)      # also the next tick's truth
+            self.wheel_angles = self.wheel_angles + 0.5 * (start_speeds + motion[1]) * dt
             c5 = clock()
             sc.estimator.predict(self.u, dt, t + dt)
             c6 = clock()
