@@ -36,8 +36,6 @@ from ...errors import NumericalError
 from ...world.world import cast_threads
 from . import kernels
 
-_INVALID = 4294967295    # Open3D RaycastingScene.INVALID_ID
-
 Color = tuple[Probability, Probability, Probability]
 
 
@@ -224,8 +222,8 @@ class Renderer:
             if table is not None and reach > 0.0:
                 redo = np.take(plane_dist <= reach, face)
                 redo = redo if redo.any() else None
-            sky = table8 is not None and not tab.textures and redo is None and not self.shading.shadows
-            if sky:
+            by_face = table8 is not None and not tab.textures and redo is None and not self.shading.shadows
+            if by_face:
                 palette, pick = table8, face    # the common case: each ray looks its face's colour up
             else:
                 col = self._shade(tab, table, rays, mid >= 0, face, mid, dist, redo)
@@ -236,9 +234,8 @@ class Renderer:
                     sel, factor = self._shadowed(world, tab, rays, face, dist)
                     palette[sel] = np.rint(palette[sel] * factor[:, None]).astype(np.uint8)
             if n_sub == 1:
-                if kernels.scatter_rays(r0 * W, idx, palette, pick, dist, mid, np.nan, *targets) and sky:
-                    miss = np.flatnonzero(mid < 0)
-                    targets[0][r0 * W + idx[miss]] = _to_u8(self._sky(rays[miss, 3:]))
+                if kernels.scatter_rays(r0 * W, idx, palette, pick, dist, mid, np.nan, *targets) and by_face:
+                    self._paint_sky(targets[0], r0 * W + idx, mid, rays)
                 if not known_valid:
                     np.put(valid_px, r0 * W + idx, True)
                 continue
@@ -246,9 +243,8 @@ class Renderer:
                 self._blank_sub[n] = (np.broadcast_to(mask8, (n, 3)).copy(), np.full(n, np.inf, dtype=np.float32),
                                       np.full(n, -1, dtype=np.int32))
             full, d_sub, m_sub = (b.copy() for b in self._blank_sub[n])
-            if kernels.scatter_rays(0, idx, palette, pick, dist, mid, np.inf, full, d_sub, m_sub) and sky:
-                miss = np.flatnonzero(mid < 0)
-                full[idx[miss]] = _to_u8(self._sky(rays[miss, 3:]))
+            if kernels.scatter_rays(0, idx, palette, pick, dist, mid, np.inf, full, d_sub, m_sub) and by_face:
+                self._paint_sky(full, idx, mid, rays)
             rows = slice(r0 * W, r1 * W)
             kernels.resolve_subsamples(full, d_sub, m_sub, n_sub, targets[0][rows], targets[1][rows], targets[2][rows])
             if not known_valid:
@@ -308,6 +304,12 @@ class Renderer:
         blocked = t < reach[lit] - 2e-4
         k = lit[blocked]
         return hits[k], sh.ambient / (sh.ambient + sh.light_intensity * ndl[k])
+
+    def _paint_sky(self, image: np.ndarray, at: np.ndarray, geometry_ids: np.ndarray, rays: np.ndarray) -> None:
+        """Sky colours for the escaping rays, into rows ``at`` of a flat (n, 3) image (the face
+        table has only a dummy row for them)."""
+        miss = np.flatnonzero(geometry_ids < 0)
+        image[at[miss]] = _to_u8(self._sky(rays[miss, 3:]))
 
     def _sky(self, dirs: np.ndarray) -> np.ndarray:
         """Colour of escaping rays: horizon-to-zenith gradient above, ground below."""
