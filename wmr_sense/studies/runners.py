@@ -177,7 +177,7 @@ class DaskRunner(Runner):
         connecting, self._connecting = self._connecting, None
         try:
             client, cluster = connecting.result()
-        except WmrSenseError:
+        except Exception:        # it never came up: nothing to close (results() reports why)
             return
         client.close()
         if cluster is not None:
