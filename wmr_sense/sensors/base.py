@@ -138,6 +138,7 @@ class Sensor:
     type_name: ClassVar[str] = ""
     spec_model: ClassVar[type[SensorSpec]] = SensorSpec
     unit: ClassVar[str] = ""
+    reads_floor: ClassVar[bool] = False   # True: measure reads truth.floor_material (the loop casts it)
 
     def __init__(self, name: str, spec: SensorSpec, mount: MountSpec | None = None,
                  failures: list[FailureWindow] | None = None):

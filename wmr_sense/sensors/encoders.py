@@ -61,6 +61,7 @@ class WheelEncoders(Sensor):
     type_name = "wheel_encoders"
     spec_model = WheelEncoderSpec
     unit = "ticks"
+    reads_floor = True      # wheel slip depends on the floor's friction
 
     def __init__(self, *args, **kwargs):
         super().__init__(*args, **kwargs)
