@@ -5,7 +5,11 @@ relative paths inside a file are resolved against that file's folder, then the p
 """
 from __future__ import annotations
 
+import difflib
+import functools
 import math
+import os
+import typing
 from pathlib import Path
 from typing import Annotated, Any, TypeVar
 
@@ -33,25 +37,176 @@ class StrictModel(BaseModel):
 M = TypeVar("M", bound=BaseModel)
 
 
-def load_yaml(path: str | Path) -> dict[str, Any]:
-    """Read a YAML mapping; a missing file, bad syntax or a non-mapping is a ConfigError."""
-    p = Path(path)
-    if not p.is_file():
-        raise ConfigError(str(path), "", "file not found")
+MAX_FILE_BYTES = 2 * 1024 * 1024   # a config file is text a person writes: a few kB
+MAX_DEPTH = 64                      # nesting levels of a YAML document
+MAX_NODES = 200_000                 # values after expanding every alias (stops "billion laughs")
+MAX_INT_DIGITS = 30                 # an integer beyond this is a typo (and slow to convert)
+_REFUSED_TAGS = ("binary", "timestamp", "set", "omap", "pairs")
+
+
+class _YamlRefused(Exception):
+    """A document that parses but is not a plain config mapping (too deep, too big, odd types)."""
+
+    def __init__(self, message: str, mark=None):
+        where = f" (line {mark.line + 1})" if mark is not None else ""
+        super().__init__(message + where)
+
+
+class ConfigLoader(yaml.SafeLoader):
+    """YAML for config files: plain values only (mappings with text keys, lists, text, numbers,
+    booleans, null), no duplicate keys, bounded nesting, bounded alias expansion."""
+
+    # a plain date stays text: config files hold no dates
+    yaml_implicit_resolvers = {
+        first: [(tag, rx) for tag, rx in resolvers if tag != "tag:yaml.org,2002:timestamp"]
+        for first, resolvers in yaml.SafeLoader.yaml_implicit_resolvers.items()
+    }
+
+    def __init__(self, stream):
+        super().__init__(stream)
+        self._depth = 0
+
+    def compose_node(self, parent, index):
+        if self.check_event(yaml.AliasEvent):
+            return super().compose_node(parent, index)
+        self._depth += 1
+        try:
+            if self._depth > MAX_DEPTH:
+                raise _YamlRefused(f"nested deeper than {MAX_DEPTH} levels", self.peek_event().start_mark)
+            return super().compose_node(parent, index)
+        finally:
+            self._depth -= 1
+
+    def construct_mapping(self, node, deep=False):
+        seen: dict = {}
+        for key_node, _ in node.value:
+            if key_node.tag == "tag:yaml.org,2002:merge":
+                continue
+            key = self.construct_object(key_node, deep=True)
+            if not isinstance(key, str):
+                raise _YamlRefused(f"a key must be a name (text), not {type(key).__name__}", key_node.start_mark)
+            if key in seen:
+                raise _YamlRefused(f"key '{key}' is given twice (first on line {seen[key] + 1})",
+                                   key_node.start_mark)
+            seen[key] = key_node.start_mark.line
+        return super().construct_mapping(node, deep)
+
+    def construct_yaml_int(self, node):
+        if len(str(node.value)) > MAX_INT_DIGITS:
+            raise _YamlRefused(f"integer with more than {MAX_INT_DIGITS} digits", node.start_mark)
+        return super().construct_yaml_int(node)
+
+    def refuse_tag(self, node):
+        raise _YamlRefused(f"values of type {node.tag.rsplit(':', 1)[-1]} are not allowed "
+                           "(only text, numbers, booleans, lists and mappings)", node.start_mark)
+
+
+ConfigLoader.add_constructor("tag:yaml.org,2002:int", ConfigLoader.construct_yaml_int)
+for _tag in _REFUSED_TAGS:
+    ConfigLoader.add_constructor(f"tag:yaml.org,2002:{_tag}", ConfigLoader.refuse_tag)
+ConfigLoader.add_constructor(None, ConfigLoader.refuse_tag)
+
+
+def _expanded_size(root) -> int:
+    """How many values the document holds once every alias is expanded (a cycle is refused)."""
+    size: dict[int, int] = {}
+    stack: list = [(root, False)]
+    open_ids: set[int] = set()
+    while stack:
+        node, done = stack.pop()
+        key = id(node)
+        if done:
+            open_ids.discard(key)
+            kids = node.value if isinstance(node, yaml.SequenceNode) else [n for kv in node.value for n in kv]
+            size[key] = min(MAX_NODES + 1, 1 + sum(size[id(k)] for k in kids))
+            continue
+        if key in size:
+            continue
+        if isinstance(node, yaml.ScalarNode):
+            size[key] = 1
+            continue
+        if key in open_ids:
+            raise _YamlRefused("an alias refers to the value that holds it (a cycle)", node.start_mark)
+        open_ids.add(key)
+        stack.append((node, True))
+        kids = node.value if isinstance(node, yaml.SequenceNode) else [n for kv in node.value for n in kv]
+        stack.extend((k, False) for k in kids if id(k) not in size)
+    return size[id(root)]
+
+
+def parse_yaml_text(text: str) -> Any:
+    """Parse one YAML document with :class:`ConfigLoader`; raises ``yaml.YAMLError`` or a refusal."""
+    loader = ConfigLoader(text)
     try:
+        node = loader.get_single_node()
+        if node is None:
+            return None
+        if _expanded_size(node) > MAX_NODES:
+            raise _YamlRefused(f"more than {MAX_NODES} values once aliases are expanded")
+        return loader.construct_document(node)
+    finally:
+        loader.dispose()
+
+
+def did_you_mean(p: Path) -> str:
+    """`` (did you mean 'x.yaml'?)`` for the closest existing name in ``p``'s folder, or ''."""
+    try:
+        names = [e.name for _, e in zip(range(2000), os.scandir(p.parent))]
+    except (OSError, ValueError):
+        return ""
+    best = difflib.get_close_matches(p.name, names, n=1, cutoff=0.75)
+    return f" (did you mean '{best[0]}'?)" if best else ""
+
+
+def is_file(path: str | Path) -> bool:
+    """``Path.is_file`` that answers False for names the OS refuses (too long, NUL bytes)."""
+    try:
+        return Path(path).is_file()
+    except (OSError, ValueError):
+        return False
+
+
+def _read_text(path: str | Path, file: str, field: str, what: str) -> str:
+    p = Path(path)
+    if not is_file(p):
+        raise ConfigError(file, field, f"{what} not found: {path}{did_you_mean(p)}")
+    try:
+        if p.stat().st_size > MAX_FILE_BYTES:
+            raise ConfigError(str(path), "", f"file larger than {MAX_FILE_BYTES // (1024 * 1024)} MB "
+                                             "(a config file is text)")
         with p.open("r", encoding="utf-8") as fh:
-            data = yaml.safe_load(fh)
+            return fh.read(MAX_FILE_BYTES + 1)
+    except UnicodeDecodeError:
+        raise ConfigError(str(path), "", "not UTF-8 text") from None
+    except (OSError, ValueError) as exc:
+        raise ConfigError(str(path), "", f"cannot read file: {exc.__class__.__name__}") from None
+
+
+def load_yaml(path: str | Path, referrer: str | None = None, field: str = "", what: str = "file") -> dict[str, Any]:
+    """Read a YAML mapping; a missing file, bad syntax or a non-mapping is a ConfigError.
+    A missing file is reported against ``referrer`` at ``field`` when a file refers to it."""
+    text = _read_text(path, referrer or str(path), field if referrer else "", what)
+    try:
+        data = parse_yaml_text(text)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" (line {mark.line + 1})" if mark is not None else ""
         raise ConfigError(str(path), "", f"not valid YAML{where}") from None
-    except (UnicodeDecodeError, OSError) as exc:
-        raise ConfigError(str(path), "", f"cannot read file: {exc.__class__.__name__}") from None
+    except _YamlRefused as exc:
+        raise ConfigError(str(path), "", str(exc)) from None
+    except (ValueError, OverflowError):   # e.g. a number PyYAML cannot convert
+        raise ConfigError(str(path), "", "not valid YAML (a value cannot be converted)") from None
     if data is None:
         data = {}
     if not isinstance(data, dict):
         raise ConfigError(str(path), "", "the file must hold a mapping (key: value) at the top level")
     return data
+
+
+def load_ref(ref: str | Path, referrer: str, field: str, what: str = "file") -> tuple[dict[str, Any], Path]:
+    """A file a config file refers to at ``field``: resolved (see :func:`resolve_path`) and read."""
+    path = resolve_path(ref, referrer)
+    return load_yaml(path, referrer, field, what), path
 
 
 def _real_loc(loc: tuple, data: Any) -> tuple:
@@ -90,11 +245,34 @@ def _loc_to_field(loc: tuple, prefix: str) -> str:
     return ".".join(parts)
 
 
-def _describe(err: dict) -> str:
+@functools.lru_cache(maxsize=None)
+def field_names(model: type[BaseModel]) -> frozenset[str]:
+    """Every key a model and the models nested in its fields accept (for spelling hints)."""
+    names: set[str] = set()
+    todo, seen = [model], set()
+    while todo:
+        t = todo.pop()
+        if id(t) in seen:
+            continue
+        seen.add(id(t))
+        if isinstance(t, type) and issubclass(t, BaseModel):
+            names.update(t.model_fields)
+            todo.extend(f.annotation for f in t.model_fields.values())
+        else:
+            todo.extend(typing.get_args(t))
+    return frozenset(names)
+
+
+def _describe(err: dict, model: type[BaseModel] | None) -> str:
     kind = err.get("type", "")
     msg = err.get("msg", "invalid value")
     if kind == "extra_forbidden":
-        return "unknown key (check the spelling; see docs for the allowed keys)"
+        loc = err.get("loc", ())
+        key = loc[-1] if loc else None
+        best = difflib.get_close_matches(key, sorted(field_names(model)), n=1, cutoff=0.6) \
+            if model is not None and isinstance(key, str) else []
+        hint = f"did you mean '{best[0]}'?" if best else "check the spelling; see docs for the allowed keys"
+        return f"unknown key ({hint})"
     if kind == "missing":
         return "required field is missing"
     if kind == "finite_number":
@@ -102,12 +280,13 @@ def _describe(err: dict) -> str:
     return msg
 
 
-def validation_problems(exc: ValidationError, file: str, prefix: str = "", data: Any = None) -> list[ConfigError]:
+def validation_problems(exc: ValidationError, file: str, prefix: str = "", data: Any = None,
+                        model: type[BaseModel] | None = None) -> list[ConfigError]:
     """Every error of a pydantic ValidationError as ConfigErrors naming file and field."""
     problems = []
-    for err in exc.errors():
+    for err in exc.errors(include_url=False, include_input=False):
         loc = _real_loc(tuple(err.get("loc", ())), data)
-        problems.append(ConfigError(file, _loc_to_field(loc, prefix), _describe(err)))
+        problems.append(ConfigError(file, _loc_to_field(loc, prefix), _describe(err, model)))
     return problems
 
 
@@ -116,7 +295,7 @@ def parse(model: type[M], data: Any, file: str | Path, prefix: str = "") -> M:
     try:
         return model.model_validate(data)
     except ValidationError as exc:
-        problems = validation_problems(exc, str(file), prefix, data)
+        problems = validation_problems(exc, str(file), prefix, data, model)
         first = problems[0]
         first.problems = problems  # type: ignore[attr-defined]
         raise first from None
@@ -128,9 +307,12 @@ def resolve_path(ref: str | Path, base_file: str | Path | None = None) -> Path:
     if p.is_absolute():
         return p
     if base_file is not None:
-        cand = Path(base_file).resolve().parent / p
-        if cand.exists():
-            return cand
+        try:
+            cand = Path(base_file).resolve().parent / p
+            if cand.exists():
+                return cand
+        except (OSError, ValueError, RuntimeError):   # a name the OS refuses, a symlink loop
+            pass
     return PROJECT_ROOT / p
 
 

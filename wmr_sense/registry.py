@@ -6,7 +6,7 @@ import importlib
 import pkgutil
 from typing import Any
 
-from .errors import ConfigError
+from .errors import ConfigError, shown
 
 
 def import_all(package: str, skip: tuple[str, ...] = ()) -> None:
@@ -23,5 +23,5 @@ def find_type(registry: dict[str, type], data: Any, file: str, field: str, what:
     if not isinstance(kind, str) or kind not in registry:
         allowed = ", ".join(sorted(registry)) or "none registered"
         raise ConfigError(file, f"{field}.type" if field else "type",
-                          f"unknown {what} type {kind!r} (allowed: {allowed})")
+                          f"unknown {what} type {shown(kind)} (allowed: {allowed})")
     return registry[kind]

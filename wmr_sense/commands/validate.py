@@ -1,37 +1,58 @@
-"""``wmr-sense validate FILE...``: check world, robot, sensor, estimator, scenario and study files."""
+"""``wmr-sense validate FILE...``: check world, robot, sensor, estimator, scenario, study and
+controller-set files."""
 from __future__ import annotations
 
 import sys
 
 from ..errors import ConfigError
 
+STUDY_KEYS = ("trials_per_point", "grid", "sample", "metrics")
+SCENARIO_KEYS = ("controller", "reference", "world")
+
 
 def register(sub) -> None:
-    p = sub.add_parser("validate", help="check world, robot, sensor, estimator, scenario and study files")
+    p = sub.add_parser("validate", help="check world, robot, sensor, estimator, scenario, study and controller-set files")
     p.add_argument("files", nargs="+")
     p.set_defaults(func=run)
 
 
 def file_kind(data: dict) -> str:
+    """What a file is, from its top-level keys (a sensor file when nothing else fits)."""
+    from ..estimators.base import ESTIMATOR_TYPES, _import_estimator_modules
+
     if "meshes" in data:
         return "world"
-    if "trials_per_point" in data or "grid" in data or "sample" in data or "metrics" in data:
+    if any(k in data for k in STUDY_KEYS):
         return "study"
     if "model" in data:
         return "robot"
-    if "controller" in data or "reference" in data or "world" in data:
+    if any(k in data for k in SCENARIO_KEYS):
         return "scenario"
-    from ..estimators.base import ESTIMATOR_TYPES, _import_estimator_modules
-
+    kind = data.get("type")
     _import_estimator_modules()
-    if data.get("type") in ESTIMATOR_TYPES:
+    if isinstance(kind, str) and kind in ESTIMATOR_TYPES:
         return "estimator"
+    if "type" not in data and data and all(isinstance(v, dict) for v in data.values()):
+        return "controller set"
     return "sensor"
 
 
+def _check_controller_set(data: dict, path: str) -> None:
+    """A ``compare --controllers`` file: name -> controller entry, each checked by its own model."""
+    from ..config import parse
+    from ..control.base import CONTROLLER_TYPES, _import_controller_modules
+    from ..registry import find_type
+
+    _import_controller_modules()
+    for name, entry in data.items():
+        cls = find_type(CONTROLLER_TYPES, entry, path, name, "controller")
+        parse(cls.spec_model, entry, path, prefix=name)
+
+
 def check(path: str) -> str:
-    """Load one file completely; return its kind.  Raises ConfigError."""
-    from ..config import load_yaml
+    """Load one file completely, as the command that uses it would; return its kind.  Raises
+    ConfigError."""
+    from ..config import load_yaml, parse
 
     data = load_yaml(path)
     kind = file_kind(data)
@@ -53,10 +74,11 @@ def check(path: str) -> str:
 
         load_scenario(path)
     elif kind == "estimator":
-        from ..config import parse
         from ..estimators.base import ESTIMATOR_TYPES
 
         parse(ESTIMATOR_TYPES[data["type"]].spec_model, data, path)
+    elif kind == "controller set":
+        _check_controller_set(data, path)
     else:
         from ..sensors.loader import load_sensor_file
 

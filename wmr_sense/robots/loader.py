@@ -24,7 +24,7 @@ from typing import Annotated, Literal, Optional
 from pydantic import Field, create_model, model_validator
 
 from ..config import Finite, PositiveFloat, StrictModel, deg, load_yaml, parse, resolve_path
-from ..errors import ConfigError
+from ..errors import ConfigError, shown
 from .base import Footprint, Limits, RobotModel
 from .car import PSI_MAX_RAD, CarFront, CarRear
 from .diff_drive import DiffDrive
@@ -114,9 +114,7 @@ def load_robot(source, file: str = "<inline>", prefix: str = "") -> RobotModel:
     project root) or from a mapping that came from ``file`` at field ``prefix``."""
     if isinstance(source, (str, Path)):
         path = resolve_path(source, None if file == "<inline>" else file)
-        if not path.is_file():
-            raise ConfigError(file, prefix, f"robot file not found: {source}")
-        data, file, prefix = load_yaml(path), str(path), ""
+        data, file, prefix = load_yaml(path, file, prefix, "robot file"), str(path), ""
     elif isinstance(source, Mapping):
         data = dict(source)
     else:
@@ -126,7 +124,7 @@ def load_robot(source, file: str = "<inline>", prefix: str = "") -> RobotModel:
     if model is None:
         raise ConfigError(file, _join(prefix, "model"), f"required field is missing; allowed: {allowed}")
     if not isinstance(model, str) or model not in ROBOT_TYPES:
-        raise ConfigError(file, _join(prefix, "model"), f"unknown robot model {model!r}; allowed: {allowed}")
+        raise ConfigError(file, _join(prefix, "model"), f"unknown robot model {shown(model)}; allowed: {allowed}")
     cls = ROBOT_TYPES[model]
     cfg = parse(file_schema(cls), data, file, prefix)
     limits = cfg.limits.build() if hasattr(cfg, "limits") else Limits()

@@ -6,7 +6,7 @@ from typing import Any, Optional
 
 from pydantic import Field
 
-from ..config import PositiveFloat, NonNegFloat, StrictModel, load_yaml, parse, resolve_path
+from ..config import PositiveFloat, NonNegFloat, StrictModel, load_ref, load_yaml, parse
 from ..errors import ConfigError
 from ..registry import find_type, import_all
 from .base import SENSOR_TYPES, FailureWindow, MountSpec, Sensor
@@ -57,8 +57,8 @@ def mounted_sensor(name: str, entry: MountEntry, scenario_file: str) -> Sensor:
     if (entry.spec is None) == (entry.inline is None):
         raise ConfigError(scenario_file, field, "give exactly one of 'spec' (a sensor file) or 'inline'")
     if entry.spec is not None:
-        path = resolve_path(entry.spec, scenario_file)
-        data, file, prefix = load_yaml(path), str(path), ""
+        data, path = load_ref(entry.spec, scenario_file, f"{field}.spec", "sensor file")
+        file, prefix = str(path), ""
     else:
         data, file, prefix = dict(entry.inline), scenario_file, f"{field}.inline"
     data = _merge(data, entry.overrides)

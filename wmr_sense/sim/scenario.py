@@ -16,7 +16,8 @@ from typing import Any, Literal, Optional, Union
 import numpy as np
 from pydantic import Field
 
-from ..config import Finite, PositiveFloat, StrictModel, deg, load_yaml, parse, resolve_path
+from ..config import (Finite, PositiveFloat, StrictModel, deg, did_you_mean, is_file, load_ref, load_yaml, parse,
+                      resolve_path)
 from ..errors import ConfigError
 from ..sensors.loader import MountEntry, mounted_sensor
 from .belief import Belief
@@ -133,8 +134,9 @@ def load_world_cached(ref: str, base_file: str):
     from ..world import resolve_world
 
     p = resolve_world(ref, base_file)
-    if not p.is_file():
-        raise ConfigError(base_file, "world", f"world '{ref}' not found (shipped: see `wmr-sense worlds`)")
+    if not is_file(p):
+        raise ConfigError(base_file, "world", f"world '{ref}' not found{did_you_mean(p.parent)} "
+                                              "(shipped: see `wmr-sense worlds`)")
     return _world_cached(str(p.resolve()), p.stat().st_mtime_ns)
 
 
@@ -177,8 +179,8 @@ def load_scenario(path: str | Path, overrides: Optional[dict[str, Any]] = None) 
                                                   "(only dynamic plants such as diff_drive_dynamic do)")
     est_data, est_file = spec.estimator, file
     if isinstance(est_data, str):
-        est_path = resolve_path(est_data, file)
-        est_data, est_file = load_yaml(est_path), str(est_path)
+        est_data, est_path = load_ref(est_data, file, "estimator", "estimator file")
+        est_file = str(est_path)
         inputs.append(est_file)
     initial = Belief(0.0, start_state.copy(), twist=twist_of_state(start_state, getattr(robot, "state_names", ())))
     estimator = make_estimator(est_data, robot, sensors, world, initial, est_file)

@@ -27,7 +27,7 @@ from typing import Any, Literal, Optional, Union
 
 from pydantic import Field, model_validator
 
-from ..config import Finite, StrictModel, load_yaml, parse, resolve_path
+from ..config import Finite, StrictModel, did_you_mean, is_file, load_yaml, parse, resolve_path
 from ..errors import ConfigError
 
 
@@ -173,6 +173,6 @@ def load_study(path: str | Path) -> Study:
     data = load_yaml(path)
     spec = parse(StudySpec, data, file)
     scenario = resolve_path(spec.scenario, file)
-    if not scenario.is_file():
-        raise ConfigError(file, "scenario", f"scenario file '{spec.scenario}' not found")
+    if not is_file(scenario):
+        raise ConfigError(file, "scenario", f"scenario file not found: {spec.scenario}{did_you_mean(scenario)}")
     return Study(spec, file, scenario.resolve(), study_hash(data, scenario))

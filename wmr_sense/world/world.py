@@ -15,7 +15,7 @@ import numpy as np
 import open3d as o3d
 import trimesh
 
-from ..config import PROJECT_ROOT, deg, load_yaml, parse, resolve_path
+from ..config import PROJECT_ROOT, deg, did_you_mean, is_file, load_yaml, parse, resolve_path
 from ..errors import ConfigError
 from ..geometry import se3
 from .hits import NO_ID, Hits, _DeferredHits
@@ -45,11 +45,14 @@ def list_worlds() -> list[str]:
 def resolve_world(ref: str | Path, base_file: str | Path | None = None) -> Path:
     """A shipped world's name, a world folder or a world file -> the world file's path."""
     ref = str(ref)
-    if (WORLDS_DIR / ref / "world.yaml").is_file():
+    if is_file(WORLDS_DIR / ref / "world.yaml"):
         return WORLDS_DIR / ref / "world.yaml"
     p = resolve_path(ref, base_file)
-    if p.is_dir():
-        p = p / "world.yaml"
+    try:
+        if p.is_dir():
+            p = p / "world.yaml"
+    except (OSError, ValueError):   # a name the OS refuses: reported as not found
+        pass
     return p
 
 
@@ -63,13 +66,8 @@ def _landmark_mesh(lm: LandmarkSpec) -> trimesh.Trimesh:
 
 
 _MAX_COORD_M = 1.0e6   # geometry beyond +-1000 km is a mistake (and loses float32 precision)
-
-
-def _is_file(path: Path) -> bool:
-    try:
-        return path.is_file()
-    except (OSError, ValueError):   # e.g. a file name too long for the OS
-        return False
+MAX_MESH_BYTES = 256 * 1024 * 1024
+MAX_TRIANGLES = 5_000_000   # per mesh file: the scene of a world stays within a few GB
 
 
 def _check_extent(mesh: trimesh.Trimesh, file: str, field: str, what: str) -> None:
@@ -80,14 +78,24 @@ def _check_extent(mesh: trimesh.Trimesh, file: str, field: str, what: str) -> No
 
 
 def _load_mesh(path: Path, file: str, field: str) -> trimesh.Trimesh:
-    if not _is_file(path):
-        raise ConfigError(file, field, f"mesh file '{path}' not found")
+    """A mesh file, checked before Embree sees it: triangles, finite vertices, indices in range."""
+    if not is_file(path):
+        raise ConfigError(file, field, f"mesh file '{path}' not found{did_you_mean(path)}")
     try:
+        if path.stat().st_size > MAX_MESH_BYTES:
+            raise ConfigError(file, field, f"mesh '{path.name}' is larger than {MAX_MESH_BYTES >> 20} MB")
         mesh = trimesh.load(str(path), force="mesh", process=False)
+    except ConfigError:
+        raise
     except Exception as exc:  # trimesh raises many types for broken files
         raise ConfigError(file, field, f"cannot load mesh '{path.name}': {exc.__class__.__name__}") from None
     if not isinstance(mesh, trimesh.Trimesh) or len(mesh.faces) == 0:
         raise ConfigError(file, field, f"mesh '{path.name}' has no faces")
+    faces, n = np.asarray(mesh.faces), len(mesh.vertices)
+    if faces.ndim != 2 or faces.shape[1] != 3 or len(faces) > MAX_TRIANGLES:
+        raise ConfigError(file, field, f"mesh '{path.name}' must have at most {MAX_TRIANGLES} triangles")
+    if faces.min() < 0 or faces.max() >= n:
+        raise ConfigError(file, field, f"mesh '{path.name}' has a face index outside its {n} vertices")
     if not np.all(np.isfinite(mesh.vertices)):
         raise ConfigError(file, field, f"mesh '{path.name}' has non-finite vertices")
     return mesh
@@ -145,7 +153,7 @@ class World:
         self.material_names: list[str] = list(spec.materials)
         self.materials: list[Material] = [spec.materials[n] for n in self.material_names]
         self.entities: list[Entity] = []
-        base = Path(file).resolve().parent if _is_file(Path(file)) else PROJECT_ROOT
+        base = Path(file).resolve().parent if is_file(Path(file)) else PROJECT_ROOT
         for i, m in enumerate(spec.meshes):
             field = f"meshes[{i}]"
             if m.material not in spec.materials:
