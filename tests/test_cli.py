@@ -41,7 +41,7 @@ def test_bad_scenario_is_one_line_exit_2_and_leaves_no_output(tmp_path, root, de
     r = subprocess.run([sys.executable, "-m", "wmr_sense.cli", "run", str(f), "--out", str(out)],
                        capture_output=True, text=True, cwd=root)
     assert r.returncode == 2
-    assert r.stderr.strip() == f"error: {f}:controler: unknown key (check the spelling; see docs for the allowed keys)"
+    assert r.stderr.strip() == f"error: {f}:controler: unknown key (did you mean 'controller'?)"
     assert "Traceback" not in r.stderr and not out.exists()
 
 

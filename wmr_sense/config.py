@@ -26,6 +26,11 @@ Finite = Annotated[float, Field(allow_inf_nan=False)]
 Probability = Annotated[float, Field(ge=0.0, le=1.0, allow_inf_nan=False)]
 Vec2 = tuple[Finite, Finite]
 Vec3 = tuple[Finite, Finite, Finite]
+MAX_COORD_M = 1.0e6        # a place beyond +-1000 km is a mistake (and loses float32 precision)
+MAX_TIME_S = 1.0e6         # durations, ramps, periods, time constants (about 11.6 days)
+Coord = Annotated[float, Field(ge=-MAX_COORD_M, le=MAX_COORD_M, allow_inf_nan=False)]
+Point2 = tuple[Coord, Coord]
+Duration = Annotated[float, Field(gt=0.0, le=MAX_TIME_S, allow_inf_nan=False)]
 
 
 class StrictModel(BaseModel):

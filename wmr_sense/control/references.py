@@ -6,14 +6,14 @@ v = |p'|, omega = (x' y'' - y' x'') / v^2 (the book's 5.51 reference, x_d' sin p
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import ClassVar, Literal
+from typing import Annotated, ClassVar, Literal
 
 import numpy as np
 
-from pydantic import model_validator
+from pydantic import Field, model_validator
 
-from ..config import Finite, NonNegFloat, PositiveFloat, StrictModel, Vec2, deg, parse
-from ..errors import ConfigError
+from ..config import MAX_TIME_S, Coord, Duration, Finite, Point2, StrictModel, deg, parse
+from ..errors import ConfigError, shown
 
 
 @dataclass
@@ -57,15 +57,22 @@ class Reference:
         return 0.0
 
 
+MAX_SPEED_M_S = 1.0e3
+Speed = Annotated[float, Field(ge=-MAX_SPEED_M_S, le=MAX_SPEED_M_S, allow_inf_nan=False)]
+PositiveSpeed = Annotated[float, Field(gt=0.0, le=MAX_SPEED_M_S, allow_inf_nan=False)]
+Length = Annotated[float, Field(gt=0.0, le=1.0e6, allow_inf_nan=False)]
+Ramp = Annotated[float, Field(ge=0.0, le=MAX_TIME_S, allow_inf_nan=False)]
+
+
 class _Spec(StrictModel):
     type: str
 
 
 class LineSpec(_Spec):
     type: Literal["line"]
-    start: Vec2 = (0.0, 0.0)
+    start: Point2 = (0.0, 0.0)
     heading_deg: Finite = 0.0
-    speed_m_s: Finite = 0.5
+    speed_m_s: Speed = 0.5
 
 
 class Line(Reference):
@@ -89,9 +96,9 @@ class Line(Reference):
 
 class CircleSpec(_Spec):
     type: Literal["circle"]
-    center: Vec2 = (0.0, 0.0)
-    radius_m: PositiveFloat = 1.0
-    speed_m_s: Finite = 0.5          # negative: clockwise
+    center: Point2 = (0.0, 0.0)
+    radius_m: Length = 1.0
+    speed_m_s: Speed = 0.5           # negative: clockwise
     phase_deg: Finite = 0.0
 
 
@@ -116,10 +123,10 @@ class Circle(Reference):
 
 class FigureEightSpec(_Spec):
     type: Literal["figure_eight"]
-    center: Vec2 = (0.0, 0.0)
-    half_length_m: PositiveFloat = 3.0     # extent along x
-    half_width_m: PositiveFloat = 1.5      # extent along y
-    period_s: PositiveFloat = 60.0
+    center: Point2 = (0.0, 0.0)
+    half_length_m: Length = 3.0     # extent along x
+    half_width_m: Length = 1.5      # extent along y
+    period_s: Duration = 60.0
     heading_deg: Finite = 0.0              # rotation of the figure
 
 
@@ -149,7 +156,7 @@ class FigureEight(Reference):
 
 class GoalSpec(_Spec):
     type: Literal["goal"]
-    pose: tuple[Finite, Finite, Finite]   # x, y, yaw_deg
+    pose: tuple[Coord, Coord, Finite]     # x, y, yaw_deg
 
 
 class Goal(Reference):
@@ -212,12 +219,12 @@ class SmoothSpeedProfile:
 
 class AzimuthLineSpec(_Spec):
     type: Literal["azimuth_line"]
-    start: Vec2 = (0.0, 0.0)
+    start: Point2 = (0.0, 0.0)
     azimuth_deg: Finite = 45.0           # direction of travel (world), independent of the heading
-    speed_m_s: PositiveFloat = 0.05
-    ramp_s: NonNegFloat = 2.0
-    duration_s: PositiveFloat = 20.0
-    heading_keyframes: list[tuple[NonNegFloat, Finite]] = [(0.0, 0.0)]   # (t_s, heading_deg), linear between
+    speed_m_s: PositiveSpeed = 0.05
+    ramp_s: Ramp = 2.0
+    duration_s: Duration = 20.0
+    heading_keyframes: list[tuple[Ramp, Finite]] = [(0.0, 0.0)]   # (t_s, heading_deg), linear between
 
     @model_validator(mode="after")
     def _check(self):
@@ -269,17 +276,21 @@ class AzimuthLine(Reference):
 
 class SplineSpec(_Spec):
     type: Literal["spline"]
-    waypoints: list[Vec2]
-    speed_m_s: PositiveFloat = 0.5      # cruise rate along the chord-length parameter
-    ramp_s: NonNegFloat = 2.0
+    waypoints: list[Point2] = Field(max_length=100_000)
+    speed_m_s: PositiveSpeed = 0.5      # cruise rate along the chord-length parameter
+    ramp_s: Ramp = 2.0
 
     @model_validator(mode="after")
     def _check(self):
         pts = np.asarray(self.waypoints, dtype=float)
         if len(pts) < 2:
             raise ValueError("a spline needs at least 2 waypoints")
-        if np.any(np.hypot(*np.diff(pts, axis=0).T) < 1e-9):
-            raise ValueError("consecutive waypoints must differ")
+        chords = np.hypot(*np.diff(pts, axis=0).T)
+        if np.any(chords < 1e-6):
+            raise ValueError("consecutive waypoints must differ (by 1 um at least)")
+        if self.ramp_s > chords.sum() / self.speed_m_s:
+            raise ValueError(f"ramp_s ({self.ramp_s:g} s) must not exceed the time to run the path at "
+                             f"speed_m_s ({chords.sum() / self.speed_m_s:g} s)")
         return self
 
 
@@ -319,11 +330,11 @@ class Spline(Reference):
 
 class SpeedProfileLineSpec(_Spec):
     type: Literal["speed_profile_line"]
-    start: Vec2 = (0.0, 0.0)
+    start: Point2 = (0.0, 0.0)
     heading_deg: Finite = 0.0
-    mean_speed_m_s: Finite = 0.25        # T11: v_d = 0.25 - 0.25 cos(2 pi t / 5)
-    amplitude_m_s: Finite = 0.25
-    period_s: PositiveFloat = 5.0
+    mean_speed_m_s: Speed = 0.25         # T11: v_d = 0.25 - 0.25 cos(2 pi t / 5)
+    amplitude_m_s: Speed = 0.25
+    period_s: Duration = 5.0
 
 
 class SpeedProfileLine(Reference):
@@ -365,7 +376,7 @@ def make_reference(data: dict, file: str, field: str = "reference") -> Reference
     kind = kind if isinstance(kind, str) else None
     if kind not in REFERENCE_TYPES:
         raise ConfigError(file, f"{field}.type",
-                          f"unknown reference type {kind!r} (allowed: {', '.join(sorted(REFERENCE_TYPES))})")
+                          f"unknown reference type {shown(kind)} (allowed: {', '.join(sorted(REFERENCE_TYPES))})")
     spec_cls, ref_cls = REFERENCE_TYPES[kind]
     return ref_cls(parse(spec_cls, data, file, prefix=field))
 

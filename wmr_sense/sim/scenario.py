@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any, Literal, Optional, Union
 
 import numpy as np
-from pydantic import Field
+from pydantic import Field, field_validator
 
 from ..config import (Finite, PositiveFloat, StrictModel, deg, did_you_mean, is_file, load_ref, load_yaml, parse,
                       resolve_path)
@@ -23,18 +23,23 @@ from ..sensors.loader import MountEntry, mounted_sensor
 from .belief import Belief
 
 NS_PER_S = 1_000_000_000
+MAX_DURATION_S = 1.0e6          # about 11.6 days of simulated time
+MAX_TICKS = 100_000_000         # physics ticks of one run (100 Hz for 11.6 days)
+MIN_RATE_HZ = 1.0 / MAX_DURATION_S
+START_MARGIN_M = 10.0           # a start pose may lie this far (or half the world's size) outside it
+SAFE_NAME = r"^[A-Za-z0-9_.-]+$"
 
 
 class ScenarioSpec(StrictModel):
-    name: str = Field(min_length=1)
+    name: str = Field(min_length=1, max_length=120, pattern=SAFE_NAME)
     description: str = ""
     world: str = Field(min_length=1)
     robot: Union[str, dict[str, Any]]
     start_pose: Optional[tuple[Finite, Finite, Finite]] = None     # x, y, yaw_deg
     start_velocity: Optional[tuple[Finite, Finite]] = None         # v (m/s), omega (rad/s): dynamic plants
-    duration_s: PositiveFloat = 60.0
+    duration_s: float = Field(60.0, gt=0.0, le=MAX_DURATION_S, allow_inf_nan=False)
     seed: int = Field(0, ge=0, le=2**63 - 1)
-    physics_rate_hz: PositiveFloat = 100.0
+    physics_rate_hz: float = Field(100.0, ge=1.0, le=1.0e6, allow_inf_nan=False)
     log_rate_hz: Optional[PositiveFloat] = None                     # default: the physics rate
     feedback: Literal["estimate", "truth"] = "estimate"
     stop_on_collision: bool = True
@@ -42,6 +47,14 @@ class ScenarioSpec(StrictModel):
     estimator: Union[str, dict[str, Any]] = Field(default_factory=lambda: {"type": "truth"})
     controller: dict[str, Any]
     reference: dict[str, Any]
+
+    @field_validator("name")
+    @classmethod
+    def _file_name_safe(cls, v: str) -> str:
+        """The name names the output folder: letters, digits, ``_ . -``, and not ``.`` or ``..``."""
+        if v in (".", ".."):
+            raise ValueError(f"'{v}' cannot name an output folder")
+        return v
 
 
 def set_dotted(data: dict, path: str, value: Any, file: str = "<overrides>") -> None:
@@ -65,6 +78,9 @@ def set_dotted(data: dict, path: str, value: Any, file: str = "<overrides>") -> 
 
 def period_ticks(rate_hz: float, base_ns: int, file: str, field: str) -> int:
     """The period of a component in base ticks; the rate must divide the physics rate."""
+    if not MIN_RATE_HZ <= rate_hz <= NS_PER_S / base_ns:
+        raise ConfigError(file, field, f"rate {rate_hz:g} Hz must lie between {MIN_RATE_HZ:g} Hz and the "
+                                       f"physics rate {NS_PER_S / base_ns:g} Hz")
     period_ns = NS_PER_S / rate_hz
     ticks = period_ns / base_ns
     if abs(ticks - round(ticks)) > 1e-9 * max(1.0, ticks) or round(ticks) < 1:
@@ -122,6 +138,18 @@ def _check_mount(sensor, robot, file: str, name: str) -> None:
                           f"({size:.2f} m)")
 
 
+def _check_start(world, x: float, y: float, file: str, field: str) -> None:
+    """The start must lie within the world's meshes (enlarged by a margin): a start far outside
+    is a typo, not an experiment."""
+    bounds = np.array([e.mesh.bounds[:, :2] for e in world.entities])
+    lo, hi = bounds[:, 0].min(axis=0), bounds[:, 1].max(axis=0)
+    margin = max(START_MARGIN_M, 0.5 * float(np.max(hi - lo)))
+    if np.any(np.array([x, y]) < lo - margin) or np.any(np.array([x, y]) > hi + margin):
+        raise ConfigError(file, field, f"start ({x:g}, {y:g}) lies outside the world '{world.name}' "
+                                       f"(x {lo[0]:.1f}..{hi[0]:.1f} m, y {lo[1]:.1f}..{hi[1]:.1f} m, "
+                                       f"margin {margin:.1f} m)")
+
+
 @functools.lru_cache(maxsize=8)
 def _world_cached(path: str, mtime_ns: int):
     from ..world import World
@@ -169,7 +197,11 @@ def load_scenario(path: str | Path, overrides: Optional[dict[str, Any]] = None) 
         _check_mount(s, robot, file, name)
         sensors[name] = s
         sensor_ticks[name] = period_ticks(s.rate_hz, base_ns, file, f"sensors.{name}.rate_hz")
+    if spec.duration_s * spec.physics_rate_hz > MAX_TICKS:
+        raise ConfigError(file, "duration_s", f"{spec.duration_s:g} s at {spec.physics_rate_hz:g} Hz is more than "
+                                              f"{MAX_TICKS:.0e} physics ticks (shorten the run or lower the rate)")
     sx, sy, syaw = spec.start_pose if spec.start_pose is not None else world.spec.start_pose
+    _check_start(world, sx, sy, file if spec.start_pose is not None else world.file, "start_pose")
     if spec.start_velocity is None:
         start_state = np.asarray(robot.initial_state(sx, sy, deg(syaw)), dtype=float)
     elif "v" in getattr(robot, "state_names", ()) and "omega" in robot.state_names:
