@@ -1,0 +1,280 @@
+#!/usr/bin/env python
+"""Sonar cone sampling: how coarse ``ray_spacing_deg`` may be before the first echo moves.
+
+Every sonar file the shipped scenarios mount (with that scenario's mount and overrides) is read
+noise-free (``sigma_fraction: 0``, no noise chain) at a seeded set of free poses and headings in
+the office world: each transducer fires once per pose, in its own firing slot (so crosstalk of
+its group, bounces and corner returns are all in), for candidate spacings and for a dense
+reference spacing.  Per candidate the script reports the ray count per transducer, the absolute
+difference |r - r_ref| of the noise-free readings where both hear an echo (mean, median, 95th
+percentile, and that percentile in units of the sensor's own range noise sigma(r_ref)), the
+dropout agreement (share of readings where both or neither hear an echo), and the time per firing
+slot through the sensor and of the raw ``cast_rays`` of its primary rays, with ratios to the
+shipped spacing measured in the same run (median of ``--repeats`` round-robin repeats) and the
+hypervisor's steal share during the timing.
+
+Criterion (``meets``): p95 of |r - r_ref| / sigma(r_ref) <= 1, sigma(r) = sqrt((sigma_fraction
+r)^2 + noise-chain variance) of the shipped file, and dropout agreement >= 99 %.  Recommended:
+the coarsest candidate that meets it, with every finer candidate meeting it too.
+
+    python benchmarks/sonar_sampling.py [--poses 300] [--seed 1] [--reference 0.125]
+        [--candidates 0.25,0.5,0.75,1,1.25,1.5,2,3,4] [--repeats 3] [--timing-poses 20] [--only FILE]
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import statistics
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+os.environ.setdefault("WMR_SENSE_CAST_THREADS", "1")   # one core: the machine is shared, timings steadier
+
+import numpy as np
+import open3d as o3d
+
+from wmr_sense.config import PROJECT_ROOT, load_yaml
+from wmr_sense.sensors.base import Truth
+from wmr_sense.sensors.loader import MountEntry, mounted_sensor
+from wmr_sense.sensors.sonar_array import SonarArray
+from wmr_sense.world import World
+from wmr_sense.world.world import cast_threads
+
+P95_SIGMA_MAX = 1.0        # p95 of |r - r_ref| / sigma(r_ref)
+AGREEMENT_MIN = 0.99       # share of readings where both or neither hear an echo
+QUIET = {"sigma_fraction": 0.0, "noise": []}
+SONAR_TYPES = ("sonar", "sonar_array")
+CLEARANCE_M = 0.35         # free pose: no obstacle this close to the robot's centre (Pioneer half-diagonal 0.30 m)
+
+
+@dataclass(frozen=True)
+class Mounted:
+    """A shipped sonar file as a scenario mounts it."""
+
+    spec: str              # sensor file, relative to the project
+    scenario: Path
+    name: str
+    entry: dict
+
+    def sensor(self, spacing_deg: float | None = None, quiet: bool = True):
+        """The mounted sensor, noise-free if ``quiet``, at ``spacing_deg`` (None: the file's)."""
+        over = dict(self.entry.get("overrides", {}))
+        if quiet:
+            over.update(QUIET)
+        if spacing_deg is not None:
+            over["ray_spacing_deg"] = spacing_deg
+        return mounted_sensor(self.name, MountEntry(**dict(self.entry, overrides=over)), str(self.scenario))
+
+
+def shipped_sonars(root: Path = PROJECT_ROOT) -> list[Mounted]:
+    """Each sonar file mounted by a shipped scenario, with its first mount (sorted by scenario path)."""
+    found: dict[str, Mounted] = {}
+    for path in sorted((root / "scenarios").rglob("*.yaml")):
+        for name, entry in (load_yaml(path).get("sensors") or {}).items():
+            spec = entry.get("spec")
+            if spec is None or spec in found:
+                continue
+            if load_yaml(root / spec).get("type") in SONAR_TYPES:
+                found[spec] = Mounted(spec, path, name, entry)
+    return list(found.values())
+
+
+def free_poses(world: World, n: int, seed: int, clearance_m: float = CLEARANCE_M) -> np.ndarray:
+    """(n, 3) seeded poses (x, y, yaw): nothing within ``clearance_m`` of the centre between 0.05
+    and 0.6 m height and nothing overhead below the ceiling (not inside or under furniture)."""
+    rng = np.random.default_rng(seed)
+    lo, hi = world.bounds
+    top = hi[2] - 0.2
+    out = []
+    while len(out) < n:
+        x, y = rng.uniform(lo[:2], hi[:2], size=(256, 2)).T
+        heights = (0.05, 0.3, 0.6)
+        pts = np.concatenate([np.stack([x, y, np.full_like(x, z)], 1) for z in heights])
+        clear = (world.obstacle_distance(pts).reshape(len(heights), -1) >= clearance_m).all(axis=0)
+        up = world.cast(np.stack([x, y, np.full_like(x, 0.02)], 1), np.tile([0.0, 0.0, 1.0], (len(x), 1)))
+        ok = clear & (up.distance >= top) & np.isfinite(up.distance)
+        out.extend(zip(x[ok], y[ok]))
+    xy = np.array(out[:n])
+    return np.column_stack([xy, rng.uniform(-math.pi, math.pi, n)])
+
+
+def slot_truths(sensor, pose) -> list[Truth]:
+    """One truth per firing slot, so every transducer fires once at ``pose``."""
+    slots = len(sensor.groups) if isinstance(sensor, SonarArray) else 1
+    return [Truth(k / sensor.rate_hz, np.asarray(pose, float), np.zeros(3), np.zeros(2), np.zeros(2))
+            for k in range(slots)]
+
+
+def readings(sensor, world: World, poses) -> tuple[np.ndarray, np.ndarray]:
+    """(P, N) readings of every transducer at every pose and whether it heard an echo."""
+    rng = np.random.default_rng(0)
+    n = sensor.n if isinstance(sensor, SonarArray) else 1
+    value, heard = np.full((len(poses), n), np.nan), np.zeros((len(poses), n), dtype=bool)
+    for p, pose in enumerate(poses):
+        for tr in slot_truths(sensor, pose):
+            m = sensor.measure(tr, world, rng)
+            if isinstance(sensor, SonarArray):
+                f = m.extra["fired"]
+                value[p, f], heard[p, f] = m.value[f], m.extra["beam_valid"][f]
+            else:
+                value[p, 0], heard[p, 0] = m.value, m.valid
+    return value, heard
+
+
+def compare(ref, cand, sigma) -> dict:
+    """Differences of candidate readings from the reference (``ref``, ``cand``: (value, heard));
+    ``sigma(r)`` the sensor's range-noise standard deviation at true range r."""
+    (r0, h0), (r1, h1) = ref, cand
+    both = h0 & h1
+    diff = np.abs(r1[both] - r0[both])
+    z = diff / sigma(r0[both])
+    if not both.any():
+        diff = z = np.array([np.nan])
+    return {"pairs": int(both.sum()), "readings": int(h0.size), "ref_heard": float(h0.mean()),
+            "ref_median_m": float(np.median(r0[h0])) if h0.any() else math.nan,
+            "mean_m": float(diff.mean()), "median_m": float(np.median(diff)), "p95_m": float(np.percentile(diff, 95)),
+            "max_m": float(diff.max()), "p95_sigma": float(np.percentile(z, 95)), "beyond_3sigma": float((z > 3).mean()),
+            "agreement": float((h0 == h1).mean())}
+
+
+def meets(stats: dict) -> bool:
+    """The criterion: p95 of |r - r_ref| within 1 sigma of the range noise, dropouts agree >= 99 %."""
+    return stats["p95_sigma"] <= P95_SIGMA_MAX and stats["agreement"] >= AGREEMENT_MIN
+
+
+def recommend(by_spacing: dict[float, dict]) -> float | None:
+    """The coarsest spacing meeting the criterion with every finer one meeting it too."""
+    best = None
+    for s in sorted(by_spacing):
+        if not meets(by_spacing[s]):
+            break
+        best = s
+    return best
+
+
+def sigma_of(mounted: Mounted):
+    """The shipped file's range-noise sigma(r) (m)."""
+    noise = mounted.sensor(quiet=False).core.noise
+    return lambda r: np.sqrt(noise.variance(r))
+
+
+def time_sampling(sensor, world: World, poses) -> tuple[float, float, int]:
+    """(s per slot through the sensor, s per slot of the raw cast of its primary rays, rays per slot)."""
+    rng = np.random.default_rng(0)
+    truths = [tr for pose in poses for tr in slot_truths(sensor, pose)]
+    t0 = time.perf_counter()
+    for tr in truths:
+        sensor.measure(tr, world, rng)
+    t_sensor = time.perf_counter() - t0
+    tensors = []
+    for tr in truths:
+        req = sensor.ray_request(tr, rng)
+        d = req.directions / np.linalg.norm(req.directions, axis=1, keepdims=True)
+        tensors.append(o3d.core.Tensor(np.hstack([req.origins, d]).astype(np.float32)))
+    t0 = time.perf_counter()
+    for t in tensors:
+        world.scene.cast_rays(t, nthreads=cast_threads())
+    t_raw = time.perf_counter() - t0
+    return t_sensor / len(truths), t_raw / len(truths), int(np.mean([t.shape[0] for t in tensors]))
+
+
+def cpu_ticks() -> list[int]:
+    """The machine's CPU time counters from /proc/stat (user ... steal), or [] elsewhere."""
+    try:
+        with open("/proc/stat") as f:
+            return [int(x) for x in f.readline().split()[1:9]]
+    except OSError:
+        return []
+
+
+def steal_share(before: list[int], after: list[int]) -> float:
+    if not before or not after:
+        return float("nan")
+    d = [a - b for a, b in zip(after, before)]
+    return d[7] / max(1, sum(d))
+
+
+def study(mounted: Mounted, world: World, poses, reference: float, candidates: list[float]) -> dict[float, dict]:
+    """Statistics of each candidate spacing against the reference at ``poses`` (noise-free)."""
+    sigma = sigma_of(mounted)
+    ref = readings(mounted.sensor(reference), world, poses)
+    out = {}
+    for s in candidates:
+        sensor = mounted.sensor(s)
+        out[s] = dict(compare(ref, readings(sensor, world, poses), sigma),
+                      rays=len(sensor.core.beam.directions))
+    return out
+
+
+def timings(mounted: Mounted, world: World, poses, spacings: list[float], repeats: int) -> dict:
+    """Median time per slot (sensor, raw cast) of each spacing over round-robin repeats, and the steal share."""
+    sensors = {s: mounted.sensor(s) for s in spacings}
+    runs = {s: [] for s in spacings}
+    ticks0 = cpu_ticks()
+    for _ in range(repeats):
+        for s, sensor in sensors.items():
+            runs[s].append(time_sampling(sensor, world, poses))
+    steal = steal_share(ticks0, cpu_ticks())
+    return {s: (statistics.median(r[0] for r in rs), statistics.median(r[1] for r in rs), rs[0][2])
+            for s, rs in runs.items()} | {"steal": steal}
+
+
+def report(mounted: Mounted, stats: dict[float, dict], times: dict, default: float, reference: float) -> float | None:
+    """Print one sensor's table and its recommended spacing."""
+    t_def, raw_def, _ = times[default]
+    head = stats[default]
+    print(f"\n{mounted.spec} (mounted as '{mounted.name}' in {mounted.scenario.relative_to(PROJECT_ROOT)}); "
+          f"shipped spacing {default:g} deg; reference {reference:g} deg: {head['readings']} readings, "
+          f"{100 * head['ref_heard']:.1f} % with an echo, median {head['ref_median_m']:.2f} m")
+    print(f"  {'deg':>5} {'rays':>6} {'mean mm':>8} {'med mm':>7} {'p95 mm':>7} {'max mm':>7} {'p95/sig':>7} "
+          f"{'>3sig %':>7} {'agree %':>7} {'ms/slot':>8} {'x def':>6} {'raw ms':>7} {'x def':>6}  ok")
+    for s in sorted(stats):
+        st = stats[s]
+        t_s, t_raw, _ = times[s]
+        print(f"  {s:5g} {st['rays']:6d} {1e3 * st['mean_m']:8.2f} {1e3 * st['median_m']:7.2f} {1e3 * st['p95_m']:7.2f} "
+              f"{1e3 * st['max_m']:7.0f} {st['p95_sigma']:7.3f} {100 * st['beyond_3sigma']:7.2f} "
+              f"{100 * st['agreement']:7.2f} {1e3 * t_s:8.2f} {t_s / t_def:6.2f} {1e3 * t_raw:7.3f} "
+              f"{t_raw / raw_def:6.2f}  {'yes' if meets(st) else 'no'}")
+    best = recommend(stats)
+    print(f"  time per firing slot through the sensor (ms/slot) and of the raw cast_rays of its primary rays "
+          f"(raw ms), x def = ratio to the shipped {default:g} deg: median of repeats, steal share "
+          f"{100 * times['steal']:.1f} %")
+    if best is None:
+        print("  recommended: none of the candidates meets the criterion")
+    else:
+        print(f"  recommended ray_spacing_deg: {best:g} ({stats[best]['rays']} rays per transducer; time per slot "
+              f"{times[best][0] / t_def:.2f}x, raw cast {times[best][1] / raw_def:.2f}x the shipped {default:g} deg)")
+    return best
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--poses", type=int, default=300)
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--reference", type=float, default=0.125)
+    ap.add_argument("--candidates", default="0.25,0.5,0.75,1,1.25,1.5,2,3,4")
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--timing-poses", type=int, default=20)
+    ap.add_argument("--only", default=None, help="study only this sensor file (e.g. sensors/sonar_ring24.yaml)")
+    args = ap.parse_args()
+    candidates = sorted(float(c) for c in args.candidates.split(","))
+
+    world = World.load("office")
+    poses = free_poses(world, args.poses, args.seed)
+    print(f"office world: {args.poses} free poses (seed {args.seed}, clearance {CLEARANCE_M} m), noise-free readings; "
+          f"criterion: p95 |r - r_ref| <= {P95_SIGMA_MAX:g} sigma(r_ref) and dropout agreement >= "
+          f"{100 * AGREEMENT_MIN:g} %; cast threads {cast_threads()}")
+    for mounted in shipped_sonars():
+        if args.only and mounted.spec != args.only:
+            continue
+        default = mounted.sensor(quiet=False).spec.ray_spacing_deg
+        spacings = sorted(set(candidates) | {default})
+        stats = study(mounted, world, poses, args.reference, spacings)
+        times = timings(mounted, world, poses[:args.timing_poses], spacings, args.repeats)
+        report(mounted, stats, times, default, args.reference)
+
+
+if __name__ == "__main__":
+    main()
