@@ -6,16 +6,61 @@ from __future__ import annotations
 import argparse
 import importlib
 import pkgutil
+import re
 import sys
 
 from . import __version__
 from .errors import ConfigError, WmrSenseError
 
 
+class UsageError(Exception):
+    """A command line argparse refused: its usage block and the one-line message."""
+
+    def __init__(self, usage: str, line: str):
+        super().__init__(line)
+        self.usage = usage
+        self.line = line
+
+
+class Parser(argparse.ArgumentParser):
+    """argparse with the project's error form: the usage block, then one line
+    ``error: <command line>:OPTION: message`` (every subparser is of this class)."""
+
+    def error(self, message: str):
+        field, _, what = message.partition(": ")
+        if field.startswith("argument "):
+            field = field[len("argument "):].split("/")[-1]
+        elif "required" in field:
+            field, what = what.split(",")[0].strip(), "required"
+        elif field.startswith("unrecognized arguments"):
+            field, what = what.split()[0], "unknown option or extra argument"
+        else:
+            field, what = "-", message
+        raise UsageError(self.format_usage(), f"<command line>:{field}: {' '.join(what.split())}")
+
+
+# "-0.55,0.55,0" starts like an option and argparse takes it for one (it only knows plain
+# negative numbers); such a value right after an option is joined to it as "--at=-0.55,...".
+_NEGATIVE_VALUE = re.compile(r"^-(\d|\.\d)")
+
+
+def join_negative_values(argv: list[str]) -> list[str]:
+    """``--opt -0.5,1`` -> ``--opt=-0.5,1`` for every long option followed by a value that
+    starts with a negative number (``--opt=-0.5,1`` is what argparse reads unambiguously)."""
+    out: list[str] = []
+    for arg in argv:
+        prev = out[-1] if out else ""
+        if _NEGATIVE_VALUE.match(arg) and prev.startswith("--") and "=" not in prev and prev != "--":
+            out[-1] = f"{prev}={arg}"
+        else:
+            out.append(arg)
+    return out
+
+
 def build_parser() -> argparse.ArgumentParser:
     from . import commands
 
-    parser = argparse.ArgumentParser(prog="wmr-sense", description="Simulate the sensors, estimators and controllers of wheeled mobile robots in 3-D mesh worlds.")
+    parser = Parser(prog="wmr-sense", description="Simulate the sensors, estimators and controllers of wheeled mobile robots in 3-D mesh worlds.")
     parser.add_argument("--version", action="version", version=f"wmr-sense {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for info in sorted(pkgutil.iter_modules(commands.__path__), key=lambda i: i.name):
@@ -26,7 +71,12 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
-    args = parser.parse_args(argv)
+    try:
+        args = parser.parse_args(join_negative_values(sys.argv[1:] if argv is None else list(argv)))
+    except UsageError as exc:
+        print(exc.usage.rstrip(), file=sys.stderr)
+        print(f"error: {exc.line}", file=sys.stderr)
+        return 2
     if not getattr(args, "func", None):
         parser.print_help()
         return 2

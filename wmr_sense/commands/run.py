@@ -1,4 +1,4 @@
-"""``wmr-sense run SCENARIO [--out DIR] [--seed N] [--duration S]``."""
+"""``wmr-sense run SCENARIO [--out DIR] [--seed N] [--duration S] [--no-plots]``."""
 from __future__ import annotations
 
 import argparse
@@ -17,6 +17,8 @@ def register(sub) -> None:
     add_set_option(p)
     p.add_argument("--camera-frames", type=int, default=0, metavar="N",
                    help="also save every N-th frame of each camera (frames/<camera>/*.png, camera_frames.rrd)")
+    p.add_argument("--no-plots", action="store_true",
+                   help="write no PNG plots and no recording.rrd (the logs and summary.json only)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
 
@@ -62,18 +64,8 @@ def _has_camera(sc) -> bool:
     return any(isinstance(s, CameraSensor) for s in sc.sensors.values())
 
 
-def run(args) -> int:
-    from ..sim.run import run_scenario
-    from ..sim.scenario import load_scenario
-
-    if args.camera_frames < 0:
-        raise ConfigError("<command line>", "--camera-frames", "must be a whole number >= 0")
-    sc = load_scenario(args.scenario, scenario_overrides(args))
-    if args.camera_frames and not _has_camera(sc):
-        raise ConfigError(args.scenario, "sensors", "--camera-frames needs a camera sensor in the scenario")
-    out = Path(args.out) if args.out else Path("out") / sc.spec.name
-    summary = run_scenario(sc, out, progress=not args.quiet and sys.stderr.isatty(),
-                           camera_frames=args.camera_frames)
+def print_figures(summary: dict) -> None:
+    """The run's figures on the terminal (before the plots are written)."""
     m = summary["metrics"]
     print(f"scenario {summary['scenario']}: {summary['sim_time_s']:.1f} s simulated in "
           f"{summary['wall_time_s']:.2f} s (real-time factor {summary['real_time_factor']:.1f})")
@@ -85,8 +77,27 @@ def run(args) -> int:
         print(f"consistency: mean NEES {m['nees_mean']:.2f} (95% band {summary['estimation']['nees_band'][0]:.2f}-"
               f"{summary['estimation']['nees_band'][1]:.2f}), {100 * m['nees_share_in_band']:.0f}% of the time in the "
               f"band, {'consistent' if m['consistent'] else 'INCONSISTENT'}; {m.get('gate_rejections', 0)} gated out")
-    print(f"tracking: RMS {m.get('tracking_rms_m', float('nan')):.3f} m, final {m.get('tracking_final_m', float('nan')):.3f} m")
+    print(f"tracking: RMS {m.get('tracking_rms_m', float('nan')):.3f} m, final {m.get('tracking_final_m', float('nan')):.3f} m",
+          flush=True)
+
+
+def run(args) -> int:
+    from ..outputs import check_folder, safe_name
+    from ..sim.run import run_scenario
+    from ..sim.scenario import load_scenario
+
+    if args.camera_frames < 0:
+        raise ConfigError("<command line>", "--camera-frames", "must be a whole number >= 0")
+    if args.out:
+        check_folder(args.out)
+    sc = load_scenario(args.scenario, scenario_overrides(args))
+    if args.camera_frames and not _has_camera(sc):
+        raise ConfigError(args.scenario, "sensors", "--camera-frames needs a camera sensor in the scenario")
+    out = check_folder(args.out or Path("out") / safe_name(sc.spec.name, args.scenario, "name"))
+    summary = run_scenario(sc, out, progress=not args.quiet and sys.stderr.isatty(),
+                           camera_frames=args.camera_frames, plots=not args.no_plots, on_summary=print_figures,
+                           command=args.command)
     if "camera_frames_written" in summary:
-        print(f"camera frames: {summary['camera_frames_written']} in {out.resolve() / 'frames'}")
-    print(f"outputs in {out.resolve()}: {' '.join(sorted(p.name for p in out.iterdir()))}")
+        print(f"camera frames: {summary['camera_frames_written']} in {out / 'frames'}")
+    print(f"outputs in {out}: {' '.join(sorted(p.name for p in out.iterdir() if not p.name.startswith('.')))}")
     return 0

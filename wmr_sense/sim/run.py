@@ -1,20 +1,20 @@
 """Run a scenario and write its output folder (summary.json, logs, trajectory.png, recording.rrd).
 
 Outputs go to a temporary sibling folder first and replace ``out_dir`` only when complete, so
-an interrupted or failed run never truncates an earlier result.
+an interrupted or failed run never truncates an earlier result (:mod:`wmr_sense.outputs`).
 """
 from __future__ import annotations
 
 import json
-import shutil
 import sys
-import tempfile
 from pathlib import Path
+from typing import Callable
 
 import numpy as np
 
 from .. import __version__
 from ..estimators.metrics import estimation_summary
+from ..outputs import replacing_folder
 from .loop import RunResult, run_loop
 from .metrics import run_metrics
 from .scenario import Scenario
@@ -74,14 +74,21 @@ def summarize(sc: Scenario, result: RunResult) -> dict:
     }
 
 
-def write_outputs(folder: Path, sc: Scenario, result: RunResult, summary: dict) -> None:
+def write_outputs(folder: Path, sc: Scenario, result: RunResult, summary: dict, plots: bool = True) -> None:
+    """The logs and summary.json; with ``plots`` also the PNG plots and recording.rrd."""
+    result.log.write_parquet(folder)
+    (folder / "summary.json").write_text(json.dumps(summary, indent=2, default=_json_default) + "\n")
+    if plots:
+        write_plots(folder, sc, result, summary)
+
+
+def write_plots(folder: Path, sc: Scenario, result: RunResult, summary: dict) -> None:
     from ..control.error_plots import plot_errors
     from ..viz.estimation_plots import write_estimation_plots
     from ..viz.recording import write_recording
     from ..viz.trajectory import plot_trajectory
 
     signals = result.log.signals()
-    result.log.write_parquet(folder)
     plot_trajectory(folder / "trajectory.png", sc.world, signals, result.log.events,
                     f"{sc.spec.name}: {sc.robot.name}, {sc.controller.type_name}, {sc.estimator.type_name}",
                     show_estimate=not getattr(sc.estimator, "uses_truth", False))
@@ -90,36 +97,27 @@ def write_outputs(folder: Path, sc: Scenario, result: RunResult, summary: dict) 
         write_estimation_plots(folder, signals, result.log.updates, sc.world, f"{sc.spec.name}: {sc.estimator.type_name}")
     every = max(1, int(round(len(signals["time_s"]) / max(1.0, summary["sim_time_s"] * 10))))
     write_recording(folder / "recording.rrd", sc.world, sc.robot, signals, f"{sc.spec.name}-{sc.spec.seed}", every)
-    (folder / "summary.json").write_text(json.dumps(summary, indent=2, default=_json_default) + "\n")
-
-
-def replace_folder(tmp: Path, out_dir: Path) -> None:
-    """Move a finished temporary folder into place, keeping the old one until the swap."""
-    backup = None
-    if out_dir.exists():
-        backup = out_dir.with_name(out_dir.name + ".old-" + tmp.name.rsplit("-", 1)[-1])
-        out_dir.rename(backup)
-    tmp.rename(out_dir)
-    if backup is not None:
-        shutil.rmtree(backup, ignore_errors=True)
 
 
 def run_scenario(sc: Scenario, out_dir: str | Path | None = None, progress: bool = False,
-                 camera_frames: int = 0) -> dict:
-    """Run ``sc``; with ``out_dir`` write the outputs there.  Returns the summary.
+                 camera_frames: int = 0, plots: bool = True,
+                 on_summary: Callable[[dict], None] | None = None, command: str = "run") -> dict:
+    """Run ``sc``; with ``out_dir`` write the outputs there (see :mod:`wmr_sense.outputs`: only
+    a folder wmr-sense wrote is replaced, and only once the new one is complete).  Returns the
+    summary; ``on_summary(summary)`` is called before the outputs are written.
 
     ``camera_frames = N`` (with ``out_dir``) also renders every N-th frame of each camera into
     ``frames/<camera>/`` and ``camera_frames.rrd`` (same recording id as ``recording.rrd``, so the
-    viewer merges them); rendering draws no random numbers, so the run is unchanged."""
-    tmp = None
-    if out_dir is not None:
-        out_dir = Path(out_dir).resolve()
-        out_dir.parent.mkdir(parents=True, exist_ok=True)
-        tmp = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.tmp-", dir=out_dir.parent))
-        tmp.chmod(0o755)
-    try:
+    viewer merges them); rendering draws no random numbers, so the run is unchanged.
+    ``plots=False`` writes no PNG plots and no recording.rrd."""
+    if out_dir is None:
+        summary = summarize(sc, _run_with_progress(sc, progress))
+        if on_summary is not None:
+            on_summary(summary)
+        return summary
+    with replacing_folder(out_dir, command) as tmp:
         recorder = None
-        if camera_frames and tmp is not None:
+        if camera_frames:
             from ..sensors.cameras.frames import CameraFrameRecorder
 
             recorder = CameraFrameRecorder(tmp, camera_frames, tmp / "camera_frames.rrd",
@@ -131,13 +129,9 @@ def run_scenario(sc: Scenario, out_dir: str | Path | None = None, progress: bool
         summary = summarize(sc, result)
         if recorder is not None:
             summary["camera_frames_written"] = recorder.written
-        if tmp is not None:
-            write_outputs(tmp, sc, result, summary)
-            replace_folder(tmp, out_dir)
-    except BaseException:
-        if tmp is not None:
-            shutil.rmtree(tmp, ignore_errors=True)
-        raise
+        if on_summary is not None:
+            on_summary(summary)
+        write_outputs(tmp, sc, result, summary, plots)
     return summary
 
 

@@ -1,0 +1,326 @@
+"""Where commands write, and what they may replace: the one gate every command goes through.
+
+- An **output folder** (``run``, ``frames``, ``compare``) is written into a temporary sibling
+  ``.NAME.wmr-tmp-*`` that holds the marker file ``.wmr-sense-output`` (command, version, time)
+  from its first moment, and swapped into place atomically when complete; the old folder stays
+  until the swap.  An existing folder is replaced only when it carries the marker.
+- A **study folder** is written in place (its store is resumable): a new or empty folder, or an
+  earlier study folder, is accepted; anything else is refused.
+- A **file** (``render``, ``gps-map``, ``sense --plot``) is a PNG that carries the text chunk
+  ``Software: wmr-sense ...``; an existing file is replaced only when it carries it.
+
+Everything is checked before any work starts; a refusal is one line (:class:`OutputError`).
+Temporaries a killed command left beside the same output are removed by the next one - only
+those with the project's naming and marker whose writer is gone (it held a lock on the marker).
+"""
+from __future__ import annotations
+
+import ctypes
+import errno
+import fcntl
+import io
+import json
+import os
+import shutil
+import tempfile
+import time
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Iterator
+
+from . import __version__
+from .errors import ConfigError, WmrSenseError
+
+MARKER = ".wmr-sense-output"
+TMP_TAG = ".wmr-tmp-"
+SOFTWARE = f"wmr-sense {__version__}"
+STUDY = "study"
+
+
+class OutputError(WmrSenseError):
+    """An output path the command may not write (``OPTION: what is wrong``)."""
+
+    def __init__(self, option: str, message: str):
+        super().__init__(f"{option}: {message}")
+
+
+# ---------------------------------------------------------------------------- what is ours
+def marker_of(folder: Path) -> dict | None:
+    """The marker of a folder the project wrote, or None (no marker, or not the project's)."""
+    f = folder / MARKER
+    try:
+        if f.is_symlink() or not f.is_file() or f.stat().st_size > 4096:
+            return None
+        data = json.loads(f.read_text())
+    except (OSError, ValueError):
+        return None
+    return data if isinstance(data, dict) and data.get("software") == "wmr-sense" else None
+
+
+def is_our_png(path: Path) -> bool:
+    """A PNG this project wrote: its ``Software`` text chunk starts with ``wmr-sense``."""
+    from PIL import Image
+
+    try:
+        with Image.open(path) as im:
+            return im.format == "PNG" and str(im.text.get("Software", "")).startswith("wmr-sense")
+    except Exception:          # Pillow raises many kinds for a file that is not an image
+        return False
+
+
+def _marker_text(command: str) -> str:
+    return json.dumps({"software": "wmr-sense", "version": __version__, "command": command,
+                       "created": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())}) + "\n"
+
+
+# ---------------------------------------------------------------------------- checks
+def safe_name(name: str, file: str, field: str) -> str:
+    """A name used as a folder name: refuses '', '.', '..' and path separators."""
+    if name in ("", ".", "..") or any(c in name for c in "/\\\0"):
+        raise ConfigError(file, field, f"{name!r} cannot name an output folder (no '.', '..' or separators); "
+                                       f"rename it or give --out")
+    return name
+
+
+def _resolve(path, option: str) -> Path:
+    try:
+        return Path(os.path.expanduser(str(path))).resolve()
+    except (OSError, ValueError, RuntimeError) as exc:
+        raise OutputError(option, f"cannot use {str(path)!r} as a path ({exc})") from None
+
+
+def _check_parent(path: Path, option: str) -> None:
+    """The nearest existing ancestor must be a writable folder (the rest is created)."""
+    anc = path.parent
+    while not os.path.lexists(anc):
+        anc = anc.parent
+    if not anc.is_dir():
+        raise OutputError(option, f"cannot create {path}: {anc} is not a folder")
+    if not os.access(anc, os.W_OK | os.X_OK):
+        raise OutputError(option, f"cannot create {path}: {anc} is not writable")
+
+
+def _refuse(option: str, path: Path, what: str = "a wmr-sense output folder"):
+    return OutputError(option, f"{path} exists and is not {what} (choose another or remove it)")
+
+
+def check_folder(path, option: str = "--out") -> Path:
+    """The resolved path of an output folder the command may (re)place, or OutputError."""
+    p = _resolve(path, option)
+    cwd = Path.cwd().resolve()
+    if p == cwd or p in cwd.parents:
+        raise OutputError(option, f"{p} holds the current folder; choose another")
+    if os.path.lexists(p):
+        mark = marker_of(p) if p.is_dir() else None
+        if mark is None:
+            raise _refuse(option, p)
+        if mark.get("command") == STUDY:
+            raise OutputError(option, f"{p} holds a study (a resumable store) and is never replaced; "
+                                      f"choose another or remove it")
+    _check_parent(p, option)
+    return p
+
+
+def check_file(path, option: str) -> Path:
+    """The resolved path of a PNG the command may (re)place, or OutputError."""
+    p = _resolve(path, option)
+    if p.suffix.lower() != ".png":
+        raise OutputError(option, f"{p} must end in .png (the images are PNG)")
+    if os.path.lexists(p):
+        if p.is_dir():
+            raise OutputError(option, f"{p} is a folder; give the path of a .png file")
+        if not is_our_png(p):
+            raise _refuse(option, p, "a PNG written by wmr-sense")
+    _check_parent(p, option)
+    return p
+
+
+def distinct(paths: dict[str, Path]) -> None:
+    """Refuse two options naming the same file (option -> resolved path)."""
+    seen: dict[Path, str] = {}
+    for option, p in paths.items():
+        if p in seen:
+            raise OutputError(option, f"{p} is also given to {seen[p]}")
+        seen[p] = option
+
+
+# ---------------------------------------------------------------------------- writing
+def _mkdir(folder: Path, option: str) -> None:
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise OutputError(option, f"cannot create {folder}: {exc.strerror or exc}") from None
+
+
+def _lock(fd: int) -> bool:
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        return True
+    except OSError:
+        return False
+
+
+def clean_stale(target: Path) -> list[Path]:
+    """Remove the temporaries of ``target`` that a killed command of this project left: named
+    ``.NAME.wmr-tmp-*``, holding the project's marker (folders) or being its PNG (files), and
+    whose writer is gone (nobody holds the marker's lock).  Returns what was removed."""
+    removed = []
+    for cand in target.parent.glob(f".{target.name}{TMP_TAG}*"):
+        if cand.is_symlink():
+            continue
+        if cand.is_dir():
+            if marker_of(cand) is None:
+                continue
+            fd = os.open(cand / MARKER, os.O_RDONLY)
+            try:
+                if _lock(fd):
+                    shutil.rmtree(cand, ignore_errors=True)
+                    removed.append(cand)
+            finally:
+                os.close(fd)
+        elif cand.is_file() and is_our_png(cand):
+            fd = os.open(cand, os.O_RDONLY)
+            try:
+                if _lock(fd):
+                    cand.unlink(missing_ok=True)
+                    removed.append(cand)
+            finally:
+                os.close(fd)
+    return removed
+
+
+_RENAME_EXCHANGE = 2
+
+
+def _exchange(a: Path, b: Path) -> bool:
+    """Swap two paths atomically (Linux renameat2); False where the system cannot."""
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        fn = libc.renameat2
+    except (OSError, AttributeError):
+        return False
+    if fn(-100, os.fsencode(a), -100, os.fsencode(b), _RENAME_EXCHANGE) == 0:
+        return True
+    err = ctypes.get_errno()
+    if err in (errno.EINVAL, errno.ENOSYS, errno.ENOTSUP):
+        return False
+    raise OSError(err, os.strerror(err), str(b))
+
+
+def _swap_in(tmp: Path, out: Path) -> None:
+    """Put ``tmp`` at ``out``; the old ``out`` stays whole until the swap, then is removed."""
+    if not os.path.lexists(out):
+        os.rename(tmp, out)
+        return
+    if not _exchange(tmp, out):          # no atomic exchange: two renames, the old one aside first
+        aside = tmp.with_name(tmp.name + "-old")      # a temporary of ours too, if we die here
+        os.rename(out, aside)
+        os.rename(tmp, out)
+        tmp = aside
+    shutil.rmtree(tmp, ignore_errors=True)      # now the old folder
+
+
+@contextmanager
+def replacing_folder(path, command: str, option: str = "--out") -> Iterator[Path]:
+    """Write an output folder: yields the temporary folder to fill; on success it replaces
+    ``path``, on an exception it is removed and ``path`` is untouched."""
+    out = check_folder(path, option)
+    _mkdir(out.parent, option)
+    clean_stale(out)
+    try:
+        tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}{TMP_TAG}", dir=out.parent))
+    except OSError as exc:
+        raise OutputError(option, f"cannot write in {out.parent}: {exc.strerror or exc}") from None
+    try:
+        tmp.chmod(0o755)
+        fd = os.open(tmp / MARKER, os.O_RDWR | os.O_CREAT | os.O_EXCL, 0o644)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    try:
+        _lock(fd)                               # held while we write: marks the temporary as live
+        os.write(fd, _marker_text(command).encode())
+        yield tmp
+        try:
+            _swap_in(tmp, out)
+        except OSError as exc:
+            raise OutputError(option, f"cannot replace {out}: {exc.strerror or exc}") from None
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    finally:
+        os.close(fd)
+
+
+def study_folder(path, option: str = "--out", create: bool = True) -> Path:
+    """A study folder, written in place: new, empty, or an earlier study folder (also one from
+    before the marker, recognised by its ``study.sqlite``).  ``create`` makes it and marks it."""
+    p = _resolve(path, option)
+    if os.path.lexists(p):
+        if not p.is_dir():
+            raise _refuse(option, p, "a wmr-sense study folder")
+        mark = marker_of(p)
+        legacy = mark is None and (p / "study.sqlite").is_file()
+        if mark is not None and mark.get("command") != STUDY:
+            raise OutputError(option, f"{p} is a wmr-sense '{mark.get('command')}' output, not a study folder; "
+                                      f"choose another")
+        if mark is None and not legacy and any(p.iterdir()):
+            raise _refuse(option, p, "a wmr-sense study folder")
+        if not create:
+            if mark is None and not legacy:
+                raise OutputError(option, f"{p} is not a study folder (no study.sqlite)")
+            return p
+    elif not create:
+        raise OutputError(option, f"{p} does not exist")
+    else:
+        _check_parent(p, option)
+    if create:
+        _mkdir(p, option)
+        if marker_of(p) is None:
+            write_bytes(p / MARKER, _marker_text(STUDY).encode(), option)
+    return p
+
+
+def write_bytes(path: Path, data: bytes, option: str) -> Path:
+    """Write a file whole: into a temporary sibling, then renamed over ``path``."""
+    _mkdir(path.parent, option)
+    clean_stale(path)
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}{TMP_TAG}", dir=path.parent)
+    except OSError as exc:
+        raise OutputError(option, f"cannot write in {path.parent}: {exc.strerror or exc}") from None
+    try:
+        _lock(fd)                               # held while we write: marks the temporary as live
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, path)
+    except OSError as exc:
+        Path(tmp).unlink(missing_ok=True)
+        raise OutputError(option, f"cannot write {path}: {exc.strerror or exc}") from None
+    return path
+
+
+# ---------------------------------------------------------------------------- marked PNGs
+def png_bytes(image) -> bytes:
+    """An RGB (H, W, 3) uint8 or a 16-bit grey (H, W) uint16 array as a marked PNG."""
+    import numpy as np
+    from PIL import Image, PngImagePlugin
+
+    info = PngImagePlugin.PngInfo()
+    info.add_text("Software", SOFTWARE)
+    buf = io.BytesIO()
+    Image.fromarray(np.ascontiguousarray(image)).save(buf, format="PNG", pnginfo=info)
+    return buf.getvalue()
+
+
+def figure_png(fig, dpi=None) -> bytes:
+    """A matplotlib figure as a marked PNG (the figure is closed)."""
+    import matplotlib.pyplot as plt
+
+    buf = io.BytesIO()
+    try:
+        fig.savefig(buf, format="png", dpi=dpi if dpi is not None else "figure", metadata={"Software": SOFTWARE})
+    finally:
+        plt.close(fig)
+    return buf.getvalue()
