@@ -14,15 +14,26 @@ from pathlib import Path
 from typing import Annotated, Any, TypeVar
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationError
 
 from .errors import ConfigError
 
 PROJECT_ROOT = Path(__file__).resolve().parent.parent
 
-PositiveFloat = Annotated[float, Field(gt=0.0, allow_inf_nan=False)]
-NonNegFloat = Annotated[float, Field(ge=0.0, allow_inf_nan=False)]
-Finite = Annotated[float, Field(allow_inf_nan=False)]
+MAX_MAGNITUDE = 1.0e12     # config numbers beyond this (or non-zero below 1/this) are typos
+MIN_MAGNITUDE = 1.0e-12    # and overflow squares, inverses and products in the models
+
+
+def _sane_magnitude(x: float) -> float:
+    if x != 0.0 and not MIN_MAGNITUDE <= abs(x) <= MAX_MAGNITUDE:
+        raise ValueError(f"magnitude must lie between {MIN_MAGNITUDE:g} and {MAX_MAGNITUDE:g} (or be 0)")
+    return x
+
+
+_Sane = AfterValidator(_sane_magnitude)
+PositiveFloat = Annotated[float, Field(gt=0.0, allow_inf_nan=False), _Sane]
+NonNegFloat = Annotated[float, Field(ge=0.0, allow_inf_nan=False), _Sane]
+Finite = Annotated[float, Field(allow_inf_nan=False), _Sane]
 Probability = Annotated[float, Field(ge=0.0, le=1.0, allow_inf_nan=False)]
 Vec2 = tuple[Finite, Finite]
 Vec3 = tuple[Finite, Finite, Finite]

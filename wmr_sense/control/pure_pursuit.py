@@ -17,7 +17,7 @@ class PurePursuitSpec(ControllerSpec):
     lookahead_m: PositiveFloat = 1.0        # L
     speed_m_s: PositiveFloat | None = None  # default: the reference's speed at the goal point
     search_horizon_s: PositiveFloat = 20.0  # how far along the reference to look for the goal point
-    search_points: int = Field(400, ge=2)
+    search_points: int = Field(400, ge=2, le=100_000)
     steer_horizon_s: PositiveFloat = 0.1
 
 

@@ -181,8 +181,8 @@ class RangeLikelihoodSpec(StrictModel):
     model: Literal["likelihood_field", "beam"] = "likelihood_field"
     sigma_hit_m: PositiveFloat = 0.2
     z_hit: Probability = 0.9
-    max_beams: int = Field(30, ge=1)
-    field_resolution_m: PositiveFloat = 0.05
+    max_beams: int = Field(30, ge=1, le=100_000)
+    field_resolution_m: float = Field(0.05, ge=0.01, le=10.0)   # cells of the likelihood field
 
 
 class InjectionSpec(StrictModel):
@@ -197,8 +197,8 @@ class InjectionSpec(StrictModel):
 
 class PFSpec(PoseFilterSpec):
     type: Literal["pf"]
-    particles: int = Field(2000, ge=10)
-    initial_particles: Optional[int] = Field(None, ge=10)   # a larger first cloud (global search)
+    particles: int = Field(2000, ge=10, le=1_000_000)
+    initial_particles: Optional[int] = Field(None, ge=10, le=1_000_000)   # a larger first cloud (global search)
     injection: Optional[InjectionSpec] = None
     resampling: Literal["systematic", "stratified", "residual", "multinomial"] = "systematic"
     ess_fraction: float = Field(0.5, gt=0.0, le=1.0)

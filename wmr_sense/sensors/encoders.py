@@ -34,7 +34,7 @@ from .base import Sensor, SensorSpec, register_sensor
 class WheelEncoderSpec(SensorSpec):
     type: Literal["wheel_encoders"]
     rate_hz: PositiveFloat = 50.0
-    lines_per_rev: int = Field(gt=0)
+    lines_per_rev: int = Field(gt=0, le=1_000_000_000)
     quadrature: Literal[1, 2, 4] = 4
     diameter_ratio: PositiveFloat = 1.0
     diameter_errors: Optional[list[PositiveFloat]] = None

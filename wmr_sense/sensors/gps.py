@@ -32,7 +32,7 @@ class GpsSpec(SensorSpec):
     type: Literal["gps"]
     rate_hz: PositiveFloat = 1.0
     elevation_mask_deg: float = Field(10.0, ge=0.0, lt=90.0)
-    min_satellites: int = Field(4, ge=4)
+    min_satellites: int = Field(4, ge=4, le=64)
     uere_sigma_m: NonNegFloat = 3.0
     uere_gm_sigma_m: NonNegFloat = 0.0
     uere_gm_tau_s: PositiveFloat = 300.0

@@ -72,7 +72,7 @@ class LaserLandmarkSpec(LaserSpec):
     """A laser scanner whose output is pole/cylinder observations (see docs/sensors.md)."""
 
     jump_m: PositiveFloat = 0.15
-    min_points: int = Field(4, ge=3)
+    min_points: int = Field(4, ge=3, le=100_000)
     max_radius_m: PositiveFloat = 0.3
     range_sigma_m: NonNegFloat = 0.02        # R of an observation
     bearing_sigma_deg: NonNegFloat = 0.5

@@ -39,7 +39,7 @@ class LaserSpec(RangeSpec):
     """A laser scanner file (see docs/sensors.md, "Laser scanner")."""
 
     fov_deg: float = Field(180.0, gt=0.0, le=360.0)
-    resolution_deg: float = Field(0.5, gt=0.0, le=45.0)
+    resolution_deg: float = Field(0.5, ge=0.001, le=45.0)   # >= 0.001 deg: at most 360 000 beams
     detect_range_m: Optional[PositiveFloat] = None
     detect_reflectivity: Probability = 0.1
     mixed_pixels: bool = False

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal, Optional, Union
@@ -29,6 +30,10 @@ from pydantic import Field, model_validator
 
 from ..config import Finite, StrictModel, did_you_mean, is_file, load_yaml, parse, resolve_path
 from ..errors import ConfigError
+
+
+MAX_POINTS = 100_000       # distinct parameter points of one study (each is built at validation)
+MAX_TRIALS = 1_000_000     # trials of one study (before --scale)
 
 
 class GridAxis(StrictModel):
@@ -95,6 +100,11 @@ class StudySpec(StrictModel):
             raise ValueError("sweeping 'seed' directly needs trials_per_point: 1")
         if len(set(self.metrics)) != len(self.metrics):
             raise ValueError("a metric is listed twice")
+        points = math.prod(len(a if isinstance(a, list) else a.values) for a in self.grid.values())
+        points *= self.sample.n if self.sample else 1
+        if points > MAX_POINTS or points * self.trials_per_point > MAX_TRIALS:
+            raise ValueError(f"{points} points x {self.trials_per_point} trials is more than {MAX_POINTS} points "
+                             f"or {MAX_TRIALS} trials (split the study)")
         return self
 
 
@@ -129,7 +139,17 @@ def value_label(value: Any) -> str:
 
 
 def canonical_json(obj: Any) -> str:
-    return json.dumps(obj, sort_keys=True, separators=(",", ":"))
+    """The one JSON text of a parsed study mapping (keys sorted; any key or value JSON does not
+    know, e.g. from a mapping built in code, is written as its text)."""
+    return json.dumps(_plain(obj), sort_keys=True, separators=(",", ":"), default=str)
+
+
+def _plain(obj: Any) -> Any:
+    if isinstance(obj, dict):
+        return {str(k): _plain(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_plain(v) for v in obj]
+    return obj
 
 
 @dataclass

@@ -34,12 +34,12 @@ class BearingSpec(StrictModel):
 
 
 class CameraSpec(SensorSpec):
-    width: PositiveInt = 640
-    height: PositiveInt = 480
+    width: int = Field(640, ge=1, le=8192)
+    height: int = Field(480, ge=1, le=8192)
     cx: Optional[Finite] = None          # principal point (px); default the image centre
     cy: Optional[Finite] = None
     supersample: int = Field(1, ge=1, le=8)
-    tile_rays: int = Field(1 << 18, ge=1024)
+    tile_rays: int = Field(1 << 18, ge=1024, le=1 << 24)
     shading: Shading = Shading()
     bearings: BearingSpec = BearingSpec()
 
