@@ -11,7 +11,8 @@ from wmr_sense.errors import ConfigError
 from wmr_sense.estimators.base import Estimator, EstimatorSpec, register_estimator
 from wmr_sense.sensors.base import Sensor, SensorSpec, register_sensor
 from wmr_sense.sim.belief import Belief
-from wmr_sense.sim.loop import footprint_probes, run_loop
+from wmr_sense.sim.collision import footprint_probes
+from wmr_sense.sim.loop import run_loop
 from wmr_sense.sim.scenario import load_scenario
 
 

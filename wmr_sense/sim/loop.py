@@ -17,6 +17,7 @@ from ..errors import NumericalError
 from ..rng import RngFactory
 from ..sensors.base import RaySensor, Truth
 from .belief import Belief
+from .collision import CollisionCheck
 from .history import TruthHistory
 from .log import RunLog
 from .scenario import NS_PER_S, Scenario
@@ -37,29 +38,6 @@ def body_twist(state, state_dot) -> np.ndarray:
     return np.array([c * state_dot[0] + s * state_dot[1], -s * state_dot[0] + c * state_dot[1], state_dot[2]])
 
 
-def footprint_probes(footprint, spacing_m: float = 0.02) -> tuple[np.ndarray, float]:
-    """Body-frame probe points and a radius: the body touches an obstacle when any probe is
-    closer than the radius to it.  A circle is its centre with its radius (exact); a box is
-    its outline sampled every ``spacing_m`` with half that as radius (at most 1 cm too
-    cautious).  Three heights up to the body's top."""
-    h = getattr(footprint, "height_m", 0.3) or 0.3
-    zs = np.linspace(0.05, h, 3)
-    if getattr(footprint, "shape", "circle") == "circle":
-        xy, radius = np.array([[getattr(footprint, "offset_x_m", 0.0) or 0.0, 0.0]]), float(footprint.radius_m)
-    else:
-        L, W = footprint.length_m, footprint.width_m
-        x0 = getattr(footprint, "offset_x_m", 0.0) or 0.0
-        nx, ny = int(np.ceil(L / spacing_m)), int(np.ceil(W / spacing_m))
-        xs = np.linspace(-L / 2, L / 2, nx + 1)
-        ys = np.linspace(-W / 2, W / 2, ny + 1)
-        xy = np.concatenate([np.stack([xs, np.full_like(xs, -W / 2)], 1), np.stack([xs, np.full_like(xs, W / 2)], 1),
-                             np.stack([np.full_like(ys, -L / 2), ys], 1), np.stack([np.full_like(ys, L / 2), ys], 1)])
-        xy[:, 0] += x0
-        radius = 0.5 * max(L / nx, W / ny)
-    pts = np.array([[x, y, z] for (x, y) in xy for z in zs])
-    return pts, radius
-
-
 class Simulation:
     """One run of a scenario.  ``progress`` is a callable(fraction) or None."""
 
@@ -74,7 +52,10 @@ class Simulation:
         self.u = np.zeros(len(scenario.robot.input_names))
         self._queue: list = []
         self._seq = itertools.count()
-        self._probes, self._probe_radius = footprint_probes(scenario.robot.footprint)
+        self.collision = CollisionCheck(scenario.world, scenario.robot.footprint)
+        # (period in ticks, sensor, its noise stream) in the scenario's sensor order
+        self._schedule = [(p, scenario.sensors[n], self.rngs.get(f"sensor/{n}"))
+                          for n, p in scenario.sensor_ticks.items()]
         self.stage_time = {"sensors": 0.0, "estimator": 0.0, "controller": 0.0, "plant": 0.0, "logging": 0.0}
         if getattr(scenario.estimator, "uses_truth", False):
             scenario.estimator.truth_source = lambda: self._truth
@@ -99,36 +80,38 @@ class Simulation:
         return Truth(t, self.state.copy(), twist, self.wheel_angles.copy(), wheel_speeds, self.sc.robot,
                      None, self.history.at)
 
-    def _floor_material(self):
-        hits = self.sc.world.cast([self.state[0], self.state[1], 0.5], [[0.0, 0.0, -1.0]], 1.0)
-        return int(hits.material_id[0]) if hits.hit[0] else None
-
     # ------------------------------------------------------------------ stages
-    def _sense(self, k: int, t: float) -> None:
-        due = [n for n, p in self.sc.sensor_ticks.items() if k % p == 0]
+    def _sense(self, k: int) -> None:
+        """Due sensors read the truth.  Every due ray sensor's rays, and the floor ray when a due
+        sensor reads the floor, go into one cast; the readings are queued in the sensors' order
+        (non-ray sensors first, then ray sensors, as their hits arrive)."""
+        due = [entry for entry in self._schedule if k % entry[0] == 0]
         if not due:
             return
         truth, world = self._truth, self.sc.world
-        truth.floor_material = self._floor_material()
-        ray_sensors, requests = [], []
-        for name in due:
-            sensor, rng = self.sc.sensors[name], self.rngs.get(f"sensor/{name}")
-            if isinstance(sensor, RaySensor):
-                ray_sensors.append(name)
-                requests.append(sensor.ray_request(truth, rng))
-            else:
+        rays = [(sensor, rng, sensor.ray_request(truth, rng)) for _, sensor, rng in due
+                if isinstance(sensor, RaySensor)]
+        floor = any(sensor.reads_floor for _, sensor, _ in due)
+        hits = None
+        if rays or floor:
+            reqs = [r for _, _, r in rays]
+            origins = [np.broadcast_to(r.origins, r.directions.shape) for r in reqs]
+            directions = [r.directions for r in reqs]
+            if floor:       # straight down from 0.5 m: the material under the robot
+                origins.append(np.array([[self.state[0], self.state[1], 0.5]]))
+                directions.append(_DOWN)
+            hits = world.cast(np.concatenate(origins), np.concatenate(directions), np.inf)
+            if floor:
+                truth.floor_material = int(hits.material_id[-1]) if hits.distance[-1] <= 1.0 else None
+        for _, sensor, rng in due:
+            if not isinstance(sensor, RaySensor):
                 self._enqueue(sensor.measure(truth, world, rng), sensor.latency_s)
-        if requests:
-            counts = [len(r.directions) for r in requests]
-            hits = world.cast(np.concatenate([np.broadcast_to(r.origins, r.directions.shape) for r in requests]),
-                              np.concatenate([r.directions for r in requests]), np.inf)
-            start = 0
-            for name, req, n in zip(ray_sensors, requests, counts):
-                part = _slice_hits(hits, start, start + n, req.max_range)
-                start += n
-                sensor = self.sc.sensors[name]
-                self._enqueue(sensor.finish(req, part, truth, world, self.rngs.get(f"sensor/{name}")),
-                              sensor.latency_s)
+        start = 0
+        for sensor, rng, req in rays:
+            n = len(req.directions)
+            part = _slice_hits(hits, start, start + n, req.max_range)
+            start += n
+            self._enqueue(sensor.finish(req, part, truth, world, rng), sensor.latency_s)
 
     def _enqueue(self, m, latency_s: float) -> None:
         deliver_ns = int(round((m.time_s + latency_s) * NS_PER_S))
@@ -150,11 +133,7 @@ class Simulation:
         return self.sc.estimator.belief(t)
 
     def _collides(self) -> bool:
-        x, y, phi = self.state[:3]
-        c, s = np.cos(phi), np.sin(phi)
-        p = self._probes
-        world_pts = np.stack([x + c * p[:, 0] - s * p[:, 1], y + s * p[:, 0] + c * p[:, 1], p[:, 2]], axis=1)
-        return bool(np.any(self.sc.world.obstacle_distance(world_pts) < self._probe_radius))
+        return self.collision.collides(self.state)
 
     # ------------------------------------------------------------------ run
     def run(self) -> RunResult:
@@ -187,7 +166,7 @@ class Simulation:
             c0 = clock()
             self._truth = self._make_truth(t, motion)
             self.history.push(self._truth)
-            self._sense(k, t)
+            self._sense(k)
             c1 = clock()
             self._deliver(t_ns)
             belief = sc.estimator.belief(t)
@@ -237,6 +216,9 @@ class Simulation:
             if self.progress is not None and k % 200 == 0:
                 self.progress(k / n)
         return k, completed
+
+
+_DOWN = np.array([[0.0, 0.0, -1.0]])
 
 
 def _slice_hits(hits, a: int, b: int, max_range: float):
