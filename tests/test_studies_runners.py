@@ -116,7 +116,7 @@ def test_pool_workers_cast_on_one_thread_even_from_a_fork_server_started_without
     LocalPool(1).start()                # the server now runs without the variable
     for workers, want in ((2, "1"), (1, None)):
         with ProcessPoolExecutor(workers, mp_context=pool_context(), initializer=_pool_worker_init,
-                                 initargs=(workers,)) as ex:
+                                 initargs=(workers, os.getpid())) as ex:
             assert ex.submit(os.getenv, CAST_THREADS_ENV).result() == want
 
 

@@ -252,33 +252,44 @@ def replacing_folder(path, command: str, option: str = "--out") -> Iterator[Path
         os.close(fd)
 
 
-def study_folder(path, option: str = "--out", create: bool = True) -> Path:
-    """A study folder, written in place: new, empty, or an earlier study folder (also one from
-    before the marker, recognised by its ``study.sqlite``).  ``create`` makes it and marks it."""
+def check_study_folder(path, option: str = "--out") -> Path:
+    """The resolved path of a folder a study may write in place: new, empty, or an earlier
+    study folder; anything else is refused (nothing is created yet)."""
     p = _resolve(path, option)
     if os.path.lexists(p):
-        if not p.is_dir():
-            raise _refuse(option, p, "a wmr-sense study folder")
-        mark = marker_of(p)
-        legacy = mark is None and (p / "study.sqlite").is_file()
-        if mark is not None and mark.get("command") != STUDY:
-            raise OutputError(option, f"{p} is a wmr-sense '{mark.get('command')}' output, not a study folder; "
-                                      f"choose another")
-        if mark is None and not legacy and any(p.iterdir()):
-            raise _refuse(option, p, "a wmr-sense study folder")
-        if not create:
-            if mark is None and not legacy:
-                raise OutputError(option, f"{p} is not a study folder (no study.sqlite)")
-            return p
-    elif not create:
-        raise OutputError(option, f"{p} does not exist")
+        _require_study(p, option, allow_empty=True)
     else:
         _check_parent(p, option)
-    if create:
-        _mkdir(p, option)
-        if marker_of(p) is None:
-            write_bytes(p / MARKER, _marker_text(STUDY).encode(), option)
     return p
+
+
+def existing_study_folder(path, option: str) -> Path:
+    """The resolved path of an earlier study folder (``study-report``), or OutputError."""
+    p = _resolve(path, option)
+    if not p.is_dir():
+        raise OutputError(option, f"{p} is not a study folder (no such folder)")
+    _require_study(p, option, allow_empty=False)
+    return p
+
+
+def _require_study(p: Path, option: str, allow_empty: bool) -> None:
+    what = "a wmr-sense study folder"
+    if not p.is_dir():
+        raise _refuse(option, p, what)
+    mark = marker_of(p)
+    if mark is not None:
+        if mark.get("command") != STUDY:
+            raise OutputError(option, f"{p} is a wmr-sense '{mark.get('command')}' output, not a study folder; "
+                                      f"choose another")
+    elif not (p / "study.sqlite").is_file() and not (allow_empty and not any(p.iterdir())):
+        raise _refuse(option, p, what)        # (a store alone: a study folder from before the marker)
+
+
+def make_study_folder(p: Path, option: str = "--out") -> None:
+    """Create the study folder ``p`` (checked by :func:`check_study_folder`) and mark it."""
+    _mkdir(p, option)
+    if marker_of(p) is None:
+        write_bytes(p / MARKER, _marker_text(STUDY).encode(), option)
 
 
 def write_bytes(path: Path, data: bytes, option: str) -> Path:

@@ -2,6 +2,7 @@
 [--retry-failed] [--new] [--scale K]``: run or resume a Monte-Carlo study."""
 from __future__ import annotations
 
+import re
 import sys
 from pathlib import Path
 
@@ -24,6 +25,17 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
+SCHEDULER = re.compile(r"^(tcp|tls)://(\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9_.-]+):(\d{1,5})$")
+
+
+def check_scheduler(address: str) -> None:
+    """A Dask scheduler address ``tcp://HOST:PORT`` (or ``tls://``), port 1..65535."""
+    m = SCHEDULER.match(address)
+    if not m or not 1 <= int(m.group(3)) <= 65535:
+        raise ConfigError("<command line>", "--scheduler",
+                          f"expected tcp://HOST:PORT (or tls://HOST:PORT), got {address[:80]!r}")
+
+
 def make_runner(args):
     from ..studies.runners import DaskRunner, LocalPool
 
@@ -31,6 +43,8 @@ def make_runner(args):
         raise ConfigError("<command line>", "--workers", "must be at least 1")
     if args.scheduler and args.workers is not None:
         raise ConfigError("<command line>", "--workers", "the workers of --scheduler are the cluster's own")
+    if args.scheduler is not None:
+        check_scheduler(args.scheduler)
     if args.scheduler or args.dask_local:
         return DaskRunner(args.scheduler, args.workers)
     return LocalPool(args.workers)

@@ -1,5 +1,6 @@
-"""Run a study: validate it, open (or resume) its store, run the missing trials on a runner,
-store each as it finishes, then write the report."""
+"""Run a study: check its folder (new, empty or its own earlier one: :mod:`wmr_sense.outputs`),
+validate it, open (or resume) its store, run the missing trials on a runner, store each as it
+finishes, then write the report."""
 from __future__ import annotations
 
 import sys
@@ -8,6 +9,7 @@ from pathlib import Path
 from typing import Optional
 
 from ..errors import ConfigError
+from ..outputs import check_study_folder, make_study_folder
 from .plan import Trial, study_trials, trial_overrides
 from .report import write_report
 from .spec import Study, load_study
@@ -16,6 +18,7 @@ from .trial import TrialTask
 from .validate import validate_study
 
 STORE_NAME = "study.sqlite"
+MAX_SCALE = 10_000
 
 
 @dataclass
@@ -42,16 +45,17 @@ def run_study(study_file: str | Path, out_dir: str | Path, runner, retry_failed:
               report: bool = True) -> StudyOutcome:
     """Run (or resume) the study in ``study_file`` into ``out_dir``, then (``report``) write
     its results and report; ``progress`` None shows a bar only when stderr is a terminal."""
-    if scale < 1:
-        raise ConfigError("<command line>", "--scale", "must be a whole number >= 1")
+    if not 1 <= scale <= MAX_SCALE:
+        raise ConfigError("<command line>", "--scale", f"must be a whole number from 1 to {MAX_SCALE}")
+    out = check_study_folder(out_dir)
     runner.start()          # workers start up while the study is checked
     try:
-        return _run_started(study_file, out_dir, runner, retry_failed, new, scale, progress, report)
+        return _run_started(study_file, out, runner, retry_failed, new, scale, progress, report)
     finally:
         runner.stop()
 
 
-def _run_started(study_file, out_dir, runner, retry_failed, new, scale, progress, report) -> StudyOutcome:
+def _run_started(study_file, out: Path, runner, retry_failed, new, scale, progress, report) -> StudyOutcome:
     from tqdm import tqdm
 
     study = load_study(study_file)
@@ -59,7 +63,7 @@ def _run_started(study_file, out_dir, runner, retry_failed, new, scale, progress
     trials = study_trials(study, scale)
     meta = {"study_name": study.spec.name, "study_file": str(study.file),
             "study_spec": study.spec.model_dump(mode="json")}
-    out = Path(out_dir)
+    make_study_folder(out)
     with Store.create_or_resume(out / STORE_NAME, study.hash, meta, new=new) as store:
         stored_scale = store.meta().get("scale", 1)
         if scale > stored_scale:

@@ -15,10 +15,12 @@ from concurrent.futures.process import BrokenProcessPool
 from typing import Iterable, Iterator
 
 from ..errors import WmrSenseError
+from . import lifeline
 from .trial import TrialTask, run_trial
 
-# Imported once by the fork server / each Dask worker at start: the simulator, loaded.
-PRELOAD = ["wmr_sense.studies.warm"]
+# Imported once by the fork server / each Dask worker at start: the simulator, loaded, and the
+# hook that ends a Dask worker with the study (lifeline.dask_setup).
+PRELOAD = ["wmr_sense.studies.warm", "wmr_sense.studies.lifeline"]
 # Dask's statistical profiler samples every worker thread's stack every 10 ms: about a third more
 # CPU per trial of pure-Python simulation (benchmarks/study.py).  Off for the workers we start.
 # Its monitors (event-loop ticks every 20 ms, system statistics every 0.5 s, worker memory every
@@ -39,10 +41,11 @@ def cast_threads_env(workers: int) -> dict:
     return {CAST_THREADS_ENV: os.environ.get(CAST_THREADS_ENV, "1")} if workers > 1 else {}
 
 
-def _pool_worker_init(workers: int) -> None:
+def _pool_worker_init(workers: int, study_pid: int) -> None:
     """Pool workers fork from the fork server, whose environment is the one it started with:
-    the cast threads are set in each worker instead."""
+    the cast threads are set in each worker instead.  Each worker ends with the study."""
     os.environ.update(cast_threads_env(workers))
+    lifeline.bind_to(study_pid)
 
 
 def default_workers() -> int:
@@ -110,7 +113,8 @@ class LocalPool(Runner):
         if not tasks:
             return
         n = min(self.workers, len(tasks))
-        with ProcessPoolExecutor(n, mp_context=pool_context(), initializer=_pool_worker_init, initargs=(n,)) as ex:
+        with ProcessPoolExecutor(n, mp_context=pool_context(), initializer=_pool_worker_init,
+                                 initargs=(n, os.getpid())) as ex:
             futures = [ex.submit(run_trial, t) for t in tasks]
             try:
                 for fut in as_completed(futures):
@@ -148,7 +152,7 @@ class DaskRunner(Runner):
         if self.scheduler:
             try:
                 return Client(self.scheduler, timeout="5s"), None
-            except (OSError, TimeoutError) as exc:
+            except (OSError, TimeoutError, ValueError) as exc:
                 raise WmrSenseError(f"cannot reach the Dask scheduler at {self.scheduler}: {exc}") from None
         import dask
 
@@ -158,7 +162,7 @@ class DaskRunner(Runner):
         with dask.config.set({**DASK_WORKER_CONFIG, "distributed.worker.multiprocessing-method": method}):
             cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True,
                                    dashboard_address=None, silence_logs=logging.ERROR, preload=PRELOAD,
-                                   env=cast_threads_env(self.workers))
+                                   env={**cast_threads_env(self.workers), lifeline.STUDY_PID_ENV: str(os.getpid())})
         return Client(cluster), cluster
 
     def start(self) -> None:

@@ -115,7 +115,25 @@ class Store:
         path = Path(path)
         if not path.is_file():
             raise StoreError(f"no study store at {path}")
-        return cls(path, cls._connect(path, readonly=True))
+        conn = cls._connect(path, readonly=True)
+        try:
+            cls._verify(conn, path)
+        except BaseException:
+            conn.close()
+            raise
+        return cls(path, conn)
+
+    @staticmethod
+    def _verify(conn: sqlite3.Connection, path: Path) -> None:
+        """Refuse an SQLite file that is not a wmr-sense store (an empty file is one too)."""
+        try:
+            tables = {r[0] for r in conn.execute("SELECT name FROM sqlite_master WHERE type='table'")}
+            row = conn.execute("SELECT value FROM meta WHERE key='study_hash'").fetchone() if "meta" in tables else None
+        except sqlite3.DatabaseError:
+            tables, row = set(), None
+        if row is None or "trials" not in tables:
+            raise StoreError(f"{path} is not a wmr-sense study store (empty, or written by something else); "
+                             f"it was left untouched - move it aside, or run the study with --new to start afresh")
 
     @classmethod
     def create_or_resume(cls, path: str | Path, study_hash: str, meta: dict, new: bool = False) -> "Store":
@@ -130,9 +148,17 @@ class Store:
                 old = move_aside(path)
                 if old is not None:
                     meta = dict(meta, replaced_store=str(old))
+            if path.exists():
+                probe = cls._connect(path, readonly=True)
+                try:
+                    cls._verify(probe, path)
+                finally:
+                    probe.close()
+            else:
+                cls._create(path, study_hash, meta)
             conn = cls._connect(path, readonly=False)
             store = cls(path, conn, lock_fd)
-            stored = store._init(study_hash, meta)
+            stored = store._stored_hash()
         except BaseException:
             os.close(lock_fd)
             raise
@@ -157,20 +183,35 @@ class Store:
         os.pwrite(fd, str(os.getpid()).encode(), 0)
         return fd
 
-    def _init(self, study_hash: str, meta: dict) -> str:
+    def _stored_hash(self) -> str:
         try:
-            self.conn.executescript(SCHEMA)
-            row = self.conn.execute("SELECT value FROM meta WHERE key='study_hash'").fetchone()
-            if row is not None:
-                return row[0]
-            entries = {"format_version": FORMAT_VERSION, "study_hash": study_hash,
-                       "created_at": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
-                       "package_version": __version__, **{k: dumps(v, sort_keys=False) for k, v in meta.items()}}
-            with self.transaction():
-                self.conn.executemany("INSERT INTO meta (key, value) VALUES (?, ?)", entries.items())
+            return self.conn.execute("SELECT value FROM meta WHERE key='study_hash'").fetchone()[0]
         except sqlite3.DatabaseError as exc:
-            raise self._write_error(exc, "initialise the store") from None
-        return study_hash
+            raise self._write_error(exc, "read the store") from None
+
+    @classmethod
+    def _create(cls, path: Path, study_hash: str, meta: dict) -> None:
+        """A new store, complete with its schema and meta, appears at ``path`` in one rename
+        (a store that exists is always a whole one)."""
+        tmp = path.with_name(f".{path.name}.new-{os.getpid()}")
+        entries = {"format_version": FORMAT_VERSION, "study_hash": study_hash,
+                   "created_at": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+                   "package_version": __version__, **{k: dumps(v, sort_keys=False) for k, v in meta.items()}}
+        try:
+            tmp.unlink(missing_ok=True)
+            conn = sqlite3.connect(str(tmp), isolation_level=None)
+            try:
+                conn.executescript(SCHEMA)
+                with cls._Tx(conn):
+                    conn.executemany("INSERT INTO meta (key, value) VALUES (?, ?)", entries.items())
+            finally:
+                conn.close()
+            os.replace(tmp, path)
+        except (sqlite3.DatabaseError, OSError) as exc:
+            tmp.unlink(missing_ok=True)
+            if _is_disk_full(exc):
+                raise StoreError(f"the disk holding {path} is full: could not create the study store") from None
+            raise StoreError(f"could not create the study store {path} ({exc})") from None
 
     # ------------------------------------------------------------------ writing
     class _Tx:
