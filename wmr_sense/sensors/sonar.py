@@ -31,6 +31,7 @@ from pydantic import Field, model_validator
 from scipy.special import j1
 
 from ..config import PositiveFloat, deg
+from . import kernels
 from .base import MeasurementModel, RayRequest, RaySensor, register_sensor
 from .range_model import BeamRangeModel, ExpectedRange
 from .ranging import (SURFACE_OFFSET_M, RangeNoise, RangeSpec, axis_reading_point, material_table, planar_directions, rays_in_world,
@@ -158,24 +159,21 @@ class SonarBeam:
         return np.where(th <= self.half_extent + 1e-12, piston_pattern(th, self.mu_a), 0.0)
 
 
-@dataclass
-class Echoes:
-    """Candidate echoes (one row each): which transducer hears it, its one-way true range
-    (half the acoustic path), energy, the entity that returned it and how (KIND_*)."""
+class FirstEchoes:
+    """Each transducer's earliest audible echo so far, the one it hears: one-way true range (inf:
+    none), the entity that returned it and how (KIND_*).  Candidates are folded in as the
+    physics produces them (direct, then each bounce, then crosstalk); of equal ranges the
+    earlier stays.  Audible: energy >= ``threshold``, range in [``lo_m``, ``hi_m``]."""
 
-    sonar: np.ndarray
-    range_m: np.ndarray
-    energy: np.ndarray
-    entity: np.ndarray
-    kind: np.ndarray
+    def __init__(self, n: int, threshold: float, lo_m: float, hi_m: float):
+        self.range_m = np.full(n, np.inf)
+        self.entity = np.full(n, -1, dtype=np.int64)
+        self.kind = np.full(n, -1, dtype=np.int64)
+        self.threshold, self.lo_m, self.hi_m = threshold, lo_m, hi_m
 
-    @classmethod
-    def concat(cls, parts: list["Echoes"]) -> "Echoes":
-        if not parts:
-            z = np.zeros(0)
-            return cls(z.astype(int), z, z, z.astype(int), z.astype(int))
-        return cls(*(np.concatenate([getattr(p, f) for p in parts])
-                     for f in ("sonar", "range_m", "energy", "entity", "kind")))
+    def take(self, sonar, range_m, energy, entity, kind: int) -> None:
+        kernels.take_first(self.range_m, self.entity, self.kind, sonar, range_m, energy, entity, kind,
+                           self.threshold, self.lo_m, self.hi_m)
 
 
 def _sonar_table(world):
@@ -191,69 +189,36 @@ def sonar_surface_table(world):
 
 
 def trace_echoes(world, beam: SonarBeam, sonar: np.ndarray, origin: np.ndarray, axis: np.ndarray,
-                 direction: np.ndarray, weight: np.ndarray, hits, max_path_m: float,
-                 max_bounces: int) -> Echoes:
-    """Echoes of primary rays (one row per ray: transducer index, origin, transducer axis,
-    direction, transmit weight) given their first ``hits``; specular bounces are cast here."""
+                 direction: np.ndarray, weight: np.ndarray, hits, max_path_m: float, max_bounces: int,
+                 first: FirstEchoes) -> None:
+    """Fold the echoes of primary rays (one row per ray: transducer index, origin, transducer
+    axis, direction, transmit weight) with first ``hits`` into ``first``; specular bounces are
+    cast here, one cast per bounce (and one for the corner paths' lines of sight)."""
     specular, cos_crit, rho = sonar_surface_table(world)
     n = len(hits)
-    ids = np.arange(n)
-    path = np.zeros(n)
-    mirror_gain = np.ones(n)
+    ids, path, gain = np.arange(n), np.zeros(n), np.ones(n)
     d = np.asarray(direction, dtype=float)
     d = d / np.linalg.norm(d, axis=1, keepdims=True)
-    out: list[Echoes] = []
-    dist = hits.distance
+    cos_back = math.cos(beam.spacing)
     for bounce in range(max_bounces + 1):
-        h = np.isfinite(dist)
-        ids, path, mirror_gain, d = ids[h], path[h] + dist[h], mirror_gain[h], d[h]
-        p, nrm, mat, ent = hits.point[h], hits.normal[h], hits.material_id[h], hits.mesh_id[h]
+        ids, path, gain, d, p, ahead, ent = kernels.echo_phase(
+            sonar, weight, ids, path, gain, d, hits.distance, hits.point, hits.normal, hits.material_id,
+            hits.mesh_id, specular, cos_crit, rho, max_path_m if bounce else np.inf, SURFACE_OFFSET_M,
+            KIND_DIRECT if bounce == 0 else KIND_MULTIPATH, first.threshold, first.lo_m, first.hi_m,
+            first.range_m, first.entity, first.kind)
         if len(ids) == 0:
             break
-        cos_i = np.clip(-np.einsum("ij,ij->i", d, nrm), 0.0, 1.0)
-        spec_hit = specular[mat]
-        returns = np.where(spec_hit, (cos_i >= cos_crit[mat]) * rho[mat], rho[mat] * cos_i ** 2)
-        w = weight[ids]
-        out.append(Echoes(sonar[ids], path, w * w * mirror_gain ** 2 * returns / np.maximum(path, 1e-9) ** 2,
-                          ent, np.full(len(ids), KIND_DIRECT if bounce == 0 else KIND_MULTIPATH)))
-        go = spec_hit & (cos_i < cos_crit[mat])
-        if not np.any(go):
-            break
-        ids, path, d, p, nrm = ids[go], path[go], d[go], p[go], nrm[go]
-        mirror_gain = mirror_gain[go] * rho[mat[go]]
-        d = d + 2.0 * cos_i[go][:, None] * nrm
         if bounce >= 1:   # after two mirrorings a path can head straight back (corner reflector)
-            u = origin[ids] - p
-            length = np.linalg.norm(u, axis=1)
-            back = np.einsum("ij,ij->i", d, u) / np.maximum(length, 1e-12) >= math.cos(beam.spacing)
-            rx = beam.receive_weight(np.einsum("ij,ij->i", axis[ids], -u) / np.maximum(length, 1e-12))
-            rng_m = 0.5 * (path + length)
-            ok = back & (rx > 0) & (rng_m <= 0.5 * max_path_m)
+            back, off, rng_m = kernels.corner_geometry(origin, axis, ids, d, p, path)
+            rx = beam.receive_weight(off)
+            ok = (back >= cos_back) & (rx > 0) & (rng_m <= 0.5 * max_path_m)
             if np.any(ok):
-                ok[ok] = visible(world, origin[ids[ok]], p[ok] + nrm[ok] * SURFACE_OFFSET_M)
-                out.append(Echoes(sonar[ids[ok]], rng_m[ok],
-                                  weight[ids[ok]] * rx[ok] * mirror_gain[ok] / rng_m[ok] ** 2,
-                                  ent[go][ok], np.full(int(ok.sum()), KIND_MULTIPATH)))
+                ok[ok] = visible(world, origin[ids[ok]], ahead[ok])
+                first.take(sonar[ids[ok]], rng_m[ok], weight[ids[ok]] * rx[ok] * gain[ok] / rng_m[ok] ** 2,
+                           ent[ok], KIND_MULTIPATH)
         if bounce == max_bounces:
             break
-        hits = world.cast(p + nrm * SURFACE_OFFSET_M, d, max(max_path_m - float(path.min()), 0.0))
-        dist = np.where(path + hits.distance <= max_path_m, hits.distance, np.inf)
-    return Echoes.concat(out)
-
-
-def first_echo(echoes: Echoes, n_sonars: int, threshold: float, lo_m: float, hi_m: float):
-    """Per transducer the earliest audible echo: (range_m (inf if none), entity, kind)."""
-    ok = (echoes.energy >= threshold) & (echoes.range_m >= lo_m) & (echoes.range_m <= hi_m)
-    s, r, e, k = echoes.sonar[ok], echoes.range_m[ok], echoes.entity[ok], echoes.kind[ok]
-    order = np.lexsort((r, s))            # by transducer, then by range
-    first = np.ones(len(order), dtype=bool)
-    first[1:] = s[order][1:] != s[order][:-1]
-    pick = order[first]
-    rng_m = np.full(n_sonars, np.inf)
-    entity = np.full(n_sonars, -1)
-    kind = np.full(n_sonars, -1)
-    rng_m[s[pick]], entity[s[pick]], kind[s[pick]] = r[pick], e[pick], k[pick]
-    return rng_m, entity, kind
+        hits = world.cast(ahead, d, max(max_path_m - float(path.min()), 0.0))
 
 
 class SonarCore:
@@ -282,13 +247,17 @@ class SonarCore:
         """Longest acoustic path (out and back) inside the listening window."""
         return 2.0 * self.spec.max_range_m / self.speed_ratio(world)
 
-    def readings(self, echoes: Echoes, n: int, world, rng):
-        """(readings, valid, true range, entity, kind) for ``n`` transducers."""
+    def first_echoes(self, n: int, world) -> FirstEchoes:
+        """An empty fold for ``n`` transducers: audible inside the listening window."""
         k = self.speed_ratio(world)
-        true_r, entity, kind = first_echo(echoes, n, self.threshold, self.spec.min_range_m / k,
-                                          self.spec.max_range_m / k)
+        return FirstEchoes(n, self.threshold, self.spec.min_range_m / k, self.spec.max_range_m / k)
+
+    def readings(self, first: FirstEchoes, world, rng):
+        """(readings, valid, true range, entity, kind) of the transducers of ``first``."""
+        true_r, entity, kind = first.range_m, first.entity, first.kind
         detected = np.isfinite(true_r)
-        value, valid = self.noise.apply(np.where(detected, true_r * k, self.spec.max_range_m), detected, rng)
+        value, valid = self.noise.apply(np.where(detected, true_r * self.speed_ratio(world), self.spec.max_range_m),
+                                        detected, rng)
         return value, valid, true_r, entity, kind
 
     def model_rays(self):
@@ -326,9 +295,10 @@ class Sonar(RaySensor):
 
     def from_hits(self, request, hits, truth, world, rng):
         q = request.data
-        echoes = trace_echoes(world, self.core.beam, q["sonar"], request.origins, q["axis"], request.directions,
-                              q["weight"], hits, self.core.max_path_m(world), self.spec.max_bounces)
-        value, valid, true_r, entity, kind = self.core.readings(echoes, 1, world, rng)
+        first = self.core.first_echoes(1, world)
+        trace_echoes(world, self.core.beam, q["sonar"], request.origins, q["axis"], request.directions,
+                     q["weight"], hits, self.core.max_path_m(world), self.spec.max_bounces, first)
+        value, valid, true_r, entity, kind = self.core.readings(first, world, rng)
         extra = describe_echo(world, entity[0], kind[0], true_r[0], speed_of_sound(world.temperature_K))
         return float(value[0]), bool(valid[0]), extra
 
@@ -347,5 +317,5 @@ class Sonar(RaySensor):
 
 
 __all__ = ["speed_of_sound", "piston_pattern", "mu_a_from_beam_width", "mu_a_from_radius", "equivalent_beam_angle",
-           "cone_directions", "SonarSpec", "SonarBeam", "Echoes", "trace_echoes", "first_echo", "SonarCore",
+           "cone_directions", "SonarSpec", "SonarBeam", "FirstEchoes", "trace_echoes", "SonarCore",
            "Sonar", "KIND_NAMES"]

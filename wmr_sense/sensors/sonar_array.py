@@ -24,7 +24,8 @@ from ..geometry import se3
 from .base import MeasurementModel, RayRequest, RaySensor, register_sensor
 from .range_model import BeamRangeModel, ExpectedRange
 from .ranging import SURFACE_OFFSET_M, visible
-from .sonar import (KIND_CROSSTALK, KIND_NAMES, Echoes, SonarBeam, SonarCore, SonarSpec, sonar_surface_table,
+from . import kernels
+from .sonar import (KIND_CROSSTALK, KIND_NAMES, FirstEchoes, SonarBeam, SonarCore, SonarSpec, sonar_surface_table,
                     speed_of_sound, trace_echoes)
 
 
@@ -81,41 +82,24 @@ class SonarArraySpec(SonarSpec):
         return self.groups if self.groups is not None else [[i] for i in range(self.count)]
 
 
-def crosstalk_echoes(world, beam: SonarBeam, sonar, origin, axis_of, origin_of, weight, hits, group,
-                     threshold: float) -> Echoes:
-    """Audible echoes (energy >= threshold, scattering point in sight) of each ray's first hit
-    heard by the other transducers of the same slot."""
+def crosstalk_echoes(world, beam: SonarBeam, sonar, origin, weight, hits, group, rx_origin, rx_axis,
+                     first: FirstEchoes) -> None:
+    """Fold into ``first`` the echoes of each primary ray's first hit (rays from transducers
+    ``sonar`` at ``origin``) heard by the other transducers of the slot (``group``, their origins
+    and axes row by row): audible (energy >= threshold) and the scattering point in sight
+    (one cast for the whole slot)."""
     specular, cos_crit, rho = sonar_surface_table(world)
-    h = hits.hit
-    p, nrm, mat, ent, tx, w = hits.point[h], hits.normal[h], hits.material_id[h], hits.mesh_id[h], sonar[h], weight[h]
-    av = origin[h] - p
-    la = np.linalg.norm(av, axis=1)
-    a = av / la[:, None]
-    out = []
-    cos_edge = math.cos(beam.half_extent)
-    for rx in group:
-        bv = origin_of[rx] - p
-        lb = np.linalg.norm(bv, axis=1)
-        b = bv / lb[:, None]
-        cos_rx = -(b @ axis_of[rx])
-        s = np.flatnonzero((tx != rx) & (cos_rx >= cos_edge))       # from another ping, inside rx's lobe
-        if len(s) == 0:
-            continue
-        ca, cb = np.einsum("ij,ij->i", nrm[s], a[s]), np.einsum("ij,ij->i", nrm[s], b[s])
-        half = a[s] + b[s]
-        cos_h = np.einsum("ij,ij->i", nrm[s], half) / np.maximum(np.linalg.norm(half, axis=1), 1e-12)
-        m = mat[s]
-        g = np.where(specular[m], rho[m] * (cos_h >= cos_crit[m]), rho[m] * np.clip(ca, 0, None) * np.clip(cb, 0, None))
-        g = g * ((ca > 0) & (cb > 0))
-        r = 0.5 * (la[s] + lb[s])
-        e = w[s] * beam.receive_weight(cos_rx[s]) * g / r ** 2
-        keep = e >= threshold
-        if np.any(keep):
-            keep[keep] = visible(world, np.broadcast_to(origin_of[rx], (int(keep.sum()), 3)),
-                                 p[s][keep] + nrm[s][keep] * SURFACE_OFFSET_M)
-        out.append(Echoes(np.full(int(keep.sum()), rx), r[keep], e[keep], ent[s][keep],
-                          np.full(int(keep.sum()), KIND_CROSSTALK)))
-    return Echoes.concat(out)
+    idx, a, la, b, lb = kernels.crosstalk_geometry(origin, hits.point, hits.hit, rx_origin)
+    group = np.asarray(group)
+    cos_rx = np.stack([-(b[r] @ rx_axis[r]) for r in range(len(group))])
+    row, col = np.nonzero((sonar[idx][None, :] != group[:, None]) & (cos_rx >= math.cos(beam.half_extent)))
+    energy, rng_m = kernels.crosstalk_energy(row, col, idx, a, la, b, lb, hits.normal, hits.material_id, weight,
+                                             beam.receive_weight(cos_rx[row, col]), specular, cos_crit, rho)
+    keep = energy >= first.threshold
+    if np.any(keep):
+        at = idx[col[keep]]
+        keep[keep] = visible(world, rx_origin[row[keep]], hits.point[at] + hits.normal[at] * SURFACE_OFFSET_M)
+    first.take(group[row[keep]], rng_m[keep], energy[keep], hits.mesh_id[idx[col[keep]]], KIND_CROSSTALK)
 
 
 @register_sensor
@@ -146,18 +130,19 @@ class SonarArray(RaySensor):
         tfs = [base @ self.transducer_tfs[i] for i in group]
         o, d, local, axis, w = self.core.rays(tfs)
         return RayRequest(o, d, np.inf, {"group": group, "sonar": np.asarray(group)[local], "axis": axis,
-                                         "weight": w, "origin_of": {i: tf[:3, 3] for i, tf in zip(group, tfs)},
-                                         "axis_of": {i: tf[:3, 0] for i, tf in zip(group, tfs)}})
+                                         "weight": w, "rx_origin": np.array([tf[:3, 3] for tf in tfs]),
+                                         "rx_axis": np.array([tf[:3, 0] for tf in tfs])})
 
     def from_hits(self, request, hits, truth, world, rng):
         q = request.data
         core = self.core
-        parts = [trace_echoes(world, core.beam, q["sonar"], request.origins, q["axis"], request.directions,
-                              q["weight"], hits, core.max_path_m(world), self.spec.max_bounces)]
+        first = core.first_echoes(self.n, world)
+        trace_echoes(world, core.beam, q["sonar"], request.origins, q["axis"], request.directions, q["weight"],
+                     hits, core.max_path_m(world), self.spec.max_bounces, first)
         if self.spec.crosstalk and len(q["group"]) > 1:
-            parts.append(crosstalk_echoes(world, core.beam, q["sonar"], request.origins, q["axis_of"],
-                                          q["origin_of"], q["weight"], hits, q["group"], core.threshold))
-        value, valid, true_r, entity, kind = core.readings(Echoes.concat(parts), self.n, world, rng)
+            crosstalk_echoes(world, core.beam, q["sonar"], request.origins, q["weight"], hits, q["group"],
+                             q["rx_origin"], q["rx_axis"], first)
+        value, valid, true_r, entity, kind = core.readings(first, world, rng)
         fired = np.zeros(self.n, dtype=bool)
         fired[q["group"]] = True
         valid &= fired

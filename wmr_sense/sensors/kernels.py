@@ -1,0 +1,173 @@
+"""The range sensors' per-ray loops, compiled with Numba: one pass over a phase's rays each,
+where NumPy needs dozens of small calls (the sonar's echoes, its crosstalk).
+
+Each loop does the floating-point operations of the NumPy code it replaces, in the same order,
+so readings stay bit-identical: a row dot product is ``(x0 y0 + x2 y2) + x1 y1`` (the order of
+``np.einsum('ij,ij->i')``), a row norm ``sqrt((x0^2 + x1^2) + x2^2)`` (``np.linalg.norm``).
+Matrix products (BLAS) and transcendental functions stay in NumPy, outside these loops.
+Serial and ``cache=True``, as the renderer's kernels (wmr_sense/sensors/cameras/kernels.py).
+"""
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+
+@numba.njit(cache=True, inline="always")
+def _dot(a, i, b, j) -> float:
+    """Row i of a . row j of b, in np.einsum's order."""
+    return (a[i, 0] * b[j, 0] + a[i, 2] * b[j, 2]) + a[i, 1] * b[j, 1]
+
+
+@numba.njit(cache=True, inline="always")
+def _floor(x: float, lo: float) -> float:
+    """np.maximum(x, lo) (NaN stays NaN)."""
+    return lo if x <= lo else x
+
+
+@numba.njit(cache=True)
+def take_first(best_r, best_entity, best_kind, sonar, range_m, energy, entity, kind: int,
+               threshold: float, lo: float, hi: float) -> None:
+    """Fold candidate echoes into each transducer's first audible echo (energy >= threshold,
+    range in [lo, hi], strictly shorter than the best so far: ties keep the earlier one)."""
+    for i in range(range_m.shape[0]):
+        r, s = range_m[i], sonar[i]
+        if energy[i] >= threshold and r >= lo and r <= hi and r < best_r[s]:
+            best_r[s], best_entity[s], best_kind[s] = r, entity[i], kind
+
+
+@numba.njit(cache=True)
+def echo_phase(sonar, weight, ids, path, gain, d, dist, point, normal, material, entity,
+               specular, cos_crit, rho, max_path: float, offset: float,
+               kind: int, threshold: float, lo: float, hi: float, best_r, best_entity, best_kind):
+    """One leg of the echo trace: rays ``ids`` (index into the primary rays: ``sonar``, ``weight``)
+    that have come ``path`` with mirror gain ``gain`` along unit ``d`` and met ``dist`` (inf: no
+    hit; a hit past ``max_path`` in total counts as none).  Each hit's echo
+    E = w^2 gain^2 g / path^2 is folded into the first echoes; the rays mirrored by a specular
+    surface past its critical angle come back as the next leg: (ids, path, gain, direction,
+    hit point, next origin, entity mirroring) of those rays."""
+    m = dist.shape[0]
+    o_ids, o_ent = np.empty(m, np.int64), np.empty(m, np.int64)
+    o_path, o_gain = np.empty(m), np.empty(m)
+    o_d, o_p, o_o = np.empty((m, 3)), np.empty((m, 3)), np.empty((m, 3))
+    k = 0
+    for i in range(m):
+        t = dist[i]
+        if not np.isfinite(t):
+            continue
+        p = path[i] + t
+        if not p <= max_path:
+            continue
+        mat = material[i]
+        c = -_dot(d, i, normal, i)
+        if c < 0.0:
+            c = 0.0
+        elif c > 1.0:
+            c = 1.0
+        cc, r = cos_crit[mat], rho[mat]
+        if specular[mat]:
+            ret = (1.0 if c >= cc else 0.0) * r
+        else:
+            ret = r * (c * c)
+        j = ids[i]
+        w, g = weight[j], gain[i]
+        pm = _floor(p, 1e-9)
+        e = w * w * (g * g) * ret / (pm * pm)
+        s = sonar[j]
+        if e >= threshold and p >= lo and p <= hi and p < best_r[s]:
+            best_r[s], best_entity[s], best_kind[s] = p, entity[i], kind
+        if specular[mat] and c < cc:
+            o_ids[k], o_path[k], o_gain[k], o_ent[k] = j, p, g * r, entity[i]
+            c2 = 2.0 * c
+            for a in range(3):
+                n = normal[i, a]
+                o_d[k, a] = d[i, a] + c2 * n
+                o_p[k, a] = point[i, a]
+                o_o[k, a] = point[i, a] + n * offset
+            k += 1
+    return o_ids[:k], o_path[:k], o_gain[:k], o_d[:k], o_p[:k], o_o[:k], o_ent[:k]
+
+
+@numba.njit(cache=True)
+def corner_geometry(origin, axis, ids, d, point, path):
+    """For mirrored rays heading on along ``d`` from ``point``: the cosine between ``d`` and the
+    way back to their transducer, the cosine of that arrival off the transducer's axis, and
+    the one-way range of the closed path 0.5 (path + |origin - point|)."""
+    m = ids.shape[0]
+    back, off, rng = np.empty(m), np.empty(m), np.empty(m)
+    u = np.empty((1, 3))
+    nu = np.empty((1, 3))
+    for i in range(m):
+        j = ids[i]
+        for a in range(3):
+            u[0, a] = origin[j, a] - point[i, a]
+            nu[0, a] = -u[0, a]
+        length = np.sqrt((u[0, 0] * u[0, 0] + u[0, 1] * u[0, 1]) + u[0, 2] * u[0, 2])
+        lm = _floor(length, 1e-12)
+        back[i] = ((d[i, 0] * u[0, 0] + d[i, 2] * u[0, 2]) + d[i, 1] * u[0, 1]) / lm
+        off[i] = _dot(axis, j, nu, 0) / lm
+        rng[i] = 0.5 * (path[i] + length)
+    return back, off, rng
+
+
+@numba.njit(cache=True)
+def crosstalk_geometry(origin, point, hit, rx_origin):
+    """Scattering points (the primary rays' first hits, ``hit`` True) seen from their own
+    transducer (unit ``a`` towards it, distance ``la``) and from each receiver r of the slot
+    (unit ``b[r]`` towards it, distance ``lb[r]``); also the hit rays' indices."""
+    n = 0
+    for i in range(hit.shape[0]):
+        n += hit[i]
+    idx = np.empty(n, np.int64)
+    a, la = np.empty((n, 3)), np.empty(n)
+    nrx = rx_origin.shape[0]
+    b, lb = np.empty((nrx, n, 3)), np.empty((nrx, n))
+    k = 0
+    for i in range(hit.shape[0]):
+        if not hit[i]:
+            continue
+        idx[k] = i
+        x, y, z = origin[i, 0] - point[i, 0], origin[i, 1] - point[i, 1], origin[i, 2] - point[i, 2]
+        ln = np.sqrt((x * x + y * y) + z * z)
+        la[k] = ln
+        a[k, 0], a[k, 1], a[k, 2] = x / ln, y / ln, z / ln
+        for r in range(nrx):
+            x, y, z = rx_origin[r, 0] - point[i, 0], rx_origin[r, 1] - point[i, 1], rx_origin[r, 2] - point[i, 2]
+            ln = np.sqrt((x * x + y * y) + z * z)
+            lb[r, k] = ln
+            b[r, k, 0], b[r, k, 1], b[r, k, 2] = x / ln, y / ln, z / ln
+        k += 1
+    return idx, a, la, b, lb
+
+
+@numba.njit(cache=True)
+def crosstalk_energy(rx, col, idx, a, la, b, lb, normal, material, weight, receive, specular, cos_crit, rho):
+    """Energy and one-way range of receiver ``rx[c]`` (row of ``b``, ``lb``) hearing scattering
+    point ``col[c]`` (row of ``a``, ``la``; primary ray ``idx[col[c]]``) of another transducer's
+    ping, ``receive[c]`` its receive weight: E = w P_rx g / R^2, R = (la + lb) / 2, g = rho (n.a)(n.b)
+    on a diffuse surface, rho if the bisector of a and b is within the critical angle on a
+    specular one, 0 unless both sides face the surface."""
+    m = rx.shape[0]
+    energy, rng = np.empty(m), np.empty(m)
+    half = np.empty((1, 3))
+    bj = np.empty((1, 3))
+    for c in range(m):
+        r, j = rx[c], col[c]
+        i = idx[j]
+        for q in range(3):
+            bj[0, q] = b[r, j, q]
+            half[0, q] = a[j, q] + b[r, j, q]
+        ca = _dot(normal, i, a, j)
+        cb = _dot(normal, i, bj, 0)
+        hn = np.sqrt((half[0, 0] * half[0, 0] + half[0, 1] * half[0, 1]) + half[0, 2] * half[0, 2])
+        cos_h = _dot(normal, i, half, 0) / _floor(hn, 1e-12)
+        mat = material[i]
+        if specular[mat]:
+            g = rho[mat] * (1.0 if cos_h >= cos_crit[mat] else 0.0)
+        else:
+            g = rho[mat] * _floor(ca, 0.0) * _floor(cb, 0.0)
+        g = g * (1.0 if (ca > 0.0 and cb > 0.0) else 0.0)
+        rr = 0.5 * (la[j] + lb[r, j])
+        rng[c] = rr
+        energy[c] = weight[i] * receive[c] * g / (rr * rr)
+    return energy, rng
