@@ -32,39 +32,50 @@ class Hits:
 
 
 class _DeferredHits(Hits):
-    """A :class:`Hits` whose ``point`` and ``normal`` arrays are computed on first access.
+    """A :class:`Hits` whose ``point``, ``normal`` and ``primitive_id`` arrays are computed on
+    first access, by the ``tail`` of the cast (an object with ``point()``, ``normal()`` and
+    ``primitive_id()``).
 
-    ``World.cast`` returns one of these so that callers needing only distances and ids (lidar,
-    beacon visibility, ...) do not pay for two (N, 3) float64 arrays.  Reading ``point`` or
-    ``normal`` gives exactly the arrays an eager cast would hold; everything else (equality,
+    ``World.cast`` returns one of these so that callers needing only distances and material or
+    mesh ids (lidar, beacon visibility, ...) pay for nothing more.  Reading a deferred array
+    gives exactly the array an eager cast would hold; everything else (equality,
     ``dataclasses.replace``, slicing by the caller) behaves like a plain :class:`Hits`.
     """
 
     def __init__(self, distance, point=None, normal=None, material_id=None, mesh_id=None,
-                 primitive_id=None, *, make_point=None, make_normal=None):
+                 primitive_id=None, *, tail=None):
         self.distance = distance
         self.material_id = material_id
         self.mesh_id = mesh_id
-        self.primitive_id = primitive_id
-        self._point, self._make_point = point, make_point
-        self._normal, self._make_normal = normal, make_normal
+        self._point, self._normal, self._primitive_id = point, normal, primitive_id
+        self._tail = tail
 
     @property
     def point(self) -> np.ndarray:
         if self._point is None:
-            self._point, self._make_point = self._make_point(), None
+            self._point = self._tail.point()
         return self._point
 
     @point.setter
     def point(self, value) -> None:
-        self._point, self._make_point = value, None
+        self._point = value
 
     @property
     def normal(self) -> np.ndarray:
         if self._normal is None:
-            self._normal, self._make_normal = self._make_normal(), None
+            self._normal = self._tail.normal()
         return self._normal
 
     @normal.setter
     def normal(self, value) -> None:
-        self._normal, self._make_normal = value, None
+        self._normal = value
+
+    @property
+    def primitive_id(self) -> np.ndarray:
+        if self._primitive_id is None:
+            self._primitive_id = self._tail.primitive_id()
+        return self._primitive_id
+
+    @primitive_id.setter
+    def primitive_id(self, value) -> None:
+        self._primitive_id = value

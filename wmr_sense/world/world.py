@@ -19,6 +19,7 @@ from ..config import PROJECT_ROOT, deg, did_you_mean, is_file, load_yaml, parse,
 from ..errors import ConfigError
 from ..geometry import se3
 from .hits import NO_ID, Hits, _DeferredHits
+from .kernels import pack_rays, unpack_hits
 from .schema import LandmarkSpec, Material, SonarSurface, LaserSurface, WorldSpec
 
 WORLDS_DIR = PROJECT_ROOT / "worlds"
@@ -102,33 +103,23 @@ def _load_mesh(path: Path, file: str, field: str) -> trimesh.Trimesh:
 
 
 _PREP_CHUNK = 1 << 18
+_PREP_WORKERS = min(4, os.cpu_count() or 1)   # os.cpu_count() costs ~10 us: once per process
 _pool: ThreadPoolExecutor | None = None
 
 
-def _prepare_chunk(rays: np.ndarray, o: np.ndarray, d: np.ndarray, a: int, b: int) -> None:
-    """Fill rays[a:b] with float32 origins and unit directions (numpy releases the GIL here)."""
-    r = rays[a:b]
-    r[:, :3] = o if o.shape[0] == 1 else o[a:b]
-    dd = r[:, 3:]
-    dd[...] = d[a:b]
-    norm2 = dd[:, 0] * dd[:, 0] + dd[:, 1] * dd[:, 1] + dd[:, 2] * dd[:, 2]
-    if len(norm2) and np.abs(norm2 - 1.0).max() > 1e-6:     # skip the division for unit directions
-        with np.errstate(invalid="ignore", divide="ignore"):
-            dd /= np.sqrt(norm2)[:, None]
-
-
 def _prepare_rays(rays: np.ndarray, o: np.ndarray, d: np.ndarray) -> None:
-    """The (N, 6) float32 ray buffer for Open3D; large batches are packed by a few threads."""
+    """The (N, 6) float32 ray buffer for Open3D (``kernels.pack_rays``); large batches are
+    packed by a few threads, each normalizing its own chunk."""
     global _pool
     n = rays.shape[0]
-    workers = min(4, os.cpu_count() or 1)
+    workers = _PREP_WORKERS
     if n < 2 * _PREP_CHUNK or workers < 2:
-        _prepare_chunk(rays, o, d, 0, n)
+        pack_rays(rays, o, d, 0, n)
         return
     if _pool is None:
         _pool = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="wmr-rays")
     edges = np.linspace(0, n, workers + 1).astype(int)
-    futures = [_pool.submit(_prepare_chunk, rays, o, d, a, b) for a, b in zip(edges[:-1], edges[1:])]
+    futures = [_pool.submit(pack_rays, rays, o, d, a, b) for a, b in zip(edges[:-1], edges[1:])]
     for f in futures:
         f.result()
 
@@ -137,10 +128,46 @@ def cast_threads() -> int:
     """Threads Embree may use per cast: ``WMR_SENSE_CAST_THREADS`` (0 = all cores, the default).
     Study workers set 1, so that N single-threaded worker processes share N cores without
     oversubscribing them."""
-    try:
-        return max(0, int(os.environ.get("WMR_SENSE_CAST_THREADS", "0")))
-    except ValueError:
-        return 0
+    raw = os.environ.get("WMR_SENSE_CAST_THREADS", "0")
+    if raw != _threads[0]:          # parsed once per value, not once per cast
+        try:
+            _threads[:] = [raw, max(0, int(raw))]
+        except ValueError:
+            _threads[:] = [raw, 0]
+    return _threads[1]
+
+
+_threads: list = ["0", 0]     # the last WMR_SENSE_CAST_THREADS value seen and its thread count
+
+
+class _CastTail:
+    """The parts of a cast that ``World.cast`` converts only when a reader asks for them."""
+
+    __slots__ = ("prim", "n32", "rays", "t32", "origin", "miss")
+
+    def __init__(self, ans, rays: np.ndarray, t32: np.ndarray, origin: np.ndarray, miss):
+        self.prim, self.n32 = ans["primitive_ids"], ans["primitive_normals"]   # Open3D tensors
+        self.rays, self.t32, self.origin, self.miss = rays, t32, origin, miss  # miss: None if none
+
+    def primitive_id(self) -> np.ndarray:
+        prim = self.prim.numpy().view(np.int32)                  # INVALID_ID -> -1, no copy
+        if self.miss is not None:
+            prim[self.miss] = NO_ID
+        return prim
+
+    def normal(self) -> np.ndarray:
+        n32 = self.n32.numpy()
+        sign = np.einsum("ij,ij->i", n32, self.rays[:, 3:]) > 0.0     # turn normals to face the ray
+        normal = np.multiply(n32, (1.0 - 2.0 * sign)[:, None], dtype=np.float64)
+        if self.miss is not None:
+            normal[self.miss] = 0.0
+        return normal
+
+    def point(self) -> np.ndarray:        # private buffers only (not the caller's ``distance``)
+        tp = self.t32 if self.miss is None else np.where(self.miss, np.float32(np.nan), self.t32)
+        point = np.multiply(self.rays[:, 3:], tp[:, None], dtype=np.float64)
+        point += self.origin
+        return point
 
 
 class World:
@@ -241,55 +268,28 @@ class World:
         Embree works in float32: distances carry ~1e-7 relative rounding.  The post-processing
         is written to add little to the cast itself (see ``benchmarks/raycast.py``): one float32
         (N, 6) ray buffer packed by a few threads, normalization skipped for unit directions, no
-        masking work when every ray hits, and ``point``/``normal`` computed on first access.
+        masking work when every ray hits, and ``point``/``normal``/``primitive_id`` converted on
+        first access.
         """
-        d_in = np.asarray(directions)
-        d_in = d_in.reshape(-1, 3)
+        d_in = np.asarray(directions, dtype=np.float64).reshape(-1, 3)
         n = d_in.shape[0]
         o_in = np.asarray(origins, dtype=np.float64).reshape(-1, 3)
-        if o_in.shape[0] not in (1, n):
+        if o_in.shape[0] != 1 and o_in.shape[0] != n:
             raise ValueError(f"origins: expected 1 or {n} rows, got {o_in.shape[0]}")
         rays = np.empty((n, 6), dtype=np.float32)
-        d32 = rays[:, 3:]
         _prepare_rays(rays, o_in, d_in)
         ans = self.scene.cast_rays(o3d.core.Tensor.from_numpy(rays), nthreads=cast_threads())
         t32 = ans["t_hit"].numpy()
-        t = t32.astype(np.float64)
         mesh_id = ans["geometry_ids"].numpy().view(np.int32)       # INVALID_ID (2**32 - 1) -> -1, no copy
-        miss = mesh_id == NO_ID
-        if np.isfinite(max_range):
-            miss |= t > max_range
-        any_miss = bool(miss.any())
-        if any_miss:
-            t[miss] = np.inf
-            mesh_id[miss] = NO_ID
-        material_id = self._material_lut.take(mesh_id)              # index -1 -> NO_ID
-        prim = ans["primitive_ids"].numpy().view(np.int32)         # INVALID_ID -> -1, no copy
-        if any_miss:
-            prim[miss] = NO_ID
-        n32 = ans["primitive_normals"].numpy()
-
-        def make_normal() -> np.ndarray:
-            sign = np.einsum("ij,ij->i", n32, d32) > 0.0              # turn normals to face the ray
-            normal = np.multiply(n32, (1.0 - 2.0 * sign)[:, None], dtype=np.float64)
-            if any_miss:
-                normal[miss] = 0.0
-            return normal
-
+        t, miss, material_id = np.empty(n), np.empty(n, dtype=np.bool_), np.empty(n, dtype=np.int32)
+        any_miss = unpack_hits(t32, mesh_id, float(max_range), self._material_lut, t, miss, material_id)
         # one origin: keep it exactly (float64); many: use the float32 copy inside the ray buffer
         # (rounding <= 6e-8 relative, the same order as Embree's own float32 hit) -- never the
         # caller's array, which the caller may reuse before reading ``point``
         o_pt = o_in.copy() if o_in.shape[0] == 1 else rays[:, :3]
-
-        def make_point() -> np.ndarray:       # uses private buffers only (not ``distance``)
-            tp = np.where(miss, np.float32(np.nan), t32) if any_miss else t32
-            point = np.multiply(d32, tp[:, None], dtype=np.float64)
-            point += o_pt
-            return point
-
-        # point and normal are computed on first access (most range sensors read neither)
-        return _DeferredHits(t, None, None, material_id, mesh_id, prim,
-                             make_point=make_point, make_normal=make_normal)
+        # primitive ids, points and normals are converted on first access (most readers use none)
+        return _DeferredHits(t, material_id=material_id, mesh_id=mesh_id,
+                             tail=_CastTail(ans, rays, t32, o_pt, miss if any_miss else None))
 
     def obstacle_distance(self, points) -> np.ndarray:
         """Unsigned distance (m) from each (N, 3) point to the nearest obstacle surface (inf: none)."""
