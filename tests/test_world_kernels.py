@@ -145,3 +145,23 @@ def test_deferred_hits_replace_and_compare_like_plain_hits(office):
     for field in ("distance", "material_id", "mesh_id", "primitive_id", "point", "normal"):
         np.testing.assert_array_equal(getattr(copy, field), getattr(hits, field))
     assert hits.hit.tolist() == [True, True] and hits.primitive_id.min() >= 0
+
+
+@pytest.mark.parametrize("max_range", [np.inf, 2.0])
+def test_rows_of_a_cast_stay_deferred_and_equal_the_eager_split(office, max_range):
+    """A sensor's share of a batched cast: the same bits as slicing the fully converted cast."""
+    rng = np.random.default_rng(4)
+    o = np.array([14.0, 3.75, 0.4])
+    d = _directions(rng, 900, "unit")
+    lazy = office.cast(o, d)
+    eager = office.cast(o, d)
+    full = [eager.point, eager.normal, eager.primitive_id]          # converted: the eager split
+    assert all(x is not None for x in full)
+    for a, b in ((0, 300), (300, 850), (850, 900)):
+        part, ref = lazy.rows(a, b, max_range), eager.rows(a, b, max_range)
+        assert part._point is None and part._normal is None          # nothing converted yet
+        assert 0 < len(part) == b - a
+        for field in ("distance", "material_id", "mesh_id", "primitive_id", "point", "normal"):
+            _same(np.asarray(getattr(part, field)), np.asarray(getattr(ref, field)))
+    if np.isfinite(max_range):
+        assert np.isinf(lazy.rows(0, 900, max_range).distance).sum() > np.isinf(lazy.distance).sum()

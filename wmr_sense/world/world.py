@@ -141,7 +141,7 @@ _threads: list = ["0", 0]     # the last WMR_SENSE_CAST_THREADS value seen and i
 
 
 class _CastTail:
-    """The parts of a cast that ``World.cast`` converts only when a reader asks for them."""
+    """The parts of a cast that ``World.cast`` converts only when a reader asks, rows a:b at a time."""
 
     __slots__ = ("prim", "n32", "rays", "t32", "origin", "miss")
 
@@ -149,24 +149,25 @@ class _CastTail:
         self.prim, self.n32 = ans["primitive_ids"], ans["primitive_normals"]   # Open3D tensors
         self.rays, self.t32, self.origin, self.miss = rays, t32, origin, miss  # miss: None if none
 
-    def primitive_id(self) -> np.ndarray:
-        prim = self.prim.numpy().view(np.int32)                  # INVALID_ID -> -1, no copy
+    def primitive_id(self, a: int, b: int) -> np.ndarray:
+        prim = self.prim.numpy().view(np.int32)[a:b]             # INVALID_ID -> -1, no copy
         if self.miss is not None:
-            prim[self.miss] = NO_ID
+            prim[self.miss[a:b]] = NO_ID
         return prim
 
-    def normal(self) -> np.ndarray:
-        n32 = self.n32.numpy()
-        sign = np.einsum("ij,ij->i", n32, self.rays[:, 3:]) > 0.0     # turn normals to face the ray
+    def normal(self, a: int, b: int) -> np.ndarray:
+        n32 = self.n32.numpy()[a:b]
+        sign = np.einsum("ij,ij->i", n32, self.rays[a:b, 3:]) > 0.0     # turn normals to face the ray
         normal = np.multiply(n32, (1.0 - 2.0 * sign)[:, None], dtype=np.float64)
         if self.miss is not None:
-            normal[self.miss] = 0.0
+            normal[self.miss[a:b]] = 0.0
         return normal
 
-    def point(self) -> np.ndarray:        # private buffers only (not the caller's ``distance``)
-        tp = self.t32 if self.miss is None else np.where(self.miss, np.float32(np.nan), self.t32)
-        point = np.multiply(self.rays[:, 3:], tp[:, None], dtype=np.float64)
-        point += self.origin
+    def point(self, a: int, b: int) -> np.ndarray:        # private buffers only (not ``distance``)
+        t32 = self.t32[a:b]
+        tp = t32 if self.miss is None else np.where(self.miss[a:b], np.float32(np.nan), t32)
+        point = np.multiply(self.rays[a:b, 3:], tp[:, None], dtype=np.float64)
+        point += self.origin if self.origin.shape[0] == 1 else self.origin[a:b]
         return point
 
 
