@@ -98,6 +98,10 @@ def _check_parent(path: Path, option: str) -> None:
         raise OutputError(option, f"cannot create {path}: {anc} is not a folder")
     if not os.access(anc, os.W_OK | os.X_OK):
         raise OutputError(option, f"cannot create {path}: {anc} is not writable")
+    try:                                  # permissions do not tell (root, read-only or pseudo file systems)
+        os.rmdir(tempfile.mkdtemp(prefix=f".wmr-sense-probe{TMP_TAG}", dir=anc))
+    except OSError as exc:
+        raise OutputError(option, f"cannot create {path}: {exc.strerror or exc}") from None
 
 
 def _refuse(option: str, path: Path, what: str = "a wmr-sense output folder"):
@@ -124,11 +128,11 @@ def check_folder(path, option: str = "--out") -> Path:
 def check_file(path, option: str) -> Path:
     """The resolved path of a PNG the command may (re)place, or OutputError."""
     p = _resolve(path, option)
+    if p.is_dir():
+        raise OutputError(option, f"{p} is a folder; give the path of a .png file")
     if p.suffix.lower() != ".png":
         raise OutputError(option, f"{p} must end in .png (the images are PNG)")
     if os.path.lexists(p):
-        if p.is_dir():
-            raise OutputError(option, f"{p} is a folder; give the path of a .png file")
         if not is_our_png(p):
             raise _refuse(option, p, "a PNG written by wmr-sense")
     _check_parent(p, option)
@@ -289,11 +293,17 @@ def make_study_folder(p: Path, option: str = "--out") -> None:
     """Create the study folder ``p`` (checked by :func:`check_study_folder`) and mark it."""
     _mkdir(p, option)
     if marker_of(p) is None:
-        write_bytes(p / MARKER, _marker_text(STUDY).encode(), option)
+        _write_whole(p / MARKER, _marker_text(STUDY).encode(), option)
 
 
-def write_bytes(path: Path, data: bytes, option: str) -> Path:
-    """Write a file whole: into a temporary sibling, then renamed over ``path``."""
+def write_png(path, data: bytes, option: str) -> Path:
+    """Write a PNG file whole (checked by :func:`check_file` again: never over a file that
+    wmr-sense did not write); returns its resolved path."""
+    return _write_whole(check_file(path, option), data, option)
+
+
+def _write_whole(path: Path, data: bytes, option: str) -> Path:
+    """Into a temporary sibling, then renamed over ``path``."""
     _mkdir(path.parent, option)
     clean_stale(path)
     try:

@@ -4,6 +4,7 @@ controller of a set (same world, robot, sensors, estimator and reference) - and 
 table and plots of the tracking and estimation errors."""
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 from ..errors import ConfigError
@@ -39,7 +40,11 @@ def _controller_set(args) -> dict:
 
 def run(args) -> int:
     from ..control.comparison import TABLE, compare_controllers, write_report
+    from ..outputs import check_folder, replacing_folder
 
+    if not (math.isfinite(args.converge_m) and args.converge_m > 0):
+        raise ConfigError("<command line>", "--converge-m", "must be a positive number of metres")
+    out = check_folder(args.out or Path("out") / f"{Path(args.scenario).stem}-compare")
     over = parse_sets(args.set)
     controller_sets = {k.split(".", 1)[1]: over.pop(k) for k in list(over) if k.startswith("controller.")}
     if controller_sets and args.controllers is not None:
@@ -51,9 +56,9 @@ def run(args) -> int:
     controllers = _controller_set(args)
     if controller_sets:
         controllers = {name: {**ctl, **controller_sets} for name, ctl in controllers.items()}
-    rows = compare_controllers(args.scenario, controllers, args.converge_m, over)
-    out = Path(args.out) if args.out else Path("out") / f"{Path(args.scenario).stem}-compare"
-    paths = write_report(rows, out)
+    with replacing_folder(out, "compare") as tmp:
+        rows = compare_controllers(args.scenario, controllers, args.converge_m, over)
+        paths = [out / p.name for p in write_report(rows, tmp)]
     w = max(len(title) for title, _ in TABLE) + 2
     col = max(16, *(len(r["controller"]) + 2 for r in rows), *(len(r["point"]) + 2 for r in rows))
     print(f"{'':<{w}}" + "".join(f"{r['controller']:>{col}}" for r in rows))

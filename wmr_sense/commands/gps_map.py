@@ -12,14 +12,20 @@ import math
 import numpy as np
 
 from ..errors import ConfigError
+from ..outputs import check_file, figure_png, write_png
+from ..world.occupancy import inside_obstacles
+from ._args import CLI, in_range
+
+#: Grid points at most (each casts one ray per satellite).
+MAX_POINTS = 1_000_000
 
 
 def register(sub) -> None:
     p = sub.add_parser("gps-map", help="draw GPS fix availability and HDOP over a world's ground")
     p.add_argument("world", help="shipped world name or path of a world file")
     p.add_argument("--out", required=True, help="PNG file to write")
-    p.add_argument("--spacing", type=float, default=1.0, help="grid spacing (m), default 1")
-    p.add_argument("--height", type=float, default=0.5, help="antenna height (m), default 0.5")
+    p.add_argument("--spacing", type=float, default=1.0, help="grid spacing (m), 0.01..1000, default 1")
+    p.add_argument("--height", type=float, default=0.5, help="antenna height above the floor (m), 0..1000, default 0.5")
     p.add_argument("--time", type=float, default=0.0, help="seconds after the constellation epoch")
     p.add_argument("--sensor", default="sensors/gps_standalone.yaml", help="gps sensor file (mask, min satellites)")
     p.set_defaults(func=run)
@@ -52,18 +58,6 @@ def availability_grid(world, spec, spacing: float, height: float, t: float):
     return xs, ys, n.reshape(shape), hdop.reshape(shape), free.reshape(shape)
 
 
-def inside_obstacles(world, pts: np.ndarray) -> np.ndarray:
-    """A point is inside a closed obstacle when the first face a vertical ray meets, going up,
-    has its outward normal pointing up (the ray leaves the solid through it)."""
-    hits = world.cast(pts, np.tile([0.0, 0.0, 1.0], (len(pts), 1)), 1e4)
-    inside = np.zeros(len(pts), dtype=bool)
-    for k in np.flatnonzero(hits.hit):
-        entity = world.entities[int(hits.mesh_id[k])]
-        if entity.obstacle:
-            inside[k] = entity.mesh.face_normals[int(hits.primitive_id[k])][2] > 0.0
-    return inside
-
-
 def run(args) -> int:
     import matplotlib
     matplotlib.use("Agg")
@@ -73,11 +67,19 @@ def run(args) -> int:
     from ..sensors.gps import GpsSpec
     from ..world import World
 
-    if not args.spacing > 0:
-        raise ConfigError("--spacing", "", "must be positive")
+    in_range(args.spacing, "--spacing", 0.01, 1000.0, " m")
+    in_range(args.height, "--height", 0.0, 1000.0, " m")
+    in_range(args.time, "--time", -1e9, 1e9, " s")
+    out = check_file(args.out, "--out")
     path = resolve_path(args.sensor)
     spec = parse(GpsSpec, load_yaml(path), str(path))
     world = World.load(args.world)
+    extent = world.bounds[1, :2] - world.bounds[0, :2]
+    points = np.prod(np.floor(extent / args.spacing) + 1)
+    if points > MAX_POINTS:
+        raise ConfigError(CLI, "--spacing", f"{args.spacing:g} m gives {points:.3g} grid points over "
+                                            f"{extent[0]:.0f} m x {extent[1]:.0f} m (at most {MAX_POINTS}); "
+                                            f"choose a larger spacing")
     xs, ys, n, hdop, free = availability_grid(world, spec, args.spacing, args.height, args.time)
     fix = np.isfinite(hdop)
     frac = float(fix[free].mean()) if free.any() else 0.0
@@ -96,9 +98,8 @@ def run(args) -> int:
         ax.set_xlabel("x east (m)")
         ax.set_ylabel("y north (m)")
         ax.set_aspect("equal")
-    fig.savefig(args.out, dpi=110)
-    plt.close(fig)
+    write_png(out, figure_png(fig, dpi=110), "--out")
     print(f"{world.spec.name}: GPS fix on {100 * frac:.1f} % of the free ground "
           f"({int(free.sum())} points, spacing {args.spacing:g} m, t = {args.time:g} s); "
-          f"median HDOP {np.nanmedian(hdop[free & fix]) if (free & fix).any() else float('nan'):.2f}; wrote {args.out}")
+          f"median HDOP {np.nanmedian(hdop[free & fix]) if (free & fix).any() else float('nan'):.2f}; wrote {out}")
     return 0

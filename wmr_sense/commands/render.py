@@ -1,10 +1,15 @@
 """``wmr-sense render SCENARIO --camera NAME --at X,Y,YAW_DEG --out img.png``: render one frame of a
-scenario's camera (and optionally its panorama, a virtual perspective view and the depth)."""
+scenario's camera (and optionally its panorama, a virtual perspective view and the depth).  Every
+option is checked before anything is rendered; every file written is listed."""
 from __future__ import annotations
+
+from pathlib import Path
 
 import numpy as np
 
 from ..errors import ConfigError
+from ..outputs import check_file, distinct, png_bytes, write_png
+from ._args import CLI, numbers, pose, size, whole_in_range
 
 
 def register(sub) -> None:
@@ -16,7 +21,7 @@ def register(sub) -> None:
     p.add_argument("--supersample", type=int, help="rays per pixel side (overrides the sensor file)")
     p.add_argument("--depth-out", metavar="PNG", help="16-bit depth image in millimetres (0 = no hit)")
     p.add_argument("--panorama", metavar="PNG", help="omnidirectional cameras: cylindrical panorama")
-    p.add_argument("--panorama-width", type=int, default=1440, help="panorama width in pixels (default 1440)")
+    p.add_argument("--panorama-width", type=int, default=1440, help="panorama width in pixels, 16..8192 (default 1440)")
     p.add_argument("--perspective", metavar="PAN_DEG,TILT_DEG,FOV_DEG",
                    help="omnidirectional cameras: a virtual perspective view (book 4.6)")
     p.add_argument("--perspective-out", metavar="PNG", help="where to write the perspective view")
@@ -24,21 +29,18 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def _floats(text: str, n: int, option: str) -> list[float]:
-    try:
-        vals = [float(v) for v in text.split(",")]
-    except ValueError:
-        vals = []
-    if len(vals) != n or not np.all(np.isfinite(vals)):
-        raise ConfigError("<command line>", option, f"expected {n} comma-separated numbers, got {text!r}")
-    return vals
+#: Largest side (px) of a view this command makes, and the most pixels of a perspective view.
+MAX_SIDE = 8192
+MAX_PIXELS = 4096 * 4096
 
 
-def _write(path: str, image: np.ndarray) -> None:
-    import cv2
-
-    if not cv2.imwrite(path, image[:, :, ::-1] if image.ndim == 3 else image):
-        raise ConfigError("<command line>", path, "cannot write the image (check the folder and the extension)")
+def _checked_outputs(args) -> dict[str, Path]:
+    """Every output file given, each one checked (option -> resolved path)."""
+    paths = {opt: check_file(value, opt) for opt, value in (("--out", args.out), ("--depth-out", args.depth_out),
+                                                             ("--panorama", args.panorama),
+                                                             ("--perspective-out", args.perspective_out)) if value}
+    distinct(paths)
+    return paths
 
 
 def run(args) -> int:
@@ -48,10 +50,23 @@ def run(args) -> int:
     from ..sensors.cameras.sensor import CameraSensor
     from ..sensors.cameras.unwarp import Unwarper
     from ..sim.scenario import load_scenario
+    from ..world.occupancy import check_free
 
-    x, y, yaw = _floats(args.at, 3, "--at")
-    if args.perspective and not args.perspective_out:
-        raise ConfigError("<command line>", "--perspective-out", "--perspective needs --perspective-out")
+    x, y, yaw = pose(args.at)
+    if bool(args.perspective) != bool(args.perspective_out):
+        raise ConfigError(CLI, "--perspective-out" if args.perspective else "--perspective",
+                          "--perspective and --perspective-out go together")
+    if args.supersample is not None:
+        whole_in_range(args.supersample, "--supersample", 1, 8)
+    whole_in_range(args.panorama_width, "--panorama-width", 16, MAX_SIDE)
+    if args.perspective:
+        pan, tilt, fov = numbers(args.perspective, 3, "--perspective", "PAN_DEG,TILT_DEG,FOV_DEG")
+        if not 1.0 <= fov <= 170.0:
+            raise ConfigError(CLI, "--perspective", "FOV_DEG must be within 1..170")
+        w, h = size(args.perspective_size, "--perspective-size", MAX_SIDE)
+        if w * h > MAX_PIXELS:
+            raise ConfigError(CLI, "--perspective-size", f"at most {MAX_PIXELS} pixels, got {w}x{h}")
+    paths = _checked_outputs(args)
     sc = load_scenario(args.scenario)
     cams = {n: s for n, s in sc.sensors.items() if isinstance(s, CameraSensor)}
     if not cams:
@@ -60,33 +75,28 @@ def run(args) -> int:
     if name not in cams:
         raise ConfigError(args.scenario, "sensors", f"no camera '{name}' (cameras: {', '.join(cams)})")
     sensor = cams[name]
+    if (args.panorama or args.perspective) and not isinstance(sensor.camera, OmniCamera):
+        raise ConfigError(CLI, "--panorama" if args.panorama else "--perspective",
+                          f"camera '{name}' is not omnidirectional")
+    check_free(sc.world, x, y, CLI, "--at")
     if args.supersample is not None:
-        if not 1 <= args.supersample <= 8:
-            raise ConfigError("<command line>", "--supersample", "must be 1..8")
         sensor.renderer = Renderer(sensor.camera, sensor.spec.shading, args.supersample, sensor.spec.tile_rays)
     state = np.zeros(len(sc.robot.state_names))
     state[:3] = (x, y, np.radians(yaw))
     truth = Truth(0.0, state, np.zeros(3), np.zeros(0), np.zeros(0), sc.robot)
     res = sensor.render(truth, sc.world)
-    _write(args.out, res.image)
+    images = {"--out": res.image}
     if args.depth_out:
-        mm = np.where(np.isfinite(res.depth_m), np.clip(res.depth_m * 1000.0, 0, 65535), 0).astype(np.uint16)
-        _write(args.depth_out, mm)
-    omni = isinstance(sensor.camera, OmniCamera)
-    if (args.panorama or args.perspective) and not omni:
-        raise ConfigError("<command line>", "--panorama/--perspective", f"camera '{name}' is not omnidirectional")
+        images["--depth-out"] = np.where(np.isfinite(res.depth_m), np.clip(res.depth_m * 1000.0, 0, 65535),
+                                         0).astype(np.uint16)
     if args.panorama:
-        _write(args.panorama, Unwarper.panorama(sensor.camera, args.panorama_width)(res.image))
+        images["--panorama"] = Unwarper.panorama(sensor.camera, args.panorama_width)(res.image)
     if args.perspective:
-        pan, tilt, fov = _floats(args.perspective, 3, "--perspective")
-        if not 1.0 <= fov <= 170.0:
-            raise ConfigError("<command line>", "--perspective", "FOV_DEG must be within 1..170")
-        try:
-            w, h = (int(v) for v in args.perspective_size.lower().split("x"))
-        except ValueError:
-            raise ConfigError("<command line>", "--perspective-size", "expected WxH, e.g. 640x480") from None
         view = Unwarper.perspective(sensor.camera, w, h, np.radians(fov), np.radians(pan), np.radians(tilt))
-        _write(args.perspective_out, view(res.image))
-    print(f"{name}: {res.image.shape[1]}x{res.image.shape[0]} -> {args.out}"
+        images["--perspective-out"] = view(res.image)
+    print(f"{name}: {res.image.shape[1]}x{res.image.shape[0]}"
           f" ({res.valid.mean() * 100:.0f}% of the pixels see through the optics)")
+    for option, image in images.items():
+        write_png(paths[option], png_bytes(image), option)
+        print(f"wrote {paths[option]} ({image.shape[1]}x{image.shape[0]})")
     return 0

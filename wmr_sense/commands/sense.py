@@ -3,11 +3,13 @@ of each mounted sensor (or the named one) with the robot standing still at that 
 from __future__ import annotations
 
 import json
+import sys
 
 import numpy as np
 
 from ..config import deg
 from ..errors import ConfigError
+from ._args import CLI, pose
 
 
 def register(sub) -> None:
@@ -19,16 +21,6 @@ def register(sub) -> None:
     p.add_argument("--json", action="store_true", help="one JSON object keyed by sensor name")
     p.add_argument("--plot", metavar="PNG", help="also draw the world from above with every ray and reading")
     p.set_defaults(func=run)
-
-
-def parse_pose(text: str) -> tuple[float, float, float]:
-    try:
-        x, y, yaw = (float(v) for v in text.split(","))
-    except ValueError:
-        raise ConfigError("--at", "", f"expected X,Y,YAW (three numbers, yaw in degrees), got {text!r}") from None
-    if not all(np.isfinite([x, y, yaw])):
-        raise ConfigError("--at", "", "the pose must be finite")
-    return x, y, yaw
 
 
 def standing_truth(scenario, x: float, y: float, yaw_deg: float):
@@ -56,7 +48,7 @@ def readings(scenario, pose, only=None, seed=None) -> dict:
         names = [only]
     seed = scenario.spec.seed if seed is None else seed
     if seed < 0:
-        raise ConfigError("--seed", "", "must be a non-negative integer")
+        raise ConfigError(CLI, "--seed", "must be a non-negative integer")
     truth = standing_truth(scenario, *pose)
     out = {}
     for name in names:
@@ -80,16 +72,23 @@ def _short(value) -> str:
 def run(args) -> int:
     from ..sim.scenario import load_scenario
 
-    pose = parse_pose(args.at)
+    from ..outputs import check_file
+    from ..world.occupancy import check_free
+
+    pose_ = pose(args.at)
+    plot = check_file(args.plot, "--plot") if args.plot else None
     scenario = load_scenario(args.scenario)
-    found = readings(scenario, pose, args.sensor, args.seed)
-    if args.plot:
+    check_free(scenario.world, pose_[0], pose_[1], CLI, "--at")
+    found = readings(scenario, pose_, args.sensor, args.seed)
+    if plot is not None:
         from ..viz.range_plot import plot_scenario_sensing
-        plot_scenario_sensing(args.plot, scenario, pose, args.sensor, args.seed)
+        plot_scenario_sensing(plot, scenario, pose_, args.sensor, args.seed)
     if args.json:
         print(json.dumps({name: m.as_json() for name, m in found.items()}))
-        return 0
-    for name, m in found.items():
-        state = "valid" if m.valid else "INVALID"
-        print(f"{name}: {_short(m.value)} {m.unit} ({state}, t = {m.time_s:g} s)")
+    else:
+        for name, m in found.items():
+            state = "valid" if m.valid else "INVALID"
+            print(f"{name}: {_short(m.value)} {m.unit} ({state}, t = {m.time_s:g} s)")
+    if plot is not None:
+        print(f"wrote {plot}", file=sys.stderr if args.json else sys.stdout)
     return 0

@@ -53,6 +53,9 @@ def make_runner(args):
 def run(args) -> int:
     from ..studies.execute import run_study
 
+    from ..outputs import check_study_folder
+
+    check_study_folder(args.out)             # before anything is said or started
     runner = make_runner(args)
     print(f"study {args.study}: running on a {runner.describe()}", file=sys.stderr)
     try:

@@ -15,7 +15,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.collections import LineCollection  # noqa: E402
 
-from ..errors import ConfigError  # noqa: E402
+from ..outputs import figure_png, write_png  # noqa: E402
 from ..sensors.base import RaySensor  # noqa: E402
 from .trajectory import draw_world  # noqa: E402
 
@@ -77,14 +77,7 @@ def plot_range_sensing(path: str | Path, world, truth, sensors: dict, rngs: dict
     ax.set_title(title or f"{world.name}: range sensing at ({x:.2f}, {y:.2f}, {np.degrees(phi):.1f} deg), z = {z:.2f} m")
     ax.legend(loc="upper right", fontsize=7)
     fig.tight_layout()
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fig.savefig(path)
-    except (OSError, ValueError) as exc:     # unwritable folder, bad name or unknown image format
-        raise ConfigError("--plot", "", f"cannot write '{path}': {getattr(exc, 'strerror', None) or exc}") from None
-    finally:
-        plt.close(fig)
-    return path
+    return write_png(path, figure_png(fig), "--plot")
 
 
 
