@@ -10,13 +10,19 @@ from __future__ import annotations
 from functools import lru_cache
 
 import numpy as np
-from scipy.stats import chi2
+from scipy.special import gammaincinv
+
+
+def chi2_quantile(probability: float, dof: float) -> float:
+    """The ``probability`` quantile of chi-square(dof): 2 P^-1(dof/2, p), the formula
+    ``scipy.stats.chi2.ppf`` evaluates (same bits) without importing scipy.stats (~3 s)."""
+    return float(2 * gammaincinv(np.float64(dof) / 2, probability))
 
 
 @lru_cache(maxsize=256)
 def chi2_threshold(probability: float, dof: int) -> float:
     """The ``probability`` quantile of chi-square(dof)."""
-    return float(chi2.ppf(probability, dof))
+    return chi2_quantile(probability, dof)
 
 
 def nis(innovation: np.ndarray, S: np.ndarray) -> float:

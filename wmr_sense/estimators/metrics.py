@@ -12,9 +12,9 @@
 from __future__ import annotations
 
 import numpy as np
-from scipy.stats import chi2
 
 from ..geometry import wrap_angle
+from .gating import chi2_quantile
 
 
 def pose_errors(truth, est) -> np.ndarray:
@@ -41,7 +41,7 @@ def nees(errors, covs) -> np.ndarray:
 def chi2_band(dof: int, probability: float = 0.95, runs: int = 1) -> tuple[float, float]:
     """Two-sided ``probability`` interval of the mean of ``runs`` chi-square(dof) values."""
     a = 0.5 * (1.0 - probability)
-    return (float(chi2.ppf(a, dof * runs) / runs), float(chi2.ppf(1.0 - a, dof * runs) / runs))
+    return (chi2_quantile(a, dof * runs) / runs, chi2_quantile(1.0 - a, dof * runs) / runs)
 
 
 def inside_2sigma_share(errors, covs) -> float:
@@ -125,7 +125,7 @@ def consistency_metrics(t, truth, est, covs, updates=(), probability: float = 0.
     lo, hi = chi2_band(3, probability)
     ok = np.isfinite(v)
     share = float(np.mean((v[ok] >= lo) & (v[ok] <= hi))) if ok.any() else float("nan")
-    bound = float(chi2.ppf(0.9999, 3)) if divergence_nees is None else float(divergence_nees)
+    bound = chi2_quantile(0.9999, 3) if divergence_nees is None else float(divergence_nees)
     events = divergence_events(t, v, covs, bound, divergence_hold_s)
     return {
         "position_rmse_m": float(np.sqrt(np.mean(e[:, 0] ** 2 + e[:, 1] ** 2))),

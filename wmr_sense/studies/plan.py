@@ -11,7 +11,6 @@ import itertools
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.stats import qmc
 
 from ..rng import component_rng, component_seed
 from .spec import Axis, RangeAxis, Study, canonical_json
@@ -50,6 +49,8 @@ def sample_unit(method: str, n: int, d: int, seed: int) -> np.ndarray:
     rng = component_rng(seed, "study/sample")
     if method == "random":
         return rng.random((n, d))
+    from scipy.stats import qmc      # here, not at the top: scipy.stats takes ~3 s to import
+
     return qmc.LatinHypercube(d, seed=rng).random(n)
 
 
