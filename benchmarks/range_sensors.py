@@ -34,7 +34,6 @@ from wmr_sense.rng import component_rng
 from wmr_sense.sensors.base import MountSpec, Truth
 from wmr_sense.sensors.laser import arc_poses
 from wmr_sense.sensors.loader import sensor_from_dict
-from wmr_sense.sim.loop import _slice_hits   # the simulator's own per-sensor split of one cast
 from wmr_sense.world import World
 
 
@@ -49,8 +48,9 @@ def suite(all_fire: bool) -> dict:
                "laser": make("laser_sick_lms200", "laser", MountSpec(xyz=(0.15, 0.0, 0.35)))}
     for k in range(8):
         a = 45.0 * k
-        sensors[f"ir{k}"] = make("ir_phase", f"ir{k}", MountSpec(
-            xyz=(0.22 * math.cos(math.radians(a)), 0.22 * math.sin(math.radians(a)), 0.15), rpy_deg=(0, 0, a)))
+        sensors[f"ir{k}"] = make("ir_phase", f"ir{k}", MountSpec(   # rounded: no 1e-17 "zeros"
+            xyz=(round(0.22 * math.cos(math.radians(a)), 9), round(0.22 * math.sin(math.radians(a)), 9), 0.15),
+            rpy_deg=(0, 0, a)))
     return sensors
 
 
@@ -78,7 +78,7 @@ def run_suite(world, sensors, ticks: int, rate_hz: float):
         start = 0
         for n, r in reqs.items():
             m = len(r.directions)
-            part = _slice_hits(hits, start, start + m, r.max_range)
+            part = hits.rows(start, start + m, r.max_range)   # the simulator's per-sensor split
             start += m
             n_valid += sensors[n].finish(r, part, tr, world, rngs[n]).valid
         t_sensor += time.perf_counter() - t0

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from wmr_sense.errors import ConfigError
+from wmr_sense.sensors.base import MotionHistory
 from range_helpers import calibration, rng, room_range, sensor, truth
 
 QUIET = dict(noise=[], sigma_fraction=0.0, mixed_pixels=False)
@@ -93,10 +94,14 @@ def test_rotating_robot_shows_motion_distortion(use_history):
     s = sensor("laser_indoor", z=2.2, scan_period_s=period, max_range_m=5.6, detect_range_m=None, **QUIET)
     x, y, yaw_end, t_end = 0.3, 0.2, 0.4, 1.0
 
-    def at(t):
-        return truth(x, y, math.degrees(yaw_end + omega * (t - t_end)), t=t, twist=(0, 0, omega))
+    class Spin(MotionHistory):
+        def at(self, t):
+            return truth(x, y, math.degrees(yaw_end + omega * (t - t_end)), t=t, twist=(0, 0, omega))
 
-    tr = truth(x, y, math.degrees(yaw_end), t=t_end, twist=(0.0, 0.0, omega), history=at if use_history else None)
+        def poses_at(self, times):
+            return np.array([self.at(float(t)).pose for t in times])
+
+    tr = truth(x, y, math.degrees(yaw_end), t=t_end, twist=(0.0, 0.0, omega), history=Spin() if use_history else None)
     m = s.measure(tr, w, rng())
     dt_beam = period * 0.25 / 360.0
     yaws = yaw_end - omega * (s.n_beams - 1 - np.arange(s.n_beams)) * dt_beam

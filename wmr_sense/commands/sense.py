@@ -26,12 +26,14 @@ def register(sub) -> None:
 def standing_truth(scenario, x: float, y: float, yaw_deg: float):
     """The robot at rest at the pose: zero twist and wheel rates, wheel angles zero."""
     from ..sensors.base import Truth
+    from ..sim.history import TruthHistory
 
     robot, world = scenario.robot, scenario.world
     state = np.asarray(robot.initial_state(x, y, deg(yaw_deg)), dtype=float)
     n_wheels = len(robot.wheel_names)
     truth = Truth(0.0, state, np.zeros(3), np.zeros(n_wheels), np.zeros(n_wheels), robot)
-    truth.history = lambda t: truth
+    truth.history = TruthHistory()          # the one sample: every earlier time sees this pose
+    truth.history.push(truth)
     down = world.cast([x, y, 0.5], [[0.0, 0.0, -1.0]], 1.0)
     truth.floor_material = int(down.material_id[0]) if down.hit[0] else None
     return truth

@@ -30,7 +30,7 @@ class Truth:
     wheel_speeds: np.ndarray
     robot: Any = None
     floor_material: Optional[int] = None
-    history: Any = None   # callable t -> Truth for sensors that look back (latency, scan motion)
+    history: Any = None   # a MotionHistory for sensors that look back (latency, scan motion)
 
     @property
     def pose(self) -> np.ndarray:
@@ -187,6 +187,18 @@ class Sensor:
         """Start of a run: draw per-run constants (e.g. a turn-on bias).  Default: nothing."""
 
 
+class MotionHistory:
+    """The recent true motion a sensor may look back on (``Truth.history``): scan motion, latency."""
+
+    def at(self, t: float) -> Truth:
+        """The truth at an earlier time ``t``."""
+        raise NotImplementedError
+
+    def poses_at(self, times) -> np.ndarray:
+        """(n, 3) planar poses (x, y, phi) at earlier ``times``."""
+        raise NotImplementedError
+
+
 @dataclass
 class RayRequest:
     """Primary rays a range sensor wants cast this tick (world frame)."""
@@ -233,4 +245,4 @@ def register_sensor(cls: type[Sensor]) -> type[Sensor]:
 
 
 __all__ = ["Truth", "Measurement", "MeasurementModel", "MountSpec", "FailureWindow", "SensorSpec",
-           "Sensor", "RaySensor", "RayRequest", "SENSOR_TYPES", "register_sensor"]
+           "Sensor", "RaySensor", "RayRequest", "MotionHistory", "SENSOR_TYPES", "register_sensor"]

@@ -26,6 +26,7 @@ import numpy as np
 from pydantic import Field, field_validator, model_validator
 
 from ..config import Finite, NonNegFloat, PositiveFloat
+from . import kernels
 from .base import MeasurementModel, RayRequest, RaySensor, register_sensor
 from .noise import LookupTable, LookupTableSpec
 from .range_model import BeamRangeModel, ExpectedRange
@@ -44,10 +45,7 @@ def return_amplitude(world, hits, directions) -> np.ndarray:
     """A = f cos(psi) / D^2 (D in metres) per ray; 0 on a miss."""
     f = material_table(world, "ir", lambda w: np.array([reflection_factor(m.ir.reflectance, m.ir.roughness)
                                                          for m in w.materials]))
-    d = directions / np.linalg.norm(directions, axis=1, keepdims=True)
-    cos_i = np.clip(-np.einsum("ij,ij->i", d, hits.normal), 0.0, 1.0)
-    dist = np.where(hits.hit, hits.distance, 1.0)
-    return np.where(hits.hit, f[np.maximum(hits.material_id, 0)] * cos_i / dist ** 2, 0.0)
+    return kernels.surface_returns(directions, hits.distance, hits.normal, hits.material_id, f)[2]
 
 
 class IrSpec(RangeSpec):

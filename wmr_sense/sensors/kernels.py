@@ -2,8 +2,8 @@
 where NumPy needs dozens of small calls (the sonar's echoes, its crosstalk).
 
 Each loop does the floating-point operations of the NumPy code it replaces, in the same order,
-so readings stay bit-identical: a row dot product is ``(x0 y0 + x2 y2) + x1 y1`` (the order of
-``np.einsum('ij,ij->i')``), a row norm ``sqrt((x0^2 + x1^2) + x2^2)`` (``np.linalg.norm``).
+so readings stay bit-identical: a row dot product is ``(x0 y0 + x2 y2) + (x1 y1 + 0)`` (how
+``np.einsum('ij,ij->i')`` sums it), a row norm ``sqrt((x0^2 + x1^2) + x2^2)`` (``np.linalg.norm``).
 Matrix products (BLAS) and transcendental functions stay in NumPy, outside these loops.
 Serial and ``cache=True``, as the renderer's kernels (wmr_sense/sensors/cameras/kernels.py).
 """
@@ -15,8 +15,8 @@ import numpy as np
 
 @numba.njit(cache=True, inline="always")
 def _dot(a, i, b, j) -> float:
-    """Row i of a . row j of b, in np.einsum's order."""
-    return (a[i, 0] * b[j, 0] + a[i, 2] * b[j, 2]) + a[i, 1] * b[j, 1]
+    """Row i of a . row j of b, as np.einsum sums it (two lanes, the second padded with +0)."""
+    return (a[i, 0] * b[j, 0] + a[i, 2] * b[j, 2]) + (a[i, 1] * b[j, 1] + 0.0)
 
 
 @numba.njit(cache=True, inline="always")
@@ -104,7 +104,7 @@ def corner_geometry(origin, axis, ids, d, point, path):
             nu[0, a] = -u[0, a]
         length = np.sqrt((u[0, 0] * u[0, 0] + u[0, 1] * u[0, 1]) + u[0, 2] * u[0, 2])
         lm = _floor(length, 1e-12)
-        back[i] = ((d[i, 0] * u[0, 0] + d[i, 2] * u[0, 2]) + d[i, 1] * u[0, 1]) / lm
+        back[i] = _dot(d, i, u, 0) / lm
         off[i] = _dot(axis, j, nu, 0) / lm
         rng[i] = 0.5 * (path[i] + length)
     return back, off, rng
@@ -171,3 +171,82 @@ def crosstalk_energy(rx, col, idx, a, la, b, lb, normal, material, weight, recei
         rng[c] = rr
         energy[c] = weight[i] * receive[c] * g / (rr * rr)
     return energy, rng
+
+
+@numba.njit(cache=True)
+def surface_returns(directions, distance, normal, material, table):
+    """Per ray (directions of any length): the cosine of incidence clip(-d.n, 0, 1) with d the
+    unit direction, the hit material's ``table`` value (0 on a miss: distance inf) and the
+    return table cos / D^2 (0 on a miss): what an optical ranger's return power follows."""
+    n = distance.shape[0]
+    cos_i, value, power = np.empty(n), np.empty(n), np.empty(n)
+    unit = np.empty((1, 3))
+    for i in range(n):
+        x, y, z = directions[i, 0], directions[i, 1], directions[i, 2]
+        ln = np.sqrt((x * x + y * y) + z * z)
+        unit[0, 0], unit[0, 1], unit[0, 2] = x / ln, y / ln, z / ln
+        c = -_dot(unit, 0, normal, i)
+        if c < 0.0:
+            c = 0.0
+        elif c > 1.0:
+            c = 1.0
+        cos_i[i] = c
+        t = distance[i]
+        if np.isfinite(t):
+            f = table[material[i] if material[i] > 0 else 0]
+            value[i] = f
+            power[i] = f * c / (t * t)
+        else:
+            value[i] = 0.0
+            power[i] = 0.0
+    return cos_i, value, power
+
+
+@numba.njit(cache=True)
+def mixed_pixels(dist, seen, power, threshold: float):
+    """A laser beam's range from its footprint rays (rows of ``dist``, the first on the axis):
+    where the seen rays' ranges spread by more than ``threshold`` (a depth discontinuity), the
+    power-weighted mean sum(w r) / sum(w) (w = ``power`` of the seen rays); else the axis ray's
+    range.  Returns (range, detected) per beam."""
+    n, k = dist.shape
+    r, detected = np.empty(n), np.empty(n, np.bool_)
+    for i in range(n):
+        lo, hi = np.inf, -np.inf
+        any_seen = False
+        for j in range(k):
+            if seen[i, j]:
+                any_seen = True
+                lo = min(lo, dist[i, j])
+                hi = max(hi, dist[i, j])
+        if any_seen and hi - lo > threshold:
+            num, den = 0.0, 0.0
+            for j in range(k):
+                w = power[i, j] if seen[i, j] else 0.0
+                num += w * (dist[i, j] if seen[i, j] else 0.0)
+                den += w
+            r[i] = num / _floor(den, 1e-300)
+            detected[i] = True
+        else:
+            r[i] = dist[i, 0]
+            detected[i] = seen[i, 0]
+    return r, detected
+
+
+@numba.njit(cache=True)
+def scan_rays(cos_yaw, sin_yaw, xy, dirs, lever, k: int):
+    """World rays of a scan cast over time: beam i (rows i k .. i k + k - 1 of ``dirs``, the
+    body-frame directions of its footprint rays) leaves the body pose (``xy[i]``, yaw with
+    ``cos_yaw[i]``, ``sin_yaw[i]``) from the lever arm ``lever``.  Returns origins, directions."""
+    m = dirs.shape[0]
+    o, d = np.empty((m, 3)), np.empty((m, 3))
+    lx, ly, lz = lever[0], lever[1], lever[2]
+    for r in range(m):
+        i = r // k
+        c, s = cos_yaw[i], sin_yaw[i]
+        d[r, 0] = c * dirs[r, 0] - s * dirs[r, 1]
+        d[r, 1] = s * dirs[r, 0] + c * dirs[r, 1]
+        d[r, 2] = dirs[r, 2]
+        o[r, 0] = (c * lx - s * ly) + xy[i, 0]
+        o[r, 1] = (s * lx + c * ly) + xy[i, 1]
+        o[r, 2] = lz + 0.0
+    return o, d

@@ -27,6 +27,7 @@ from pydantic import Field, model_validator
 
 from ..config import PositiveFloat, Probability, deg
 from ..geometry import wrap_angle
+from . import kernels
 from .base import MeasurementModel, RayRequest, RaySensor, register_sensor
 from .range_model import BeamRangeModel, ExpectedRange
 from .ranging import RangeNoise, RangeSpec, material_table, planar_directions
@@ -81,7 +82,7 @@ def poses_at(truth, times: np.ndarray) -> np.ndarray:
     if truth.history is None:
         return arc_poses(truth.pose, truth.twist, times - truth.t)
     knots = np.linspace(times.min(), times.max(), min(len(times), HISTORY_KNOTS))
-    kp = np.array([truth.history(float(t)).pose for t in knots])
+    kp = truth.history.poses_at(knots)
     yaw = np.unwrap(kp[:, 2])
     return np.stack([np.interp(times, knots, kp[:, 0]), np.interp(times, knots, kp[:, 1]),
                      np.interp(times, knots, yaw)], axis=1)
@@ -104,6 +105,7 @@ class LaserScanner(RaySensor):
         self._offsets = np.array([0.0, -spread, spread]) if spec.mixed_pixels else np.zeros(1)
         angles = self.bearings[:, None] + self._offsets[None, :]
         self._dirs_s = planar_directions(angles.ravel())             # beam-major, footprint rays inner
+        self._dirs_body = self._dirs_s @ self.mount_tf[:3, :3].T
         self._beam_dt = spec.scan_period_s * spec.resolution_deg / 360.0
 
     def reset(self, rng):
@@ -115,16 +117,9 @@ class LaserScanner(RaySensor):
     def ray_request(self, truth, rng):
         k = len(self._offsets)
         if self._beam_dt > 0.0:
-            poses = np.repeat(poses_at(truth, self.beam_times(truth.t)), k, axis=0)   # (n k, 3)
-            c, s = np.cos(poses[:, 2:3]), np.sin(poses[:, 2:3])
-            lever, dirs = self.mount_tf[:3, 3], self._dirs_s @ self.mount_tf[:3, :3].T
-
-            def yaw(v):
-                return np.concatenate([c * v[..., :1] - s * v[..., 1:2], s * v[..., :1] + c * v[..., 1:2],
-                                       np.broadcast_to(v[..., 2:3], c.shape)], axis=1)
-
-            d = yaw(dirs)
-            o = yaw(np.broadcast_to(lever, dirs.shape)) + np.concatenate([poses[:, :2], np.zeros((len(poses), 1))], 1)
+            poses = poses_at(truth, self.beam_times(truth.t))
+            o, d = kernels.scan_rays(np.cos(poses[:, 2]), np.sin(poses[:, 2]), poses[:, :2], self._dirs_body,
+                                     self.mount_tf[:3, 3], k)
         else:
             tf = self.sensor_tf(truth)
             d = self._dirs_s @ tf[:3, :3].T
@@ -135,9 +130,9 @@ class LaserScanner(RaySensor):
         k = len(self._offsets)
         rho = material_table(world, "laser", lambda w: np.array([m.laser.reflectivity for m in w.materials]))
         dist = hits.distance.reshape(self.n_beams, k)
-        d = request.directions / np.linalg.norm(request.directions, axis=1, keepdims=True)
-        cos_i = np.clip(-np.einsum("ij,ij->i", d, hits.normal), 0.0, 1.0).reshape(self.n_beams, k)
-        refl = np.where(hits.hit, rho[np.maximum(hits.material_id, 0)], 0.0).reshape(self.n_beams, k)
+        cos_i, refl, power = kernels.surface_returns(request.directions, hits.distance, hits.normal,
+                                                     hits.material_id, rho)
+        cos_i, refl = cos_i.reshape(self.n_beams, k), refl.reshape(self.n_beams, k)
         seen = np.isfinite(dist)
         if self.spec.detect_range_m is not None:
             reach = self.spec.detect_range_m * np.sqrt(refl * cos_i / self.spec.detect_reflectivity)
@@ -145,12 +140,8 @@ class LaserScanner(RaySensor):
         r = dist[:, 0]
         detected = seen[:, 0]
         if k > 1:
-            spread = np.where(seen, dist, -np.inf).max(axis=1) - np.where(seen, dist, np.inf).min(axis=1)
-            mixed = seen.any(axis=1) & (spread > self.spec.mixed_pixel_threshold_m)
-            w = np.where(seen, refl * cos_i / np.where(seen, dist, 1.0) ** 2, 0.0)
-            mean = (w * np.where(seen, dist, 0.0)).sum(axis=1) / np.maximum(w.sum(axis=1), 1e-300)
-            r = np.where(mixed, mean, r)
-            detected = np.where(mixed, True, detected)
+            r, detected = kernels.mixed_pixels(dist, seen, power.reshape(self.n_beams, k),
+                                               self.spec.mixed_pixel_threshold_m)
         detected &= r >= self.spec.min_range_m
         value, valid = self.noise.apply(np.where(detected, r, self.spec.max_range_m), detected, rng)
         return value, bool(valid.any()), {"beam_valid": valid}

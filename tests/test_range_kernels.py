@@ -1,0 +1,76 @@
+"""The laser's and IR rangers' compiled loops against the NumPy expressions they replaced, bit for
+bit: returns off a surface, mixed pixels, the rays of a scan cast over time."""
+from __future__ import annotations
+
+import numpy as np
+
+from wmr_sense.sensors import kernels
+
+
+def _bits(a, b) -> bool:
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    return a.shape == b.shape and np.array_equal(a.view(np.uint64), b.view(np.uint64))
+
+
+def _hits(rng, n):
+    """Rays of any length, unit normals facing them or not, some misses (inf, normal 0, id -1)."""
+    d = rng.normal(size=(n, 3)) * rng.uniform(0.2, 3.0, (n, 1))
+    nrm = rng.normal(size=(n, 3))
+    nrm /= np.linalg.norm(nrm, axis=1, keepdims=True)
+    dist = rng.uniform(0.01, 30.0, n)
+    mat = rng.integers(0, 5, n).astype(np.int32)
+    miss = rng.random(n) < 0.2
+    dist[miss], nrm[miss], mat[miss] = np.inf, 0.0, -1
+    return d, dist, nrm, mat
+
+
+def test_surface_returns_match_numpy():
+    rng = np.random.default_rng(0)
+    table = rng.uniform(0.05, 1.0, 5)
+    d, dist, nrm, mat = _hits(rng, 5000)
+    hit = np.isfinite(dist)
+    cos_i, value, power = kernels.surface_returns(d, dist, nrm, mat, table)
+    unit = d / np.linalg.norm(d, axis=1, keepdims=True)
+    want_cos = np.clip(-np.einsum("ij,ij->i", unit, nrm), 0.0, 1.0)
+    want_value = np.where(hit, table[np.maximum(mat, 0)], 0.0)
+    safe = np.where(hit, dist, 1.0)
+    want_power = np.where(hit, table[np.maximum(mat, 0)] * want_cos / safe ** 2, 0.0)
+    assert _bits(cos_i, want_cos) and _bits(value, want_value) and _bits(power, want_power)
+    assert np.any(want_cos == 0.0) and np.any(want_cos > 0.5)          # back faces and square-on ones
+
+
+def test_mixed_pixels_match_numpy():
+    rng = np.random.default_rng(1)
+    n, k = 3000, 3
+    dist = rng.uniform(0.5, 5.0, (n, k))
+    dist[rng.random((n, k)) < 0.15] = np.inf
+    dist[: n // 3, 1:] = dist[: n // 3, :1] + rng.normal(0.0, 0.02, (n // 3, k - 1))   # flat patches
+    seen = np.isfinite(dist) & (rng.random((n, k)) < 0.9)
+    power = np.where(np.isfinite(dist), rng.uniform(0.0, 0.3, (n, k)), 0.0)
+    power[::97] = 0.0                                                  # no power at all: the 1e-300 guard
+    r, detected = kernels.mixed_pixels(dist, seen, power, 0.05)
+    spread = np.where(seen, dist, -np.inf).max(axis=1) - np.where(seen, dist, np.inf).min(axis=1)
+    mixed = seen.any(axis=1) & (spread > 0.05)
+    w = np.where(seen, power, 0.0)
+    mean = (w * np.where(seen, dist, 0.0)).sum(axis=1) / np.maximum(w.sum(axis=1), 1e-300)
+    assert _bits(r, np.where(mixed, mean, dist[:, 0]))
+    assert np.array_equal(detected, np.where(mixed, True, seen[:, 0]))
+    assert 0 < mixed.sum() < n
+
+
+def test_scan_rays_match_numpy():
+    rng = np.random.default_rng(2)
+    n, k = 361, 3
+    poses = np.column_stack([rng.uniform(-20, 20, (n, 2)), np.cumsum(rng.normal(0, 0.3, n))])
+    dirs = rng.normal(size=(n * k, 3))
+    lever = np.array([0.15, -0.02, -0.0])                          # a negative zero height: stays as NumPy adds
+    o, d = kernels.scan_rays(np.cos(poses[:, 2]), np.sin(poses[:, 2]), poses[:, :2], dirs, lever, k)
+    rep = np.repeat(poses, k, axis=0)
+    c, s = np.cos(rep[:, 2:3]), np.sin(rep[:, 2:3])
+
+    def yaw(v):
+        return np.concatenate([c * v[..., :1] - s * v[..., 1:2], s * v[..., :1] + c * v[..., 1:2],
+                               np.broadcast_to(v[..., 2:3], c.shape)], axis=1)
+
+    want_o = yaw(np.broadcast_to(lever, dirs.shape)) + np.concatenate([rep[:, :2], np.zeros((len(rep), 1))], 1)
+    assert _bits(d, yaw(dirs)) and _bits(o, want_o)
