@@ -111,8 +111,11 @@ def _refuse(option: str, path: Path, what: str = "a wmr-sense output folder"):
 def check_folder(path, option: str = "--out") -> Path:
     """The resolved path of an output folder the command may (re)place, or OutputError."""
     p = _resolve(path, option)
-    cwd = Path.cwd().resolve()
-    if p == cwd or p in cwd.parents:
+    try:
+        cwd = Path.cwd().resolve()
+    except OSError:                       # the current folder was removed: it cannot be in the way
+        cwd = None
+    if cwd is not None and (p == cwd or p in cwd.parents):
         raise OutputError(option, f"{p} holds the current folder; choose another")
     if os.path.lexists(p):
         mark = marker_of(p) if p.is_dir() else None
@@ -172,25 +175,25 @@ def clean_stale(target: Path) -> list[Path]:
     for cand in target.parent.glob(f".{target.name}{TMP_TAG}*"):
         if cand.is_symlink():
             continue
-        if cand.is_dir():
-            if marker_of(cand) is None:
-                continue
-            fd = os.open(cand / MARKER, os.O_RDONLY)
-            try:
-                if _lock(fd):
-                    shutil.rmtree(cand, ignore_errors=True)
-                    removed.append(cand)
-            finally:
-                os.close(fd)
-        elif cand.is_file() and is_our_png(cand):
-            fd = os.open(cand, os.O_RDONLY)
-            try:
-                if _lock(fd):
-                    cand.unlink(missing_ok=True)
-                    removed.append(cand)
-            finally:
-                os.close(fd)
+        if cand.is_dir() and marker_of(cand) is not None and _writer_gone(cand / MARKER):
+            shutil.rmtree(cand, ignore_errors=True)
+            removed.append(cand)
+        elif cand.is_file() and is_our_png(cand) and _writer_gone(cand):
+            cand.unlink(missing_ok=True)
+            removed.append(cand)
     return removed
+
+
+def _writer_gone(locked: Path) -> bool:
+    """Nobody holds the lock a writer keeps on ``locked`` while it works."""
+    try:
+        fd = os.open(locked, os.O_RDONLY)
+    except OSError:
+        return False
+    try:
+        return _lock(fd)
+    finally:
+        os.close(fd)
 
 
 _RENAME_EXCHANGE = 2
