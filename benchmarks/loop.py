@@ -1,50 +1,69 @@
 """The closed loop's speed on a scenario: real-time factor and time per tick by stage.
 
 Baseline measured in the same run: the bare plant (robot.step on the same commands for the
-same number of ticks), so the ratio shows what the rest of the loop costs.
+same number of ticks), so the ratio shows what the rest of the loop costs.  The stages cover
+every moment of the loop; the unaccounted share (wall time not charged to any stage) is
+printed.  Each figure is the median of ``--repeats`` runs, with the steal share and load.
 
-    .venv/bin/python benchmarks/loop.py [SCENARIO] [--duration S]
+    .venv/bin/python benchmarks/loop.py [SCENARIO] [--duration S] [--repeats N]
 """
 from __future__ import annotations
 
 import argparse
+import os
+import statistics
 import time
 from pathlib import Path
 
 import numpy as np
 
-from wmr_sense.sim.loop import run_loop
+from machine import Watch
+from wmr_sense.sim.loop import STAGES, run_loop
 from wmr_sense.sim.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parent.parent
+
+
+def bare_plant(sc, res) -> float:
+    """Seconds for robot.step alone on the run's logged commands, tick by tick."""
+    sig = res.log.signals()
+    u = np.stack([sig[f"u_{n}"] for n in sc.robot.input_names], axis=1)
+    per_log = max(1, sc.n_ticks // max(1, len(u) - 1))
+    state, dt = sc.start_state.copy(), sc.base_ns / 1e9
+    t0 = time.perf_counter()
+    for k in range(sc.n_ticks):
+        state = sc.robot.step(state, u[min(k // per_log, len(u) - 1)], dt)
+    return time.perf_counter() - t0
 
 
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("scenario", nargs="?", default=str(ROOT / "scenarios/default.yaml"))
     ap.add_argument("--duration", type=float, default=60.0)
+    ap.add_argument("--repeats", type=int, default=3)
     args = ap.parse_args()
-    sc = load_scenario(args.scenario, {"duration_s": args.duration})
-    run_loop(load_scenario(args.scenario, {"duration_s": 1.0}))     # warm caches
-    res = run_loop(sc)
-    ticks = sc.n_ticks
-    sig = res.log.signals()
-    u = np.stack([sig[f"u_{n}"] for n in sc.robot.input_names], axis=1)
-    per_log = max(1, ticks // max(1, len(u) - 1))
-    state = sc.start_state.copy()
-    dt = sc.base_ns / 1e9
-    t0 = time.perf_counter()
-    for k in range(ticks):
-        state = sc.robot.step(state, u[min(k // per_log, len(u) - 1)], dt)
-    bare = time.perf_counter() - t0
+    run_loop(load_scenario(args.scenario, {"duration_s": 1.0}))     # warm caches (world, kernels)
+    runs, bares = [], []
+    with Watch() as watch:
+        for _ in range(args.repeats):
+            sc = load_scenario(args.scenario, {"duration_s": args.duration})
+            res = run_loop(sc)
+            runs.append(res)
+            bares.append(bare_plant(sc, res))
+    ticks = max(1, round(res.sim_time_s * 1e9 / sc.base_ns))
+    wall = statistics.median(r.wall_time_s for r in runs)
+    bare = statistics.median(bares)
     print(f"scenario {sc.spec.name}: {res.sim_time_s:.0f} s simulated, {ticks} ticks, "
-          f"{len(sc.sensors)} sensors, estimator {sc.estimator.type_name}")
-    print(f"wall time {res.wall_time_s:.2f} s -> real-time factor {res.sim_time_s / res.wall_time_s:.1f}")
-    print("time per tick by stage (us):")
-    for stage, secs in res.stage_time_s.items():
-        print(f"  {stage:10s} {1e6 * secs / ticks:9.1f}")
-    print(f"bare plant baseline: {1e6 * bare / ticks:.1f} us/tick; full loop / bare plant = "
-          f"{res.wall_time_s / bare:.1f}x")
+          f"{len(sc.sensors)} sensors, estimator {sc.estimator.type_name}; median of {args.repeats} runs, "
+          f"{watch}; cast threads {os.environ.get('WMR_SENSE_CAST_THREADS', '0 (all cores)')}")
+    print(f"wall time {wall:.2f} s -> real-time factor {res.sim_time_s / wall:.1f}")
+    print("time per tick by stage (us, share of the loop):")
+    for stage in STAGES:
+        secs = statistics.median(r.stage_time_s[stage] for r in runs)
+        print(f"  {stage:10s} {1e6 * secs / ticks:9.1f}  {100 * secs / wall:5.1f} %")
+    unaccounted = statistics.median(r.wall_time_s - sum(r.stage_time_s.values()) for r in runs)
+    print(f"  {'unaccounted':10s} {1e6 * unaccounted / ticks:9.1f}  {100 * unaccounted / wall:5.1f} %")
+    print(f"bare plant baseline: {1e6 * bare / ticks:.1f} us/tick; full loop / bare plant = {wall / bare:.1f}x")
 
 
 if __name__ == "__main__":

@@ -24,6 +24,7 @@ from pathlib import Path
 
 import yaml
 
+from machine import cpu_ticks, steal_share
 from wmr_sense.config import PROJECT_ROOT
 from wmr_sense.studies import Store
 
@@ -68,24 +69,6 @@ run_study({path!r}, {out!r}, runner, report=False, progress=False)
 print(time.perf_counter() - t0)
 """
 RUNNERS = {"pool-1": "LocalPool(1)", "pool-2": "LocalPool(2)", "dask-2": "DaskRunner(workers=2)"}
-
-
-def cpu_ticks() -> list[int]:
-    """The machine's CPU time counters (Linux /proc/stat: user nice system idle iowait irq
-    softirq steal), or [] elsewhere."""
-    try:
-        with open("/proc/stat") as f:
-            return [int(x) for x in f.readline().split()[1:9]]
-    except OSError:
-        return []
-
-
-def steal_share(before: list[int], after: list[int]) -> float:
-    """Share of the machine's CPU time the hypervisor gave to others (steal) in between."""
-    if not before or not after:
-        return float("nan")
-    d = [a - b for a, b in zip(after, before)]
-    return d[7] / max(1, sum(d))
 
 
 def measure(name: str, path: Path, folder: Path) -> dict:

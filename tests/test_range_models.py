@@ -91,7 +91,6 @@ def test_ir_model_is_the_axis_ray():
 
 def test_batched_cast_equals_separate_measurements():
     """The simulator's path: every ray sensor's request in one World.cast, split per sensor."""
-    from wmr_sense.sim.loop import _slice_hits
     w = calibration()
     names = ("sonar_polaroid", "sonar_ring24", "laser_sick_lms200", "laser_indoor", "ir_phase", "ir_sharp_gp2d12")
     sensors = [sensor(n, z=0.4) for n in names]
@@ -102,7 +101,7 @@ def test_batched_cast_equals_separate_measurements():
     hits = w.cast(o, d, np.inf)
     start = 0
     for i, (s, r) in enumerate(zip(sensors, reqs)):
-        part = _slice_hits(hits, start, start + len(r.directions), r.max_range)
+        part = hits.rows(start, start + len(r.directions), r.max_range)
         start += len(r.directions)
         batched = s.finish(r, part, tr, w, rng(100 + i))
         alone = s.measure(tr, w, rng(100 + i))

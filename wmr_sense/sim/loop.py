@@ -38,6 +38,9 @@ def body_twist(state, state_dot) -> np.ndarray:
     return np.array([c * state_dot[0] + s * state_dot[1], -s * state_dot[0] + c * state_dot[1], state_dot[2]])
 
 
+STAGES = ("truth", "sensors", "estimator", "controller", "logging", "plant", "checks")
+
+
 class Simulation:
     """One run of a scenario.  ``progress`` is a callable(fraction) or None."""
 
@@ -56,7 +59,9 @@ class Simulation:
         # (period in ticks, sensor, its noise stream) in the scenario's sensor order
         self._schedule = [(p, scenario.sensors[n], self.rngs.get(f"sensor/{n}"))
                           for n, p in scenario.sensor_ticks.items()]
-        self.stage_time = {"sensors": 0.0, "estimator": 0.0, "controller": 0.0, "plant": 0.0, "logging": 0.0}
+        # wall time by stage; "checks": collision, finiteness, progress, and the start's checks
+        self.stage_time = dict.fromkeys(STAGES, 0.0)
+        self._step_takes_time = getattr(scenario.robot, "step_takes_time", False)
         if getattr(scenario.estimator, "uses_truth", False):
             scenario.estimator.truth_source = lambda: self._truth
         for name, sensor in scenario.sensors.items():
@@ -78,7 +83,7 @@ class Simulation:
         if self.wheel_angles is None:
             self.wheel_angles = np.zeros_like(wheel_speeds)
         return Truth(t, self.state.copy(), twist, self.wheel_angles.copy(), wheel_speeds, self.sc.robot,
-                     None, self.history.at)
+                     None, self.history)
 
     # ------------------------------------------------------------------ stages
     def _sense(self, k: int) -> None:
@@ -109,7 +114,7 @@ class Simulation:
         start = 0
         for sensor, rng, req in rays:
             n = len(req.directions)
-            part = _slice_hits(hits, start, start + n, req.max_range)
+            part = hits.rows(start, start + n, req.max_range)
             start += n
             self._enqueue(sensor.finish(req, part, truth, world, rng), sensor.latency_s)
 
@@ -137,18 +142,19 @@ class Simulation:
 
     # ------------------------------------------------------------------ run
     def run(self) -> RunResult:
-        sc, robot = self.sc, self.sc.robot
+        sc, clock = self.sc, time.perf_counter
         dt = sc.base_ns / NS_PER_S
-        n = sc.n_ticks
-        wall0 = time.perf_counter()
-        clock = time.perf_counter
+        wall0 = clock()
         self._truth = self._make_truth(0.0)
-        if self._collides():
+        overlaps = self._collides()
+        since = clock()
+        self.stage_time["checks"] += since - wall0
+        if overlaps:
             self.log.event(0.0, "collision", message="the start pose overlaps an obstacle",
                            pose=[float(v) for v in self.state[:3]])
-            return RunResult(self.log, clock() - wall0, 0.0, self.stage_time, False)
+            return RunResult(self.log, since - wall0, 0.0, self.stage_time, False)
         try:
-            k, completed = self._loop(n, dt)
+            k, completed = self._loop(sc.n_ticks, dt, since)
         except NumericalError as exc:
             k = int(round(self._truth.t * NS_PER_S / sc.base_ns))
             self.log.event(self._truth.t, "divergence", message=str(exc))
@@ -156,89 +162,77 @@ class Simulation:
         sim_time = k * sc.base_ns / NS_PER_S
         return RunResult(self.log, clock() - wall0, sim_time, self.stage_time, completed)
 
-    def _loop(self, n: int, dt: float) -> tuple[int, bool]:
-        sc, robot, clock = self.sc, self.sc.robot, time.perf_counter
+    def _loop(self, n: int, dt: float, since: float) -> tuple[int, bool]:
+        """Ticks 0..n; every moment from ``since`` on is charged to one stage of ``stage_time``."""
+        sc, robot, clock, st = self.sc, self.sc.robot, time.perf_counter, self.stage_time
+        last = since
+
+        def lap(stage: str) -> None:
+            nonlocal last
+            now = clock()
+            st[stage] += now - last
+            last = now
+
         completed = True
         k, motion = 0, None
-        for k in range(n + 1):
-            t_ns = k * sc.base_ns
-            t = t_ns / NS_PER_S
-            c0 = clock()
-            self._truth = self._make_truth(t, motion)
-            self.history.push(self._truth)
-            self._sense(k)
-            c1 = clock()
-            self._deliver(t_ns)
-            belief = sc.estimator.belief(t)
-            c2 = clock()
-            commanded = k % sc.controller_ticks == 0 and k < n
-            if commanded:
-                cmd = np.asarray(sc.controller.command(self._belief_for_control(t), sc.reference, t), dtype=float)
-                if not np.all(np.isfinite(cmd)):
-                    self.log.event(t, "numerical", message="the controller returned a non-finite command")
+        try:
+            for k in range(n + 1):
+                t_ns = k * sc.base_ns
+                t = t_ns / NS_PER_S
+                self._truth = self._make_truth(t, motion)
+                self.history.push(self._truth)
+                lap("truth")
+                self._sense(k)
+                lap("sensors")
+                self._deliver(t_ns)
+                belief = sc.estimator.belief(t)
+                lap("estimator")
+                commanded = k % sc.controller_ticks == 0 and k < n
+                if commanded:
+                    cmd = np.asarray(sc.controller.command(self._belief_for_control(t), sc.reference, t),
+                                     dtype=float)
+                    if not np.all(np.isfinite(cmd)):
+                        self.log.event(t, "numerical", message="the controller returned a non-finite command")
+                        completed = False
+                        break
+                    self.u = np.asarray(robot.saturate(cmd, self.u, sc.controller_ticks * dt), dtype=float)
+                lap("controller")
+                if k % sc.log_ticks == 0:
+                    self.log.signal(t, self.state, belief.state, belief.cov, sc.reference.sample(t).pose, self.u)
+                lap("logging")
+                if k == n:
+                    break
+                # the wheels turn with the input that moves the robot over this step (trapezoid in
+                # the speeds: exact for constant-twist kinematic steps, second order for dynamic plants)
+                start_speeds = self._wheel_speeds(self.state, self.u)[1] if commanded else self._truth.wheel_speeds
+                if self._step_takes_time:       # plants with time-windowed disturbances
+                    self.state = np.asarray(robot.step(self.state, self.u, dt, t=t), dtype=float)
+                else:
+                    self.state = np.asarray(robot.step(self.state, self.u, dt), dtype=float)
+                motion = self._wheel_speeds(self.state, self.u)      # also the next tick's truth
+                self.wheel_angles = self.wheel_angles + 0.5 * (start_speeds + motion[1]) * dt
+                lap("plant")
+                sc.estimator.predict(self.u, dt, t + dt)
+                lap("estimator")
+                if not np.all(np.isfinite(self.state)):
+                    self.log.event(t + dt, "numerical", message="the true state became non-finite")
                     completed = False
                     break
-                self.u = np.asarray(robot.saturate(cmd, self.u, sc.controller_ticks * dt), dtype=float)
-            c3 = clock()
-            if k % sc.log_ticks == 0:
-                self.log.signal(t, self.state, belief.state, belief.cov, sc.reference.sample(t).pose, self.u)
-            c4 = clock()
-            if k == n:
-                break
-            # the wheels turn with the input that moves the robot over this step (trapezoid in
-            # the speeds: exact for constant-twist kinematic steps, second order for dynamic plants)
-            start_speeds = self._wheel_speeds(self.state, self.u)[1] if commanded else self._truth.wheel_speeds
-            if getattr(robot, "step_takes_time", False):     # plants with time-windowed disturbances
-                self.state = np.asarray(robot.step(self.state, self.u, dt, t=t), dtype=float)
-            else:
-                self.state = np.asarray(robot.step(self.state, self.u, dt), dtype=float)
-            motion = self._wheel_speeds(self.state, self.u)      # also the next tick's truth
-            self.wheel_angles = self.wheel_angles + 0.5 * (start_speeds + motion[1]) * dt
-            c5 = clock()
-            sc.estimator.predict(self.u, dt, t + dt)
-            c6 = clock()
-            st = self.stage_time
-            st["sensors"] += c1 - c0
-            st["estimator"] += (c2 - c1) + (c6 - c5)
-            st["controller"] += c3 - c2
-            st["logging"] += c4 - c3
-            st["plant"] += c5 - c4
-            if not np.all(np.isfinite(self.state)):
-                self.log.event(t + dt, "numerical", message="the true state became non-finite")
-                completed = False
-                break
-            if self._collides():
-                self.log.event(t + dt, "collision", message="the robot body touched an obstacle",
-                               pose=[float(v) for v in self.state[:3]])
-                if sc.spec.stop_on_collision:
-                    completed = False
-                    break
-            if self.progress is not None and k % 200 == 0:
-                self.progress(k / n)
+                if self._collides():
+                    self.log.event(t + dt, "collision", message="the robot body touched an obstacle",
+                                   pose=[float(v) for v in self.state[:3]])
+                    if sc.spec.stop_on_collision:
+                        completed = False
+                        break
+                if self.progress is not None and k % 200 == 0:
+                    self.progress(k / n)
+                lap("checks")
+        finally:
+            lap("checks")     # the part of the tick that ended the run (or raised)
         return k, completed
 
 
 _DOWN = np.array([[0.0, 0.0, -1.0]])
-
-
-def _slice_hits(hits, a: int, b: int, max_range: float):
-    from ..world.hits import Hits
-
-    d = hits.distance[a:b].copy()
-    far = d > max_range
-    if np.any(far):
-        d[far] = np.inf
-        pt = hits.point[a:b].copy()
-        pt[far] = np.nan
-        nrm = hits.normal[a:b].copy()
-        nrm[far] = 0.0
-        mat, mesh, prim = (x[a:b].copy() for x in (hits.material_id, hits.mesh_id, hits.primitive_id))
-        mat[far] = -1
-        mesh[far] = -1
-        prim[far] = -1
-        return Hits(d, pt, nrm, mat, mesh, prim)
-    return Hits(d, hits.point[a:b], hits.normal[a:b], hits.material_id[a:b], hits.mesh_id[a:b],
-                hits.primitive_id[a:b])
 
 
 def run_loop(scenario: Scenario, progress=None) -> RunResult:
