@@ -178,6 +178,11 @@ def test_9_an_empty_or_non_finite_mesh_is_refused(tmp_path):
     _refused(_world_with_mesh(tmp_path, "ply\n"), "meshes[0].file")
 
 
+@pytest.mark.parametrize("number", ["9223372036854775808", "-9223372036854775809", "9" * 5000])
+def test_integers_beyond_64_bits_are_refused(tmp_path, number):
+    _refused(_write(tmp_path, f"name: x\nseed: {number}\n"), "", "integer beyond 64 bits (line 2)")
+
+
 def test_10_duplicate_keys_are_refused_with_the_line(tmp_path):
     text = (ROOT / "robots/pioneer.yaml").read_text() + "\nmodel: car_rear\n"
     n = text.count("\n")

@@ -56,7 +56,7 @@ M = TypeVar("M", bound=BaseModel)
 MAX_FILE_BYTES = 2 * 1024 * 1024   # a config file is text a person writes: a few kB
 MAX_DEPTH = 64                      # nesting levels of a YAML document
 MAX_NODES = 200_000                 # values after expanding every alias (stops "billion laughs")
-MAX_INT_DIGITS = 30                 # an integer beyond this is a typo (and slow to convert)
+MAX_INT_DIGITS = 30                 # longer integers are not even converted (slow)
 _REFUSED_TAGS = ("binary", "timestamp", "set", "omap", "pairs")
 
 
@@ -108,9 +108,10 @@ class ConfigLoader(yaml.SafeLoader):
         return super().construct_mapping(node, deep)
 
     def construct_yaml_int(self, node):
-        if len(str(node.value)) > MAX_INT_DIGITS:
-            raise _YamlRefused(f"integer with more than {MAX_INT_DIGITS} digits", node.start_mark)
-        return super().construct_yaml_int(node)
+        value = super().construct_yaml_int(node) if len(str(node.value)) <= MAX_INT_DIGITS else None
+        if value is None or abs(value) > 2**63 - 1:
+            raise _YamlRefused("integer beyond 64 bits", node.start_mark)
+        return value
 
     def refuse_tag(self, node):
         raise _YamlRefused(f"values of type {node.tag.rsplit(':', 1)[-1]} are not allowed "
