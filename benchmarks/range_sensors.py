@@ -5,15 +5,17 @@ Suite: a 24-sonar ring (sensors/sonar_ring24.yaml, its cone rays; the preset fir
 per slot, ``--all-fire`` fires all 24 every tick), a 361-beam laser (sensors/laser_sick_lms200.yaml:
 mixed-pixel footprint rays and motion distortion) and 8 phase-shift IR rangers at 45 degree steps.
 Each tick gathers every sensor's rays into one ``World.cast`` (as the simulator does), then
-finishes each sensor (echo tracing, bounces, crosstalk, noise).  The baseline is Open3D's
-``RaycastingScene.cast_rays`` on the same primary rays (prepared float32 tensor), in the same
-run; the script prints both rates and their ratio.
+finishes each sensor (echo tracing, bounce and line-of-sight casts, crosstalk, noise).  The
+baseline is Open3D's ``RaycastingScene.cast_rays`` alone on the same rays (prepared float32
+tensors, one call per cast the tick made), measured in the same run, alternating with the
+sensors over ``--repeats`` rounds; medians are shown with the hypervisor's steal share.  The
+ratio is given against all the rays a tick casts and against its primary rays only.
 
 Second figure: a 360-beam planar scan on the office cut at 0.3 m, through wmr-sense's laser and
 through ir-sim's ``Lidar2D`` on the same segments (ir-sim from a throwaway venv, never a
 dependency: ``python3 -m venv /tmp/irsim && /tmp/irsim/bin/pip install ir-sim``).
 
-    python benchmarks/range_sensors.py [--ticks 200] [--all-fire] [--irsim-python /tmp/irsim/bin/python]
+    python benchmarks/range_sensors.py [--ticks 200] [--repeats 5] [--all-fire] [--irsim-python ...]
 """
 from __future__ import annotations
 
@@ -35,6 +37,8 @@ from wmr_sense.sensors.base import MountSpec, Truth
 from wmr_sense.sensors.laser import arc_poses
 from wmr_sense.sensors.loader import sensor_from_dict
 from wmr_sense.world import World
+
+from machine import Watch
 
 
 def make(preset: str, name: str, mount: MountSpec, **over):
@@ -60,41 +64,69 @@ def poses(world: World, ticks: int, dt: float) -> np.ndarray:
     return arc_poses(np.array([x0 - 2.0, y0 - 1.0, 0.0]), np.array([0.4, 0.0, 0.25]), dt * np.arange(ticks))
 
 
-def run_suite(world, sensors, ticks: int, rate_hz: float):
+def tick_truths(world, ticks: int, rate_hz: float) -> list[Truth]:
+    twist = np.array([0.4, 0.0, 0.25])
+    return [Truth(k / rate_hz, p, twist, np.zeros(2), np.zeros(2))
+            for k, p in enumerate(poses(world, ticks, 1.0 / rate_hz))]
+
+
+def run_suite(world, sensors, truths, record: bool = False):
+    """Per-tick times of the sensors (rays requested, one cast, each finished; secondary casts
+    included) and the number of valid readings; with ``record``, also each tick's casts as
+    (origins, directions) pairs, the first one the tick's primary cast (recording is untimed
+    work: time a run without it)."""
     rngs = {n: component_rng(1, f"sensor/{n}") for n in sensors}
     for n, s in sensors.items():
         s.reset(rngs[n])
-    twist = np.array([0.4, 0.0, 0.25])
-    path = poses(world, ticks, 1.0 / rate_hz)
-    truths = [Truth(k / rate_hz, p, twist, np.zeros(2), np.zeros(2)) for k, p in enumerate(path)]
-    rays, t_sensor = [], 0.0
-    n_valid = 0
-    for tr in truths:
+    casts: list = []
+    if record:
+        plain = world.cast
+
+        def cast(origins, directions, max_range=np.inf):
+            casts[-1].append((np.array(origins, dtype=float), np.array(directions, dtype=float)))
+            return plain(origins, directions, max_range)
+
+        world.cast = cast
+    times, n_valid = [], 0
+    try:
+        for tr in truths:
+            casts.append([])
+            t0 = time.perf_counter()
+            reqs = {n: s.ray_request(tr, rngs[n]) for n, s in sensors.items()}
+            o = np.concatenate([np.broadcast_to(r.origins, r.directions.shape) for r in reqs.values()])
+            d = np.concatenate([r.directions for r in reqs.values()])
+            hits = world.cast(o, d, np.inf)
+            start = 0
+            for n, r in reqs.items():
+                m = len(r.directions)
+                part = hits.rows(start, start + m, r.max_range)   # the simulator's per-sensor split
+                start += m
+                n_valid += sensors[n].finish(r, part, tr, world, rngs[n]).valid
+            times.append(time.perf_counter() - t0)
+    finally:
+        if record:
+            del world.cast
+    return np.array(times), n_valid, casts
+
+
+def raw_cost(world, casts, primary_only: bool) -> np.ndarray:
+    """Per-tick time of Open3D's ``cast_rays`` alone on the ticks' rays, one call per cast the
+    tick made (prepared float32 tensors, unit directions): the cost floor of the same work."""
+    ticks = []
+    for calls in casts:
+        tensors = []
+        for o, d in calls[:1] if primary_only else calls:
+            o = np.broadcast_to(o.reshape(-1, 3), d.shape)
+            dn = d / np.linalg.norm(d, axis=1, keepdims=True)
+            tensors.append(o3d.core.Tensor(np.hstack([o, dn]).astype(np.float32)))
+        ticks.append(tensors)
+    times = []
+    for tensors in ticks:
         t0 = time.perf_counter()
-        reqs = {n: s.ray_request(tr, rngs[n]) for n, s in sensors.items()}
-        o = np.concatenate([np.broadcast_to(r.origins, r.directions.shape) for r in reqs.values()])
-        d = np.concatenate([r.directions for r in reqs.values()])
-        hits = world.cast(o, d, np.inf)
-        start = 0
-        for n, r in reqs.items():
-            m = len(r.directions)
-            part = hits.rows(start, start + m, r.max_range)   # the simulator's per-sensor split
-            start += m
-            n_valid += sensors[n].finish(r, part, tr, world, rngs[n]).valid
-        t_sensor += time.perf_counter() - t0
-        rays.append((o, d))
-    return t_sensor, rays, n_valid
-
-
-def raw_cost(world, rays) -> float:
-    tensors = []
-    for o, d in rays:
-        dn = d / np.linalg.norm(d, axis=1, keepdims=True)
-        tensors.append(o3d.core.Tensor(np.hstack([o, dn]).astype(np.float32)))
-    t0 = time.perf_counter()
-    for t in tensors:
-        world.scene.cast_rays(t)
-    return time.perf_counter() - t0
+        for t in tensors:
+            world.scene.cast_rays(t)
+        times.append(time.perf_counter() - t0)
+    return np.array(times)
 
 
 IRSIM_SCRIPT = textwrap.dedent("""
@@ -154,6 +186,7 @@ def wmr_scan_rate(world, pose, scans: int):
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--ticks", type=int, default=200)
+    ap.add_argument("--repeats", type=int, default=5, help="rounds of sensors + raw casts; medians shown")
     ap.add_argument("--scans", type=int, default=500)
     ap.add_argument("--all-fire", action="store_true", help="fire all 24 ring transducers every tick")
     ap.add_argument("--irsim-python", default="/tmp/irsim/bin/python")
@@ -161,15 +194,30 @@ def main() -> None:
 
     world = World.load("office")
     sensors = suite(args.all_fire)
-    t_sensor, rays, n_valid = run_suite(world, sensors, args.ticks, rate_hz=20.0)
-    t_raw = raw_cost(world, rays)
-    per_tick = np.mean([len(d) for _, d in rays])
-    print(f"office world, {args.ticks} ticks: ring24 ({'all 24' if args.all_fire else '4 per slot'} fire), "
-          f"laser 361 beams (x3 footprint rays), 8 IR; {per_tick:.0f} primary rays/tick")
-    print(f"  through the sensors : {args.ticks / t_sensor:10.1f} ticks/s  ({1e3 * t_sensor / args.ticks:.2f} ms/tick)")
-    print(f"  raw RaycastingScene : {args.ticks / t_raw:10.1f} ticks/s  ({1e3 * t_raw / args.ticks:.2f} ms/tick, "
-          f"same primary rays)")
-    print(f"  ratio sensors/raw   : {t_sensor / t_raw:10.2f} x the raw cast time  ({n_valid} valid readings)")
+    truths = tick_truths(world, args.ticks, rate_hz=20.0)
+    run_suite(world, sensors, truths[:5])                       # compiled loops loaded, caches warm
+    _, n_valid, casts = run_suite(world, sensors, truths, record=True)
+    rounds = []
+    with Watch() as watch:
+        for _ in range(args.repeats):          # sensors and raw casts alternate: same machine state
+            t_sensor = run_suite(world, sensors, truths)[0].sum()
+            t_primary = raw_cost(world, casts, primary_only=True).sum()
+            t_all = raw_cost(world, casts, primary_only=False).sum()
+            rounds.append((t_sensor, t_primary, t_all))
+    r = np.array(rounds)
+    sensor_s, primary_s, all_s = np.median(r, axis=0)
+    n_primary = np.mean([len(c[0][1]) for c in casts])
+    n_all = np.mean([sum(len(d) for _, d in c) for c in casts])
+    n_calls = np.mean([len(c) for c in casts])
+    per = 1e3 / args.ticks
+    print(f"office world, {args.ticks} ticks x {args.repeats} rounds (medians; {watch}): ring24 "
+          f"({'all 24' if args.all_fire else '4 per slot'} fire), laser 361 beams (x3 footprint rays), 8 IR")
+    print(f"  rays per tick       : {n_primary:.0f} primary, {n_all:.0f} in all ({n_calls:.2f} casts per tick: "
+          f"bounces, lines of sight)")
+    print(f"  through the sensors : {per * sensor_s:8.3f} ms/tick  ({n_valid} valid readings per pass)")
+    print(f"  raw cast_rays       : {per * primary_s:8.3f} ms/tick primary rays, {per * all_s:.3f} ms/tick all rays")
+    print(f"  ratio sensors/raw   : {np.median(r[:, 0] / r[:, 2]):8.2f} x all rays' raw cast  "
+          f"({np.median(r[:, 0] / r[:, 1]):.2f} x the primary rays'; target <= 1.5)")
 
     x0, y0, yaw0 = world.spec.start_pose
     pose = (x0, y0, math.radians(yaw0))

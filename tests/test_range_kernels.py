@@ -74,3 +74,10 @@ def test_scan_rays_match_numpy():
 
     want_o = yaw(np.broadcast_to(lever, dirs.shape)) + np.concatenate([rep[:, :2], np.zeros((len(rep), 1))], 1)
     assert _bits(d, yaw(dirs)) and _bits(o, want_o)
+
+
+def test_a_zero_direction_gives_nan_as_numpy_does():
+    """NumPy's error model in the loops: 0/0 is NaN, not an exception."""
+    cos_i, value, power = kernels.surface_returns(np.zeros((1, 3)), np.array([1.0]), np.array([[1.0, 0.0, 0.0]]),
+                                                  np.array([0], np.int32), np.array([0.5]))
+    assert np.isnan(cos_i[0]) and value[0] == 0.5 and np.isnan(power[0])

@@ -130,6 +130,17 @@ class SensorSpec(StrictModel):
     latency_s: NonNegFloat = 0.0
 
 
+_LAST_BODY: list = [None, None, None]    # the truth last asked for, its pose, its body frame
+
+
+def _body_tf(truth: Truth) -> np.ndarray:
+    """``truth.body_tf()``, built once per truth and pose: every sensor due at a tick asks for it."""
+    pose = truth.state[:3].tobytes()
+    if _LAST_BODY[0] is not truth or _LAST_BODY[1] != pose:
+        _LAST_BODY[:] = truth, pose, truth.body_tf()
+    return _LAST_BODY[2]
+
+
 class Sensor:
     """Base class of every device.  Subclasses set ``type_name``, ``spec_model`` and ``unit``
     and implement :meth:`_measure`; they may override :meth:`measurement_model`.
@@ -161,7 +172,7 @@ class Sensor:
 
     def sensor_tf(self, truth: Truth) -> np.ndarray:
         """The sensor frame in the world (4x4)."""
-        return truth.body_tf() @ self.mount_tf
+        return _body_tf(truth) @ self.mount_tf
 
     def measure(self, truth: Truth, world, rng: np.random.Generator) -> Measurement:
         """One reading at ``truth.t``.  Inside a failure window the reading is invalid (NaN),

@@ -5,7 +5,8 @@ Each loop does the floating-point operations of the NumPy code it replaces, in t
 so readings stay bit-identical: a row dot product is ``(x0 y0 + x2 y2) + (x1 y1 + 0)`` (how
 ``np.einsum('ij,ij->i')`` sums it), a row norm ``sqrt((x0^2 + x1^2) + x2^2)`` (``np.linalg.norm``).
 Matrix products (BLAS) and transcendental functions stay in NumPy, outside these loops.
-Serial and ``cache=True``, as the renderer's kernels (wmr_sense/sensors/cameras/kernels.py).
+Serial and ``cache=True``, as the renderer's kernels (wmr_sense/sensors/cameras/kernels.py), and
+with NumPy's error model: a division by zero gives inf or NaN, as in NumPy, not an exception.
 """
 from __future__ import annotations
 
@@ -13,19 +14,19 @@ import numba
 import numpy as np
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, error_model="numpy", inline="always")
 def _dot(a, i, b, j) -> float:
     """Row i of a . row j of b, as np.einsum sums it (two lanes, the second padded with +0)."""
     return (a[i, 0] * b[j, 0] + a[i, 2] * b[j, 2]) + (a[i, 1] * b[j, 1] + 0.0)
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, error_model="numpy", inline="always")
 def _floor(x: float, lo: float) -> float:
     """np.maximum(x, lo) (NaN stays NaN)."""
     return lo if x <= lo else x
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def take_first(best_r, best_entity, best_kind, sonar, range_m, energy, entity, kind: int,
                threshold: float, lo: float, hi: float) -> None:
     """Fold candidate echoes into each transducer's first audible echo (energy >= threshold,
@@ -36,7 +37,7 @@ def take_first(best_r, best_entity, best_kind, sonar, range_m, energy, entity, k
             best_r[s], best_entity[s], best_kind[s] = r, entity[i], kind
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def echo_phase(sonar, weight, ids, path, gain, d, dist, point, normal, material, entity,
                specular, cos_crit, rho, max_path: float, offset: float,
                kind: int, threshold: float, lo: float, hi: float, best_r, best_entity, best_kind):
@@ -88,7 +89,7 @@ def echo_phase(sonar, weight, ids, path, gain, d, dist, point, normal, material,
     return o_ids[:k], o_path[:k], o_gain[:k], o_d[:k], o_p[:k], o_o[:k], o_ent[:k]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def corner_geometry(origin, axis, ids, d, point, path):
     """For mirrored rays heading on along ``d`` from ``point``: the cosine between ``d`` and the
     way back to their transducer, the cosine of that arrival off the transducer's axis, and
@@ -110,7 +111,7 @@ def corner_geometry(origin, axis, ids, d, point, path):
     return back, off, rng
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def crosstalk_geometry(origin, point, hit, rx_origin):
     """Scattering points (the primary rays' first hits, ``hit`` True) seen from their own
     transducer (unit ``a`` towards it, distance ``la``) and from each receiver r of the slot
@@ -140,7 +141,7 @@ def crosstalk_geometry(origin, point, hit, rx_origin):
     return idx, a, la, b, lb
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def crosstalk_energy(rx, col, idx, a, la, b, lb, normal, material, weight, receive, specular, cos_crit, rho):
     """Energy and one-way range of receiver ``rx[c]`` (row of ``b``, ``lb``) hearing scattering
     point ``col[c]`` (row of ``a``, ``la``; primary ray ``idx[col[c]]``) of another transducer's
@@ -173,7 +174,7 @@ def crosstalk_energy(rx, col, idx, a, la, b, lb, normal, material, weight, recei
     return energy, rng
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def surface_returns(directions, distance, normal, material, table):
     """Per ray (directions of any length): the cosine of incidence clip(-d.n, 0, 1) with d the
     unit direction, the hit material's ``table`` value (0 on a miss: distance inf) and the
@@ -202,7 +203,7 @@ def surface_returns(directions, distance, normal, material, table):
     return cos_i, value, power
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def mixed_pixels(dist, seen, power, threshold: float):
     """A laser beam's range from its footprint rays (rows of ``dist``, the first on the axis):
     where the seen rays' ranges spread by more than ``threshold`` (a depth discontinuity), the
@@ -232,7 +233,7 @@ def mixed_pixels(dist, seen, power, threshold: float):
     return r, detected
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def scan_rays(cos_yaw, sin_yaw, xy, dirs, lever, k: int):
     """World rays of a scan cast over time: beam i (rows i k .. i k + k - 1 of ``dirs``, the
     body-frame directions of its footprint rays) leaves the body pose (``xy[i]``, yaw with
