@@ -2,18 +2,22 @@
 """Rays per second through ``World.cast`` vs raw Open3D ``RaycastingScene.cast_rays``.
 
 Same 1e6 random rays (origins inside the office world's free hall and rooms, random directions),
-same run, best of several repeats each; prints both rates and their ratio (target >= 0.8).
+same run, best of several repeats each; prints both rates and their ratio (target >= 0.9).  Also
+the fixed cost per call: World.cast of 1 and of 700 rays (a tick's worth) against cast_rays of the
+same rays, median over many calls, and the steal share during the run.
 
     python benchmarks/raycast.py [--rays 1000000] [--repeats 5] [--world office]
 """
 from __future__ import annotations
 
 import argparse
+import statistics
 import time
 
 import numpy as np
 import open3d as o3d
 
+from machine import Watch
 from wmr_sense.world import World
 
 
@@ -24,6 +28,33 @@ def best_of(fn, repeats: int) -> float:
         fn()
         best = min(best, time.perf_counter() - t0)
     return best
+
+
+def per_call(fn, calls: int = 2000, rounds: int = 7) -> float:
+    """Median over ``rounds`` of the mean seconds per call of ``fn`` over ``calls`` calls."""
+    for _ in range(100):
+        fn()
+    times = []
+    for _ in range(rounds):
+        t0 = time.perf_counter()
+        for _ in range(calls):
+            fn()
+        times.append((time.perf_counter() - t0) / calls)
+    return statistics.median(times)
+
+
+def fixed_cost(world: World, rng) -> None:
+    """World.cast against cast_rays of the same (already packed) rays, for 1 and 700 rays."""
+    print("fixed cost per call (median of 7 rounds x 2000 calls):")
+    for n in (1, 700):
+        o = np.array([14.0, 3.75, 0.5])
+        d = rng.normal(size=(n, 3))
+        d /= np.linalg.norm(d, axis=1, keepdims=True)
+        rays = o3d.core.Tensor(np.hstack([np.broadcast_to(o, d.shape), d]).astype(np.float32))
+        raw = per_call(lambda: world.scene.cast_rays(rays)["t_hit"].numpy())
+        wrapped = per_call(lambda: world.cast(o, d))
+        print(f"  {n:4d} rays: cast_rays {raw * 1e6:7.1f} us, World.cast {wrapped * 1e6:7.1f} us, "
+              f"wrapper {1e6 * (wrapped - raw):6.1f} us (target < 20 us)")
 
 
 def main() -> None:
@@ -62,6 +93,7 @@ def main() -> None:
     def wrapped():
         world.cast(origins, directions)
 
+    watch = Watch().__enter__()
     raw(), wrapped()                     # warm up (Embree builds its BVH on the first call)
     # interleave the repeats so that machine-load changes hit both alike
     t_raw, t_world, t_pack = np.inf, np.inf, np.inf
@@ -77,8 +109,11 @@ def main() -> None:
           f"(raw fed from the same float64 arrays)")
     print(f"World.cast                : {n / t_world / 1e6:8.2f} Mrays/s  ({t_world * 1e3:7.1f} ms)")
     ratio = t_raw / t_world
-    print(f"ratio World.cast / raw    : {ratio:8.3f}  (target >= 0.8: {'ok' if ratio >= 0.8 else 'BELOW'})")
+    print(f"ratio World.cast / raw    : {ratio:8.3f}  (target >= 0.9: {'ok' if ratio >= 0.9 else 'BELOW'})")
     print(f"ratio World.cast / raw+pack: {t_pack / t_world:7.3f}")
+    fixed_cost(world, rng)
+    watch.__exit__(None, None, None)
+    print(f"during the run: {watch}")
 
 
 if __name__ == "__main__":

@@ -165,3 +165,26 @@ def test_rows_of_a_cast_stay_deferred_and_equal_the_eager_split(office, max_rang
             _same(np.asarray(getattr(part, field)), np.asarray(getattr(ref, field)))
     if np.isfinite(max_range):
         assert np.isinf(lazy.rows(0, 900, max_range).distance).sum() > np.isinf(lazy.distance).sum()
+
+
+def _threads_in_child(value, queue):
+    import os
+
+    from wmr_sense.world.world import cast_threads
+    os.environ["WMR_SENSE_CAST_THREADS"] = value
+    queue.put(cast_threads())
+
+
+def test_cast_threads_read_once_per_process_and_again_in_a_forked_child(monkeypatch):
+    import multiprocessing as mp
+
+    from wmr_sense.world.world import cast_threads
+    first = cast_threads()
+    monkeypatch.setenv("WMR_SENSE_CAST_THREADS", str(first + 3))
+    assert cast_threads() == first                     # cached: no environment lookup per cast
+    ctx = mp.get_context("fork")
+    queue = ctx.Queue()
+    child = ctx.Process(target=_threads_in_child, args=("1", queue))
+    child.start()
+    child.join(30)
+    assert queue.get(timeout=5) == 1                   # a study worker's setting is seen

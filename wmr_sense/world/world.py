@@ -125,19 +125,19 @@ def _prepare_rays(rays: np.ndarray, o: np.ndarray, d: np.ndarray) -> None:
 
 
 def cast_threads() -> int:
-    """Threads Embree may use per cast: ``WMR_SENSE_CAST_THREADS`` (0 = all cores, the default).
-    Study workers set 1, so that N single-threaded worker processes share N cores without
-    oversubscribing them."""
-    raw = os.environ.get("WMR_SENSE_CAST_THREADS", "0")
-    if raw != _threads[0]:          # parsed once per value, not once per cast
+    """Threads Embree may use per cast: ``WMR_SENSE_CAST_THREADS`` (0 = all cores, the default),
+    read once per process (at its first cast; a forked child reads it again).  Study workers set
+    1, so that N single-threaded worker processes share N cores without oversubscribing them."""
+    if not _threads:
         try:
-            _threads[:] = [raw, max(0, int(raw))]
+            _threads.append(max(0, int(os.environ.get("WMR_SENSE_CAST_THREADS", "0"))))
         except ValueError:
-            _threads[:] = [raw, 0]
-    return _threads[1]
+            _threads.append(0)
+    return _threads[0]
 
 
-_threads: list = ["0", 0]     # the last WMR_SENSE_CAST_THREADS value seen and its thread count
+_threads: list[int] = []      # the process's thread count, once read (an environment lookup costs ~3 us)
+os.register_at_fork(after_in_child=_threads.clear)
 
 
 class _CastTail:
