@@ -114,12 +114,13 @@ class _IrRanger(RaySensor):
         return RayRequest(tf[:3, 3][None, :].copy(), tf[:3, 0][None, :].copy(), self.spec.reach_m, {})
 
     def from_hits(self, request, hits, truth, world, rng):
-        amp = return_amplitude(world, hits, request.directions)
-        detected = hits.hit & (amp >= self.spec.min_amplitude)
-        r, extra = self._reading(np.where(hits.hit, hits.distance, self.spec.max_range_m), amp, rng)
-        detected &= np.isfinite(r)
-        value, valid = self.noise.apply(np.where(detected, r, self.spec.max_range_m), detected, rng)
-        return float(value[0]), bool(valid[0]), {**extra, "amplitude": float(amp[0])}
+        amp = float(return_amplitude(world, hits, request.directions)[0])
+        distance = float(hits.distance[0])
+        hit = math.isfinite(distance)
+        r, extra = self._reading(distance if hit else self.spec.max_range_m, amp, rng)
+        detected = hit and amp >= self.spec.min_amplitude and math.isfinite(r)
+        value, valid = self.noise.apply(np.array([r if detected else self.spec.max_range_m]), np.array([detected]), rng)
+        return float(value[0]), bool(valid[0]), {**extra, "amplitude": amp}
 
     def reading_points(self, measurement, truth) -> np.ndarray:
         return axis_reading_point(self, measurement, truth)
@@ -137,11 +138,12 @@ class IrPhase(_IrRanger):
     type_name = "ir_phase"
     spec_model = IrPhaseSpec
 
-    def _reading(self, distance, amp, rng):
+    def _reading(self, distance: float, amp: float, rng):
+        """(reading, extra) of a target at ``distance`` returning amplitude ``amp``."""
         lam = self.spec.wavelength_m
-        sigma = self.spec.phase_sigma_rad / np.sqrt(np.maximum(amp, self.spec.min_amplitude))
-        phase = np.mod(4.0 * math.pi * distance / lam + sigma * rng.standard_normal(distance.shape), 2.0 * math.pi)
-        return lam / (4.0 * math.pi) * phase, {"phase_rad": float(phase[0])}
+        sigma = self.spec.phase_sigma_rad / math.sqrt(max(amp, self.spec.min_amplitude))
+        phase = (4.0 * math.pi * distance / lam + sigma * rng.standard_normal()) % (2.0 * math.pi)
+        return lam / (4.0 * math.pi) * phase, {"phase_rad": phase}
 
     def variance(self, ranges):
         """Range variance at the weakest reflection factor (f = 0.2) square on: an upper bound."""
@@ -169,12 +171,12 @@ class IrTriangulation(_IrRanger):
         inside = (v >= self._branch_v[0]) & (v <= self._branch_v[-1])
         return np.where(inside, np.interp(v, self._branch_v, self._branch_d), np.nan)
 
-    def _reading(self, distance, amp, rng):
-        volts = self.table.apply(distance, 1.0 / self.spec.rate_hz, rng)
-        d = self.distance_of(volts)
-        inside = (distance <= self.table.x[-1]) & (d >= self.spec.min_range_m) & (d <= self.spec.max_range_m)
-        d = np.where(inside, d, np.nan)
-        return d, {"voltage_V": float(volts[0])}
+    def _reading(self, distance: float, amp: float, rng):
+        """(reading (NaN: none), extra) of a target at ``distance``."""
+        volts = float(self.table.apply(np.array([distance]), 1.0 / self.spec.rate_hz, rng)[0])
+        d = float(self.distance_of(volts))
+        inside = distance <= self.table.x[-1] and self.spec.min_range_m <= d <= self.spec.max_range_m
+        return d if inside else math.nan, {"voltage_V": volts}
 
     def variance(self, ranges):
         """(sigma_V / |dV/dD|)^2 from the table's noise fraction and slope at the range."""

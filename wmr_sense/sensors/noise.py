@@ -234,7 +234,7 @@ class ScaleFactor(NoisePiece):
 class Quantization(NoisePiece):
     def _apply(self, value, dt, rng):
         r = self.spec.resolution
-        return np.round(value / r) * r
+        return np.rint(value / r) * r          # np.round to 0 decimals, without its wrapper
 
     def variance(self):
         return self.spec.resolution ** 2 / 12.0

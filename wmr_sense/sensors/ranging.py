@@ -53,11 +53,13 @@ class RangeNoise:
         """(readings, valid): noise is drawn for every beam (valid or not) so the stream of
         random numbers does not depend on what the beams hit."""
         r = np.asarray(ranges, dtype=float)
-        prop = self.spec.sigma_fraction * rng.standard_normal(r.shape)
+        z = rng.standard_normal(r.shape)
         base = np.where(detected, r, self.spec.max_range_m)
-        noisy = np.asarray(self.chain.apply(base * (1.0 + prop), self.dt, rng), dtype=float).reshape(r.shape)
+        if self.spec.sigma_fraction:                   # base * (1 + 0 z) is base, bit for bit
+            base = base * (1.0 + self.spec.sigma_fraction * z)
+        noisy = np.asarray(self.chain.apply(base, self.dt, rng), dtype=float).reshape(r.shape)
         valid = detected & np.isfinite(noisy)
-        noisy = np.where(valid, np.clip(noisy, self.spec.min_range_m, self.spec.max_range_m), self.spec.max_range_m)
+        noisy = np.where(valid, noisy.clip(self.spec.min_range_m, self.spec.max_range_m), self.spec.max_range_m)
         return noisy, valid
 
     def variance(self, ranges) -> np.ndarray:
