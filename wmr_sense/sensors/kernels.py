@@ -38,12 +38,13 @@ def take_first(best_r, best_entity, best_kind, sonar, range_m, energy, entity, k
 
 
 @numba.njit(cache=True, error_model="numpy")
-def echo_phase(sonar, weight, ids, path, gain, d, dist, point, normal, material, entity,
+def echo_phase(sonar, weight, ids, path, gain, d, unit: bool, dist, point, normal, material, entity,
                specular, cos_crit, rho, max_path: float, offset: float,
                kind: int, threshold: float, lo: float, hi: float, best_r, best_entity, best_kind):
     """One leg of the echo trace: rays ``ids`` (index into the primary rays: ``sonar``, ``weight``)
-    that have come ``path`` with mirror gain ``gain`` along unit ``d`` and met ``dist`` (inf: no
-    hit; a hit past ``max_path`` in total counts as none).  Each hit's echo
+    that have come ``path`` with mirror gain ``gain`` along ``d`` (unit, or made unit here when
+    ``unit`` is False) and met ``dist`` (inf: no hit; a hit past ``max_path`` in total counts as
+    none).  Each hit's echo
     E = w^2 gain^2 g / path^2 is folded into the first echoes; the rays mirrored by a specular
     surface past its critical angle come back as the next leg: (ids, path, gain, direction,
     hit point, next origin, entity mirroring) of those rays."""
@@ -51,6 +52,7 @@ def echo_phase(sonar, weight, ids, path, gain, d, dist, point, normal, material,
     o_ids, o_ent = np.empty(m, np.int64), np.empty(m, np.int64)
     o_path, o_gain = np.empty(m), np.empty(m)
     o_d, o_p, o_o = np.empty((m, 3)), np.empty((m, 3)), np.empty((m, 3))
+    di = np.empty((1, 3))
     k = 0
     for i in range(m):
         t = dist[i]
@@ -60,7 +62,13 @@ def echo_phase(sonar, weight, ids, path, gain, d, dist, point, normal, material,
         if not p <= max_path:
             continue
         mat = material[i]
-        c = -_dot(d, i, normal, i)
+        if unit:
+            di[0, 0], di[0, 1], di[0, 2] = d[i, 0], d[i, 1], d[i, 2]
+        else:
+            x, y, z = d[i, 0], d[i, 1], d[i, 2]
+            ln = np.sqrt((x * x + y * y) + z * z)
+            di[0, 0], di[0, 1], di[0, 2] = x / ln, y / ln, z / ln
+        c = -_dot(di, 0, normal, i)
         if c < 0.0:
             c = 0.0
         elif c > 1.0:
@@ -82,7 +90,7 @@ def echo_phase(sonar, weight, ids, path, gain, d, dist, point, normal, material,
             c2 = 2.0 * c
             for a in range(3):
                 n = normal[i, a]
-                o_d[k, a] = d[i, a] + c2 * n
+                o_d[k, a] = di[0, a] + c2 * n
                 o_p[k, a] = point[i, a]
                 o_o[k, a] = point[i, a] + n * offset
             k += 1

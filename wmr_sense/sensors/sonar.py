@@ -197,12 +197,11 @@ def trace_echoes(world, beam: SonarBeam, sonar: np.ndarray, origin: np.ndarray, 
     specular, cos_crit, rho = sonar_surface_table(world)
     n = len(hits)
     ids, path, gain = np.arange(n), np.zeros(n), np.ones(n)
-    d = np.asarray(direction, dtype=float)
-    d = d / np.linalg.norm(d, axis=1, keepdims=True)
+    d = np.ascontiguousarray(direction, dtype=float)
     cos_back = math.cos(beam.spacing)
     for bounce in range(max_bounces + 1):
         ids, path, gain, d, p, ahead, ent = kernels.echo_phase(
-            sonar, weight, ids, path, gain, d, hits.distance, hits.point, hits.normal, hits.material_id,
+            sonar, weight, ids, path, gain, d, bounce > 0, hits.distance, hits.point, hits.normal, hits.material_id,
             hits.mesh_id, specular, cos_crit, rho, max_path_m if bounce else np.inf, SURFACE_OFFSET_M,
             KIND_DIRECT if bounce == 0 else KIND_MULTIPATH, first.threshold, first.lo_m, first.hi_m,
             first.range_m, first.entity, first.kind)
