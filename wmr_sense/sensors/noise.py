@@ -195,13 +195,16 @@ class GaussMarkov(NoisePiece):
 
     def reset(self, rng):
         self.value = self.spec.sigma * rng.standard_normal(self.shape)   # stationary start
+        self._step = (None, 0.0, 0.0)                                    # dt, phi, sigma sqrt(1 - phi^2)
         super().reset(rng)
 
     def _apply(self, value, dt, rng):
-        phi = np.exp(-dt / self.spec.tau_s)
-        # -expm1(-2dt/tau) = 1 - phi^2 without cancellation for small dt (as Gazebo)
-        self.value = phi * self.value + self.spec.sigma * np.sqrt(-np.expm1(-2.0 * dt / self.spec.tau_s)) \
-            * rng.standard_normal(self.shape)
+        if dt != self._step[0]:               # sensors step at a fixed rate: computed once per dt
+            # -expm1(-2dt/tau) = 1 - phi^2 without cancellation for small dt (as Gazebo)
+            self._step = (dt, np.exp(-dt / self.spec.tau_s),
+                          self.spec.sigma * np.sqrt(-np.expm1(-2.0 * dt / self.spec.tau_s)))
+        _, phi, drive = self._step
+        self.value = phi * self.value + drive * rng.standard_normal(self.shape)
         return value + self.value
 
     def variance(self):
@@ -242,7 +245,7 @@ class Quantization(NoisePiece):
 
 class Saturation(NoisePiece):
     def _apply(self, value, dt, rng):
-        return np.clip(value, self.spec.min, self.spec.max)
+        return value.clip(self.spec.min, self.spec.max)
 
 
 class Dropout(NoisePiece):
