@@ -5,13 +5,15 @@ same number of ticks), so the ratio shows what the rest of the loop costs.  The 
 every moment of the loop; the unaccounted share (wall time not charged to any stage) is
 printed.  Each figure is the median of ``--repeats`` runs, with the steal share and load.
 
-    .venv/bin/python benchmarks/loop.py [SCENARIO] [--duration S] [--repeats N]
+    .venv/bin/python benchmarks/loop.py [SCENARIO] [--duration S] [--repeats N] [--startup]
 """
 from __future__ import annotations
 
 import argparse
 import os
 import statistics
+import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -36,12 +38,37 @@ def bare_plant(sc, res) -> float:
     return time.perf_counter() - t0
 
 
+FIRST_TICK = """
+from wmr_sense.sim.loop import run_loop
+from wmr_sense.sim.scenario import load_scenario
+run_loop(load_scenario({scenario!r}, {{"duration_s": 0.01}}))
+"""
+
+
+def startup(scenario: str, repeats: int) -> None:
+    """Process start to the end of the first tick, from outside (fresh interpreters), against a
+    bare ``import numpy`` process in the same run; medians."""
+    def wall(code: str) -> float:
+        t0 = time.perf_counter()
+        subprocess.run([sys.executable, "-c", code], check=True)
+        return time.perf_counter() - t0
+
+    with Watch() as watch:
+        first = statistics.median(wall(FIRST_TICK.format(scenario=scenario)) for _ in range(repeats))
+        bare = statistics.median(wall("import numpy") for _ in range(repeats))
+    print(f"process start to first tick: {first:.2f} s (target <= 2 s quiet); a bare 'import numpy' "
+          f"process: {bare:.2f} s; ratio {first / bare:.1f}x; {watch}")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("scenario", nargs="?", default=str(ROOT / "scenarios/default.yaml"))
     ap.add_argument("--duration", type=float, default=60.0)
     ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--startup", action="store_true", help="also time process start to first tick")
     args = ap.parse_args()
+    if args.startup:
+        startup(args.scenario, args.repeats)
     run_loop(load_scenario(args.scenario, {"duration_s": 1.0}))     # warm caches (world, kernels)
     runs, bares = [], []
     with Watch() as watch:
