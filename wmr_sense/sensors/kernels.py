@@ -26,6 +26,25 @@ def _floor(x: float, lo: float) -> float:
     return lo if x <= lo else x
 
 
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def _unit_into(out, a, i) -> None:
+    """out[0] = row i of a over its norm."""
+    x, y, z = a[i, 0], a[i, 1], a[i, 2]
+    ln = np.sqrt((x * x + y * y) + z * z)
+    out[0, 0], out[0, 1], out[0, 2] = x / ln, y / ln, z / ln
+
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def _incidence(u, normal, i) -> float:
+    """clip(-u[0] . normal[i], 0, 1), as np.clip (NaN and -0 pass through)."""
+    c = -_dot(u, 0, normal, i)
+    if c < 0.0:
+        return 0.0
+    if c > 1.0:
+        return 1.0
+    return c
+
+
 @numba.njit(cache=True, error_model="numpy")
 def take_first(best_r, best_entity, best_kind, sonar, range_m, energy, entity, kind: int,
                threshold: float, lo: float, hi: float) -> None:
@@ -65,14 +84,8 @@ def echo_phase(sonar, weight, ids, path, gain, d, unit: bool, dist, point, norma
         if unit:
             di[0, 0], di[0, 1], di[0, 2] = d[i, 0], d[i, 1], d[i, 2]
         else:
-            x, y, z = d[i, 0], d[i, 1], d[i, 2]
-            ln = np.sqrt((x * x + y * y) + z * z)
-            di[0, 0], di[0, 1], di[0, 2] = x / ln, y / ln, z / ln
-        c = -_dot(di, 0, normal, i)
-        if c < 0.0:
-            c = 0.0
-        elif c > 1.0:
-            c = 1.0
+            _unit_into(di, d, i)
+        c = _incidence(di, normal, i)
         cc, r = cos_crit[mat], rho[mat]
         if specular[mat]:
             ret = (1.0 if c >= cc else 0.0) * r
@@ -191,14 +204,8 @@ def surface_returns(directions, distance, normal, material, table):
     cos_i, value, power = np.empty(n), np.empty(n), np.empty(n)
     unit = np.empty((1, 3))
     for i in range(n):
-        x, y, z = directions[i, 0], directions[i, 1], directions[i, 2]
-        ln = np.sqrt((x * x + y * y) + z * z)
-        unit[0, 0], unit[0, 1], unit[0, 2] = x / ln, y / ln, z / ln
-        c = -_dot(unit, 0, normal, i)
-        if c < 0.0:
-            c = 0.0
-        elif c > 1.0:
-            c = 1.0
+        _unit_into(unit, directions, i)
+        c = _incidence(unit, normal, i)
         cos_i[i] = c
         t = distance[i]
         if np.isfinite(t):
