@@ -301,3 +301,16 @@ def test_a_study_resumes_in_its_own_folder_and_refuses_a_run_output(tmp_path, ca
     assert main(["study", str(study), "--out", str(run_out), "--workers", "1", "--quiet"]) == 2
     assert "is a wmr-sense 'run' output, not a study folder" in capsys.readouterr().err
     assert main(["study-report", str(run_out)]) == 2
+
+
+@pytest.mark.parametrize("argv", [
+    ["render", OMNI, "--at", "14,3.75,0", "--out", "{bad}"],
+    ["gps-map", "campus", "--out", "{bad}"],
+    ["sense", BASE_SCENARIO, "--at", "14,3.75,0", "--plot", "{bad}"],
+])
+def test_a_file_under_an_impossible_parent_is_one_line(argv, tmp_path, capsys):
+    (tmp_path / "plain").write_text("x")
+    assert main([a.format(bad=tmp_path / "plain" / "a.png") for a in argv]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "cannot create" in err[0] and "is not a folder" in err[0], err
+    assert (tmp_path / "plain").read_text() == "x"
