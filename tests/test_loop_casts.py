@@ -115,3 +115,20 @@ def test_floor_ray_joins_the_ticks_one_cast(default_scenario_data, box_world, wr
     truth_x = np.interp([m.time_s for m in fan], res.log.signals()["time_s"], res.log.signals()["true_x"])
     np.testing.assert_allclose(x[0], 5.0 - truth_x, atol=1e-5)   # east wall's inner face at x = 5
     np.testing.assert_allclose(x[1], 5.0 + truth_x, atol=1e-5)   # west wall at x = -5
+
+
+def test_belief_is_asked_only_on_log_and_control_ticks(default_scenario_data, box_world, write_scenario,
+                                                         monkeypatch):
+    d = dict(default_scenario_data)
+    d.update(duration_s=1.0, world=str(box_world), start_pose=[0.0, -2.0, 0.0], sensors={},
+             estimator={"type": "truth"}, log_rate_hz=10, controller={"type": "lyapunov_tracking", "rate_hz": 20},
+             reference={"type": "line", "start": [0.0, -2.0], "heading_deg": 0.0, "speed_m_s": 0.3})
+    sc = load_scenario(write_scenario(d))
+    asked = []
+    belief = sc.estimator.belief
+    monkeypatch.setattr(sc.estimator, "belief", lambda t: asked.append(round(t, 6)) or belief(t))
+    res = run_loop(sc)
+    logged = [round(0.1 * i, 6) for i in range(11)]
+    commanded = [round(0.05 * i, 6) for i in range(20)]
+    assert sorted(asked) == sorted(logged + commanded)        # 100 ticks, 31 questions
+    assert len(res.log.rows) == 11

@@ -185,7 +185,8 @@ class Simulation:
                 self._sense(k)
                 lap("sensors")
                 self._deliver(t_ns)
-                belief = sc.estimator.belief(t)
+                logged = k % sc.log_ticks == 0
+                belief = sc.estimator.belief(t) if logged else None     # a query: only when logged
                 lap("estimator")
                 commanded = k % sc.controller_ticks == 0 and k < n
                 if commanded:
@@ -197,7 +198,7 @@ class Simulation:
                         break
                     self.u = np.asarray(robot.saturate(cmd, self.u, sc.controller_ticks * dt), dtype=float)
                 lap("controller")
-                if k % sc.log_ticks == 0:
+                if logged:
                     self.log.signal(t, self.state, belief.state, belief.cov, sc.reference.sample(t).pose, self.u)
                 lap("logging")
                 if k == n:
