@@ -1,4 +1,4 @@
-"""What every ray-cast range sensor shares: the range gate, range noise, rays in the world frame.
+"""What every ray-cast range sensor shares: the range gate, range noise, planar beam directions.
 
 A range sensor reports one range per beam.  A beam without a detectable return reads the
 maximum range with ``valid = false`` (REP-117 would say +inf; the book says "no obstacle is
@@ -15,7 +15,6 @@ import numpy as np
 from pydantic import model_validator
 
 from ..config import NonNegFloat, PositiveFloat
-from ..geometry import transform_dirs
 from .base import SensorSpec
 from .noise import NoiseChain, NoiseList, make_noise
 
@@ -87,14 +86,6 @@ def axis_reading_point(sensor, measurement, truth) -> np.ndarray:
     return (tf[:3, 3] + tf[:3, 0] * float(measurement.value))[None, :]
 
 
-def rays_in_world(sensor_tf: np.ndarray, directions_s: np.ndarray):
-    """Origins (N, 3) and directions (N, 3) in the world of rays leaving the sensor frame's
-    origin along ``directions_s`` (sensor frame)."""
-    d = transform_dirs(sensor_tf, directions_s)
-    o = np.broadcast_to(sensor_tf[:3, 3], d.shape).copy()
-    return o, d
-
-
 def planar_directions(angles: np.ndarray) -> np.ndarray:
     """Unit vectors in the sensor's x-y plane at the given angles (rad, CCW from x)."""
     a = np.asarray(angles, dtype=float)
@@ -111,5 +102,5 @@ def visible(world, frm: np.ndarray, to: np.ndarray, tol_m: float = 1e-3) -> np.n
     return hits.distance >= length - tol_m
 
 
-__all__ = ["RangeSpec", "RangeNoise", "rays_in_world", "planar_directions", "visible",
+__all__ = ["RangeSpec", "RangeNoise", "planar_directions", "visible",
            "SURFACE_OFFSET_M", "material_table"]

@@ -34,7 +34,7 @@ from ..config import PositiveFloat, deg
 from . import kernels
 from .base import MeasurementModel, RayRequest, RaySensor, register_sensor
 from .range_model import BeamRangeModel, ExpectedRange
-from .ranging import (SURFACE_OFFSET_M, RangeNoise, RangeSpec, axis_reading_point, material_table, planar_directions, rays_in_world,
+from .ranging import (SURFACE_OFFSET_M, RangeNoise, RangeSpec, axis_reading_point, material_table, planar_directions,
                       visible)
 
 GAMMA_AIR = 1.4            # ratio of specific heats of dry air
@@ -232,11 +232,14 @@ class SonarCore:
     def rays(self, sensor_tfs: list[np.ndarray]):
         """Primary rays of the transducers whose frames are ``sensor_tfs``: origins, directions,
         transducer index, axis and weight per ray."""
-        o, d = zip(*(rays_in_world(tf, self.beam.directions) for tf in sensor_tfs))
-        k = len(self.beam.weight)
-        idx = np.repeat(np.arange(len(sensor_tfs)), k)
-        axis = np.repeat(np.array([tf[:3, 0] for tf in sensor_tfs]), k, axis=0)
-        return np.concatenate(o), np.concatenate(d), idx, axis, np.tile(self.beam.weight, len(sensor_tfs))
+        dirs, k, n = self.beam.directions, len(self.beam.weight), len(sensor_tfs)
+        d = np.empty((n * k, 3))
+        for i, tf in enumerate(sensor_tfs):            # each transducer's cone rotated into the world
+            np.matmul(dirs, tf[:3, :3].T, out=d[i * k:(i + 1) * k])
+        origins = np.array([tf[:3, 3] for tf in sensor_tfs])
+        axes = np.array([tf[:3, 0] for tf in sensor_tfs])
+        return (np.repeat(origins, k, axis=0), d, np.repeat(np.arange(n), k), np.repeat(axes, k, axis=0),
+                np.tile(self.beam.weight, n))
 
     def speed_ratio(self, world) -> float:
         """v_assumed / v_true: the factor from true range to reading."""
