@@ -1,4 +1,4 @@
-"""What every ray-cast range sensor shares: the range gate, range noise, planar beam directions.
+"""What every ray-cast range sensor shares: the range gate, range noise, beams, lines of sight.
 
 A range sensor reports one range per beam.  A beam without a detectable return reads the
 maximum range with ``valid = false`` (REP-117 would say +inf; the book says "no obstacle is
