@@ -130,6 +130,7 @@ class PoseFilter(Estimator):
         self._gyro_var = 0.0
         self._gyro_t: Optional[float] = None
         self._gyro_used = False
+        self._gyro_rate_var_value: Optional[float] = None
         self._ticks = TickOdometry()
         self._map_models: dict = {}
         self._is_landmark: dict[str, bool] = {}
@@ -201,14 +202,19 @@ class PoseFilter(Estimator):
         self._gyro_t = t
 
     def _gyro_rate_var(self) -> float:
-        p = self.spec.prediction
-        if p.gyro_sigma_rad_s is not None:
-            return p.gyro_sigma_rad_s ** 2
-        model = self.sensors[p.gyro].measurement_model()
-        if model is None:
-            raise ConfigError(self.file, self.where("prediction.gyro_sigma_rad_s"),
-                              f"gyro {p.gyro!r} has no measurement model: give gyro_sigma_rad_s")
-        return float(np.atleast_2d(model.R())[0, 0])
+        """The gyro's rate variance: from the spec, else its model's R (a sensor's model depends on
+        its spec alone, so it is read once per filter)."""
+        if self._gyro_rate_var_value is None:
+            p = self.spec.prediction
+            if p.gyro_sigma_rad_s is not None:
+                self._gyro_rate_var_value = p.gyro_sigma_rad_s ** 2
+            else:
+                model = self.sensors[p.gyro].measurement_model()
+                if model is None:
+                    raise ConfigError(self.file, self.where("prediction.gyro_sigma_rad_s"),
+                                      f"gyro {p.gyro!r} has no measurement model: give gyro_sigma_rad_s")
+                self._gyro_rate_var_value = float(np.atleast_2d(model.R())[0, 0])
+        return self._gyro_rate_var_value
 
     # ---------------------------------------------------------------- updates
     def update(self, m) -> Optional[UpdateReport]:
