@@ -314,3 +314,22 @@ def test_a_file_under_an_impossible_parent_is_one_line(argv, tmp_path, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "cannot create" in err[0] and "is not a folder" in err[0], err
     assert (tmp_path / "plain").read_text() == "x"
+
+
+def test_a_too_long_output_name_is_one_line_and_creates_nothing(tmp_path, capsys):
+    name = "a" * 300
+    for argv in (["run", BASE_SCENARIO, "--out", str(tmp_path / name), "--duration", "0.5"],
+                 ["run", BASE_SCENARIO, "--out", str(tmp_path / "c" / name / "x"), "--duration", "0.5"],
+                 ["sense", BASE_SCENARIO, "--at", "14,3.75,0", "--plot", str(tmp_path / name / "a.png")]):
+        assert main(argv) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and "is too long" in err, err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_refused_name_with_a_newline_stays_one_line(tmp_path, capsys):
+    users = tmp_path / "new\nline"
+    users.mkdir()
+    assert main(["run", BASE_SCENARIO, "--out", str(users), "--duration", "0.5"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "new\\nline exists and is not a wmr-sense output folder" in err, err

@@ -41,7 +41,8 @@ class OutputError(WmrSenseError):
     """An output path the command may not write (``OPTION: what is wrong``)."""
 
     def __init__(self, option: str, message: str):
-        super().__init__(f"{option}: {message}")
+        line = f"{option}: {message}"
+        super().__init__("".join(c if c.isprintable() else repr(c)[1:-1] for c in line))    # one line
 
 
 # ---------------------------------------------------------------------------- what is ours
@@ -82,11 +83,24 @@ def safe_name(name: str, file: str, field: str) -> str:
     return name
 
 
+#: Longest name (bytes) of an output: room is left for its temporary's prefix and suffix.
+NAME_MAX = 255 - 32
+PATH_MAX = 4000
+
+
+def _short(path) -> str:
+    text = str(path)
+    return text if len(text) <= 120 else f"{text[:60]}...{text[-40:]}"
+
+
 def _resolve(path, option: str) -> Path:
     try:
-        return Path(os.path.expanduser(str(path))).resolve()
+        p = Path(os.path.expanduser(str(path))).resolve()
     except (OSError, ValueError, RuntimeError) as exc:
-        raise OutputError(option, f"cannot use {str(path)!r} as a path ({exc})") from None
+        raise OutputError(option, f"cannot use {_short(path)!r} as a path ({exc})") from None
+    if len(os.fsencode(str(p))) > PATH_MAX or any(len(os.fsencode(part)) > NAME_MAX for part in p.parts):
+        raise OutputError(option, f"{_short(p)} is too long (at most {NAME_MAX} bytes a name, {PATH_MAX} in all)")
+    return p
 
 
 def _check_parent(path: Path, option: str) -> None:
