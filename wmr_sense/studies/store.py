@@ -3,7 +3,8 @@
 A trial is stored the moment it finishes, so a killed study loses at most the trials that were
 running.  One writer at a time (an exclusive lock file next to the store); readers (reports)
 may read while a study runs.  The study hash is kept so a changed study is not mixed with the
-results of the old one.
+results of the old one.  A new store appears whole (schema and meta) in one rename; an existing
+file that is not a wmr-sense store - an empty one included - is refused, never taken for new.
 """
 from __future__ import annotations
 
