@@ -11,6 +11,7 @@ same rays, median over many calls, and the steal share during the run.
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 import time
 
@@ -19,6 +20,7 @@ import open3d as o3d
 
 from machine import Watch
 from wmr_sense.world import World
+from wmr_sense.world.world import cast_threads
 
 
 def best_of(fn, repeats: int) -> float:
@@ -30,34 +32,40 @@ def best_of(fn, repeats: int) -> float:
     return best
 
 
-def per_call(fn, calls: int = 2000, rounds: int = 7) -> float:
-    """Median over ``rounds`` of the mean seconds per call of ``fn`` over ``calls`` calls."""
-    for _ in range(100):
-        fn()
-    times = []
-    for _ in range(rounds):
-        t0 = time.perf_counter()
-        for _ in range(calls):
+def per_call(fns, calls: int = 2000, rounds: int = 9) -> list[float]:
+    """CPU seconds per call of each of ``fns`` (process time: on a shared host the wall clock
+    also counts the time the process waits for a core): rounds of ``calls`` calls, the functions
+    taking turns in every round; the median round of each."""
+    for fn in fns:
+        for _ in range(100):
             fn()
-        times.append((time.perf_counter() - t0) / calls)
-    return statistics.median(times)
+    times = [[] for _ in fns]
+    for _ in range(rounds):
+        for fn, ts in zip(fns, times):
+            t0 = time.process_time()
+            for _ in range(calls):
+                fn()
+            ts.append((time.process_time() - t0) / calls)
+    return [statistics.median(ts) for ts in times]
 
 
 def fixed_cost(world: World, rng) -> None:
-    """World.cast against cast_rays of the same (already packed) rays, for 1 and 700 rays."""
-    print("fixed cost per call (median of 7 rounds x 2000 calls):")
+    """World.cast against cast_rays of the same (already packed) rays, for 1 and 700 rays, on one
+    thread (as in a study worker: CPU time then measures the work, not other threads' waiting)."""
+    print("fixed cost per call, one cast thread, CPU time (median of 9 interleaved rounds x 2000 calls):")
     for n in (1, 700):
         o = np.array([14.0, 3.75, 0.5])
         d = rng.normal(size=(n, 3))
         d /= np.linalg.norm(d, axis=1, keepdims=True)
         rays = o3d.core.Tensor(np.hstack([np.broadcast_to(o, d.shape), d]).astype(np.float32))
-        raw = per_call(lambda: world.scene.cast_rays(rays)["t_hit"].numpy())
-        wrapped = per_call(lambda: world.cast(o, d))
+        raw, wrapped = per_call([lambda: world.scene.cast_rays(rays, nthreads=1)["t_hit"].numpy(),
+                                 lambda: world.cast(o, d)])
         print(f"  {n:4d} rays: cast_rays {raw * 1e6:7.1f} us, World.cast {wrapped * 1e6:7.1f} us, "
               f"wrapper {1e6 * (wrapped - raw):6.1f} us (target < 20 us)")
 
 
 def main() -> None:
+    os.environ.setdefault("WMR_SENSE_CAST_THREADS", "1")   # read at the first cast: the fixed-cost part
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--rays", type=int, default=1_000_000)
     ap.add_argument("--repeats", type=int, default=5)
@@ -80,14 +88,14 @@ def main() -> None:
     scene = world.scene
 
     def raw():
-        ans = scene.cast_rays(rays)
+        ans = scene.cast_rays(rays, nthreads=cast_threads())
         ans["t_hit"].numpy()
 
     def raw_with_packing():   # what a caller holding float64 (N, 3) arrays must do for a raw cast
         r = np.empty((n, 6), dtype=np.float32)
         r[:, :3] = origins
         r[:, 3:] = directions
-        ans = scene.cast_rays(o3d.core.Tensor.from_numpy(r))
+        ans = scene.cast_rays(o3d.core.Tensor.from_numpy(r), nthreads=cast_threads())
         ans["t_hit"].numpy()
 
     def wrapped():
@@ -103,7 +111,8 @@ def main() -> None:
         t_pack = min(t_pack, best_of(raw_with_packing, 1))
     h = world.cast(origins, directions)
     print(f"world: {args.world}  rays: {n:,}  hit fraction: {h.hit.mean():.3f}  "
-          f"triangles: {sum(len(e.mesh.faces) for e in world.entities):,}  repeats: {args.repeats}")
+          f"triangles: {sum(len(e.mesh.faces) for e in world.entities):,}  repeats: {args.repeats}  "
+          f"cast threads: {cast_threads() or 'all'} (WMR_SENSE_CAST_THREADS, default here 1)")
     print(f"RaycastingScene.cast_rays : {n / t_raw / 1e6:8.2f} Mrays/s  ({t_raw * 1e3:7.1f} ms)")
     print(f"cast_rays + float32 pack  : {n / t_pack / 1e6:8.2f} Mrays/s  ({t_pack * 1e3:7.1f} ms)  "
           f"(raw fed from the same float64 arrays)")
