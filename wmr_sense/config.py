@@ -20,20 +20,25 @@ from .errors import ConfigError
 
 PROJECT_ROOT = Path(__file__).resolve().parent.parent
 
-MAX_MAGNITUDE = 1.0e12     # config numbers beyond this (or non-zero below 1/this) are typos
-MIN_MAGNITUDE = 1.0e-12    # and overflow squares, inverses and products in the models
+MAX_MAGNITUDE = 1.0e12     # config numbers beyond this are typos (and overflow squares and products)
+MIN_MAGNITUDE = 1.0e-12    # a size, sigma, rate or time constant below this (but not 0) overflows its inverse
 
 
-def _sane_magnitude(x: float) -> float:
-    if x != 0.0 and not MIN_MAGNITUDE <= abs(x) <= MAX_MAGNITUDE:
-        raise ValueError(f"magnitude must lie between {MIN_MAGNITUDE:g} and {MAX_MAGNITUDE:g} (or be 0)")
+def _not_huge(x: float) -> float:
+    if abs(x) > MAX_MAGNITUDE:
+        raise ValueError(f"magnitude must be at most {MAX_MAGNITUDE:g}")
     return x
 
 
-_Sane = AfterValidator(_sane_magnitude)
-PositiveFloat = Annotated[float, Field(gt=0.0, allow_inf_nan=False), _Sane]
-NonNegFloat = Annotated[float, Field(ge=0.0, allow_inf_nan=False), _Sane]
-Finite = Annotated[float, Field(allow_inf_nan=False), _Sane]
+def _sane_size(x: float) -> float:
+    if x != 0.0 and not MIN_MAGNITUDE <= x <= MAX_MAGNITUDE:
+        raise ValueError(f"must lie between {MIN_MAGNITUDE:g} and {MAX_MAGNITUDE:g} (or be 0)")
+    return x
+
+
+PositiveFloat = Annotated[float, Field(gt=0.0, allow_inf_nan=False), AfterValidator(_sane_size)]
+NonNegFloat = Annotated[float, Field(ge=0.0, allow_inf_nan=False), AfterValidator(_sane_size)]
+Finite = Annotated[float, Field(allow_inf_nan=False), AfterValidator(_not_huge)]
 Probability = Annotated[float, Field(ge=0.0, le=1.0, allow_inf_nan=False)]
 Vec2 = tuple[Finite, Finite]
 Vec3 = tuple[Finite, Finite, Finite]
