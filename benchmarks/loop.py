@@ -70,11 +70,13 @@ def main() -> None:
     if args.startup:
         startup(args.scenario, args.repeats)
     run_loop(load_scenario(args.scenario, {"duration_s": 1.0}))     # warm caches (world, kernels)
-    runs, bares = [], []
+    runs, bares, cpus = [], [], []
     with Watch() as watch:
         for _ in range(args.repeats):
             sc = load_scenario(args.scenario, {"duration_s": args.duration})
+            cpu0 = time.process_time()
             res = run_loop(sc)
+            cpus.append(time.process_time() - cpu0)
             runs.append(res)
             bares.append(bare_plant(sc, res))
     ticks = max(1, round(res.sim_time_s * 1e9 / sc.base_ns))
@@ -83,7 +85,9 @@ def main() -> None:
     print(f"scenario {sc.spec.name}: {res.sim_time_s:.0f} s simulated, {ticks} ticks, "
           f"{len(sc.sensors)} sensors, estimator {sc.estimator.type_name}; median of {args.repeats} runs, "
           f"{watch}; cast threads {os.environ.get('WMR_SENSE_CAST_THREADS', '0 (all cores)')}")
-    print(f"wall time {wall:.2f} s -> real-time factor {res.sim_time_s / wall:.1f}")
+    cpu = statistics.median(cpus)
+    print(f"wall time {wall:.2f} s -> real-time factor {res.sim_time_s / wall:.1f}; CPU time {cpu:.2f} s -> "
+          f"{res.sim_time_s / cpu:.1f} per busy core (the wall clock also counts waiting for a core)")
     print("time per tick by stage (us, share of the loop):")
     for stage in STAGES:
         secs = statistics.median(r.stage_time_s[stage] for r in runs)
