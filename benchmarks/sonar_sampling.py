@@ -30,7 +30,8 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-os.environ.setdefault("WMR_SENSE_CAST_THREADS", "1")   # one core: the machine is shared, timings steadier
+if __name__ == "__main__":   # one core: the machine is shared and timings are steadier (not when imported by tests)
+    os.environ.setdefault("WMR_SENSE_CAST_THREADS", "1")
 
 import numpy as np
 import open3d as o3d
