@@ -37,19 +37,12 @@ class BlindSpec(SensorSpec):
 
 
 @register_sensor
-class Blind(Sensor):
+class Blind(FloorTap):
     """Reads neither rays nor the floor, and records what the truth says of the floor."""
 
     type_name = "test_blind"
     spec_model = BlindSpec
-    unit = "1"
-
-    def reset(self, rng):
-        self.taps = []
-
-    def _measure(self, truth, world, rng):
-        self.taps.append(truth.floor_material)
-        return 0.0, True, {}
+    reads_floor = False
 
 
 class FanSpec(SensorSpec):
