@@ -11,7 +11,7 @@ percentile, and that percentile in units of the sensor's own range noise sigma(r
 dropout agreement (share of readings where both or neither hear an echo), and the time per firing
 slot through the sensor and of the raw ``cast_rays`` of its primary rays, with ratios to the
 shipped spacing measured in the same run (median of ``--repeats`` round-robin repeats) and the
-hypervisor's steal share during the timing.
+hypervisor's steal share and the load during the timing.
 
 Criterion (``meets``): p95 of |r - r_ref| / sigma(r_ref) <= 1, sigma(r) = sqrt((sigma_fraction
 r)^2 + noise-chain variance) of the shipped file, and dropout agreement >= 99 %.  Recommended:
@@ -42,6 +42,8 @@ from wmr_sense.sensors.loader import MountEntry, mounted_sensor
 from wmr_sense.sensors.sonar_array import SonarArray
 from wmr_sense.world import World
 from wmr_sense.world.world import cast_threads
+
+from machine import Watch
 
 P95_SIGMA_MAX = 1.0        # p95 of |r - r_ref| / sigma(r_ref)
 AGREEMENT_MIN = 0.99       # share of readings where both or neither hear an echo
@@ -181,22 +183,6 @@ def time_sampling(sensor, world: World, poses) -> tuple[float, float, int]:
     return t_sensor / len(truths), t_raw / len(truths), int(np.mean([t.shape[0] for t in tensors]))
 
 
-def cpu_ticks() -> list[int]:
-    """The machine's CPU time counters from /proc/stat (user ... steal), or [] elsewhere."""
-    try:
-        with open("/proc/stat") as f:
-            return [int(x) for x in f.readline().split()[1:9]]
-    except OSError:
-        return []
-
-
-def steal_share(before: list[int], after: list[int]) -> float:
-    if not before or not after:
-        return float("nan")
-    d = [a - b for a, b in zip(after, before)]
-    return d[7] / max(1, sum(d))
-
-
 def study(mounted: Mounted, world: World, poses, reference: float, candidates: list[float]) -> dict[float, dict]:
     """Statistics of each candidate spacing against the reference at ``poses`` (noise-free)."""
     sigma = sigma_of(mounted)
@@ -209,20 +195,21 @@ def study(mounted: Mounted, world: World, poses, reference: float, candidates: l
     return out
 
 
-def timings(mounted: Mounted, world: World, poses, spacings: list[float], repeats: int) -> dict:
-    """Median time per slot (sensor, raw cast) of each spacing over round-robin repeats, and the steal share."""
+def timings(mounted: Mounted, world: World, poses, spacings: list[float], repeats: int) -> tuple[dict, Watch]:
+    """Median time per slot (sensor, raw cast, rays) of each spacing over round-robin repeats, and
+    what the machine was doing meanwhile (steal share, load)."""
     sensors = {s: mounted.sensor(s) for s in spacings}
     runs = {s: [] for s in spacings}
-    ticks0 = cpu_ticks()
-    for _ in range(repeats):
-        for s, sensor in sensors.items():
-            runs[s].append(time_sampling(sensor, world, poses))
-    steal = steal_share(ticks0, cpu_ticks())
+    with Watch() as watch:
+        for _ in range(repeats):
+            for s, sensor in sensors.items():
+                runs[s].append(time_sampling(sensor, world, poses))
     return {s: (statistics.median(r[0] for r in rs), statistics.median(r[1] for r in rs), rs[0][2])
-            for s, rs in runs.items()} | {"steal": steal}
+            for s, rs in runs.items()}, watch
 
 
-def report(mounted: Mounted, stats: dict[float, dict], times: dict, default: float, reference: float) -> float | None:
+def report(mounted: Mounted, stats: dict[float, dict], times: dict, watch: Watch, default: float,
+           reference: float) -> float | None:
     """Print one sensor's table and its recommended spacing."""
     t_def, raw_def, _ = times[default]
     head = stats[default]
@@ -240,8 +227,7 @@ def report(mounted: Mounted, stats: dict[float, dict], times: dict, default: flo
               f"{t_raw / raw_def:6.2f}  {'yes' if meets(st) else 'no'}")
     best = recommend(stats)
     print(f"  time per firing slot through the sensor (ms/slot) and of the raw cast_rays of its primary rays "
-          f"(raw ms), x def = ratio to the shipped {default:g} deg: median of repeats, steal share "
-          f"{100 * times['steal']:.1f} %")
+          f"(raw ms), x def = ratio to the shipped {default:g} deg: median of repeats; {watch}")
     if best is None:
         print("  recommended: none of the candidates meets the criterion")
     else:
@@ -273,8 +259,8 @@ def main() -> None:
         default = mounted.sensor(quiet=False).spec.ray_spacing_deg
         spacings = sorted(set(candidates) | {default})
         stats = study(mounted, world, poses, args.reference, spacings)
-        times = timings(mounted, world, poses[:args.timing_poses], spacings, args.repeats)
-        report(mounted, stats, times, default, args.reference)
+        times, watch = timings(mounted, world, poses[:args.timing_poses], spacings, args.repeats)
+        report(mounted, stats, times, watch, default, args.reference)
 
 
 if __name__ == "__main__":

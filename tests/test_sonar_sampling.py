@@ -14,6 +14,7 @@ from wmr_sense.world import World
 
 from conftest import ROOT
 
+sys.path.insert(0, str(ROOT / "benchmarks"))     # the study and its sibling ``machine``
 _spec = importlib.util.spec_from_file_location("sonar_sampling", ROOT / "benchmarks" / "sonar_sampling.py")
 study = sys.modules.setdefault("sonar_sampling", importlib.util.module_from_spec(_spec))
 _spec.loader.exec_module(study)
