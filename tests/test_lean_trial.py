@@ -22,8 +22,14 @@ def test_chi2_quantile_is_scipy_stats_bit_for_bit(dof):
     assert (lo, hi) == (float(chi2.ppf(0.025, 15) / 5), float(chi2.ppf(0.975, 15) / 5))
 
 
-def test_trial_imports_leave_out_plots_and_recordings():
+def test_trial_imports_leave_out_plots_and_recordings_and_load_the_cast_loops():
+    """What a study worker forks with: no plotting or recording libraries, and World.cast's
+    compiled loops already loaded (a worker's first tick does not pay Numba's start-up)."""
     code = ("import sys, wmr_sense.studies.warm, wmr_sense.studies.trial\n"
+            "from wmr_sense.world import kernels\n"
+            "print(len(kernels.pack_rays.signatures), len(kernels.unpack_hits.signatures))\n"
             "print(' '.join(m for m in ('matplotlib', 'rerun') if m in sys.modules))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
-    assert out.split() == []
+    lines = out.splitlines()
+    assert lines[0].split() == ["1", "1"]
+    assert lines[1:] == [] or lines[1].split() == []

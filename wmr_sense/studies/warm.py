@@ -1,13 +1,22 @@
 """Importing this module loads the whole simulator (world, every sensor, estimator and
-controller module).  The local pool's fork server preloads it, so workers fork with it already
-imported; Dask workers preload it (``LocalCluster(preload=...)`` here, ``dask worker --preload
-wmr_sense.studies.warm`` on a cluster).  Imports dominate a worker's first trial (seconds)."""
+controller module) and the ray cast's compiled loops.  The local pool's fork server preloads it,
+so workers fork with it already imported; Dask workers preload it (``LocalCluster(preload=...)``
+here, ``dask worker --preload wmr_sense.studies.warm`` on a cluster).  Imports dominate a
+worker's first trial (seconds); Numba's first dispatch in a process (its compiler context and
+the cached code, ~0.5-1 s) is paid here too, once, instead of in every worker's first tick."""
+import numpy as np
+
 from ..control.base import _import_controller_modules
 from ..estimators.base import _import_estimator_modules
 from ..sensors.loader import _import_sensor_modules
 from ..sim import run, scenario  # noqa: F401
-from ..world import world  # noqa: F401
+from ..world import kernels
 
 _import_sensor_modules()
 _import_estimator_modules()
 _import_controller_modules()
+# one ray through each of World.cast's loops, with the array types a cast hands them
+kernels.pack_rays(np.empty((1, 6), dtype=np.float32), np.zeros((1, 3)), np.array([[0.0, 0.0, -1.0]]), 0, 1)
+kernels.unpack_hits(np.ones(1, dtype=np.float32), np.zeros(1, dtype=np.int32), np.inf,
+                    np.array([0, -1], dtype=np.int32), np.empty(1), np.empty(1, dtype=np.bool_),
+                    np.empty(1, dtype=np.int32))
