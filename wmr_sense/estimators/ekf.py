@@ -1,15 +1,17 @@
-"""Extended Kalman filter (book Sec 12.8.2, Example 12.5) on filterpy, and the EKF localizer.
+"""Extended Kalman filter (book Sec 12.8.2, Example 12.5) and the EKF localizer.
 
 Prediction (12.34a)/(12.39): ``x = f(x, u)``, ``P = F P F^T + G Q_u G^T + Q_x``; update through a
-sensor's :class:`~wmr_sense.sensors.base.MeasurementModel` with its angle-aware residual,
-filterpy's Joseph-form covariance ``(I-KH) P (I-KH)^T + K R K^T`` and a symmetrized result.
+sensor's :class:`~wmr_sense.sensors.base.MeasurementModel` with its angle-aware residual, the
+gain ``K = P H^T S^-1`` and the Joseph-form covariance ``(I-KH) P (I-KH)^T + K R K^T``,
+symmetrized.  The update does filterpy's ``ExtendedKalmanFilter.update`` operations in its order
+(the same bits) without the filter object and its bookkeeping copies.
 """
 from __future__ import annotations
 
 from typing import Literal
 
 import numpy as np
-from filterpy.kalman import ExtendedKalmanFilter
+from scipy import linalg
 
 from ..geometry import wrap_angle
 from .base import register_estimator
@@ -22,43 +24,39 @@ class EKFCore:
 
     def __init__(self, x, P, angular):
         self.angular = np.asarray(angular, dtype=bool)
-        self.kf = ExtendedKalmanFilter(dim_x=len(self.angular), dim_z=1)
-        self.kf.x = np.asarray(x, dtype=float).copy()
-        self.kf.P = symmetrize(np.asarray(P, dtype=float))
-
-    @property
-    def x(self) -> np.ndarray:
-        return self.kf.x
-
-    @property
-    def P(self) -> np.ndarray:
-        return self.kf.P
+        self._I = np.eye(self.angular.size)
+        self.set(x, symmetrize(np.asarray(P, dtype=float)))
 
     def set(self, x, P) -> None:
-        self.kf.x = np.asarray(x, dtype=float).copy()
-        self.kf.P = np.asarray(P, dtype=float).copy()
+        self.x = np.asarray(x, dtype=float).copy()
+        self.P = np.asarray(P, dtype=float).copy()
+        if self._I.shape[0] != self.x.size:       # a SLAM state grows with its landmarks
+            self._I = np.eye(self.x.size)
 
     def _wrap(self, x: np.ndarray) -> np.ndarray:
         return np.where(self.angular, wrap_angle(x), x)
 
     def predict(self, motion, u, Q_u, Q_x) -> None:
-        F, G = motion.jacobians(self.kf.x, u)
-        self.kf.x = self._wrap(np.asarray(motion.f(self.kf.x, u), dtype=float))
-        self.kf.P = symmetrize(F @ self.kf.P @ F.T + G @ Q_u @ G.T + Q_x)
+        F, G = motion.jacobians(self.x, u)
+        self.x = self._wrap(np.asarray(motion.f(self.x, u), dtype=float))
+        self.P = symmetrize(F @ self.P @ F.T + G @ Q_u @ G.T + Q_x)
 
     def innovation(self, z, model) -> Innovation:
-        zhat = np.atleast_1d(model.h(self.kf.x))
-        H = np.atleast_2d(model.H(self.kf.x))
+        zhat = np.atleast_1d(model.h(self.x))
+        H = np.atleast_2d(model.H(self.x))
         R = np.atleast_2d(model.R())
         nu = np.atleast_1d(model.residual(z, zhat))
-        return Innovation(nu, symmetrize(H @ self.kf.P @ H.T + R), (zhat, H, R))
+        return Innovation(nu, symmetrize(H @ self.P @ H.T + R), (zhat, H, R))
 
     def correct(self, z, model, inn: Innovation) -> None:
         zhat, H, R = inn.context
-        self.kf.update(np.atleast_1d(np.asarray(z, dtype=float)), lambda _x: H, lambda _x: zhat, R=R,
-                       residual=model.residual)
-        self.kf.x = self._wrap(self.kf.x)
-        self.kf.P = symmetrize(self.kf.P)
+        PHT = np.dot(self.P, H.T)
+        K = PHT.dot(linalg.inv(np.dot(H, PHT) + R))
+        x = self.x + np.dot(K, model.residual(np.atleast_1d(np.asarray(z, dtype=float)), zhat))
+        I_KH = self._I - np.dot(K, H)
+        P = np.dot(I_KH, self.P).dot(I_KH.T) + np.dot(K, R).dot(K.T)
+        self.x = self._wrap(x)
+        self.P = symmetrize(P)
 
 
 class EKFSpec(PoseFilterSpec):

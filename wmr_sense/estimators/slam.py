@@ -131,7 +131,7 @@ class SLAMCore(EKFCore):
     """EKF on the augmented state; only the robot block moves (12.36-12.39)."""
 
     def predict(self, motion, u, Q_u, Q_x) -> None:
-        x, P = self.kf.x, self.kf.P
+        x, P = self.x, self.P
         F, G = motion.jacobians(x[:3], u)
         x = x.copy()
         x[:3] = motion.f(x[:3], u)
@@ -140,12 +140,12 @@ class SLAMCore(EKFCore):
         P[:3, :3] = F @ P[:3, :3] @ F.T + G @ Q_u @ G.T + Q_x
         P[:3, 3:] = F @ P[:3, 3:]
         P[3:, :3] = P[:3, 3:].T
-        self.kf.x, self.kf.P = x, symmetrize(P)
+        self.x, self.P = x, symmetrize(P)
 
     def augment(self, lm, Gx, Gz, R) -> int:
         """Append a landmark initialized from one observation; returns its state index."""
-        n = self.kf.x.size
-        P = self.kf.P
+        n = self.x.size
+        P = self.P
         Pfx = Gx @ P[:3, :]                                            # cross terms with everything
         Pff = Gx @ P[:3, :3] @ Gx.T + Gz @ R @ Gz.T
         big = np.zeros((n + 2, n + 2))
@@ -153,16 +153,9 @@ class SLAMCore(EKFCore):
         big[n:, :n] = Pfx
         big[:n, n:] = Pfx.T
         big[n:, n:] = Pff
-        self.kf = _resized(self.kf, np.concatenate([self.kf.x, lm]), symmetrize(big))
+        self.set(np.concatenate([self.x, lm]), symmetrize(big))
         self.angular = np.concatenate([self.angular, [False, False]])
         return n
-
-
-def _resized(kf, x, P):
-    from filterpy.kalman import ExtendedKalmanFilter
-    new = ExtendedKalmanFilter(dim_x=x.size, dim_z=1)
-    new.x, new.P = x, P
-    return new
 
 
 class LandmarkModel(MeasurementModel):

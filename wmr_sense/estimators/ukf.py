@@ -1,5 +1,8 @@
 """Unscented Kalman filter localizer on filterpy (scaled sigma points of van der Merwe).
 
+filterpy's Kalman package imports scipy.stats (seconds per process), so it is imported when a
+UKF is built, not with this module (which every scenario load imports through the registry).
+
 Angle-aware throughout: ``residual_x``/``residual_z`` wrap the angular components and
 ``x_mean_fn``/``z_mean_fn`` average them on the circle.  The process noise of the odometry
 increment enters as ``G Q_u G^T`` (G at the mean) plus the time floor.  Each update draws fresh
@@ -10,7 +13,6 @@ from __future__ import annotations
 from typing import Literal
 
 import numpy as np
-from filterpy.kalman import MerweScaledSigmaPoints, UnscentedKalmanFilter, unscented_transform
 from pydantic import Field
 
 from ..geometry import wrap_angle
@@ -46,6 +48,8 @@ class UKFCore:
     """UKF arithmetic with the same interface as :class:`~wmr_sense.estimators.ekf.EKFCore`."""
 
     def __init__(self, x, P, angular, alpha: float = 1.0, beta: float = 2.0, kappa: float = 0.0):
+        from filterpy.kalman import MerweScaledSigmaPoints, UnscentedKalmanFilter
+
         self.angular = np.asarray(angular, dtype=bool)
         n = self.angular.size
         self.residual_x = angle_aware_residual(self.angular)
@@ -75,6 +79,8 @@ class UKFCore:
         self.kf.P = symmetrize(self.kf.P)
 
     def innovation(self, z, model) -> Innovation:
+        from filterpy.kalman import unscented_transform
+
         sigmas = self.points.sigma_points(self.kf.x, self.kf.P)
         sigmas_h = np.atleast_2d([np.atleast_1d(model.h(s)) for s in sigmas])
         z_mean = angle_aware_mean(np.resize(np.asarray(model.angular, dtype=bool), model.dim))
