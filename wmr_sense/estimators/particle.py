@@ -17,8 +17,6 @@ from contextlib import contextmanager
 from typing import Literal, Optional
 
 import numpy as np
-from filterpy import monte_carlo
-from filterpy.monte_carlo import resampling as _resampling
 from pydantic import Field
 from scipy.ndimage import distance_transform_edt
 
@@ -46,29 +44,38 @@ def residual_resample(weights) -> np.ndarray:
         residual = n * w - copies
         cum = np.cumsum(residual / residual.sum())
         cum[-1] = 1.0
-        idx = np.concatenate([idx, np.searchsorted(cum, _resampling.random(rest))])
+        idx = np.concatenate([idx, np.searchsorted(cum, _filterpy_resampling().random(rest))])
     return idx
 
 
-RESAMPLERS = {"systematic": monte_carlo.systematic_resample, "stratified": monte_carlo.stratified_resample,
-              "residual": residual_resample, "multinomial": monte_carlo.multinomial_resample}
+RESAMPLERS = ("systematic", "stratified", "residual", "multinomial")
+
+
+def _filterpy_resampling():
+    """filterpy's resampling module, imported at the first resampling: filterpy's package imports
+    all of its parts, scipy.stats among them (~0.7 s per process)."""
+    from filterpy.monte_carlo import resampling
+    return resampling
 
 
 @contextmanager
 def _drawing_from(rng: np.random.Generator):
     """filterpy's resamplers call numpy's global ``random``; point it at our generator meanwhile."""
-    saved = _resampling.random
-    _resampling.random = rng.random
+    module = _filterpy_resampling()
+    saved = module.random
+    module.random = rng.random
     try:
-        yield
+        yield module
     finally:
-        _resampling.random = saved
+        module.random = saved
 
 
 def resample_indexes(weights, method: str, rng: np.random.Generator) -> np.ndarray:
     """Indexes of the particles kept by filterpy's ``method`` resampler, drawn from ``rng``."""
-    with _drawing_from(rng):
-        return np.asarray(RESAMPLERS[method](np.asarray(weights, dtype=float)), dtype=int)
+    with _drawing_from(rng) as r:
+        resample = {"systematic": r.systematic_resample, "stratified": r.stratified_resample,
+                    "residual": residual_resample, "multinomial": r.multinomial_resample}[method]
+        return np.asarray(resample(np.asarray(weights, dtype=float)), dtype=int)
 
 
 def effective_sample_size(weights) -> float:
