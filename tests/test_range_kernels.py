@@ -81,3 +81,26 @@ def test_a_zero_direction_gives_nan_as_numpy_does():
     cos_i, value, power = kernels.surface_returns(np.zeros((1, 3)), np.array([1.0]), np.array([[1.0, 0.0, 0.0]]),
                                                   np.array([0], np.int32), np.array([0.5]))
     assert np.isnan(cos_i[0]) and value[0] == 0.5 and np.isnan(power[0])
+
+
+def test_kernel_warm_up_covers_what_the_sensors_call():
+    """After warm_up, measuring with every range sensor adds no compiled signature: the warm-up
+    loads exactly the loops the sensors run (what a study's fork server does for its workers)."""
+    import numba
+
+    from wmr_sense.sensors import kernels
+    from wmr_sense.world import World
+
+    from range_helpers import rng, sensor, truth
+
+    kernels.warm_up()
+    loops = {n: f for n, f in vars(kernels).items() if isinstance(f, numba.core.registry.CPUDispatcher)
+             and not n.startswith("_")}
+    before = {n: len(f.signatures) for n, f in loops.items()}
+    assert all(before.values())
+    world = World.load("office")
+    moving = truth(14.0, 3.75, 30.0, t=1.0, twist=(0.4, 0.0, 0.3))
+    for s in (sensor("sonar_ring24", z=0.1, groups=[list(range(24))]), sensor("laser_sick_lms200", z=0.35),
+              sensor("ir_phase", z=0.15), sensor("ir_sharp_gp2d12", z=0.15)):
+        s.measure(moving, world, rng())
+    assert {n: len(f.signatures) for n, f in loops.items()} == before

@@ -17,3 +17,4 @@ def test_sensor_frames_follow_the_truth():
     assert np.signbit(a.sensor_tf(tr)[1, 0]) == np.signbit(tr.body_tf()[1, 0])
     other = Truth(0.0, np.array([5.0, -1.0, 2.0]), np.zeros(3), np.zeros(2), np.zeros(2))
     assert np.array_equal(b.sensor_tf(other), other.body_tf() @ b.mount_tf)
+

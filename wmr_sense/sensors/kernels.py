@@ -266,3 +266,19 @@ def scan_rays(cos_yaw, sin_yaw, xy, dirs, lever, k: int):
         o[r, 1] = (s * lx + c * ly) + xy[i, 1]
         o[r, 2] = lz + 0.0
     return o, d
+
+
+def warm_up() -> None:
+    """Load every loop of this module (from Numba's cache, or compile it) with the array types
+    the sensors pass, so that a process which forks study workers pays Numba's start-up once."""
+    f, i8, i4, b = np.zeros(1), np.zeros(1, np.int64), np.zeros(1, np.int32), np.zeros(1, np.bool_)
+    v = np.zeros((1, 3))
+    take_first(f, i8, i8.copy(), i8.copy(), f, f, i4, 0, 1.0, 0.0, 1.0)
+    echo_phase(i8, f, i8, f, f, v, True, f, v, v, i4, i4, b, f, f, 1.0, 0.0, 0, 1.0, 0.0, 1.0,
+               np.full(1, np.inf), i8.copy(), i8.copy())
+    corner_geometry(v, v, i8, v, v, f)
+    idx, a, la, rx_b, rx_lb = crosstalk_geometry(v, v, b, v)
+    crosstalk_energy(i8[:0], i8[:0], idx, a, la, rx_b, rx_lb, v, i4, f, f[:0], b, f, f)
+    mixed_pixels(np.zeros((1, 3)), np.zeros((1, 3), np.bool_), np.zeros((1, 3)), 0.05)
+    scan_rays(f, f, np.zeros((2, 3))[:, :2], v, np.zeros((4, 4))[:3, 3], 3)   # strided: poses[:, :2], mount_tf[:3, 3]
+    surface_returns(v, f, v, i4, f)

@@ -92,7 +92,8 @@ def crosstalk_echoes(world, beam: SonarBeam, sonar, origin, weight, hits, group,
     idx, a, la, b, lb = kernels.crosstalk_geometry(origin, hits.point, hits.hit, rx_origin)
     group = np.asarray(group)
     cos_rx = np.stack([-(b[r] @ rx_axis[r]) for r in range(len(group))])
-    row, col = np.nonzero((sonar[idx][None, :] != group[:, None]) & (cos_rx >= math.cos(beam.half_extent)))
+    heard = (sonar[idx][None, :] != group[:, None]) & (cos_rx >= math.cos(beam.half_extent))
+    row, col = np.divmod(np.flatnonzero(heard), max(len(idx), 1))     # receiver by receiver, rays in order
     energy, rng_m = kernels.crosstalk_energy(row, col, idx, a, la, b, lb, hits.normal, hits.material_id, weight,
                                              beam.receive_weight(cos_rx[row, col]), specular, cos_crit, rho)
     keep = energy >= first.threshold
