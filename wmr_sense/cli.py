@@ -4,6 +4,7 @@ exit with status 2, without a traceback."""
 from __future__ import annotations
 
 import argparse
+import gc
 import importlib
 import pkgutil
 import re
@@ -72,6 +73,17 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run one command; ``argv`` None reads the process's own command line (the console script).
+    Then the process ends with the command: every output is written and closed by the time a
+    command returns, so the objects still alive are frozen out of the garbage collector
+    (``gc.freeze``) and the interpreter's exit does not traverse them (about 1 s after a run)."""
+    code = _dispatch(argv)
+    if argv is None:
+        gc.freeze()
+    return code
+
+
+def _dispatch(argv: list[str] | None) -> int:
     parser = build_parser()
     try:
         args = parser.parse_args(join_negative_values(sys.argv[1:] if argv is None else list(argv)))
