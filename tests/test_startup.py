@@ -89,3 +89,11 @@ def test_console_script_freezes_the_garbage_collector_after_its_command(monkeypa
     finally:
         gc.unfreeze()
     assert "ok:" in capsys.readouterr().out
+
+
+def test_the_warm_up_module_leaves_what_it_loaded_frozen():
+    """What a study worker forks with is out of the collector's sight (its full collections skip
+    the simulator's ~2e5 long-lived objects)."""
+    code = "import gc, wmr_sense.studies.warm\nprint(gc.get_freeze_count())"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert int(out) > 100_000

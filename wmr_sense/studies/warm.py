@@ -4,6 +4,8 @@ so workers fork with it already imported; Dask workers preload it (``LocalCluste
 here, ``dask worker --preload wmr_sense.studies.warm`` on a cluster).  Imports dominate a
 worker's first trial (seconds); Numba's first dispatch in a process (its compiler context and
 the cached code, ~0.5-1 s) is paid here too, once, instead of in every worker's first tick."""
+import gc
+
 import numpy as np
 
 from ..control.base import _import_controller_modules
@@ -20,3 +22,6 @@ kernels.pack_rays(np.empty((1, 6), dtype=np.float32), np.zeros((1, 3)), np.array
 kernels.unpack_hits(np.ones(1, dtype=np.float32), np.zeros(1, dtype=np.int32), np.inf,
                     np.array([0, -1], dtype=np.int32), np.empty(1), np.empty(1, dtype=np.bool_),
                     np.empty(1, dtype=np.int32))
+# what is loaded now lives as long as the process: out of the collector's sight, a worker's full
+# collections (~150 ms each over ~2e5 objects) skip it, and forked workers leave its pages shared
+gc.freeze()
