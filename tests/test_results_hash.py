@@ -33,7 +33,8 @@ CASES = {
     "scenarios/book/t6_car_invariant_manifold_ekf.yaml": 3.0,
 }
 
-VOLATILE = {"wall_time_s", "real_time_factor", "stage_time_s", "scenario_file", "package_version"}
+# provenance, not results: timings, and what depends on where the checkout lies (paths in the config hash)
+VOLATILE = {"wall_time_s", "real_time_factor", "stage_time_s", "scenario_file", "package_version", "config_hash"}
 
 
 def _feed(h, value) -> None:
