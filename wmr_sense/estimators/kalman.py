@@ -27,7 +27,7 @@ def symmetrize(p: np.ndarray) -> np.ndarray:
 
 def is_spd(p: np.ndarray) -> bool:
     """True if ``p`` is finite, symmetric and positive definite (a Cholesky succeeds)."""
-    if not np.all(np.isfinite(p)):
+    if not np.isfinite(p).all():
         return False
     try:
         np.linalg.cholesky(symmetrize(p))

@@ -292,7 +292,7 @@ class PoseFilter(Estimator):
         sensor = self.sensors[m.sensor]
         obs = []
         for row in np.asarray(m.value, dtype=float).reshape(-1, 3):
-            if row[2] < 0 or not np.all(np.isfinite(row)):
+            if row[2] < 0 or not np.isfinite(row).all():
                 continue
             model = sensor.measurement_model(self.world, landmark=int(row[2]))
             if model is not None:
@@ -375,7 +375,7 @@ class PoseFilter(Estimator):
         x, P = self.core.x.copy(), self.core.P.copy()
         try:
             step()
-            ok = bool(np.all(np.isfinite(self.core.x))) and is_spd(self.core.P)
+            ok = bool(np.isfinite(self.core.x).all()) and is_spd(self.core.P)
         except (np.linalg.LinAlgError, ValueError, FloatingPointError):
             ok = False
         if not ok:

@@ -192,7 +192,7 @@ class RobotModel:
         self._limit_speed(u, state)
         if prev_u is not None and dt is not None and math.isfinite(self.limits.wheel_accel):
             p = self._input_array(prev_u)
-            change = float(np.max(np.abs(self._wheels_of(u, state) - self._wheels_of(p, state))))
+            change = float(np.abs(self._wheels_of(u, state) - self._wheels_of(p, state)).max())
             allowed = self.limits.wheel_accel * dt
             if change > allowed:
                 u[d] = p[d] + (allowed / change) * (u[d] - p[d])
@@ -202,7 +202,7 @@ class RobotModel:
         return u
 
     def _limit_speed(self, u: np.ndarray, state) -> None:
-        peak = float(np.max(np.abs(self._wheels_of(u, state))))
+        peak = float(np.abs(self._wheels_of(u, state)).max())
         if peak > self.limits.wheel_speed:
             u[list(self.drive_inputs)] *= self.limits.wheel_speed / peak
 
