@@ -192,7 +192,7 @@ class Simulation:
                 if commanded:
                     cmd = np.asarray(sc.controller.command(self._belief_for_control(t), sc.reference, t),
                                      dtype=float)
-                    if not np.all(np.isfinite(cmd)):
+                    if not np.isfinite(cmd).all():
                         self.log.event(t, "numerical", message="the controller returned a non-finite command")
                         completed = False
                         break
@@ -215,7 +215,7 @@ class Simulation:
                 lap("plant")
                 sc.estimator.predict(self.u, dt, t + dt)
                 lap("estimator")
-                if not np.all(np.isfinite(self.state)):
+                if not np.isfinite(self.state).all():
                     self.log.event(t + dt, "numerical", message="the true state became non-finite")
                     completed = False
                     break
