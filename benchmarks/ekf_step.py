@@ -4,7 +4,9 @@ The problem (the same for all three): a differential-drive pose [x, y, phi], one
 prediction and one range-bearing landmark update per step (Robotics Toolbox's
 ``EKF(robot=(Bicycle, V), sensor=(RangeBearingSensor, W))`` localization with a landmark map).
 
-    python benchmarks/ekf_step.py [--steps N] [--rtb-python /path/to/venv/bin/python]
+    python benchmarks/ekf_step.py [--steps N] [--repeats N] [--rtb-python /path/to/venv/bin/python]
+
+Baseline and wmr-sense alternate ``--repeats`` times; medians, with the steal share and load.
 
 Robotics Toolbox is *not* a dependency: install ``roboticstoolbox-python`` into a throwaway virtual
 environment and pass its interpreter with ``--rtb-python``.  Its figure is the time per step of
@@ -15,11 +17,17 @@ from __future__ import annotations
 
 import argparse
 import json
+import statistics
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))   # this tree's wmr_sense
+
+from machine import Watch  # noqa: E402
 
 RTB_SCRIPT = r"""
 import time, json, sys, numpy as np
@@ -111,12 +119,19 @@ def wmr_sense_ekf(steps: int) -> float:
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--steps", type=int, default=2000)
+    ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--rtb-python", default=None, help="interpreter of a venv with roboticstoolbox-python")
     a = ap.parse_args()
-    base = bare_numpy(a.steps)
-    ours = wmr_sense_ekf(a.steps)
+    bases, ratios = [], []
+    with Watch() as watch:
+        for _ in range(a.repeats):
+            bases.append(bare_numpy(a.steps))
+            ratios.append(wmr_sense_ekf(a.steps) / bases[-1])
+    base = statistics.median(bases)
+    ours = statistics.median(ratios) * base
+    print(f"median of {a.repeats} alternating rounds of {a.steps} steps; {watch}")
     print(f"bare numpy EKF step      {base * 1e6:9.1f} us   1.00x")
-    print(f"wmr-sense EKFLocalizer   {ours * 1e6:9.1f} us   {ours / base:5.2f}x")
+    print(f"wmr-sense EKFLocalizer   {ours * 1e6:9.1f} us   {ours / base:5.2f}x (median of the per-round ratios)")
     if a.rtb_python:
         out = subprocess.run([a.rtb_python, "-c", RTB_SCRIPT, str(a.steps)], capture_output=True, text=True)
         if out.returncode != 0:

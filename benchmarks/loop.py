@@ -5,7 +5,13 @@ same number of ticks), so the ratio shows what the rest of the loop costs.  The 
 every moment of the loop; the unaccounted share (wall time not charged to any stage) is
 printed.  Each figure is the median of ``--repeats`` runs, with the steal share and load.
 
-    .venv/bin/python benchmarks/loop.py [SCENARIO] [--duration S] [--repeats N] [--startup]
+    .venv/bin/python benchmarks/loop.py [SCENARIO] [--duration S] [--repeats N] [--startup [--against TREE]]
+
+``--startup`` times fresh processes from outside: start to the end of the first tick, and a whole
+``wmr-sense run --no-plots`` of a 0.01 s scenario (start-up, outputs and exit), against a bare
+``import numpy`` process; ``--against TREE`` times another checkout's processes in the same
+rounds (interleaved), e.g. the code before a change.  This tree is put first on the path (an
+editable install may point elsewhere).
 """
 from __future__ import annotations
 
@@ -14,16 +20,18 @@ import os
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
 
-from machine import Watch
-from wmr_sense.sim.loop import STAGES, run_loop
-from wmr_sense.sim.scenario import load_scenario
-
 ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))        # this tree's wmr_sense, whatever an editable install points at
+
+from machine import Watch  # noqa: E402
+from wmr_sense.sim.loop import STAGES, run_loop  # noqa: E402
+from wmr_sense.sim.scenario import load_scenario  # noqa: E402
 
 
 def bare_plant(sc, res) -> float:
@@ -45,19 +53,37 @@ run_loop(load_scenario({scenario!r}, {{"duration_s": 0.01}}))
 """
 
 
-def startup(scenario: str, repeats: int) -> None:
-    """Process start to the end of the first tick, from outside (fresh interpreters), against a
-    bare ``import numpy`` process in the same run; medians."""
-    def wall(code: str) -> float:
+def startup(scenario: str, repeats: int, against: str | None) -> None:
+    """Fresh interpreters, timed from outside: process start to the end of the first tick, and a
+    whole ``run --no-plots`` process of a 0.01 s scenario, against a bare ``import numpy``
+    process in the same rounds; medians.  ``against``: the same processes of another tree."""
+    trees = {"this tree": ROOT} | ({"--against": Path(against).resolve()} if against else {})
+
+    def wall(tree: Path, args: list[str]) -> float:
+        env = dict(os.environ, PYTHONPATH=str(tree))
         t0 = time.perf_counter()
-        subprocess.run([sys.executable, "-c", code], check=True)
+        subprocess.run([sys.executable, *args], check=True, env=env, cwd=tree, stdout=subprocess.DEVNULL)
         return time.perf_counter() - t0
 
-    with Watch() as watch:
-        first = statistics.median(wall(FIRST_TICK.format(scenario=scenario)) for _ in range(repeats))
-        bare = statistics.median(wall("import numpy") for _ in range(repeats))
-    print(f"process start to first tick: {first:.2f} s (target <= 2 s quiet); a bare 'import numpy' "
-          f"process: {bare:.2f} s; ratio {first / bare:.1f}x; {watch}")
+    with tempfile.TemporaryDirectory() as tmp:
+        run = ["-m", "wmr_sense.cli", "run", scenario, "--no-plots", "--quiet", "--duration", "0.01",
+               "--out", str(Path(tmp) / "run")]
+        cases = {"first tick": ["-c", FIRST_TICK.format(scenario=scenario)], "run --no-plots": run}
+        times: dict[tuple[str, str], list[float]] = {}
+        with Watch() as watch:
+            for _ in range(repeats):
+                for case, args in cases.items():
+                    for label, tree in trees.items():
+                        times.setdefault((case, label), []).append(wall(tree, args))
+                times.setdefault(("bare", ""), []).append(wall(ROOT, ["-c", "import numpy"]))
+    bare = statistics.median(times[("bare", "")])
+    print(f"start-up (median of {repeats}; {watch}); a bare 'import numpy' process: {bare:.2f} s")
+    for case in cases:
+        for label in trees:
+            t = statistics.median(times[(case, label)])
+            print(f"  {case:15s} {label:10s} {t:6.2f} s  {t / bare:5.1f}x bare"
+                  + (f"  {t / statistics.median(times[(case, 'this tree')]):4.2f}x this tree" if label != "this tree" else ""))
+    print("  target: process start to first tick <= 2 s on a quiet host")
 
 
 def main() -> None:
@@ -66,9 +92,13 @@ def main() -> None:
     ap.add_argument("--duration", type=float, default=60.0)
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--startup", action="store_true", help="also time process start to first tick")
+    ap.add_argument("--against", default=None, help="with --startup: another checkout to time in the same rounds")
+    ap.add_argument("--startup-only", action="store_true", help="time the start-up only (no loop runs)")
     args = ap.parse_args()
-    if args.startup:
-        startup(args.scenario, args.repeats)
+    if args.startup or args.startup_only:
+        startup(args.scenario, args.repeats, args.against)
+    if args.startup_only:
+        return
     run_loop(load_scenario(args.scenario, {"duration_s": 1.0}))     # warm caches (world, kernels)
     runs, bares, cpus = [], [], []
     with Watch() as watch:
