@@ -10,7 +10,7 @@ transducer_radius_m: 0.0192
 min_range_m: 0.12
 max_range_m: 5.0
 sampling: cone
-ray_spacing_deg: 1.0
+ray_spacing_deg: 0.5
 side_lobes: false
 detection_range_m: 10.0
 max_bounces: 2

@@ -107,7 +107,7 @@ class SonarSpec(RangeSpec):
     beam_width_deg: Optional[float] = Field(None, gt=0.0, lt=180.0)
     transducer_radius_m: Optional[PositiveFloat] = None
     sampling: Literal["cone", "fan"] = "cone"
-    ray_spacing_deg: float = Field(1.0, ge=0.1, le=10.0)   # >= 0.1 deg: a cone of at most ~2.5e6 rays
+    ray_spacing_deg: float = Field(0.5, ge=0.1, le=10.0)   # within the range noise (docs/sensors.md); >= 0.1 deg: at most ~2.5e6 rays
     side_lobes: bool = False
     detection_range_m: PositiveFloat = 10.0
     max_bounces: int = Field(2, ge=0, le=4)
