@@ -18,16 +18,16 @@ from wmr_sense.geometry import wrap_angle
 from conftest import ROOT
 
 
-def test_first_tick_of_the_default_scenario_imports_no_scipy_stats_nor_filterpy_kalman():
+def test_first_tick_of_the_default_scenario_imports_no_scipy_stats_filterpy_kalman_or_pyarrow():
     """filterpy's Kalman package imports scipy.stats (seconds per process): neither is needed
-    before (or during) the first tick of an EKF run."""
+    before (or during) the first tick of an EKF run; pyarrow only when a log is written."""
     code = ("import sys\n"
             "from wmr_sense.sim.loop import run_loop\n"
             "from wmr_sense.sim.scenario import load_scenario\n"
             f"run_loop(load_scenario({str(ROOT / 'scenarios/default.yaml')!r}, {{'duration_s': 0.05}}))\n"
-            "print(' '.join(m for m in ('scipy.stats', 'filterpy.kalman', 'matplotlib', 'rerun') "
+            "print(' '.join(m for m in ('scipy.stats', 'filterpy.kalman', 'pyarrow', 'matplotlib', 'rerun') "
             "if m in sys.modules))")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=ROOT).stdout
     assert out.split() == []
 
 
@@ -95,5 +95,5 @@ def test_the_warm_up_module_leaves_what_it_loaded_frozen():
     """What a study worker forks with is out of the collector's sight (its full collections skip
     the simulator's ~2e5 long-lived objects)."""
     code = "import gc, wmr_sense.studies.warm\nprint(gc.get_freeze_count())"
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=ROOT).stdout
     assert int(out) > 100_000

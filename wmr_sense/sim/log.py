@@ -5,8 +5,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-import pyarrow as pa
-import pyarrow.parquet as pq
 
 
 COV_TERMS = [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)]
@@ -57,6 +55,9 @@ class RunLog:
         return {c: arr[:, i] for i, c in enumerate(self.signal_columns())}
 
     def write_parquet(self, folder: Path) -> list[Path]:
+        import pyarrow as pa          # only when writing: a study's trials never write (~0.1 s)
+        import pyarrow.parquet as pq
+
         sig = pa.table({k: pa.array(v) for k, v in self.signals().items()})
         p1 = folder / "signals.parquet"
         pq.write_table(sig, p1)
