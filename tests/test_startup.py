@@ -91,9 +91,11 @@ def test_console_script_freezes_the_garbage_collector_after_its_command(monkeypa
     assert "ok:" in capsys.readouterr().out
 
 
-def test_the_warm_up_module_leaves_what_it_loaded_frozen():
-    """What a study worker forks with is out of the collector's sight (its full collections skip
-    the simulator's ~2e5 long-lived objects)."""
-    code = "import gc, wmr_sense.studies.warm\nprint(gc.get_freeze_count())"
+def test_the_warm_up_module_loads_the_range_loops_and_leaves_what_it_loaded_frozen():
+    """What a study worker forks with: the range sensors' compiled loops loaded, and out of the
+    collector's sight (its full collections skip the simulator's ~2e5 long-lived objects)."""
+    code = ("import gc, wmr_sense.studies.warm\nfrom wmr_sense.sensors import kernels\n"
+            "print(gc.get_freeze_count(), len(kernels.echo_phase.signatures), len(kernels.scan_rays.signatures))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=ROOT).stdout
-    assert int(out) > 100_000
+    frozen, echo, scan = (int(v) for v in out.split())
+    assert frozen > 100_000 and echo == 1 and scan == 1
