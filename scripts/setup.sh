@@ -36,5 +36,11 @@ if [ ! -f "$stamp" ] || [ pyproject.toml -nt "$stamp" ]; then
         echo "error: installing wmr-sense into .venv failed (log above, also in .venv/install.log)" >&2
         exit 2
     fi
+    echo "setup: compiling the simulator's ray and sensor loops into Numba's cache (once)"
+    if ! .venv/bin/python -c "import wmr_sense.studies.warm" > .venv/compile.log 2>&1; then
+        cat .venv/compile.log >&2
+        echo "error: wmr-sense installed but does not load (log above, also in .venv/compile.log)" >&2
+        exit 2
+    fi
     touch "$stamp"
 fi
