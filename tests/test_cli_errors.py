@@ -124,3 +124,17 @@ def test_sense_at_a_negative_pose_works_and_outside_or_inside_a_wall_is_refused(
     assert "lies inside the obstacle 'pillar'" in capsys.readouterr().err
     assert main(["sense", str(box_scenario), "--at", "5.1,0,0"]) == 2
     assert "lies inside the obstacle 'walls'" in capsys.readouterr().err
+
+
+def test_a_reader_that_leaves_early_gives_no_traceback(tmp_path):
+    """``wmr-sense ... | head``: the pipe closes before the command has printed; no traceback,
+    the command's own exit status."""
+    import subprocess
+    import sys
+
+    proc = subprocess.Popen([sys.executable, "-m", "wmr_sense.cli", "worlds"], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, cwd=tmp_path)
+    proc.stdout.close()                      # the reader is gone before the first line
+    err = proc.stderr.read().decode()
+    assert proc.wait(timeout=60) == 0, err
+    assert "Traceback" not in err and "BrokenPipe" not in err

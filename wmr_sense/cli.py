@@ -6,6 +6,7 @@ from __future__ import annotations
 import argparse
 import gc
 import importlib
+import os
 import pkgutil
 import re
 import sys
@@ -72,13 +73,46 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+class _ReaderMayLeave:
+    """The console script's stdout when its reader may go away (``wmr-sense run ... | head``):
+    once the pipe is closed, what is left goes to /dev/null and the command still finishes (and
+    swaps in) its outputs, with no traceback."""
+
+    def __init__(self, stream):
+        self._stream = stream
+
+    def _drop(self) -> None:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, self._stream.fileno())
+        os.close(devnull)
+
+    def write(self, text: str) -> int:
+        try:
+            return self._stream.write(text)
+        except BrokenPipeError:
+            self._drop()
+            return len(text)
+
+    def flush(self) -> None:
+        try:
+            self._stream.flush()
+        except BrokenPipeError:
+            self._drop()
+
+    def __getattr__(self, name):
+        return getattr(self._stream, name)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run one command; ``argv`` None reads the process's own command line (the console script).
     Then the process ends with the command: every output is written and closed by the time a
     command returns, so the objects still alive are frozen out of the garbage collector
     (``gc.freeze``) and the interpreter's exit does not traverse them (about 1 s after a run)."""
+    if argv is None:
+        sys.stdout = _ReaderMayLeave(sys.stdout)
     code = _dispatch(argv)
     if argv is None:
+        sys.stdout.flush()
         gc.freeze()
     return code
 
