@@ -21,6 +21,7 @@ import fcntl
 import io
 import json
 import os
+import re
 import shutil
 import tempfile
 import time
@@ -67,6 +68,32 @@ def is_our_png(path: Path) -> bool:
             return im.format == "PNG" and str(im.text.get("Software", "")).startswith("wmr-sense")
     except Exception:          # Pillow raises many kinds for a file that is not an image
         return False
+
+
+#: Figure formats a command may write, and where each carries the software mark.
+FIGURE_SUFFIXES = (".png", ".svg", ".pdf")
+
+
+def is_our_file(path: Path) -> bool:
+    """A PNG, SVG or PDF this project wrote: the PNG's ``Software`` chunk, the SVG's
+    ``dc:creator`` or the PDF's ``/Creator`` entry starts with ``wmr-sense``."""
+    suffix = Path(path).suffix.lower()
+    if suffix == ".png":
+        return is_our_png(path)
+    try:
+        with open(path, "rb") as f:
+            head = f.read(8192)
+            f.seek(0, os.SEEK_END)
+            f.seek(max(0, f.tell() - 8192))
+            tail = f.read()
+    except OSError:
+        return False
+    if suffix == ".svg":
+        return head.lstrip().startswith((b"<?xml", b"<svg")) and \
+            re.search(rb"<dc:creator>\s*<cc:Agent>\s*<dc:title>wmr-sense", head) is not None
+    if suffix == ".pdf":
+        return head.startswith(b"%PDF") and b"/Creator (wmr-sense" in tail + head
+    return False
 
 
 def _marker_text(command: str) -> str:
@@ -142,16 +169,18 @@ def check_folder(path, option: str = "--out") -> Path:
     return p
 
 
-def check_file(path, option: str) -> Path:
-    """The resolved path of a PNG the command may (re)place, or OutputError."""
+def check_file(path, option: str, suffixes: tuple[str, ...] = (".png",)) -> Path:
+    """The resolved path of a PNG (or, with ``suffixes``, an SVG or PDF figure) the command
+    may (re)place, or OutputError."""
     p = _resolve(path, option)
     if p.is_dir():
-        raise OutputError(option, f"{p} is a folder; give the path of a .png file")
-    if p.suffix.lower() != ".png":
-        raise OutputError(option, f"{p} must end in .png (the images are PNG)")
+        raise OutputError(option, f"{p} is a folder; give the path of a {suffixes[0]} file")
+    if p.suffix.lower() not in suffixes:
+        raise OutputError(option, f"{p} must end in {' or '.join(suffixes)}"
+                                  + (" (the images are PNG)" if suffixes == (".png",) else ""))
     if os.path.lexists(p):
-        if not is_our_png(p):
-            raise _refuse(option, p, "a PNG written by wmr-sense")
+        if not is_our_file(p):
+            raise _refuse(option, p, f"a {p.suffix.lower().lstrip('.').upper()} written by wmr-sense")
     _check_parent(p, option)
     return p
 
@@ -317,6 +346,11 @@ def write_png(path, data: bytes, option: str) -> Path:
     """Write a PNG file whole (checked by :func:`check_file` again: never over a file that
     wmr-sense did not write); returns its resolved path."""
     return _write_whole(check_file(path, option), data, option)
+
+
+def write_file(path, data: bytes, option: str) -> Path:
+    """Write a figure (PNG, SVG or PDF, by its suffix) whole, checked like :func:`write_png`."""
+    return _write_whole(check_file(path, option, FIGURE_SUFFIXES), data, option)
 
 
 def _write_whole(path: Path, data: bytes, option: str) -> Path:
