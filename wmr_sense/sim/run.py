@@ -74,34 +74,40 @@ def summarize(sc: Scenario, result: RunResult) -> dict:
     }
 
 
-def write_outputs(folder: Path, sc: Scenario, result: RunResult, summary: dict, plots: bool = True) -> None:
-    """The logs and summary.json; with ``plots`` also the PNG plots and recording.rrd."""
+def write_outputs(folder: Path, sc: Scenario, result: RunResult, summary: dict, plots: bool = True,
+                  fmt: str = "png") -> None:
+    """The logs and summary.json; with ``plots`` also the plots (``fmt``: png, svg or pdf) and
+    recording.rrd."""
     result.log.write_parquet(folder)
     (folder / "summary.json").write_text(json.dumps(summary, indent=2, default=_json_default) + "\n")
     if plots:
-        write_plots(folder, sc, result, summary)
+        write_plots(folder, sc, result, summary, fmt)
 
 
-def write_plots(folder: Path, sc: Scenario, result: RunResult, summary: dict) -> None:
-    from ..control.error_plots import plot_errors
+def write_plots(folder: Path, sc: Scenario, result: RunResult, summary: dict, fmt: str = "png") -> None:
+    from ..viz.error_plot import plot_errors
     from ..viz.estimation_plots import write_estimation_plots
     from ..viz.recording import write_recording
+    from ..viz.style import title
     from ..viz.trajectory import plot_trajectory
 
     signals = result.log.signals()
+    seed = sc.spec.seed
     plot_trajectory(folder / "trajectory.png", sc.world, signals, result.log.events,
-                    f"{sc.spec.name}: {sc.robot.name}, {sc.controller.type_name}, {sc.estimator.type_name}",
-                    show_estimate=not getattr(sc.estimator, "uses_truth", False))
-    plot_errors(signals, folder / "errors.png", f"{sc.spec.name}: tracking errors")
+                    title(f"{sc.robot.name}, {sc.controller.type_name}, {sc.estimator.type_name}", sc.spec.name, seed),
+                    show_estimate=not getattr(sc.estimator, "uses_truth", False), fmt=fmt)
+    plot_errors(signals, folder / "errors.png", title("tracking errors (robot frame) and commands", sc.spec.name, seed),
+                fmt=fmt)
     if summary["estimation"]:
-        write_estimation_plots(folder, signals, result.log.updates, sc.world, f"{sc.spec.name}: {sc.estimator.type_name}")
+        write_estimation_plots(folder, signals, result.log.updates, sc.world,
+                               title(sc.estimator.type_name, sc.spec.name, seed), fmt=fmt)
     every = max(1, int(round(len(signals["time_s"]) / max(1.0, summary["sim_time_s"] * 10))))
     write_recording(folder / "recording.rrd", sc.world, sc.robot, signals, f"{sc.spec.name}-{sc.spec.seed}", every)
 
 
 def run_scenario(sc: Scenario, out_dir: str | Path | None = None, progress: bool = False,
                  camera_frames: int = 0, plots: bool = True,
-                 on_summary: Callable[[dict], None] | None = None, command: str = "run") -> dict:
+                 on_summary: Callable[[dict], None] | None = None, command: str = "run", fmt: str = "png") -> dict:
     """Run ``sc``; with ``out_dir`` write the outputs there (see :mod:`wmr_sense.outputs`: only
     a folder wmr-sense wrote is replaced, and only once the new one is complete).  Returns the
     summary; ``on_summary(summary)`` is called before the outputs are written.
@@ -109,7 +115,7 @@ def run_scenario(sc: Scenario, out_dir: str | Path | None = None, progress: bool
     ``camera_frames = N`` (with ``out_dir``) also renders every N-th frame of each camera into
     ``frames/<camera>/`` and ``camera_frames.rrd`` (same recording id as ``recording.rrd``, so the
     viewer merges them); rendering draws no random numbers, so the run is unchanged.
-    ``plots=False`` writes no PNG plots and no recording.rrd."""
+    ``plots=False`` writes no plots and no recording.rrd; ``fmt`` is the plots' format (png, svg, pdf)."""
     if out_dir is None:
         summary = summarize(sc, _run_with_progress(sc, progress))
         if on_summary is not None:
@@ -131,7 +137,7 @@ def run_scenario(sc: Scenario, out_dir: str | Path | None = None, progress: bool
             summary["camera_frames_written"] = recorder.written
         if on_summary is not None:
             on_summary(summary)
-        write_outputs(tmp, sc, result, summary, plots)
+        write_outputs(tmp, sc, result, summary, plots, fmt)
     return summary
 
 

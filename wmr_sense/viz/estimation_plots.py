@@ -8,14 +8,15 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+import numpy as np
+from matplotlib.patches import Ellipse
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.patches import Ellipse  # noqa: E402
+from ..estimators.metrics import chi2_band, covariances_from_signals, nees, pose_errors
+from . import style
+from .style import ROLE, plt
 
-from ..estimators.metrics import chi2_band, covariances_from_signals, nees, pose_errors  # noqa: E402
+#: Magnifications an ellipse may be drawn at (1-2-5 steps).
+MAGNIFICATIONS = [1, 2, 5, 10, 20, 50, 100, 200, 500, 1000, 2000, 5000, 10000]
 
 
 def _arrays(signals):
@@ -33,91 +34,118 @@ def covariance_ellipse(mean, cov, n_sigma: float = 2.0, **kw) -> Ellipse:
     return Ellipse(mean, 2 * n_sigma * np.sqrt(vals[1]), 2 * n_sigma * np.sqrt(vals[0]), angle=angle, **kw)
 
 
+def ellipse_magnification(semi_major: np.ndarray, extent_m: float, share: float = 0.03) -> int:
+    """The smallest 1-2-5 magnification that draws the median ellipse's semi-major axis at
+    least ``share`` of the plot's extent (1 when it already is)."""
+    a = float(np.median(semi_major)) if len(semi_major) else 0.0
+    if not a > 0.0:
+        return 1
+    for k in MAGNIFICATIONS:
+        if k * a >= share * extent_m:
+            return k
+    return MAGNIFICATIONS[-1]
+
+
+def _length(m: float) -> str:
+    return f"{m * 100:.2g} cm" if m < 1.0 else f"{m:.3g} m"
+
+
 def plot_trajectory_with_ellipses(path, signals, world=None, every_s: float = 2.0, n_sigma: float = 2.0,
-                                  title: str = "") -> Path:
+                                  title: str = "", fmt: str | None = None) -> Path:
+    """The paths with the estimate's n-sigma position ellipses every ``every_s`` seconds, drawn
+    magnified so that they are visible; the magnification and the ellipses' true size (median
+    semi-major axis) are in the legend."""
     t, truth, est, P = _arrays(signals)
-    fig, ax = plt.subplots(figsize=(8, 6), dpi=110)
+    fig, ax = plt.subplots(figsize=(8, 6))
     if world is not None:
         from .trajectory import draw_world
         draw_world(ax, world)
-    ax.plot(truth[:, 0], truth[:, 1], "-", color="tab:blue", lw=1.4, label="truth")
-    ax.plot(est[:, 0], est[:, 1], "-", color="tab:orange", lw=1.0, label="estimate")
-    last = -np.inf
+    ax.plot(truth[:, 0], truth[:, 1], "-", color=ROLE["truth"], lw=1.4, label="truth")
+    ax.plot(est[:, 0], est[:, 1], "-", color=ROLE["estimate"], lw=1.0, label="estimate")
+    picks, last = [], -np.inf
     for k in range(len(t)):
         if t[k] - last >= every_s and np.all(np.isfinite(P[k, :2, :2])):
-            ax.add_patch(covariance_ellipse(est[k, :2], P[k, :2, :2], n_sigma, fill=False, color="tab:red", lw=0.8))
+            picks.append(k)
             last = t[k]
-    ax.plot([], [], color="tab:red", lw=0.8, label=f"{n_sigma:g}-sigma ellipse")
+    semi = np.array([n_sigma * np.sqrt(max(np.linalg.eigvalsh(P[k, :2, :2])[-1], 0.0)) for k in picks])
     pad = 1.0
-    ax.set_xlim(min(truth[:, 0].min(), est[:, 0].min()) - pad, max(truth[:, 0].max(), est[:, 0].max()) + pad)
-    ax.set_ylim(min(truth[:, 1].min(), est[:, 1].min()) - pad, max(truth[:, 1].max(), est[:, 1].max()) + pad)
+    lo = np.minimum(truth[:, :2].min(0), est[:, :2].min(0)) - pad
+    hi = np.maximum(truth[:, :2].max(0), est[:, :2].max(0)) + pad
+    mag = ellipse_magnification(semi, float(np.max(hi - lo)))
+    for k in picks:
+        ax.add_patch(covariance_ellipse(est[k, :2], P[k, :2, :2] * mag**2, n_sigma, fill=False,
+                                        color=ROLE["ellipse"], lw=0.9))
+    size = f"median semi-major axis {_length(float(np.median(semi)))}" if len(semi) else "none finite"
+    scale = f" drawn x{mag}" if mag > 1 else " at true size"
+    ax.plot([], [], color=ROLE["ellipse"], lw=0.9, label=f"{n_sigma:g}$\\sigma$ ellipse every {every_s:g} s,"
+                                                         f"{scale} ({size})")
+    ax.set_xlim(lo[0], hi[0])
+    ax.set_ylim(lo[1], hi[1])
     ax.set_aspect("equal")
-    ax.set_xlabel("x (m)")
-    ax.set_ylabel("y (m)")
+    ax.set_xlabel("$x$ (m)")
+    ax.set_ylabel("$y$ (m)")
     ax.set_title(title or "trajectory and covariance")
-    ax.legend(fontsize=8)
-    ax.grid(alpha=0.3)
-    return _save(fig, path)
+    ax.legend(loc="best")
+    return _save(fig, path, fmt)
 
 
-def plot_errors(path, signals, title: str = "") -> Path:
-    """x, y and heading errors with the filter's +-3 sigma bounds."""
+def plot_errors(path, signals, title: str = "", fmt: str | None = None) -> Path:
+    """x, y and heading errors of the estimate with the filter's +-3 sigma bounds."""
     t, truth, est, P = _arrays(signals)
     e = pose_errors(truth, est)
-    fig, axes = plt.subplots(3, 1, figsize=(8, 7), dpi=110, sharex=True)
-    for i, (ax, name, unit) in enumerate(zip(axes, ("x", "y", "heading"), ("m", "m", "deg"))):
-        scale = np.degrees(1.0) if i == 2 else 1.0
-        s = 3.0 * np.sqrt(np.maximum(P[:, i, i], 0.0)) * scale
-        ax.fill_between(t, -s, s, color="tab:red", alpha=0.15, label="+-3 sigma")
-        ax.plot(t, e[:, i] * scale, color="tab:blue", lw=0.9, label="error")
-        ax.set_ylabel(f"{name} ({unit})")
-        ax.grid(alpha=0.3)
-    axes[0].legend(fontsize=8, loc="upper right")
+    fig, axes = plt.subplots(3, 1, figsize=(8, 7), sharex=True)
+    for i, (ax, label) in enumerate(zip(axes, ("$x$ error (m)", "$y$ error (m)", r"$\phi$ error (rad)"))):
+        s = 3.0 * np.sqrt(np.maximum(P[:, i, i], 0.0))
+        ax.fill_between(t, -s, s, color=ROLE["bound"], alpha=0.2, lw=0, label=r"$\pm 3\sigma$ of the filter")
+        ax.plot(t, e[:, i], color=ROLE["estimate"], lw=0.9, label="estimate - truth")
+        ax.set_ylabel(label)
+    axes[0].legend(loc="upper right")
     axes[0].set_title(title or "estimation errors")
-    axes[-1].set_xlabel("t (s)")
-    return _save(fig, path)
+    axes[-1].set_xlabel("$t$ (s)")
+    fig.align_ylabels(axes)
+    return _save(fig, path, fmt)
 
 
-def plot_nees_nis(path, signals, updates=(), probability: float = 0.95, title: str = "") -> Path:
+def plot_nees_nis(path, signals, updates=(), probability: float = 0.95, title: str = "",
+                  fmt: str | None = None) -> Path:
     """NEES over time with the chi-square(3) band; NIS per sensor with the band of its dimension."""
     t, truth, est, P = _arrays(signals)
     v = nees(pose_errors(truth, est), P)
     sensors = sorted({rep.sensor for _, rep in updates if rep.nis is not None})
-    fig, axes = plt.subplots(1 + len(sensors), 1, figsize=(8, 2.6 * (1 + len(sensors))), dpi=110, sharex=True,
+    fig, axes = plt.subplots(1 + len(sensors), 1, figsize=(8, 1.2 + 2.0 * (1 + len(sensors))), sharex=True,
                              squeeze=False)
     axes = axes[:, 0]
     lo, hi = chi2_band(3, probability)
-    axes[0].semilogy(t, np.maximum(v, 1e-6), lw=0.8, color="tab:blue", label="NEES")
-    axes[0].axhspan(lo, hi, color="tab:green", alpha=0.15, label=f"{probability:.0%} band, 3 dof")
-    axes[0].set_ylabel("NEES")
-    axes[0].legend(fontsize=8, loc="upper right")
+    axes[0].semilogy(t, np.maximum(v, 1e-6), lw=0.8, color=ROLE["estimate"], label="pose NEES")
+    axes[0].axhspan(lo, hi, color=ROLE["band"], alpha=0.2, label=f"{probability:.0%} $\\chi^2$ band, 3 dof")
+    axes[0].set_ylabel("NEES (-)")
+    axes[0].legend(loc="upper right")
     axes[0].set_title(title or "consistency")
     for ax, name in zip(axes[1:], sensors):
         pts = [(tt, rep.nis, rep.dim, rep.accepted) for tt, rep in updates if rep.sensor == name and rep.nis is not None]
         tt, nis_v, dims, ok = (np.array(c) for c in zip(*pts))
-        ax.semilogy(tt[ok], np.maximum(nis_v[ok], 1e-6), ".", ms=2, color="tab:blue", label="accepted")
+        ax.semilogy(tt[ok], np.maximum(nis_v[ok], 1e-6), ".", ms=2, color=ROLE["estimate"], label="accepted")
         if (~ok).any():
-            ax.semilogy(tt[~ok], nis_v[~ok], "x", ms=4, color="tab:red", label="rejected by the gate")
+            ax.semilogy(tt[~ok], nis_v[~ok], "x", ms=4, color=ROLE["rejected"], label="rejected by the gate")
         dim = int(np.round(np.median(dims)))
         blo, bhi = chi2_band(dim, probability)
-        ax.axhspan(blo, bhi, color="tab:green", alpha=0.15, label=f"{probability:.0%} band, {dim} dof")
-        ax.set_ylabel(f"NIS {name}")
-        ax.legend(fontsize=8, loc="upper right")
-    axes[-1].set_xlabel("t (s)")
-    return _save(fig, path)
+        ax.axhspan(blo, bhi, color=ROLE["band"], alpha=0.2, label=f"{probability:.0%} $\\chi^2$ band, {dim} dof")
+        ax.set_ylabel(f"NIS {name} (-)")
+        ax.legend(loc="upper right")
+    axes[-1].set_xlabel("$t$ (s)")
+    return _save(fig, path, fmt)
 
 
-def write_estimation_plots(folder, signals, updates=(), world=None, title: str = "") -> list[Path]:
-    """All three figures into ``folder``: estimate_trajectory.png, estimate_errors.png, estimate_consistency.png."""
+def write_estimation_plots(folder, signals, updates=(), world=None, title: str = "",
+                           fmt: str = "png") -> list[Path]:
+    """All three figures into ``folder``: estimate_trajectory, estimate_errors and
+    estimate_consistency (``.png``, ``.svg`` or ``.pdf`` by ``fmt``)."""
     folder = Path(folder)
-    return [plot_trajectory_with_ellipses(folder / "estimate_trajectory.png", signals, world, title=title),
-            plot_errors(folder / "estimate_errors.png", signals, title=title),
-            plot_nees_nis(folder / "estimate_consistency.png", signals, updates, title=title)]
+    return [plot_trajectory_with_ellipses(folder / "estimate_trajectory.png", signals, world, title=title, fmt=fmt),
+            plot_errors(folder / "estimate_errors.png", signals, title=title, fmt=fmt),
+            plot_nees_nis(folder / "estimate_consistency.png", signals, updates, title=title, fmt=fmt)]
 
 
-def _save(fig, path) -> Path:
-    path = Path(path)
+def _save(fig, path, fmt) -> Path:
     fig.tight_layout()
-    fig.savefig(path)
-    plt.close(fig)
-    return path
+    return style.save(fig, path, fmt)
