@@ -32,8 +32,10 @@ def _merge(base: dict, over: dict) -> dict:
 
 
 def _import_sensor_modules() -> None:
-    """Sensor types register themselves on import; import every module of the package."""
+    """Sensor types register themselves on import; import every module of the package (and of
+    ``wmr_sense.vision``, whose ``feature_camera`` renders a camera and extracts image features)."""
     import_all("wmr_sense.sensors", ("base", "loader"))
+    import_all("wmr_sense.vision")
 
 
 def sensor_from_dict(name: str, data: dict, file: str, field: str,

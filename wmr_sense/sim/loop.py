@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..control.vision_base import MeasurementObserver
 from ..errors import NumericalError
 from ..rng import RngFactory
 from ..sensors.base import RaySensor, Truth
@@ -68,6 +69,8 @@ class Simulation:
             sensor.reset(self.rngs.get(f"sensor/{name}"))
         scenario.estimator.reset(self.rngs.get("estimator"))
         scenario.controller.reset()
+        # a controller fed from images gets every delivered measurement (control/vision_base.py)
+        self._observer = scenario.controller if isinstance(scenario.controller, MeasurementObserver) else None
 
     # ------------------------------------------------------------------ truth
     def _wheel_speeds(self, state: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -127,6 +130,8 @@ class Simulation:
         est = self.sc.estimator
         while self._queue and self._queue[0][0] <= t_ns:
             _, _, m = heapq.heappop(self._queue)
+            if self._observer is not None:
+                self._observer.observe(m)
             report = est.update(m)
             if report is not None:
                 self.log.updates.append((t_ns / NS_PER_S, report))

@@ -1,0 +1,164 @@
+"""The feature camera: a camera (pinhole or omnidirectional, any spec a camera sensor file takes)
+whose reading is an image feature extracted from the image it renders (:mod:`.features`),
+with the vision system's noise, quantization and missed detections (:mod:`.readout`).
+
+Sensor file::
+
+    type: feature_camera
+    rate_hz: 30.303030303030305      # the visual loop (N10: 33 ms)
+    latency_s: 0.0
+    camera: {type: omni_camera, width: 320, height: 240, mirror: {...}}
+    features: {kind: square_corners, colors: [[0.9, 0.1, 0.1], ...], view: {...}}
+    noise: {variance_px2: 2.0, round_to_pixel: false, missed_detection_prob: 0.0}
+
+Readings (``value``, with ``valid`` False when the feature is not seen or the frame is missed):
+
+- ``blobs``: (N, 2) centroids (u, v) px, NaN rows for colours not found (valid if all found);
+- ``bearings``: (N,) f = l_f y / x (9.17) of the blobs' rays, l_f = ``l_f``;
+- ``ground_line``: [rho, theta] (9.81: rho = mu x distance, mu = 1 / h; theta rad);
+- ``square_corners``: [x_1..x_4, y_1..y_4] px in the virtual view (x right, y down from its
+  centre); ``extra['view']`` the view's pan, tilt (rad) and focal length (px) used for this
+  frame; the view is then re-centred on the square for the next frame;
+- ``line_conic``: [h3, h4, y_c, phi] (13.7.3): the normalised conic coefficients, the signed
+  lateral position (m) of the viewpoint relative to the line and the heading relative to it
+  (rad), for a line ``line_depth_m`` below the viewpoint.
+"""
+from __future__ import annotations
+
+from typing import Annotated, Literal, Optional, Union
+
+import numpy as np
+from pydantic import Field, model_validator
+
+from ..config import Finite, PositiveFloat, Probability, StrictModel, deg
+from ..sensors.base import Sensor, SensorSpec, register_sensor
+from ..sensors.cameras.render import Renderer
+from ..sensors.cameras.sensor import OmniSpec, PinholeSpec, build_omni, build_pinhole
+from . import features as F
+from .readout import PixelNoise
+
+Color = tuple[Probability, Probability, Probability]
+CameraChoice = Annotated[Union[PinholeSpec, OmniSpec], Field(discriminator="type")]
+
+
+class ViewSpec(StrictModel):
+    width: int = Field(96, ge=8, le=2048)
+    height: int = Field(72, ge=8, le=2048)
+    focal_px: PositiveFloat = 90.0
+    pan_deg: Finite = 0.0
+    tilt_deg: float = Field(0.0, ge=-89.0, le=89.0)
+
+
+class FeatureSpec(StrictModel):
+    kind: Literal["blobs", "bearings", "ground_line", "square_corners", "line_conic"]
+    colors: list[Color] = Field(min_length=1)
+    color_tolerance: float = Field(0.06, gt=0.0, le=1.0)
+    min_pixels: int = Field(3, ge=1)
+    l_f: PositiveFloat = 1.0                     # bearings: the focal length of f = l_f y / x
+    view: Optional[ViewSpec] = None              # square_corners
+    line_depth_m: Optional[PositiveFloat] = None  # line_conic: the line's depth below the viewpoint
+
+    @model_validator(mode="after")
+    def _fits_kind(self):
+        need = {"ground_line": 1, "line_conic": 1, "square_corners": 4}
+        n = need.get(self.kind)
+        if n is not None and len(self.colors) != n:
+            raise ValueError(f"features of kind {self.kind} take {n} colour(s), not {len(self.colors)}")
+        if self.kind == "square_corners" and self.view is None:
+            raise ValueError("square_corners needs a 'view' (the virtual perspective camera)")
+        if self.kind == "line_conic" and self.line_depth_m is None:
+            raise ValueError("line_conic needs line_depth_m (the line's depth below the viewpoint)")
+        return self
+
+
+class FeatureCameraSpec(SensorSpec):
+    type: Literal["feature_camera"] = "feature_camera"
+    rate_hz: PositiveFloat = 30.0
+    camera: CameraChoice
+    features: FeatureSpec
+    noise: PixelNoise = PixelNoise()
+
+    @model_validator(mode="after")
+    def _camera_fits(self):
+        omni = self.camera.type == "omni_camera"
+        if self.features.kind in ("square_corners", "line_conic") and not omni:
+            raise ValueError(f"features of kind {self.features.kind} need an omni_camera")
+        if self.features.kind == "ground_line" and omni:
+            raise ValueError("ground_line features need a pinhole_camera looking down")
+        return self
+
+
+@register_sensor
+class FeatureCameraSensor(Sensor):
+    type_name = "feature_camera"
+    spec_model = FeatureCameraSpec
+    unit = "image feature"
+
+    def __init__(self, name, spec, mount=None, failures=None):
+        super().__init__(name, spec, mount, failures)
+        cam = spec.camera
+        self.camera = build_omni(cam) if cam.type == "omni_camera" else build_pinhole(cam)
+        self.renderer = Renderer(self.camera, cam.shading, cam.supersample, cam.tile_rays)
+        self.view = self._initial_view()
+        self.frames = 0
+        self.render_time_s = 0.0       # wall time spent rendering (benchmarks)
+
+    def _initial_view(self) -> Optional[F.VirtualView]:
+        v = self.spec.features.view
+        return None if v is None else F.VirtualView(v.width, v.height, v.focal_px, deg(v.pan_deg), deg(v.tilt_deg))
+
+    def reset(self, rng) -> None:
+        self.view = self._initial_view()
+        self.frames = 0
+        self.render_time_s = 0.0
+
+    def render(self, truth, world):
+        """The camera's image at ``truth`` (what the recorder of ``--camera-frames`` saves)."""
+        return self.renderer.render(world, self.sensor_tf(truth))
+
+    def _measure(self, truth, world, rng):
+        import time
+
+        t0 = time.perf_counter()
+        res = self.render(truth, world)
+        self.render_time_s += time.perf_counter() - t0
+        self.frames += 1
+        fs, noise = self.spec.features, self.spec.noise
+        missed = noise.missed(rng)
+        kind = fs.kind
+        extra: dict = {}
+        if kind in ("blobs", "bearings"):
+            uv = noise.perturb(F.blob_centroids(res.image, fs.colors, res.valid, fs.color_tolerance, fs.min_pixels), rng)
+            value = uv if kind == "blobs" else F.bearing_features(self.camera, uv, fs.l_f)
+            ok = bool(np.isfinite(value).all())
+        elif kind == "square_corners":
+            view = self.view
+            extra["view"] = {"pan": view.pan, "tilt": view.tilt, "focal_px": view.focal_px}
+            corners = noise.perturb(F.square_corners(res.image, self.camera, view, fs.colors,
+                                                     fs.color_tolerance, fs.min_pixels), rng)
+            value = F.square_features(corners)
+            ok = bool(np.isfinite(value).all())
+            if ok:
+                view.recentre(corners.mean(axis=0))
+        elif kind == "ground_line":
+            line = F.ground_line(res.image, self.camera, self.mount_tf, fs.colors[0], res.valid,
+                                 fs.color_tolerance, fs.min_pixels, self._jitter(rng))
+            value = np.array([line.rho, line.theta]) if line else np.full(2, np.nan)
+            ok = line is not None
+        else:
+            conic = F.line_conic(res.image, self.camera, fs.colors[0], res.valid, fs.color_tolerance,
+                                 fs.min_pixels, self._jitter(rng))
+            if conic is None:
+                value, ok = np.full(4, np.nan), False
+            else:
+                y_c, phi = F.line_pose_below(conic.normal, fs.line_depth_m)
+                value, ok = np.array([conic.h3, conic.h4, y_c, phi]), True
+        if missed:
+            value, ok = np.full(np.shape(value), np.nan), False
+            extra["missed"] = True
+        return value, ok, extra
+
+    def _jitter(self, rng):
+        """Pixel noise on the points a line is fitted to (drawn per pixel)."""
+        noise = self.spec.noise
+        return lambda uv: noise.perturb(uv, rng)
