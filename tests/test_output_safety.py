@@ -126,7 +126,7 @@ def test_an_earlier_output_is_replaced_whole_and_no_plots_writes_the_tables_only
     printed = capsys.readouterr().out
     assert sorted(p.name for p in out.iterdir()) == sorted([MARKER, "measurements.parquet", "signals.parquet",
                                                             "summary.json"])
-    assert printed.index("tracking: RMS") < printed.index("outputs in")
+    assert printed.index("tracking: RMS") < printed.index("wrote 3 files:")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]
 
 

@@ -8,6 +8,7 @@ import math
 from pathlib import Path
 
 from ..errors import ConfigError
+from ..progress import Progress, add_arguments
 from .run import add_set_option, parse_sets
 
 
@@ -20,6 +21,7 @@ def register(sub) -> None:
     p.add_argument("--duration", type=float, default=None, help="simulated seconds (overrides the scenario's)")
     add_set_option(p)
     p.add_argument("--converge-m", type=float, default=0.05, help="error below which a run counts as converged")
+    add_arguments(p)
     p.set_defaults(func=run)
 
 
@@ -56,14 +58,17 @@ def run(args) -> int:
     controllers = _controller_set(args)
     if controller_sets:
         controllers = {name: {**ctl, **controller_sets} for name, ctl in controllers.items()}
+    progress = Progress("compare", quiet=args.quiet)
     with replacing_folder(out, "compare") as tmp:
-        rows = compare_controllers(args.scenario, controllers, args.converge_m, over)
-        paths = [out / p.name for p in write_report(rows, tmp)]
+        rows = compare_controllers(args.scenario, controllers, args.converge_m, over, progress)
+        with progress.phase("writing the tables and plots"):
+            paths = [out / p.name for p in write_report(rows, tmp, args.format)]
     w = max(len(title) for title, _ in TABLE) + 2
     col = max(16, *(len(r["controller"]) + 2 for r in rows), *(len(r["point"]) + 2 for r in rows))
     print(f"{'':<{w}}" + "".join(f"{r['controller']:>{col}}" for r in rows))
     print(f"{'tracked point':<{w}}" + "".join(f"{r['point']:>{col}}" for r in rows))
     for title, key in TABLE:
         print(f"{title:<{w}}" + "".join(f"{r[key]:>{col}.4g}" for r in rows))
-    print("outputs:", " ".join(str(p) for p in paths))
+    progress.wrote(paths)
+    progress.list_files()
     return 0

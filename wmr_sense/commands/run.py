@@ -2,10 +2,10 @@
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 
 from ..errors import ConfigError
+from ..progress import Progress, add_arguments, files_in
 
 
 def register(sub) -> None:
@@ -18,8 +18,8 @@ def register(sub) -> None:
     p.add_argument("--camera-frames", type=int, default=0, metavar="N",
                    help="also save every N-th frame of each camera (frames/<camera>/*.png, camera_frames.rrd)")
     p.add_argument("--no-plots", action="store_true",
-                   help="write no PNG plots and no recording.rrd (the logs and summary.json only)")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+                   help="write no plots and no recording.rrd (the logs and summary.json only)")
+    add_arguments(p)
     p.set_defaults(func=run)
 
 
@@ -83,21 +83,24 @@ def print_figures(summary: dict) -> None:
 
 def run(args) -> int:
     from ..outputs import check_folder, safe_name
-    from ..sim.run import run_scenario
-    from ..sim.scenario import load_scenario
 
     if args.camera_frames < 0:
         raise ConfigError("<command line>", "--camera-frames", "must be a whole number >= 0")
     if args.out:
         check_folder(args.out)
-    sc = load_scenario(args.scenario, scenario_overrides(args))
+    progress = Progress(args.command, quiet=args.quiet)
+    with progress.phase("loading the scenario"):
+        from ..sim.run import run_scenario
+        from ..sim.scenario import load_scenario
+
+        sc = load_scenario(args.scenario, scenario_overrides(args))
     if args.camera_frames and not _has_camera(sc):
         raise ConfigError(args.scenario, "sensors", "--camera-frames needs a camera sensor in the scenario")
     out = check_folder(args.out or Path("out") / safe_name(sc.spec.name, args.scenario, "name"))
-    summary = run_scenario(sc, out, progress=not args.quiet and sys.stderr.isatty(),
-                           camera_frames=args.camera_frames, plots=not args.no_plots, on_summary=print_figures,
-                           command=args.command)
+    summary = run_scenario(sc, out, progress=progress, camera_frames=args.camera_frames, plots=not args.no_plots,
+                           on_summary=print_figures, command=args.command, fmt=args.format)
     if "camera_frames_written" in summary:
         print(f"camera frames: {summary['camera_frames_written']} in {out / 'frames'}")
-    print(f"outputs in {out}: {' '.join(sorted(p.name for p in out.iterdir() if not p.name.startswith('.')))}")
+    progress.wrote(files_in(out))
+    progress.list_files()
     return 0

@@ -46,11 +46,15 @@ def run_metrics_for(signals: dict, converge_m: float, err: np.ndarray | None = N
 
 
 def compare_controllers(scenario_path: str | Path, controllers: dict[str, dict], converge_m: float = 0.05,
-                        overrides: dict | None = None) -> list[dict]:
+                        overrides: dict | None = None, progress=None) -> list[dict]:
     """Run ``scenario_path`` once per controller (name -> controller mapping) and feedback mode.
-    Returns one row per controller with the truth-fed and estimate-fed metrics."""
+    Returns one row per controller with the truth-fed and estimate-fed metrics.  ``progress``
+    (a :class:`wmr_sense.progress.Progress`) shows each run as a phase."""
+    from ..progress import Progress
     from ..sim.loop import run_loop
     from ..sim.scenario import load_scenario
+
+    progress = progress or Progress("compare", quiet=True)
 
     if not controllers:
         raise ConfigError(str(scenario_path), "controllers", "give at least one controller")
@@ -59,14 +63,17 @@ def compare_controllers(scenario_path: str | Path, controllers: dict[str, dict],
         row: dict = {"controller": name, "type": ctl.get("type")}
         for feedback in ("truth", "estimate"):
             ov = dict(overrides or {}, controller=ctl, feedback=feedback)
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore")
-                sc = load_scenario(scenario_path, ov)
-            result = run_loop(sc)
+            with progress.phase(f"{name}, {feedback}-fed: loading"):
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore")
+                    sc = load_scenario(scenario_path, ov)
+            with progress.phase(f"{name}, {feedback}-fed: simulating", total=100) as update:
+                result = run_loop(sc, update if progress.tty and not progress.quiet else None)
             signals = result.log.signals()
             err = tracking_error(signals, sc.controller.tracked_point, sc.robot.state_names)
             m = run_metrics_for(signals, converge_m, err)
             row["point"] = sc.controller.tracked_point_label
+            row["scenario"], row["seed"] = sc.spec.name, sc.spec.seed
             row[f"{feedback}_signals"] = dict(signals, tracking_error=err)
             m["completed"] = bool(result.completed)
             m["estimation_rmse_m"] = float(np.sqrt(np.mean((signals["est_x"] - signals["true_x"]) ** 2
@@ -94,40 +101,11 @@ def markdown_table(rows: list[dict]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _plot_errors_over_time(rows: list[dict], path: Path) -> Path:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
-    for r in rows:
-        for feedback, style in (("truth", "--"), ("estimate", "-")):
-            sig = r[f"{feedback}_signals"]
-            ax1.plot(sig["time_s"], sig["tracking_error"], style, lw=1.2,
-                     label=f"{r['controller']} ({r['point']}), {feedback}-fed")
-        sig = r["estimate_signals"]
-        ax2.plot(sig["time_s"], np.hypot(sig["est_x"] - sig["true_x"], sig["est_y"] - sig["true_y"]),
-                 lw=1.0, label=f"{r['controller']} (estimate-fed run)")
-    ax1.set_ylabel("tracked point error (m)")
-    ax2.set_ylabel("estimation error (m)")
-    ax2.set_xlabel("t (s)")
-    for ax in (ax1, ax2):
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-    return path
-
-
-def write_report(rows: list[dict], folder: str | Path) -> list[Path]:
+def write_report(rows: list[dict], folder: str | Path, fmt: str = "png") -> list[Path]:
     """comparison.csv, comparison.md, comparison.png (RMS error truth- vs estimate-fed per
-    controller) and comparison_errors.png (tracking and estimation errors over time)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    controller) and comparison_errors.png (tracking and estimation errors over time); the
+    figures as ``fmt`` (png, svg or pdf)."""
+    from ..viz.comparison_plots import plot_comparison, plot_errors_over_time
 
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
@@ -139,17 +117,6 @@ def write_report(rows: list[dict], folder: str | Path) -> list[Path]:
         w.writerows(rows)
     md_path = folder / "comparison.md"
     md_path.write_text(markdown_table(rows))
-    names = [r["controller"] for r in rows]
-    x = np.arange(len(rows))
-    fig, ax = plt.subplots(figsize=(max(5, 1.2 * len(rows)), 4))
-    ax.bar(x - 0.2, [r["truth_rms_error_m"] for r in rows], 0.4, label="truth-fed")
-    ax.bar(x + 0.2, [r["estimate_rms_error_m"] for r in rows], 0.4, label="estimate-fed")
-    ax.set_xticks(x, names, rotation=20)
-    ax.set_ylabel("RMS tracking error (m)")
-    ax.legend()
-    ax.grid(axis="y", alpha=0.3)
-    fig.tight_layout()
-    png = folder / "comparison.png"
-    fig.savefig(png, dpi=100)
-    plt.close(fig)
-    return [csv_path, md_path, png, _plot_errors_over_time(rows, folder / "comparison_errors.png")]
+    what = f"{rows[0]['scenario']}, seed {rows[0]['seed']}"
+    return [csv_path, md_path, plot_comparison(rows, folder / "comparison.png", what, fmt),
+            plot_errors_over_time(rows, folder / "comparison_errors.png", what, fmt)]

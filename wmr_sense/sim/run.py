@@ -6,7 +6,6 @@ an interrupted or failed run never truncates an earlier result (:mod:`wmr_sense.
 from __future__ import annotations
 
 import json
-import sys
 from pathlib import Path
 from typing import Callable
 
@@ -15,6 +14,7 @@ import numpy as np
 from .. import __version__
 from ..estimators.metrics import estimation_summary
 from ..outputs import replacing_folder
+from ..progress import Progress
 from .loop import RunResult, run_loop
 from .metrics import run_metrics
 from .scenario import Scenario
@@ -75,19 +75,23 @@ def summarize(sc: Scenario, result: RunResult) -> dict:
 
 
 def write_outputs(folder: Path, sc: Scenario, result: RunResult, summary: dict, plots: bool = True,
-                  fmt: str = "png") -> None:
+                  fmt: str = "png", progress: Progress | None = None) -> None:
     """The logs and summary.json; with ``plots`` also the plots (``fmt``: png, svg or pdf) and
-    recording.rrd."""
-    result.log.write_parquet(folder)
-    (folder / "summary.json").write_text(json.dumps(summary, indent=2, default=_json_default) + "\n")
+    recording.rrd.  ``progress`` shows each phase."""
+    progress = progress or Progress("run", quiet=True)
+    with progress.phase("writing the logs"):
+        result.log.write_parquet(folder)
+        (folder / "summary.json").write_text(json.dumps(summary, indent=2, default=_json_default) + "\n")
     if plots:
-        write_plots(folder, sc, result, summary, fmt)
+        with progress.phase("writing plots"):
+            write_plots(folder, sc, result, summary, fmt)
+        with progress.phase("writing the recording"):
+            write_run_recording(folder, sc, result, summary)
 
 
 def write_plots(folder: Path, sc: Scenario, result: RunResult, summary: dict, fmt: str = "png") -> None:
     from ..viz.error_plot import plot_errors
     from ..viz.estimation_plots import write_estimation_plots
-    from ..viz.recording import write_recording
     from ..viz.style import title
     from ..viz.trajectory import plot_trajectory
 
@@ -101,21 +105,31 @@ def write_plots(folder: Path, sc: Scenario, result: RunResult, summary: dict, fm
     if summary["estimation"]:
         write_estimation_plots(folder, signals, result.log.updates, sc.world,
                                title(sc.estimator.type_name, sc.spec.name, seed), fmt=fmt)
+
+
+def write_run_recording(folder: Path, sc: Scenario, result: RunResult, summary: dict) -> Path:
+    """recording.rrd (see :mod:`wmr_sense.viz.recording`)."""
+    from ..viz.recording import write_recording
+
+    signals = result.log.signals()
     every = max(1, int(round(len(signals["time_s"]) / max(1.0, summary["sim_time_s"] * 10))))
-    write_recording(folder / "recording.rrd", sc.world, sc.robot, signals, f"{sc.spec.name}-{sc.spec.seed}", every)
+    return write_recording(folder / "recording.rrd", sc.world, sc.robot, signals, f"{sc.spec.name}-{sc.spec.seed}",
+                           every)
 
 
-def run_scenario(sc: Scenario, out_dir: str | Path | None = None, progress: bool = False,
+def run_scenario(sc: Scenario, out_dir: str | Path | None = None, progress: Progress | None = None,
                  camera_frames: int = 0, plots: bool = True,
                  on_summary: Callable[[dict], None] | None = None, command: str = "run", fmt: str = "png") -> dict:
     """Run ``sc``; with ``out_dir`` write the outputs there (see :mod:`wmr_sense.outputs`: only
     a folder wmr-sense wrote is replaced, and only once the new one is complete).  Returns the
-    summary; ``on_summary(summary)`` is called before the outputs are written.
+    summary; ``on_summary(summary)`` is called before the outputs are written.  ``progress``
+    (a :class:`wmr_sense.progress.Progress`) shows the phases; None: silent.
 
     ``camera_frames = N`` (with ``out_dir``) also renders every N-th frame of each camera into
     ``frames/<camera>/`` and ``camera_frames.rrd`` (same recording id as ``recording.rrd``, so the
     viewer merges them); rendering draws no random numbers, so the run is unchanged.
     ``plots=False`` writes no plots and no recording.rrd; ``fmt`` is the plots' format (png, svg, pdf)."""
+    progress = progress or Progress(command, quiet=True)
     if out_dir is None:
         summary = summarize(sc, _run_with_progress(sc, progress))
         if on_summary is not None:
@@ -137,15 +151,10 @@ def run_scenario(sc: Scenario, out_dir: str | Path | None = None, progress: bool
             summary["camera_frames_written"] = recorder.written
         if on_summary is not None:
             on_summary(summary)
-        write_outputs(tmp, sc, result, summary, plots, fmt)
+        write_outputs(tmp, sc, result, summary, plots, fmt, progress)
     return summary
 
 
-def _run_with_progress(sc: Scenario, progress: bool) -> RunResult:
-    if not progress:
-        return run_loop(sc)
-    from tqdm import tqdm
-
-    with tqdm(total=100, desc=sc.spec.name, unit="%", file=sys.stderr, leave=False,
-              bar_format="{l_bar}{bar}| {n_fmt}% [{elapsed}<{remaining}]") as bar:
-        return run_loop(sc, lambda frac: bar.update(int(frac * 100) - bar.n))
+def _run_with_progress(sc: Scenario, progress: Progress) -> RunResult:
+    with progress.phase("simulating", total=100) as update:
+        return run_loop(sc, update if progress.tty and not progress.quiet else None)
