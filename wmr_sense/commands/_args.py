@@ -48,3 +48,14 @@ def size(text: str, option: str, largest: int) -> tuple[int, int]:
     if not (1 <= w <= largest and 1 <= h <= largest):
         raise ConfigError(CLI, option, f"each side must be 1..{largest} pixels, got {w}x{h}")
     return w, h
+
+
+def figure_path(text: str, option: str, fmt: str | None):
+    """The checked path of a figure file: ``.png``, ``.svg`` or ``.pdf``; with ``--format``
+    the suffix must agree with it."""
+    from ..outputs import FIGURE_SUFFIXES, check_file
+
+    p = check_file(text, option, FIGURE_SUFFIXES)
+    if fmt is not None and p.suffix.lower() != "." + fmt:
+        raise ConfigError(CLI, "--format", f"{fmt} does not match {option} {p.name} (give a .{fmt} file)")
+    return p

@@ -9,7 +9,7 @@ import numpy as np
 
 from ..config import deg
 from ..errors import ConfigError
-from ._args import CLI, pose
+from ._args import CLI, figure_path, pose
 
 
 def register(sub) -> None:
@@ -19,7 +19,10 @@ def register(sub) -> None:
     p.add_argument("--sensor", help="only this mounted sensor")
     p.add_argument("--seed", type=int, default=None, help="run seed (default: the scenario's)")
     p.add_argument("--json", action="store_true", help="one JSON object keyed by sensor name")
-    p.add_argument("--plot", metavar="PNG", help="also draw the world from above with every ray and reading")
+    p.add_argument("--plot", metavar="FILE", help="also draw the world from above with every ray and reading "
+                                                  "(.png, .svg or .pdf)")
+    p.add_argument("--format", choices=("png", "svg", "pdf"), help="format of --plot (default: its suffix)")
+    p.add_argument("--quiet", action="store_true", help="no progress (phases) on stderr")
     p.set_defaults(func=run)
 
 
@@ -72,25 +75,30 @@ def _short(value) -> str:
 
 
 def run(args) -> int:
-    from ..sim.scenario import load_scenario
-
-    from ..outputs import check_file
+    from ..progress import Progress
     from ..world.occupancy import check_free
 
     pose_ = pose(args.at)
-    plot = check_file(args.plot, "--plot") if args.plot else None
-    scenario = load_scenario(args.scenario)
+    plot = figure_path(args.plot, "--plot", args.format) if args.plot else None
+    progress = Progress("sense", quiet=args.quiet)
+    with progress.phase("loading the scenario"):
+        from ..sim.scenario import load_scenario
+
+        scenario = load_scenario(args.scenario)
     check_free(scenario.world, pose_[0], pose_[1], CLI, "--at")
-    found = readings(scenario, pose_, args.sensor, args.seed)
+    with progress.phase("sensing"):
+        found = readings(scenario, pose_, args.sensor, args.seed)
     if plot is not None:
         from ..viz.range_plot import plot_scenario_sensing
-        plot_scenario_sensing(plot, scenario, pose_, args.sensor, args.seed)
+
+        with progress.phase("writing the plot"):
+            progress.wrote(plot_scenario_sensing(plot, scenario, standing_truth(scenario, *pose_), args.sensor,
+                                                 args.seed))
     if args.json:
         print(json.dumps({name: m.as_json() for name, m in found.items()}))
     else:
         for name, m in found.items():
             state = "valid" if m.valid else "INVALID"
             print(f"{name}: {_short(m.value)} {m.unit} ({state}, t = {m.time_s:g} s)")
-    if plot is not None:
-        print(f"wrote {plot}", file=sys.stderr if args.json else sys.stdout)
+    progress.list_files(sys.stderr if args.json else sys.stdout)
     return 0

@@ -8,16 +8,13 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+import numpy as np
+from matplotlib.collections import LineCollection
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.collections import LineCollection  # noqa: E402
-
-from ..outputs import figure_png, write_png  # noqa: E402
-from ..sensors.base import RaySensor  # noqa: E402
-from .trajectory import draw_world  # noqa: E402
+from ..sensors.base import RaySensor
+from . import style
+from .style import SeriesColours, plt
+from .trajectory import draw_world
 
 #: Rays drawn per sensor at most (evenly thinned beyond that, so dense cones stay readable).
 MAX_RAYS_DRAWN = 4000
@@ -42,50 +39,76 @@ def _scene_size(world) -> float:
     return float(np.linalg.norm(b[1, :2] - b[0, :2]))
 
 
-def plot_range_sensing(path: str | Path, world, truth, sensors: dict, rngs: dict, title: str = "") -> Path:
-    """Draw ``sensors`` ({name: Sensor}) at ``truth``; ``rngs`` gives each its generator.
-    Returns the PNG path.  Non-ray sensors are skipped."""
-    path = Path(path)
-    fig, ax = plt.subplots(figsize=(9, 7), dpi=110)
+#: Panels by kind of sensor (type name -> group), used when more than three sensors are drawn.
+GROUPS = {"sonar": "sonars", "sonar_array": "sonars", "laser_scanner": "laser scanners",
+          "laser_landmarks": "laser scanners", "ir_phase": "infrared rangers", "ir_triangulation": "infrared rangers"}
+
+
+def sensor_groups(sensors: dict) -> dict[str, dict]:
+    """{group title: {name: sensor}}: one group for up to three sensors, else one per kind."""
+    if len(sensors) <= 3:
+        return {"": dict(sensors)}
+    groups: dict[str, dict] = {}
+    for name, s in sensors.items():
+        groups.setdefault(GROUPS.get(type(s).type_name, type(s).type_name), {})[name] = s
+    return groups
+
+
+def plot_range_sensing(path: str | Path, world, truth, sensors: dict, rngs: dict, title: str = "",
+                       fmt: str | None = None, option: str = "--plot") -> Path:
+    """Draw ``sensors`` ({name: Sensor}) at ``truth``; ``rngs`` gives each its generator.  Each
+    sensor has its own colour and legend entry (valid / invalid reading); more than three sensors
+    are drawn one panel per kind.  Returns the path written.  Non-ray sensors are skipped."""
     ray_sensors = {n: s for n, s in sensors.items() if isinstance(s, RaySensor)}
     heights = [s.sensor_tf(truth)[2, 3] for s in ray_sensors.values()]
     z = float(np.mean(heights)) if heights else 0.3
-    draw_world(ax, world, z=min(max(z, 0.05), world.bounds[1, 2] - 0.05))
-    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
-    for k, (name, s) in enumerate(ray_sensors.items()):
-        col = colours[k % len(colours)]
-        segs, hit, m = sense_rays(s, truth, world, rngs[name])
-        step = max(1, len(segs) // MAX_RAYS_DRAWN)
-        ax.add_collection(LineCollection(segs[::step][hit[::step]], colors=col, linewidths=0.3, alpha=0.25))
-        ax.add_collection(LineCollection(segs[::step][~hit[::step]], colors=col, linewidths=0.3, alpha=0.08,
-                                         linestyles="dotted"))
-        if hasattr(s, "reading_points"):
-            pts = np.asarray(s.reading_points(m, truth)).reshape(-1, 3)
-            ax.plot(pts[:, 0], pts[:, 1], ".", ms=4, color=col, label=f"{name} ({'valid' if m.valid else 'invalid'})")
-        else:
-            ax.plot([], [], "-", color=col, label=name)
+    z = min(max(z, 0.05), world.bounds[1, 2] - 0.05)
+    groups = sensor_groups(ray_sensors)
+    colours = SeriesColours(ray_sensors)
+    cols = min(len(groups), 2)
+    rows = -(-len(groups) // cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(7.5 * cols, 6 * rows), squeeze=False)
     x, y, phi = truth.pose
-    ax.annotate("", xy=(x + 0.4 * np.cos(phi), y + 0.4 * np.sin(phi)), xytext=(x, y),
-                arrowprops=dict(arrowstyle="->", color="k", lw=1.5))
-    ax.plot(x, y, "ko", ms=4)
     b = world.bounds
-    ax.set_xlim(b[0, 0] - 0.5, b[1, 0] + 0.5)
-    ax.set_ylim(b[0, 1] - 0.5, b[1, 1] + 0.5)
-    ax.set_aspect("equal")
-    ax.set_xlabel("x (m)")
-    ax.set_ylabel("y (m)")
-    ax.set_title(title or f"{world.name}: range sensing at ({x:.2f}, {y:.2f}, {np.degrees(phi):.1f} deg), z = {z:.2f} m")
-    ax.legend(loc="upper right", fontsize=7)
+    for ax, (group, members) in zip(axes.ravel(), groups.items()):
+        draw_world(ax, world, z=z)
+        for name, s in members.items():
+            col = colours[name]
+            segs, hit, m = sense_rays(s, truth, world, rngs[name])
+            step = max(1, len(segs) // MAX_RAYS_DRAWN)
+            ax.add_collection(LineCollection(segs[::step][hit[::step]], colors=col, linewidths=0.4, alpha=0.35))
+            ax.add_collection(LineCollection(segs[::step][~hit[::step]], colors=col, linewidths=0.3, alpha=0.12,
+                                             linestyles="dotted"))
+            state = "valid" if m.valid else "invalid"
+            if hasattr(s, "reading_points"):
+                pts = np.asarray(s.reading_points(m, truth)).reshape(-1, 3)
+                ax.plot(pts[:, 0], pts[:, 1], "o" if m.valid else "x", ms=4, color=col, mec="k", mew=0.3,
+                        label=f"{name}: rays and reading ({state})")
+            else:
+                ax.plot([], [], "-", color=col, label=f"{name}: rays ({state})")
+        ax.annotate("", xy=(x + 0.4 * np.cos(phi), y + 0.4 * np.sin(phi)), xytext=(x, y),
+                    arrowprops=dict(arrowstyle="->", color="k", lw=1.5))
+        ax.plot(x, y, "ko", ms=4, label="robot (heading arrow)")
+        ax.set_xlim(b[0, 0] - 0.5, b[1, 0] + 0.5)
+        ax.set_ylim(b[0, 1] - 0.5, b[1, 1] + 0.5)
+        ax.set_aspect("equal")
+        ax.set_xlabel("$x$ (m)")
+        ax.set_ylabel("$y$ (m)")
+        if group:
+            ax.set_title(group)
+        ax.legend(loc="upper right", fontsize=7)
+    for ax in axes.ravel()[len(groups):]:
+        ax.set_visible(False)
+    fig.suptitle(title or f"{world.name}: range sensing at ({x:.2f} m, {y:.2f} m, {np.degrees(phi):.1f} deg), "
+                          f"walls cut at z = {z:.2f} m", fontsize=10)
     fig.tight_layout()
-    return write_png(path, figure_png(fig), "--plot")
+    return style.save(fig, path, fmt, option)
 
 
-
-
-def plot_scenario_sensing(path: str | Path, scenario, pose, only=None, seed=None) -> Path:
-    """``wmr-sense sense ... --plot``: the scenario's sensors (or ``only``) at ``pose`` (x, y, yaw_deg),
-    each reset on its own run stream exactly as the printed readings were taken."""
-    from ..commands.sense import standing_truth
+def plot_scenario_sensing(path: str | Path, scenario, truth, only=None, seed=None, fmt: str | None = None) -> Path:
+    """``wmr-sense sense ... --plot``: the scenario's sensors (or ``only``) at ``truth`` (the
+    robot standing at the pose), each reset on its own run stream exactly as the printed
+    readings were taken."""
     from ..rng import component_rng
 
     names = [only] if only is not None else list(scenario.sensors)
@@ -94,8 +117,10 @@ def plot_scenario_sensing(path: str | Path, scenario, pose, only=None, seed=None
     for name in names:
         rngs[name] = component_rng(seed, "sensor/" + name)
         scenario.sensors[name].reset(rngs[name])
-    truth = standing_truth(scenario, *pose)
-    return plot_range_sensing(path, scenario.world, truth, {n: scenario.sensors[n] for n in names}, rngs)
+    x, y, phi = truth.pose
+    what = (f"range sensing at ({x:.2f} m, {y:.2f} m, {np.degrees(phi):.1f} deg)")
+    return plot_range_sensing(path, scenario.world, truth, {n: scenario.sensors[n] for n in names}, rngs,
+                              style.title(what, scenario.spec.name, seed), fmt)
 
 
-__all__ = ["plot_range_sensing", "plot_scenario_sensing", "sense_rays"]
+__all__ = ["plot_range_sensing", "plot_scenario_sensing", "sense_rays", "sensor_groups"]

@@ -29,8 +29,8 @@ from ..outputs import SOFTWARE, write_file  # noqa: E402
 OKABE_ITO = {"black": "#000000", "orange": "#E69F00", "sky_blue": "#56B4E9", "green": "#009E73",
              "yellow": "#F0E442", "blue": "#0072B2", "vermillion": "#D55E00", "purple": "#CC79A7"}
 
-#: The cycle for named series (yellow last: weak on white).
-CYCLE = [OKABE_ITO[k] for k in ("blue", "orange", "green", "vermillion", "purple", "sky_blue", "black", "yellow")]
+#: The cycle for named series (black is kept for the robot and rejections; yellow last: weak on white).
+CYCLE = [OKABE_ITO[k] for k in ("blue", "orange", "green", "vermillion", "purple", "sky_blue", "yellow")]
 
 #: One colour per role, the same in every figure.
 ROLE = {"truth": OKABE_ITO["blue"], "estimate": OKABE_ITO["vermillion"], "reference": OKABE_ITO["green"],
