@@ -83,7 +83,7 @@ def bare_numpy(steps: int) -> float:
 def wmr_sense_ekf(steps: int) -> float:
     """EKFLocalizer.update(encoder increment) + update(one landmark row) per step."""
     from wmr_sense.estimators.base import make_estimator
-    from wmr_sense.sensors.base import Measurement
+    from wmr_sense.sensors.base import Measurement, Observation
     from wmr_sense.sensors.landmarks import RangeBearingModel
     from wmr_sense.sim.belief import Belief
 
@@ -94,8 +94,8 @@ def wmr_sense_ekf(steps: int) -> float:
     model = RangeBearingModel([5.0, 3.0], (0.0, 0.0), 0.0, 0.1, np.radians(1.0))
 
     class Landmarks:
-        def measurement_model(self, world=None, landmark=None):
-            return model
+        def observe(self, m, world):
+            return Observation([(np.asarray(m.value, float).reshape(-1, 3)[0, :2], model)], (0,), gate_parts=True)
 
     est = make_estimator({"type": "ekf", "prediction": {"source": "encoders", "sensor": "enc"}, "updates": ["lm"]},
                          None, {"enc": Encoders(), "lm": Landmarks()}, None, Belief(0.0, np.zeros(3)), "<bench>")

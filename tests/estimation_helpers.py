@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 
 from wmr_sense.estimators.motion import OdometryNoise, odometry_step
-from wmr_sense.sensors.base import Measurement, MeasurementModel
+from wmr_sense.sensors.base import Measurement, MeasurementModel, Observation
 from wmr_sense.sim.belief import Belief
 
 
@@ -23,7 +23,7 @@ class PositionModel(MeasurementModel):
     def H(self, x):
         return np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
 
-    def R(self):
+    def R(self, x=None):
         return self.sigma_m ** 2 * np.eye(2)
 
 
@@ -42,18 +42,20 @@ class HeadingModel(MeasurementModel):
     def H(self, x):
         return np.array([[0.0, 0.0, 1.0]])
 
-    def R(self):
+    def R(self, x=None):
         return np.array([[self.sigma_rad ** 2]])
 
 
 class StubSensor:
-    """A mounted sensor as an estimator sees it: only its measurement model."""
+    """A mounted sensor as an estimator sees it: ``observe`` gives the reading and its model."""
 
     def __init__(self, model=None):
         self._model = model
 
-    def measurement_model(self):
-        return self._model
+    def observe(self, m, world):
+        if self._model is None:
+            return None
+        return Observation([(np.atleast_1d(np.asarray(m.value, dtype=float)).ravel(), self._model)])
 
 
 class StubEncoders(StubSensor):

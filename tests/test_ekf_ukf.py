@@ -10,7 +10,7 @@ from wmr_sense.estimators.kalman import LinearKalmanFilter, is_spd
 from wmr_sense.estimators.models import LinearMeasurementModel
 from wmr_sense.estimators.motion import LinearMotion, odometry_jacobians, odometry_step
 from wmr_sense.estimators.ukf import UKFCore
-from wmr_sense.sensors.base import Measurement
+from wmr_sense.sensors.base import Measurement, Observation
 from wmr_sense.sim.belief import Belief
 
 
@@ -116,7 +116,7 @@ def test_nan_covariance_is_reported_not_propagated(kind):
     good = est.belief(0.1)
 
     class Broken(PositionModel):
-        def R(self):
+        def R(self, x=None):
             return np.full((2, 2), np.nan)
     rep = est.apply_update("gps", np.array([0.1, 0.0]), Broken(1.0), 0.2)
     assert not rep.accepted or est.diverged
@@ -196,8 +196,10 @@ def test_landmark_rows_are_gated_one_by_one_and_stacked(kind):
     lms = np.array([[5.0, 0.0], [0.0, 5.0], [-5.0, 1.0]])
 
     class Landmarks:
-        def measurement_model(self, world=None, landmark=None):
-            return RangeBearingModel(lms[landmark], (0.0, 0.0), 0.0, 0.05, np.radians(1.0))
+        def observe(self, m, world):
+            rows = [r for r in np.asarray(m.value, float).reshape(-1, 3) if r[2] >= 0]
+            return Observation([(r[:2], RangeBearingModel(lms[int(r[2])], (0.0, 0.0), 0.0, 0.05, np.radians(1.0)))
+                                for r in rows], tuple(int(r[2]) for r in rows), gate_parts=True)
 
     est = make_estimator({"type": kind, "updates": ["lm"], "initial_sigma_xy_m": 0.5}, None, {"lm": Landmarks()},
                          None, Belief(0.0, np.array([0.3, -0.2, 0.05])), "<t>")
@@ -253,9 +255,9 @@ def test_omnidirectional_bearings_update_through_the_camera_model():
     lms = np.array([[5.0, 0.0, 1.0], [0.0, 5.0, 1.5], [-4.0, -3.0, 0.5], [3.0, -4.0, 1.0]])
     model = BearingModel(lms, MountSpec(xyz=(0.0, 0.0, 0.5)).transform(), np.radians(0.5))
 
-    class Omni:
-        def measurement_model(self, world=None):
-            return model
+    class Omni(StubSensor):
+        def __init__(self):
+            super().__init__(model)
 
     truth = np.array([0.2, -0.1, 0.3])
     z = model.h(truth).reshape(-1, 2)

@@ -26,7 +26,7 @@ OFFICE_EKF_SENSORS = {
 class _Any:
     type_name = "stub"
 
-    def measurement_model(self):
+    def observe(self, m, world):
         return None
 
 

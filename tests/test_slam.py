@@ -8,10 +8,10 @@ import pytest
 from estimation_helpers import StubEncoders
 from wmr_sense.estimators.base import make_estimator
 from wmr_sense.estimators.motion import odometry_step
-from wmr_sense.estimators.slam import (LandmarkModel, anchor_jacobian, ex124_jacobians, ex124_motion,
+from wmr_sense.estimators.slam import (anchor_jacobian, ex124_jacobians, ex124_motion,
                                        example_12_3_gain, inverse_range_bearing, is_observable, observability_matrix,
                                        range_bearing, range_bearing_jacobians, steady_state_covariance)
-from wmr_sense.sensors.base import Measurement, MountSpec
+from wmr_sense.sensors.base import Measurement, MountSpec, Observation, PlanarMount, RangeBearingModel
 from wmr_sense.sim.belief import Belief
 
 
@@ -53,8 +53,10 @@ def test_range_bearing_jacobians_and_anchor_match_fd():
 def test_landmark_model_with_mount_lever_matches_fd():
     x = np.array([1.0, 2.0, 0.4, 4.0, 5.5, -1.0, 3.0])
     for index, fixed in ((3, None), (5, None), (None, (6.0, -2.0))):
-        m = LandmarkModel(index, (0.2, -0.1), 0.3, np.eye(2), fixed)
+        m = RangeBearingModel(fixed, (0.2, -0.1), 0.3, 1.0, 1.0, index=index)
         np.testing.assert_allclose(m.H(x), fd(m.h, x, wrap=(1,)), atol=1e-7)
+    with pytest.raises(ValueError):
+        RangeBearingModel(None, (0.2, -0.1), 0.3, 1.0, 1.0).h(x)      # neither a map point nor a state slot
 
 
 def test_inverse_observation_and_its_jacobians():
@@ -107,8 +109,13 @@ class StubLandmarkSensor:
     def __init__(self, xyz=(0.15, 0.0, 0.3), yaw_deg=0.0):
         self.mount_tf = MountSpec(xyz=xyz, rpy_deg=(0, 0, yaw_deg)).transform()
 
-    def measurement_model(self, world=None, landmark=None):
-        return None
+    def observe(self, m, world):
+        """The laser_landmarks contract: one range-bearing part per associated row."""
+        pm = PlanarMount.of(self.mount_tf)
+        rows = [r for r in np.asarray(m.value, float).reshape(-1, 3) if r[2] >= 0]
+        parts = [(r[:2], RangeBearingModel(world.landmarks[int(r[2])].position, pm.xy, pm.yaw, self.spec.range_sigma_m,
+                                           math.radians(self.spec.bearing_sigma_deg))) for r in rows]
+        return Observation(parts, tuple(int(r[2]) for r in rows), gate_parts=True) if parts else None
 
 
 class StubWorld:

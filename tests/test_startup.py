@@ -43,7 +43,7 @@ class _Model:
     def H(self, x):
         return self._H
 
-    def R(self):
+    def R(self, x=None):
         return self._R
 
     @staticmethod

@@ -72,7 +72,7 @@ def test_initial_pose_from_ranges_and_degenerate_inputs():
 def test_filter_initialised_from_a_beacon_fix(kind):
     """initialize_from: a wrong prior is replaced by the trilaterated / triangulated pose."""
     from wmr_sense.estimators.base import make_estimator
-    from wmr_sense.sensors.base import Measurement
+    from wmr_sense.sensors.base import Measurement, Observation
     from wmr_sense.sensors.beacons import BeaconBearingModel, BeaconRangeModel
     from wmr_sense.sim.belief import Belief
 
@@ -81,8 +81,8 @@ def test_filter_initialised_from_a_beacon_fix(kind):
     model = cls(beacons, np.array([0.1, 0.05]), 0.3, 0.2, 1e-6)
 
     class Beacons:
-        def measurement_model(self):
-            return model
+        def observe(self, m, world):
+            return Observation([(np.asarray(m.value, dtype=float), model)])
 
     truth = np.array([3.0, 4.0, 0.5])
     z = model.h(truth)

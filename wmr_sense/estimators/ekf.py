@@ -44,7 +44,7 @@ class EKFCore:
     def innovation(self, z, model) -> Innovation:
         zhat = np.atleast_1d(model.h(self.x))
         H = np.atleast_2d(model.H(self.x))
-        R = np.atleast_2d(model.R())
+        R = np.atleast_2d(model.R(self.x))
         nu = np.atleast_1d(model.residual(z, zhat))
         return Innovation(nu, symmetrize(H @ self.P @ H.T + R), (zhat, H, R))
 

@@ -88,5 +88,5 @@ class Example125Measurement(MeasurementModel):
         C[3, :3] = [-math.cos(th), -math.sin(th), dphi if self.book_sign else -dphi]
         return C
 
-    def R(self):
+    def R(self, x=None):
         return self._R

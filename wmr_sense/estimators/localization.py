@@ -7,13 +7,14 @@ with the applied command, and ``update(m)`` with every delivered measurement.  W
 ``prediction.source: command`` the command's body twist times dt is the odometry increment; with
 ``source: encoders`` the increment comes from the encoder measurement named by
 ``prediction.sensor`` (and ``predict`` only keeps the clock).  A gyro named by
-``prediction.gyro`` replaces the heading increment by its integrated rate.
+``prediction.gyro`` replaces the heading increment by its integrated rate.  Every update gets
+its measurement vector and model from ``sensor.observe(measurement, world)`` (the
+:class:`~wmr_sense.sensors.base.MeasurementModel` contract), and nothing else of the sensor.
 """
 from __future__ import annotations
 
-import inspect
 from dataclasses import dataclass
-from typing import Any, Literal, Optional, Union
+from typing import Any, Literal, Optional, Protocol, Union, runtime_checkable
 
 import numpy as np
 from pydantic import Field, model_validator
@@ -25,7 +26,9 @@ from .base import Estimator, EstimatorSpec, UpdateReport, fill_velocity_states, 
 from .gating import NISGate
 from .kalman import is_spd, symmetrize
 from .trilateration import initial_pose_from_bearings, initial_pose_from_ranges
-from .models import ScaledNoiseModel, StackedModel, finite_rows
+from ..sensors.base import StackedModel, usable_rows
+from ..sensors.beacons import BeaconModel
+from .models import ScaledNoiseModel
 from .motion import OdometryMotion, OdometryNoise
 
 
@@ -36,6 +39,15 @@ class Innovation:
     nu: np.ndarray
     S: np.ndarray
     context: Any = None
+
+
+@runtime_checkable
+class IncrementSensor(Protocol):
+    """A prediction sensor that reports the body increment itself (a visual-odometry front end,
+    a test's stand-in) instead of cumulative wheel ticks."""
+
+    def odometry_increment(self, m) -> np.ndarray:
+        ...
 
 
 class TickOdometry:
@@ -93,10 +105,9 @@ class PoseFilterSpec(EstimatorSpec):
         return [UpdateEntry(sensor=u) if isinstance(u, str) else u for u in self.updates]
 
 
-def takes_landmark(sensor) -> bool:
-    """True for landmark sensors: ``measurement_model(world, landmark=i)`` per observed landmark."""
-    fn = getattr(sensor, "measurement_model", None)
-    return fn is not None and "landmark" in inspect.signature(fn).parameters
+def scaled(model, entry: UpdateEntry):
+    """``model`` with the entry's ``r_scale`` applied (itself for 1)."""
+    return model if entry.r_scale == 1.0 else ScaledNoiseModel(model, entry.r_scale)
 
 
 def divergence_event(t: float, reason: str, **info) -> dict:
@@ -132,9 +143,6 @@ class PoseFilter(Estimator):
         self._gyro_used = False
         self._gyro_rate_var_value: Optional[float] = None
         self._ticks = TickOdometry()
-        self._map_models: dict = {}
-        self._is_landmark: dict[str, bool] = {}
-        self._world_arg: dict[str, bool] = {}
         self._initialized = spec.initialize_from is None
 
     # ---------------------------------------------------------------- configuration
@@ -187,7 +195,7 @@ class PoseFilter(Estimator):
     def _encoder_increment(self, m) -> Optional[np.ndarray]:
         """The body increment since the previous encoder reading (None for the first one)."""
         sensor = self.sensors[m.sensor]
-        if hasattr(sensor, "odometry_increment"):
+        if isinstance(sensor, IncrementSensor):
             return np.asarray(sensor.odometry_increment(m), dtype=float)
         return self._ticks.increment(m, self.robot)
 
@@ -197,19 +205,20 @@ class PoseFilter(Estimator):
         if self._gyro_t is not None and np.isfinite(rate):
             dt = max(t - self._gyro_t, 0.0)
             self._gyro_dphi += rate * dt
-            self._gyro_var += self._gyro_rate_var() * dt * dt
+            self._gyro_var += self._gyro_rate_var(m) * dt * dt
             self._gyro_used = True
         self._gyro_t = t
 
-    def _gyro_rate_var(self) -> float:
-        """The gyro's rate variance: from the spec, else its model's R (a sensor's model depends on
-        its spec alone, so it is read once per filter)."""
+    def _gyro_rate_var(self, m) -> float:
+        """The gyro's rate variance: from the spec, else the R of its reading's model (a gyro's
+        model depends on its spec alone, so it is read once per filter)."""
         if self._gyro_rate_var_value is None:
             p = self.spec.prediction
             if p.gyro_sigma_rad_s is not None:
                 self._gyro_rate_var_value = p.gyro_sigma_rad_s ** 2
             else:
-                model = self.sensors[p.gyro].measurement_model()
+                obs = self.sensors[p.gyro].observe(m, self.world)
+                model = None if obs is None else obs.parts[0][1]
                 if model is None:
                     raise ConfigError(self.file, self.where("prediction.gyro_sigma_rad_s"),
                                       f"gyro {p.gyro!r} has no measurement model: give gyro_sigma_rad_s")
@@ -239,32 +248,31 @@ class PoseFilter(Estimator):
         entry = self.entries.get(m.sensor)
         if entry is None or not m.valid:
             return None
-        landmark = self._is_landmark.get(m.sensor)
-        if landmark is None:
-            landmark = self._is_landmark[m.sensor] = takes_landmark(self.sensors[m.sensor])
-        if landmark:
-            return self._landmark_update(m, entry)
-        model = self._model_for(m, entry)
-        if model is None:
+        obs = self.sensors[m.sensor].observe(m, self.world)
+        if obs is None:
             return None
-        model, z = self.prepare(model, m)
+        if obs.gate_parts:
+            return self.parts_update(m, obs, entry)
+        z, model = obs.parts[0]
+        model, z = self.prepare(model, z)
         if z.size == 0:
             return None
-        return self.apply_update(m.sensor, z, model, m.time_s)
+        return self.apply_update(m.sensor, z, scaled(model, entry), m.time_s)
 
     def _initialize_from_fix(self, m) -> None:
         """Book Sec 12.6.2-12.6.3 as a filter initialiser: trilaterate (ranges) or triangulate
         (bearings) the first reading with at least three beacons; the pose and its covariance
         replace the prior (ranges leave the heading and its variance as they were)."""
-        model = self.sensors[m.sensor].measurement_model()
-        z = np.atleast_1d(np.asarray(m.value, dtype=float))
+        obs = self.sensors[m.sensor].observe(m, self.world)
+        if obs is None or not isinstance(obs.parts[0][1], BeaconModel):
+            return
+        z, model = obs.parts[0]
         ok = np.isfinite(z)
-        if model is None or ok.sum() < 3 or not hasattr(model, "beacons"):
+        if ok.sum() < 3:
             return
         b, var = model.beacons[ok], float(model.variance)
         x, P = self.core.x.copy(), self.core.P.copy()
-        c, s = np.cos(x[2]), np.sin(x[2])
-        lever = np.array([c * model.lever[0] - s * model.lever[1], s * model.lever[0] + c * model.lever[1]])
+        lever = model.mount.lever(x[2])
         try:
             if model.is_angle:
                 guess = np.array([x[0] + lever[0], x[1] + lever[1], x[2]])
@@ -277,27 +285,16 @@ class PoseFilter(Estimator):
                 pose, cov = initial_pose_from_ranges(b, horiz, np.sqrt(var))
                 P[:2, :] = 0.0
                 P[:, :2] = 0.0
-            c, s = np.cos(x[2]), np.sin(x[2])
-            lever = np.array([c * model.lever[0] - s * model.lever[1], s * model.lever[0] + c * model.lever[1]])
-            x[:2] = pose[:2] - lever
+            x[:2] = pose[:2] - model.mount.lever(x[2])
             P[:2, :2] = cov[:2, :2]
         except (WmrSenseError, np.linalg.LinAlgError):
             return
         self.core.set(x, symmetrize(P) + 1e-12 * np.eye(len(x)))
         self._initialized = True
 
-    def _landmark_update(self, m, entry: UpdateEntry) -> Optional[UpdateReport]:
-        """Rows (range, bearing, landmark id) of a landmark sensor; rows with id -1 (objects that
-        are not map landmarks) are not associated."""
-        sensor = self.sensors[m.sensor]
-        obs = []
-        for row in np.asarray(m.value, dtype=float).reshape(-1, 3):
-            if row[2] < 0 or not np.isfinite(row).all():
-                continue
-            model = sensor.measurement_model(self.world, landmark=int(row[2]))
-            if model is not None:
-                obs.append((row[:2], model if entry.r_scale == 1.0 else ScaledNoiseModel(model, entry.r_scale)))
-        return self.apply_rows(m.sensor, obs, m.time_s) if obs else None
+    def parts_update(self, m, obs, entry: UpdateEntry) -> Optional[UpdateReport]:
+        """A reading in parts (the landmarks of a scan), each with its own model."""
+        return self.apply_rows(m.sensor, [(z, scaled(model, entry)) for z, model in obs.parts], m.time_s)
 
     def apply_rows(self, sensor: str, obs, t: float) -> UpdateReport:
         """Several observations of one reading: each gated on its own, the accepted ones stacked
@@ -318,37 +315,10 @@ class PoseFilter(Estimator):
         return self.apply_update(sensor, np.concatenate([k[0] for k in keep]), StackedModel([k[1] for k in keep]), t,
                                  gated=False)
 
-    def _takes_world(self, name: str) -> bool:
-        if name not in self._world_arg:
-            self._world_arg[name] = "world" in inspect.signature(self.sensors[name].measurement_model).parameters
-        return self._world_arg[name]
-
-    def prepare(self, model, m):
-        """The model and reading restricted to the usable components: finite values (beacons out of
-        sight are NaN) and, for range scans, the beams flagged valid in ``extra['beam_valid']``."""
-        z = np.atleast_1d(np.asarray(m.value, dtype=float)).ravel().copy()
-        valid = m.extra.get("beam_valid") if isinstance(m.extra, dict) else None
-        if valid is not None and np.size(valid) == z.size:
-            z[~np.asarray(valid, dtype=bool)] = np.nan
-        return finite_rows(model, z)
-
-    def _model_for(self, m, entry: UpdateEntry):
-        sensor = self.sensors[m.sensor]
-        if m.sensor in self._map_models:
-            model = self._map_models[m.sensor]
-        else:
-            for_m = getattr(sensor, "measurement_model_for", None)
-            if for_m is not None:
-                model = for_m(m)
-            elif self._takes_world(m.sensor):
-                # range sensors build their model on the world map: it does not change, keep it
-                model = sensor.measurement_model(self.world) if self.world is not None else None
-                self._map_models[m.sensor] = model
-            else:
-                model = sensor.measurement_model()
-        if model is None:
-            return None
-        return model if entry.r_scale == 1.0 else ScaledNoiseModel(model, entry.r_scale)
+    def prepare(self, model, z):
+        """The model and reading restricted to the rows the model finds usable (``model.valid``:
+        finite values, so beacons out of sight and beams flagged invalid drop out)."""
+        return usable_rows(model, z)
 
     def apply_update(self, sensor: str, z, model, t: float, gated: bool = True, pre=None) -> UpdateReport:
         """Gate (unless already ``gated=False``) and apply one reading ``z`` through ``model``;

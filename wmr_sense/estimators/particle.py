@@ -4,7 +4,7 @@
   noise (the prior proposal); weights are then multiplied by the likelihood (12.68b), normalized
   (12.69), and the particles resampled (filterpy.monte_carlo systematic / stratified / residual /
   multinomial) when ESS = 1 / sum w^2 (12.70) falls below ``ess_fraction * M`` (the book's N_max);
-- range sensors (laser, sonar, IR: models with an ``expected`` ray set) are matched against the
+- range sensors (laser, sonar, IR: a :class:`~wmr_sense.sensors.range_model.BeamRangeModel`) are matched against the
   mesh map either with a **likelihood field** - the distance from each beam's end point to the
   nearest wall of the world's horizontal section at the sensor height, precomputed on a grid - or
   with the **beam model**, ray-casting every beam from every particle;
@@ -25,7 +25,9 @@ from ..errors import WmrSenseError
 from ..geometry import wrap_angle
 from .base import UpdateReport, register_estimator
 from .localization import PoseFilter, PoseFilterSpec
-from .models import StackedModel
+from ..sensors.base import StackedModel
+from ..sensors.range_model import BeamRangeModel
+from .models import ScaledNoiseModel
 from .motion import odometry_step_many
 
 
@@ -226,9 +228,12 @@ def uniform_free_poses(world, n: int, clearance_m: float, rng: np.random.Generat
     return out[:n]
 
 
-def _unscaled(model):
-    """The sensor's own model under an ``r_scale`` wrapper (range likelihoods use sigma_hit_m)."""
-    return getattr(model, "model", model) if not hasattr(model, "expected") else model
+def _range_model(model) -> Optional[BeamRangeModel]:
+    """The beam model of a range scan, under an ``r_scale`` wrapper too (range likelihoods use
+    ``sigma_hit_m``); None for any other model."""
+    if isinstance(model, ScaledNoiseModel):
+        model = model.model
+    return model if isinstance(model, BeamRangeModel) else None
 
 
 @register_estimator
@@ -268,14 +273,10 @@ class ParticleLocalizer(PoseFilter):
         self._need_core()
         super()._propagate(inc, t)
 
-    def prepare(self, model, m):
-        if hasattr(_unscaled(model), "expected"):   # range scans: invalid (NaN) beams skipped in the likelihood
-            z = np.atleast_1d(np.asarray(m.value, dtype=float)).copy()
-            valid = m.extra.get("beam_valid")
-            if valid is not None and np.size(valid) == z.size:
-                z[~np.asarray(valid, dtype=bool)] = np.nan
-            return model, z
-        return super().prepare(model, m)
+    def prepare(self, model, z):
+        if isinstance(model, BeamRangeModel):   # range scans: invalid (NaN) beams skipped in the likelihood
+            return model, np.atleast_1d(np.asarray(z, dtype=float))
+        return super().prepare(model, z)
 
     def apply_rows(self, sensor: str, obs, t: float) -> UpdateReport:
         """Landmark observations: one joint likelihood (no NIS gate in a particle filter)."""
@@ -285,8 +286,9 @@ class ParticleLocalizer(PoseFilter):
         self._need_core()
         core = self.core
         try:
-            if hasattr(_unscaled(model), "expected"):
-                loglik = self._range_loglik(sensor, model, z)
+            scan = _range_model(model)
+            if scan is not None:
+                loglik = self._range_loglik(sensor, scan, z)
             else:
                 loglik = self._gaussian_loglik(model, z)
             x, P = core.x.copy(), core.P.copy()
@@ -318,7 +320,7 @@ class ParticleLocalizer(PoseFilter):
         return uniform_free_poses(self.world, k, inj.clearance_m, self.core.rng) if k else None
 
     def _gaussian_loglik(self, model, z) -> np.ndarray:
-        Rinv = np.linalg.inv(np.atleast_2d(model.R()))
+        Rinv = np.linalg.inv(np.atleast_2d(model.R(self.core.x)))
         res = np.array([np.atleast_1d(model.residual(z, model.h(p))) for p in self.core.particles])
         return -0.5 * np.einsum("mi,ij,mj->m", res, Rinv, res)
 
@@ -330,8 +332,7 @@ class ParticleLocalizer(PoseFilter):
             ok = ok[np.linspace(0, len(ok) - 1, self.spec.range_likelihood.max_beams).round().astype(int)]
         return ok
 
-    def _range_loglik(self, sensor: str, model, z) -> np.ndarray:
-        model = _unscaled(model)
+    def _range_loglik(self, sensor: str, model: BeamRangeModel, z) -> np.ndarray:
         rl = self.spec.range_likelihood
         ex = model.expected
         z = np.asarray(z, dtype=float)

@@ -24,11 +24,11 @@ import numpy as np
 from pydantic import Field
 
 from ..geometry import wrap_angle
-from ..sensors.base import MeasurementModel
+from ..sensors.base import PlanarMount
 from .base import UpdateReport, register_estimator
 from .ekf import EKFCore
 from .kalman import symmetrize
-from .localization import PoseFilter, PoseFilterSpec
+from .localization import PoseFilter, PoseFilterSpec, scaled
 
 HALF_PI = 0.5 * math.pi
 
@@ -158,49 +158,6 @@ class SLAMCore(EKFCore):
         return n
 
 
-class LandmarkModel(MeasurementModel):
-    """Range-bearing of state landmark ``index`` from a sensor with body lever ``mount_xy`` and
-    yaw ``mount_yaw``; bearing offset 0 (REP-103 sensor frame) - the book's (12.64) is the special
-    case lever 0 with offset pi/2.  H is [H_r, 0.., H_f, 0..] (12.67)."""
-
-    dim = 2
-    angular = (False, True)
-
-    def __init__(self, index: Optional[int], mount_xy, mount_yaw: float, R, fixed_xy=None):
-        self.index = index
-        self.mount = np.asarray(mount_xy, dtype=float)[:2]
-        self.mount_yaw = float(mount_yaw)
-        self._R = np.asarray(R, dtype=float)
-        self.fixed = None if fixed_xy is None else np.asarray(fixed_xy, dtype=float)[:2]
-
-    def _parts(self, x):
-        c, s = math.cos(x[2]), math.sin(x[2])
-        lever = np.array([c * self.mount[0] - s * self.mount[1], s * self.mount[0] + c * self.mount[1]])
-        lm = self.fixed if self.index is None else x[self.index:self.index + 2]
-        return lever, lm - (x[:2] + lever)
-
-    def h(self, x):
-        x = np.asarray(x, dtype=float)
-        _, d = self._parts(x)
-        return np.array([math.hypot(*d), float(wrap_angle(math.atan2(d[1], d[0]) - x[2] - self.mount_yaw))])
-
-    def H(self, x):
-        x = np.asarray(x, dtype=float)
-        lever, d = self._parts(x)
-        q = d @ d
-        r = math.sqrt(q)
-        dl = np.array([-lever[1], lever[0]])
-        J = np.zeros((2, x.size))
-        J[0, :3] = [-d[0] / r, -d[1] / r, -(d @ dl) / r]
-        J[1, :3] = [d[1] / q, -d[0] / q, (d[1] * dl[0] - d[0] * dl[1]) / q - 1.0]
-        if self.index is not None:
-            J[:, self.index:self.index + 2] = [[d[0] / r, d[1] / r], [-d[1] / q, d[0] / q]]
-        return J
-
-    def R(self):
-        return self._R
-
-
 class SLAMSpec(PoseFilterSpec):
     type: Literal["ekf_slam"]
     landmark_sensor: str                                  # a mounted laser_landmarks sensor
@@ -223,40 +180,31 @@ class EKFSLAMEstimator(PoseFilter):
     def make_core(self, x0, P0):
         return SLAMCore(x0, P0, (False, False, True))
 
-    def _mount(self, sensor):
-        tf = sensor.mount_tf
-        return tf[:2, 3], math.atan2(tf[1, 0], tf[0, 0])
-
-    def _landmark_update(self, m, entry) -> Optional[UpdateReport]:
+    def parts_update(self, m, obs, entry) -> Optional[UpdateReport]:
+        """The landmark sensor's rows: anchors against their map point, known landmarks against
+        their state slot (the shared range-bearing model, :meth:`in_state`), new ones augmented."""
         if m.sensor != self.spec.landmark_sensor:
-            return super()._landmark_update(m, entry)
-        sensor = self.sensors[m.sensor]
-        mount_xy, yaw = self._mount(sensor)
-        R = np.diag([sensor.spec.range_sigma_m ** 2, math.radians(sensor.spec.bearing_sigma_deg) ** 2]) * entry.r_scale
+            return super().parts_update(m, obs, entry)
         known, new = [], []
-        for row in np.asarray(m.value, dtype=float).reshape(-1, 3):
-            lid = int(row[2])
-            if lid < 0 or not np.all(np.isfinite(row)):
-                continue
+        for lid, (z, model) in zip(obs.keys, obs.parts):
             if lid in self.spec.anchors and self.world is not None:
-                known.append((row[:2], LandmarkModel(None, mount_xy, yaw, R, self.world.landmarks[lid].position)))
+                known.append((z, scaled(model.in_state(None), entry)))
             elif lid in self.slots:
-                known.append((row[:2], LandmarkModel(self.slots[lid], mount_xy, yaw, R)))
+                known.append((z, scaled(model.in_state(self.slots[lid]), entry)))
             else:
-                new.append((lid, row[:2]))
+                new.append((lid, z, model))
         report = self.apply_rows(m.sensor, known, m.time_s) if known else None
-        for lid, z in new:
-            self._initialize(lid, z, mount_xy, yaw, R)
+        for lid, z, model in new:
+            self._initialize(lid, z, model.mount, scaled(model, entry).R())
         return report
 
-    def _initialize(self, lid: int, z, mount_xy, yaw: float, R) -> None:
+    def _initialize(self, lid: int, z, mount: PlanarMount, R) -> None:
         """A new landmark from range-bearing: sensor origin = pose (+) lever, bearing + mount yaw."""
         x = self.core.x
-        c, s = math.cos(x[2]), math.sin(x[2])
-        origin = np.array([x[0] + c * mount_xy[0] - s * mount_xy[1], x[1] + s * mount_xy[0] + c * mount_xy[1], x[2]])
-        lm, Gx, Gz = inverse_range_bearing(origin, z, offset=-yaw)
+        origin = np.array([*mount.origin(x), x[2]])
+        lm, Gx, Gz = inverse_range_bearing(origin, z, offset=-mount.yaw)
         Gx = Gx.copy()
-        Gx[:, 2] += np.array([-s * mount_xy[0] - c * mount_xy[1], c * mount_xy[0] - s * mount_xy[1]])
+        Gx[:, 2] += mount.dlever_dphi(x[2])
         self.slots[lid] = self.core.augment(lm, Gx, Gz, R)
 
     def landmarks(self) -> dict[int, tuple[np.ndarray, np.ndarray]]:

@@ -84,7 +84,7 @@ class UKFCore:
         sigmas = self.points.sigma_points(self.kf.x, self.kf.P)
         sigmas_h = np.atleast_2d([np.atleast_1d(model.h(s)) for s in sigmas])
         z_mean = angle_aware_mean(np.resize(np.asarray(model.angular, dtype=bool), model.dim))
-        zp, S = unscented_transform(sigmas_h, self.points.Wm, self.points.Wc, np.atleast_2d(model.R()),
+        zp, S = unscented_transform(sigmas_h, self.points.Wm, self.points.Wc, np.atleast_2d(model.R(self.kf.x)),
                                     z_mean, model.residual)
         nu = np.atleast_1d(model.residual(z, zp))
         return Innovation(nu, symmetrize(S), (sigmas, sigmas_h, zp))

@@ -1,13 +1,17 @@
 """The sensor contract: a device mounted on the body, sampled at its own rate.
 
 Every sensor turns the truth (and the world) into a time-stamped :class:`Measurement` with a
-validity flag, drawing noise only from the generator it is handed, and provides the
-:class:`MeasurementModel` (h, its Jacobian H, R) that estimators use - one copy of the physics.
+validity flag, drawing noise only from the generator it is handed.  Estimators get what they need
+of a reading in exactly one way, :meth:`Sensor.observe` ``(measurement, world) ->``
+:class:`Observation`: the measurement vector (NaN where a row is unusable) and the
+:class:`MeasurementModel` (h, its Jacobian H, R(x), the angle-aware residual, row validity) of
+that very reading - one copy of the physics, used by the simulator and by every filter.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
-from typing import Any, ClassVar, Optional
+from typing import Any, ClassVar, Optional, Protocol, runtime_checkable
 
 import numpy as np
 from ..config import NonNegFloat, PositiveFloat, StrictModel, Vec3, deg
@@ -52,6 +56,7 @@ class Measurement:
     valid: bool
     unit: str
     extra: dict = field(default_factory=dict)
+    cov: Optional[np.ndarray] = None   # the covariance the device reports with this reading (GPS), else None
 
     def as_json(self) -> dict:
         """``time_s``, ``valid``, ``value`` (a number or nested lists; integers stay integers,
@@ -72,23 +77,32 @@ def _nan_to_none(x):
     return None if x != x else x
 
 
-class MeasurementModel:
-    """z = h(x) + v, v ~ N(0, R): what an estimator needs of a sensor.
+@runtime_checkable
+class MeasurementModel(Protocol):
+    """z = h(x) + v, v ~ N(0, R(x)): the contract between a reading and every filter.
 
-    ``x`` is the estimator's pose state (x, y, phi, ...).  Subclasses implement ``h`` and ``R``;
-    ``H`` defaults to a central finite difference and should be overridden with the analytic
-    Jacobian where there is one.  ``angular`` marks components of z that are angles, so
-    residuals wrap.
+    ``x`` is the estimator's state, the pose (x, y, phi) first.  A model has
+
+    * ``dim``, the length of z, and ``angular``, one flag per component (angles wrap);
+    * ``h(x)``, the predicted reading, and ``H(x)`` its Jacobian (dim x len(x));
+    * ``R(x)``, the noise covariance, which may depend on the state (a range sensor's noise grows
+      with the range); called without ``x`` it gives the state-independent (or worst-case) value;
+    * ``residual(z, zhat)``, z - zhat with angular components wrapped to (-pi, pi];
+    * ``valid(z)``, which components of a reading can be used (default: the finite ones).
+
+    Subclassing gives the defaults below (a central finite-difference H, the wrapping residual,
+    the finiteness test, a scalar non-angular reading); a class with the same methods satisfies
+    the protocol without it.
     """
 
     dim: int = 1
     angular: tuple[bool, ...] = (False,)
 
     def h(self, x: np.ndarray) -> np.ndarray:
-        raise NotImplementedError
+        ...
 
-    def R(self) -> np.ndarray:
-        raise NotImplementedError
+    def R(self, x: Optional[np.ndarray] = None) -> np.ndarray:
+        ...
 
     def H(self, x: np.ndarray) -> np.ndarray:
         x = np.asarray(x, dtype=float)
@@ -105,6 +119,169 @@ class MeasurementModel:
         mask = np.resize(np.asarray(self.angular, dtype=bool), r.shape)
         return np.where(mask, wrap_angle(r), r)
 
+    def valid(self, z: np.ndarray) -> np.ndarray:
+        return np.isfinite(np.asarray(z, dtype=float))
+
+
+class SubsetModel(MeasurementModel):
+    """The rows ``rows`` of another model (its h, H, R and angle mask restricted)."""
+
+    def __init__(self, model: MeasurementModel, rows):
+        self.model = model
+        self.rows = np.asarray(rows, dtype=int)
+        self.dim = int(self.rows.size)
+        mask = np.resize(np.asarray(model.angular, dtype=bool), model.dim)
+        self.angular = tuple(bool(a) for a in mask[self.rows])
+
+    def h(self, x):
+        return np.atleast_1d(self.model.h(x))[self.rows]
+
+    def H(self, x):
+        return np.atleast_2d(self.model.H(x))[self.rows]
+
+    def R(self, x=None):
+        return np.atleast_2d(self.model.R(x))[np.ix_(self.rows, self.rows)]
+
+
+class StackedModel(MeasurementModel):
+    """Several models stacked into one measurement (block-diagonal R): the landmark observations
+    of one scan, applied in one update."""
+
+    def __init__(self, models):
+        self.models = list(models)
+        self.dim = sum(m.dim for m in self.models)
+        self.angular = tuple(a for m in self.models for a in np.resize(np.asarray(m.angular, bool), m.dim))
+        self._splits = np.cumsum([m.dim for m in self.models])[:-1]
+
+    def h(self, x):
+        return np.concatenate([np.atleast_1d(m.h(x)) for m in self.models])
+
+    def H(self, x):
+        return np.vstack([np.atleast_2d(m.H(x)) for m in self.models])
+
+    def R(self, x=None):
+        from scipy.linalg import block_diag
+        return block_diag(*[np.atleast_2d(m.R(x)) for m in self.models])
+
+    def residual(self, z, zhat):
+        zs, hs = np.split(np.asarray(z, float), self._splits), np.split(np.asarray(zhat, float), self._splits)
+        return np.concatenate([m.residual(a, b) for m, a, b in zip(self.models, zs, hs)])
+
+
+def usable_rows(model: MeasurementModel, z) -> tuple[MeasurementModel, np.ndarray]:
+    """The model and reading restricted to the rows ``model.valid(z)`` accepts (itself if all are)."""
+    z = np.atleast_1d(np.asarray(z, dtype=float)).ravel()
+    ok = np.asarray(model.valid(z), dtype=bool)
+    if ok.all():
+        return model, z
+    rows = np.flatnonzero(ok)
+    return SubsetModel(model, rows), z[rows]
+
+
+@dataclass
+class Observation:
+    """What a filter takes from one reading: ``parts``, a list of (z, model), each z with NaN in its
+    unusable rows.  Most readings are one part; a landmark scan has one part per associated
+    landmark, and with ``gate_parts`` a filter gates each part on its own before stacking the
+    accepted ones into one update.  ``keys`` names the parts (landmark ids)."""
+
+    parts: list
+    keys: tuple = ()
+    gate_parts: bool = False
+
+    @property
+    def z(self) -> np.ndarray:
+        return np.concatenate([np.atleast_1d(np.asarray(z, dtype=float)).ravel() for z, _ in self.parts])
+
+    @property
+    def model(self) -> MeasurementModel:
+        return self.parts[0][1] if len(self.parts) == 1 else StackedModel([m for _, m in self.parts])
+
+
+@dataclass(frozen=True)
+class PlanarMount:
+    """A sensor's place on the body as the planar filters see it: the lever arm ``xy`` (m, body
+    frame) and the yaw of its x axis on the body (rad).  Used by every model whose reading depends
+    on where the sensor sits (beacons, GPS antenna, range-bearing, heading)."""
+
+    xy: tuple[float, float] = (0.0, 0.0)
+    yaw: float = 0.0
+
+    @classmethod
+    def of(cls, mount_tf: np.ndarray) -> "PlanarMount":
+        """From a 4x4 mount transform: its translation's x, y and the heading of its x axis."""
+        return cls((float(mount_tf[0, 3]), float(mount_tf[1, 3])), math.atan2(mount_tf[1, 0], mount_tf[0, 0]))
+
+    def lever(self, phi: float) -> np.ndarray:
+        """The lever arm in the world frame at body heading ``phi``: Rz(phi) m."""
+        c, s = math.cos(phi), math.sin(phi)
+        mx, my = self.xy
+        return np.array([c * mx - s * my, s * mx + c * my])
+
+    def dlever_dphi(self, phi: float) -> np.ndarray:
+        """d/dphi of :meth:`lever`: the lever turned by 90 degrees."""
+        c, s = math.cos(phi), math.sin(phi)
+        mx, my = self.xy
+        return np.array([-s * mx - c * my, c * mx - s * my])
+
+    def origin(self, x) -> np.ndarray:
+        """The sensor's world x, y at pose x = (x, y, phi, ...)."""
+        return np.asarray(x[:2], dtype=float) + self.lever(x[2])
+
+
+class RangeBearingModel(MeasurementModel):
+    """z = (range, bearing) of a point landmark from a sensor with lever arm ``mount_xy`` and yaw
+    ``mount_yaw`` on the body (book (12.64) with the mount offset, bearing offset 0 in the REP-103
+    sensor frame; the book's form is the special case lever 0 with offset pi/2).
+
+    The landmark is either a known map point ``landmark_xy`` (localization, SLAM anchors) or the
+    state components ``index``, ``index + 1`` (EKF-SLAM); then H is [H_r, 0.., H_f, 0..] (12.67).
+    R = diag(range_sigma_m^2, bearing_sigma_rad^2).  Localization and SLAM share this one model."""
+
+    dim = 2
+    angular = (False, True)
+
+    def __init__(self, landmark_xy, mount_xy, mount_yaw: float, range_sigma_m: float, bearing_sigma_rad: float,
+                 index: Optional[int] = None):
+        self.landmark = None if landmark_xy is None else np.asarray(landmark_xy, dtype=float)[:2]
+        self.mount = PlanarMount((float(mount_xy[0]), float(mount_xy[1])), float(mount_yaw))
+        self.sigmas = (float(range_sigma_m), float(bearing_sigma_rad))
+        self.index = index
+        self._R = np.diag([range_sigma_m ** 2, bearing_sigma_rad ** 2])
+
+    def in_state(self, index: Optional[int]) -> "RangeBearingModel":
+        """The same sensor observing the landmark held at state components ``index``, ``index + 1``
+        (``None``: the fixed map point)."""
+        return RangeBearingModel(self.landmark, self.mount.xy, self.mount.yaw, *self.sigmas, index=index)
+
+    def _geometry(self, x):
+        lever = self.mount.lever(x[2])
+        lm = self.landmark if self.index is None else x[self.index:self.index + 2]
+        if lm is None:
+            raise ValueError("this range-bearing model has no landmark position (place it with in_state)")
+        return lever, lm - (x[:2] + lever)
+
+    def h(self, x) -> np.ndarray:
+        x = np.asarray(x, dtype=float)
+        _, d = self._geometry(x)
+        return np.array([math.hypot(d[0], d[1]), float(wrap_angle(math.atan2(d[1], d[0]) - x[2] - self.mount.yaw))])
+
+    def H(self, x) -> np.ndarray:
+        x = np.asarray(x, dtype=float)
+        lever, d = self._geometry(x)
+        q = d @ d
+        r = math.sqrt(q)
+        ds = np.array([-lever[1], lever[0]])        # d(sensor origin)/d phi
+        jac = np.zeros((2, x.size))
+        jac[0, :3] = [-d[0] / r, -d[1] / r, -(d @ ds) / r]
+        jac[1, :3] = [d[1] / q, -d[0] / q, (d[1] * ds[0] - d[0] * ds[1]) / q - 1.0]
+        if self.index is not None:
+            jac[:, self.index:self.index + 2] = [[d[0] / r, d[1] / r], [-d[1] / q, d[0] / q]]
+        return jac
+
+    def R(self, x=None) -> np.ndarray:
+        return self._R.copy()
+
 
 class MountSpec(StrictModel):
     """Where a device sits on the body: position (m) and roll, pitch, yaw (degrees)."""
@@ -114,6 +291,10 @@ class MountSpec(StrictModel):
 
     def transform(self) -> np.ndarray:
         return se3(self.xyz, tuple(deg(a) for a in self.rpy_deg))
+
+    def planar(self) -> PlanarMount:
+        """Lever arm and mount yaw on the body (see :class:`PlanarMount`)."""
+        return PlanarMount.of(self.transform())
 
 
 class FailureWindow(StrictModel):
@@ -190,9 +371,43 @@ class Sensor:
     def _measure(self, truth: Truth, world, rng: np.random.Generator) -> tuple[Any, bool, dict]:
         raise NotImplementedError
 
-    def measurement_model(self) -> Optional[MeasurementModel]:
-        """The model estimators use; None for sensors no estimator consumes directly."""
+    def measurement_model(self, world=None) -> Optional[MeasurementModel]:
+        """The sensor's model (on ``world`` where the physics needs the map); None for sensors no
+        estimator consumes directly.  Filters do not call this: they call :meth:`observe`."""
         return None
+
+    @property
+    def planar_mount(self) -> PlanarMount:
+        """Lever arm and mount yaw of this sensor on the body."""
+        return PlanarMount.of(self.mount_tf)
+
+    def reading_vector(self, m: Measurement) -> np.ndarray:
+        """The reading as a float vector, NaN where a row is unusable: non-finite values and the
+        beams flagged false in ``extra['beam_valid']``."""
+        z = np.atleast_1d(np.asarray(m.value, dtype=float)).ravel().copy()
+        valid = m.extra.get("beam_valid") if isinstance(m.extra, dict) else None
+        if valid is not None and np.size(valid) == z.size:
+            z[~np.asarray(valid, dtype=bool)] = np.nan
+        return z
+
+    def observe(self, m: Measurement, world) -> Optional[Observation]:
+        """The one way a filter gets a reading's vector and model (None: nothing to use).
+
+        Default: :meth:`reading_vector` with :meth:`measurement_model` ``(world)``; a model on the
+        world's map does not change during a run, so it is built once per world.  Sensors whose
+        model depends on the reading (GPS covariance, landmark identities) override this."""
+        if world is not None and self._observed_world is world:
+            model = self._observed_model
+        else:
+            model = self.measurement_model(world)
+            if world is not None:
+                self._observed_world, self._observed_model = world, model
+        if model is None:
+            return None
+        return Observation([(self.reading_vector(m), model)])
+
+    _observed_world: Any = None
+    _observed_model: Any = None
 
     def reset(self, rng: np.random.Generator) -> None:
         """Start of a run: draw per-run constants (e.g. a turn-on bias).  Default: nothing."""
@@ -255,5 +470,6 @@ def register_sensor(cls: type[Sensor]) -> type[Sensor]:
     return cls
 
 
-__all__ = ["Truth", "Measurement", "MeasurementModel", "MountSpec", "FailureWindow", "SensorSpec",
+__all__ = ["Truth", "Measurement", "MeasurementModel", "SubsetModel", "StackedModel", "usable_rows", "Observation",
+           "PlanarMount", "RangeBearingModel", "MountSpec", "FailureWindow", "SensorSpec",
            "Sensor", "RaySensor", "RayRequest", "MotionHistory", "SENSOR_TYPES", "register_sensor"]

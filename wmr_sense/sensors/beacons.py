@@ -19,8 +19,8 @@ import numpy as np
 from pydantic import Field
 
 from ..config import PositiveFloat
-from ..geometry import rot2, wrap_angle
-from .base import MeasurementModel, Sensor, SensorSpec, register_sensor
+from ..geometry import wrap_angle
+from .base import MeasurementModel, PlanarMount, Sensor, SensorSpec, register_sensor
 from .noise import NoiseList, make_noise
 
 LOS_TOLERANCE_M = 0.01   # a hit this close before the beacon is the beacon's own mount
@@ -42,28 +42,38 @@ class BeaconBearingSpec(SensorSpec):
     noise: NoiseList = Field(default_factory=lambda: [{"type": "white", "sigma": 0.005}])
 
 
-class _BeaconModel(MeasurementModel):
-    """Shared geometry: the sensor at lever arm m on the body, beacons at known positions."""
+class BeaconModel(MeasurementModel):
+    """Shared geometry: the sensor at lever arm m (and mount yaw) on the body, at ``height`` above
+    the floor, beacons at known positions; R = variance I."""
 
-    def __init__(self, beacons: np.ndarray, lever: np.ndarray, height: float, mount_yaw: float, variance: float):
+    is_angle: ClassVar[bool] = False
+
+    def __init__(self, beacons: np.ndarray, lever, height: float, mount_yaw: float, variance: float):
         self.beacons = np.asarray(beacons, dtype=float).reshape(-1, 3)
-        self.lever, self.height, self.mount_yaw, self.variance = lever, height, mount_yaw, variance
+        self.mount = PlanarMount((float(lever[0]), float(lever[1])), float(mount_yaw))
+        self.height, self.variance = height, variance
         self.dim = len(self.beacons)
         self.angular = (self.is_angle,) * self.dim
 
+    @property
+    def lever(self) -> np.ndarray:
+        return np.array(self.mount.xy)
+
+    @property
+    def mount_yaw(self) -> float:
+        return self.mount.yaw
+
     def sensor_xy(self, x):
-        return np.asarray(x[:2], dtype=float) + rot2(x[2]) @ self.lever
+        return self.mount.origin(x)
 
     def dsensor_dphi(self, x):
-        c, s = math.cos(x[2]), math.sin(x[2])
-        mx, my = self.lever
-        return np.array([-s * mx - c * my, c * mx - s * my])
+        return self.mount.dlever_dphi(x[2])
 
-    def R(self):
+    def R(self, x=None):
         return self.variance * np.eye(self.dim)
 
 
-class BeaconRangeModel(_BeaconModel):
+class BeaconRangeModel(BeaconModel):
     """z_i = |b_i - s(x)| (3-D); H row [-dx/rho, -dy/rho, -(d . ds/dphi)/rho]."""
 
     is_angle = False
@@ -82,7 +92,7 @@ class BeaconRangeModel(_BeaconModel):
         return out
 
 
-class BeaconBearingModel(_BeaconModel):
+class BeaconBearingModel(BeaconModel):
     """z_i = wrap(atan2(dy, dx) - phi - mount_yaw); H row [dy/q, -dx/q, (dx dsy - dy dsx)/q - 1]
     with q = dx^2 + dy^2, ds = d(sensor xy)/dphi (book Sec 12.6.3 with a lever arm)."""
 
@@ -105,7 +115,7 @@ class BeaconBearingModel(_BeaconModel):
 
 class _BeaconSensor(Sensor):
     kind: ClassVar[str] = ""
-    model_class: ClassVar[type] = _BeaconModel
+    model_class: ClassVar[type] = BeaconModel
 
     def __init__(self, *args, **kwargs):
         super().__init__(*args, **kwargs)
@@ -115,7 +125,7 @@ class _BeaconSensor(Sensor):
 
     @property
     def mount_yaw(self) -> float:
-        return math.atan2(self.mount_tf[1, 0], self.mount_tf[0, 0])
+        return self.planar_mount.yaw
 
     def reset(self, rng):
         self.chain = None                  # a new run: per-run constants are drawn afresh
@@ -154,8 +164,8 @@ class _BeaconSensor(Sensor):
         return values.tolist(), {}
 
     def _model(self, beacons):
-        lever = self.mount_tf[:2, 3].copy()
-        return self.model_class(beacons, lever, float(self.mount_tf[2, 3]), self.mount_yaw, self.noise_variance)
+        pm = self.planar_mount
+        return self.model_class(beacons, pm.xy, float(self.mount_tf[2, 3]), pm.yaw, self.noise_variance)
 
     def measurement_model(self, world=None):
         """The model over ``world``'s beacons of this kind (or those of the last reading)."""
@@ -191,5 +201,5 @@ class BeaconBearing(_BeaconSensor):
         return padded.tolist(), {"ids": None}
 
 
-__all__ = ["BeaconRangerSpec", "BeaconBearingSpec", "BeaconRanger", "BeaconBearing", "BeaconRangeModel",
+__all__ = ["BeaconRangerSpec", "BeaconBearingSpec", "BeaconRanger", "BeaconBearing", "BeaconModel", "BeaconRangeModel",
            "BeaconBearingModel"]

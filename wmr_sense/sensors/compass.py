@@ -58,7 +58,7 @@ class HeadingModel(MeasurementModel):
         row[0, 2] = 1.0
         return row
 
-    def R(self):
+    def R(self, x=None):
         return np.array([[self.variance]])
 
 
@@ -70,7 +70,7 @@ class Compass(Sensor):
 
     @property
     def mount_yaw(self) -> float:
-        return math.atan2(self.mount_tf[1, 0], self.mount_tf[0, 0])
+        return self.planar_mount.yaw
 
     def magnetic_angle(self, yaw_s: float, north: float, field_uT: float) -> float:
         """Angle of the (distorted) horizontal field in the sensor frame, noise-free."""
@@ -93,7 +93,7 @@ class Compass(Sensor):
             theta = round(theta / res) * res
         return float(wrap_angle(math.pi / 2 - correction - theta)), True, {}
 
-    def measurement_model(self):
+    def measurement_model(self, world=None):
         s = self.spec
         var = deg(s.noise_sigma_deg) ** 2 + (deg(s.resolution_deg) ** 2 / 12.0 if s.resolution_deg else 0.0)
         return HeadingModel(self.mount_yaw, var)

@@ -20,7 +20,7 @@ from pydantic import Field
 
 from ..config import Finite, NonNegFloat, PositiveFloat
 from ..geometry import rot2
-from .base import MeasurementModel, Sensor, SensorSpec, register_sensor
+from .base import MeasurementModel, Observation, PlanarMount, Sensor, SensorSpec, register_sensor
 from .constellation import dop, elevation, local_to_geodetic, sky
 from .noise import GaussMarkovSpec, make_piece
 
@@ -59,30 +59,32 @@ def visible_satellites(world, antennas: np.ndarray, los: np.ndarray, mask_rad: f
 
 
 class GpsPositionModel(MeasurementModel):
-    """z = p + R(phi) m_xy + v (the antenna at lever arm m); R = the last fix's covariance."""
+    """z = p + R(phi) m_xy + v (the antenna at lever arm m); R = ``cov``, the covariance the
+    receiver reported with the fix (uere^2 Q_EN)."""
 
     dim = 2
     angular = (False, False)
 
-    def __init__(self, sensor: "Gps"):
-        self.sensor = sensor
-        self.lever = sensor.mount_tf[:2, 3].copy()
+    def __init__(self, mount: PlanarMount, cov):
+        self.mount = mount
+        self.cov = np.asarray(cov, dtype=float).reshape(2, 2)
+
+    @property
+    def lever(self) -> np.ndarray:
+        return np.array(self.mount.xy)
 
     def h(self, x):
-        x = np.asarray(x, dtype=float)
-        return x[:2] + rot2(x[2]) @ self.lever
+        return self.mount.origin(np.asarray(x, dtype=float))
 
     def H(self, x):
         x = np.asarray(x, dtype=float)
         out = np.zeros((2, x.size))
         out[:, :2] = np.eye(2)
-        c, s = math.cos(x[2]), math.sin(x[2])
-        mx, my = self.lever
-        out[:, 2] = [-s * mx - c * my, c * mx - s * my]
+        out[:, 2] = self.mount.dlever_dphi(x[2])
         return out
 
-    def R(self):
-        return self.sensor.last_cov.copy()
+    def R(self, x=None):
+        return self.cov.copy()
 
 
 @register_sensor
@@ -97,7 +99,6 @@ class Gps(Sensor):
         self._gm = make_piece(GaussMarkovSpec(type="gauss_markov", sigma=s.uere_gm_sigma_m, tau_s=s.uere_gm_tau_s), (2,))
         self.uere_var = s.uere_sigma_m ** 2 + s.uere_gm_sigma_m ** 2
         self._last_t = None
-        self.last_cov = self.uere_var * NOMINAL_HDOP ** 2 / 2.0 * np.eye(2)
 
     def reset(self, rng):
         self._gm.reset(rng)
@@ -127,13 +128,28 @@ class Gps(Sensor):
         q_en = d["Q"][:2, :2]
         err = np.linalg.cholesky(q_en) @ (s.uere_sigma_m * z + g)
         pos = ant[:2] + err
-        self.last_cov = self.uere_var * q_en
+        cov = self.uere_var * q_en
         lat, lon = local_to_geodetic(pos[0], pos[1], geo.lat_deg, geo.lon_deg)
         return pos.tolist(), True, {"lat_deg": lat, "lon_deg": lon, "velocity_m_s": vel.tolist(),
-                                    "hdop": d["hdop"], "satellites": n, "cov_m2": self.last_cov.tolist()}
+                                    "hdop": d["hdop"], "satellites": n, "cov_m2": cov.tolist()}
 
-    def measurement_model(self):
-        return GpsPositionModel(self)
+    def _stamp(self, truth, value, valid, extra):
+        m = super()._stamp(truth, value, valid, extra)
+        if m.valid:
+            m.cov = np.array(extra["cov_m2"], dtype=float)   # the receiver reports it with the fix
+        return m
+
+    def nominal_cov(self) -> np.ndarray:
+        """The covariance at the nominal HDOP (a fix that reports none)."""
+        return self.uere_var * NOMINAL_HDOP ** 2 / 2.0 * np.eye(2)
+
+    def measurement_model(self, world=None, cov=None):
+        """The antenna-position model with ``cov`` (default: the nominal-HDOP covariance)."""
+        return GpsPositionModel(self.planar_mount, self.nominal_cov() if cov is None else cov)
+
+    def observe(self, m, world):
+        """The fix with the covariance that came with it (never a later fix's)."""
+        return Observation([(self.reading_vector(m), self.measurement_model(world, m.cov))])
 
 
 __all__ = ["GpsSpec", "Gps", "GpsPositionModel", "visible_satellites"]

@@ -54,7 +54,7 @@ class GyroRateModel(MeasurementModel):
         row[0, self.omega_index] = 1.0
         return row
 
-    def R(self):
+    def R(self, x=None):
         s = self.spec
         return np.array([[s.arw_rad_per_sqrt_s ** 2 * s.rate_hz + s.bias_instability_rad_s ** 2]])
 
@@ -98,7 +98,7 @@ class Gyro(Sensor):
         value = rate if self.spec.output == "rate" else [rate, self._heading]
         return value, True, {}
 
-    def measurement_model(self):
+    def measurement_model(self, world=None):
         return GyroRateModel(self.spec)
 
 

@@ -9,7 +9,8 @@ the points gives an observation (range, bearing) of the centre in the sensor fra
 
 Each observation carries the index of the world landmark its middle beam hit (known
 correspondence, as simulators give it), or -1 for another round object (a pillar).
-:class:`RangeBearingModel` is h(x) for one landmark with its analytic Jacobian.
+:class:`~wmr_sense.sensors.base.RangeBearingModel` is h(x) for one landmark with its analytic
+Jacobian; :meth:`LaserLandmarks.observe` gives one such part per associated row.
 """
 from __future__ import annotations
 
@@ -20,8 +21,7 @@ import numpy as np
 from pydantic import Field
 
 from ..config import NonNegFloat, PositiveFloat, deg
-from ..geometry import wrap_angle
-from .base import MeasurementModel, register_sensor
+from .base import MeasurementModel, Observation, RangeBearingModel, register_sensor
 from .laser import LaserScanner, LaserSpec
 
 
@@ -78,45 +78,6 @@ class LaserLandmarkSpec(LaserSpec):
     bearing_sigma_deg: NonNegFloat = 0.5
 
 
-class RangeBearingModel(MeasurementModel):
-    """z = (range, bearing) of a landmark at ``landmark_xy`` from a sensor mounted at ``mount_xy``
-    with yaw ``mount_yaw`` on the body (book (12.64) with the mount offset)."""
-
-    dim = 2
-    angular = (False, True)
-
-    def __init__(self, landmark_xy, mount_xy, mount_yaw: float, range_sigma_m: float, bearing_sigma_rad: float):
-        self.landmark = np.asarray(landmark_xy, dtype=float)[:2]
-        self.mount = np.asarray(mount_xy, dtype=float)[:2]
-        self.mount_yaw = float(mount_yaw)
-        self._R = np.diag([range_sigma_m ** 2, bearing_sigma_rad ** 2])
-
-    def _geometry(self, x):
-        c, s = math.cos(x[2]), math.sin(x[2])
-        lever = np.array([c * self.mount[0] - s * self.mount[1], s * self.mount[0] + c * self.mount[1]])
-        delta = self.landmark - (np.asarray(x[:2], dtype=float) + lever)
-        return lever, delta
-
-    def h(self, x) -> np.ndarray:
-        x = np.asarray(x, dtype=float)
-        _, d = self._geometry(x)
-        return np.array([math.hypot(d[0], d[1]), float(wrap_angle(math.atan2(d[1], d[0]) - x[2] - self.mount_yaw))])
-
-    def H(self, x) -> np.ndarray:
-        x = np.asarray(x, dtype=float)
-        lever, d = self._geometry(x)
-        q = d @ d
-        r = math.sqrt(q)
-        ds = np.array([-lever[1], lever[0]])        # d(sensor origin)/d phi
-        jac = np.zeros((2, x.size))
-        jac[0, :3] = [-d[0] / r, -d[1] / r, -(d @ ds) / r]
-        jac[1, :3] = [d[1] / q, -d[0] / q, (d[1] * ds[0] - d[0] * ds[1]) / q - 1.0]
-        return jac
-
-    def R(self) -> np.ndarray:
-        return self._R.copy()
-
-
 @register_sensor
 class LaserLandmarks(LaserScanner):
     """Value: (L, 3) rows [range_m, bearing_rad, landmark index or -1]; invalid when L = 0."""
@@ -145,9 +106,26 @@ class LaserLandmarks(LaserScanner):
         """The range-bearing model of world landmark ``landmark`` (None without one)."""
         if world is None or landmark is None:
             return None
-        yaw = math.atan2(self.mount_tf[1, 0], self.mount_tf[0, 0])
-        return RangeBearingModel(world.landmarks[landmark].position, self.mount_tf[:2, 3], yaw,
-                                 self.spec.range_sigma_m, deg(self.spec.bearing_sigma_deg))
+        return self.landmark_model(world.landmarks[landmark].position)
+
+    def landmark_model(self, landmark_xy) -> RangeBearingModel:
+        """This sensor's range-bearing model of a landmark at ``landmark_xy`` (None: a state landmark)."""
+        pm = self.planar_mount
+        return RangeBearingModel(landmark_xy, pm.xy, pm.yaw, self.spec.range_sigma_m, deg(self.spec.bearing_sigma_deg))
+
+    def observe(self, m, world) -> Optional[Observation]:
+        """One part (range, bearing) per row with a landmark id (rows with id -1 are other round
+        objects, not associated), each modelled against the world's landmark of that id; the parts
+        are gated one by one."""
+        parts, keys = [], []
+        for row in np.asarray(m.value, dtype=float).reshape(-1, 3):
+            if row[2] < 0 or not np.isfinite(row).all():
+                continue
+            lid = int(row[2])
+            xy = world.landmarks[lid].position if world is not None else None
+            parts.append((row[:2], self.landmark_model(xy)))
+            keys.append(lid)
+        return Observation(parts, tuple(keys), gate_parts=True) if parts else None
 
 
-__all__ = ["extract_poles", "LaserLandmarkSpec", "RangeBearingModel", "LaserLandmarks"]
+__all__ = ["extract_poles", "LaserLandmarkSpec", "RangeBearingModel", "LaserLandmarks"]   # the model re-exported

@@ -120,5 +120,5 @@ class BearingModel(MeasurementModel):
         out[1::2, :3] = np.einsum("nk,nkj->nj", delv, dq)
         return out
 
-    def R(self) -> np.ndarray:
+    def R(self, x=None) -> np.ndarray:
         return np.eye(self.dim) * self.sigma ** 2
