@@ -42,14 +42,83 @@ class Pose3(StrictModel):
     rpy_deg: Vec3 = (0.0, 0.0, 0.0)
 
 
+class BoxShape(StrictModel):
+    size: tuple[PositiveFloat, PositiveFloat, PositiveFloat]        # m, centred on the pose
+
+
+class CylinderShape(StrictModel):
+    radius_m: PositiveFloat
+    length_m: PositiveFloat                                         # along the local z axis, centred
+
+
+class SphereShape(StrictModel):
+    radius_m: PositiveFloat
+
+
+class PlaneShape(StrictModel):
+    size: tuple[PositiveFloat, PositiveFloat]                       # m, a finite rectangle
+    normal: Vec3 = (0.0, 0.0, 1.0)
+
+    @field_validator("normal")
+    @classmethod
+    def _nonzero(cls, v):
+        if sum(c * c for c in v) < 1e-18:
+            raise ValueError("the normal must not be the zero vector")
+        return v
+
+
+class ExtrusionShape(StrictModel):
+    polygon: list[Vec2] = Field(min_length=3)                       # m, in the local xy plane
+    height_m: PositiveFloat                                         # from local z = 0 up
+
+    @field_validator("polygon")
+    @classmethod
+    def _simple(cls, v):
+        import numpy as np
+
+        from .primitives import simple_polygon_problem
+
+        problem = simple_polygon_problem(np.asarray(v, dtype=float))
+        if problem:
+            raise ValueError(f"the polygon {problem} (a simple polygon without holes is needed)")
+        return v
+
+
+SHAPES = ("box", "cylinder", "sphere", "plane", "extrusion")
+UnitName = Literal["m", "cm", "mm", "in", "ft"]
+
+
 class MeshSpec(StrictModel):
+    """One piece of geometry: a mesh ``file`` or exactly one primitive shape."""
+
     name: str = Field(min_length=1)
-    file: str = Field(min_length=1)
+    file: Optional[str] = Field(None, min_length=1)
+    units: Optional[Union[UnitName, PositiveFloat]] = None     # file units (a name or metres per unit)
+    up_axis: Optional[Literal["X", "Y", "Z"]] = None            # the file's up axis, turned to +z
+    box: Optional[BoxShape] = None
+    cylinder: Optional[CylinderShape] = None
+    sphere: Optional[SphereShape] = None
+    plane: Optional[PlaneShape] = None
+    extrusion: Optional[ExtrusionShape] = None
     pose: Pose3 = Pose3()
     scale: Union[PositiveFloat, tuple[PositiveFloat, PositiveFloat, PositiveFloat]] = 1.0
     material: str = Field(min_length=1)
     obstacle: bool = True     # the robot body collides with it (floors and ceilings: false)
     roof: bool = False        # blocks the sky (GPS) but is no obstacle for the body
+
+    @model_validator(mode="after")
+    def _one_geometry(self):
+        given = [k for k in ("file",) + SHAPES if getattr(self, k) is not None]
+        if len(given) != 1:
+            raise ValueError(f"give exactly one of file, {', '.join(SHAPES)} (got {', '.join(given) or 'none'})")
+        if self.file is None and (self.units is not None or self.up_axis is not None):
+            raise ValueError("units and up_axis apply to mesh files only")
+        return self
+
+    @property
+    def shape(self) -> str:
+        """'file' or the name of the primitive."""
+        return next(k for k in ("file",) + SHAPES if getattr(self, k) is not None)
 
 
 class LandmarkSpec(StrictModel):

@@ -15,12 +15,14 @@ import numpy as np
 import open3d as o3d
 import trimesh
 
-from ..config import PROJECT_ROOT, deg, did_you_mean, is_file, load_yaml, parse, resolve_path
+from ..config import PROJECT_ROOT, deg, is_file, load_yaml, parse, resolve_path
 from ..errors import ConfigError
 from ..geometry import se3
 from .hits import NO_ID, Hits, _DeferredHits
 from .kernels import pack_rays, unpack_hits
-from .schema import LandmarkSpec, Material, SonarSurface, LaserSurface, WorldSpec
+from . import primitives
+from .meshio import load_mesh_file
+from .schema import LandmarkSpec, LaserSurface, Material, MeshSpec, SonarSurface, WorldSpec
 
 WORLDS_DIR = PROJECT_ROOT / "worlds"
 _INVALID = o3d.t.geometry.RaycastingScene.INVALID_ID
@@ -67,8 +69,6 @@ def _landmark_mesh(lm: LandmarkSpec) -> trimesh.Trimesh:
 
 
 _MAX_COORD_M = 1.0e6   # geometry beyond +-1000 km is a mistake (and loses float32 precision)
-MAX_MESH_BYTES = 256 * 1024 * 1024
-MAX_TRIANGLES = 5_000_000   # per mesh file: the scene of a world stays within a few GB
 
 
 def _check_extent(mesh: trimesh.Trimesh, file: str, field: str, what: str) -> None:
@@ -78,28 +78,22 @@ def _check_extent(mesh: trimesh.Trimesh, file: str, field: str, what: str) -> No
                                        f"(check pose, scale and size)")
 
 
-def _load_mesh(path: Path, file: str, field: str) -> trimesh.Trimesh:
-    """A mesh file, checked before Embree sees it: triangles, finite vertices, indices in range."""
-    if not is_file(path):
-        raise ConfigError(file, field, f"mesh file '{path}' not found{did_you_mean(path)}")
-    try:
-        if path.stat().st_size > MAX_MESH_BYTES:
-            raise ConfigError(file, field, f"mesh '{path.name}' is larger than {MAX_MESH_BYTES >> 20} MB")
-        mesh = trimesh.load(str(path), force="mesh", process=False)
-    except ConfigError:
-        raise
-    except Exception as exc:  # trimesh raises many types for broken files
-        raise ConfigError(file, field, f"cannot load mesh '{path.name}': {exc.__class__.__name__}") from None
-    if not isinstance(mesh, trimesh.Trimesh) or len(mesh.faces) == 0:
-        raise ConfigError(file, field, f"mesh '{path.name}' has no faces")
-    faces, n = np.asarray(mesh.faces), len(mesh.vertices)
-    if faces.ndim != 2 or faces.shape[1] != 3 or len(faces) > MAX_TRIANGLES:
-        raise ConfigError(file, field, f"mesh '{path.name}' must have at most {MAX_TRIANGLES} triangles")
-    if faces.min() < 0 or faces.max() >= n:
-        raise ConfigError(file, field, f"mesh '{path.name}' has a face index outside its {n} vertices")
-    if not np.all(np.isfinite(mesh.vertices)):
-        raise ConfigError(file, field, f"mesh '{path.name}' has non-finite vertices")
-    return mesh
+def _shape_mesh(m: MeshSpec, base: Path, file: str, field: str) -> trimesh.Trimesh:
+    """The entry's geometry in its own frame: a mesh file (units and up axis applied) or a primitive."""
+    kind = m.shape
+    if kind == "file":
+        path = Path(m.file) if Path(m.file).is_absolute() else base / m.file
+        return load_mesh_file(path, file, f"{field}.file", m.units, m.up_axis).mesh
+    smax = float(np.max(m.scale))
+    if kind == "box":
+        return primitives.box(m.box.size)
+    if kind == "cylinder":
+        return primitives.cylinder(m.cylinder.radius_m, m.cylinder.length_m, smax)
+    if kind == "sphere":
+        return primitives.sphere(m.sphere.radius_m, smax)
+    if kind == "plane":
+        return primitives.plane(m.plane.size, m.plane.normal)
+    return primitives.extrusion(m.extrusion.polygon, m.extrusion.height_m)
 
 
 _PREP_CHUNK = 1 << 18
@@ -189,8 +183,7 @@ class World:
                                   f"unknown material '{m.material}' (defined: {', '.join(self.material_names)})")
             if any(e.name == m.name for e in self.entities):
                 raise ConfigError(self.file, f"{field}.name", f"mesh name '{m.name}' is used twice")
-            path = Path(m.file) if Path(m.file).is_absolute() else base / m.file
-            mesh = _load_mesh(path, self.file, f"{field}.file")
+            mesh = _shape_mesh(m, base, self.file, field)
             scale = np.broadcast_to(np.asarray(m.scale, dtype=float), (3,))
             tf = se3(m.pose.xyz, tuple(deg(a) for a in m.pose.rpy_deg))
             tf[:3, :3] = tf[:3, :3] @ np.diag(scale)
