@@ -17,7 +17,7 @@ from wmr_sense.world import World
 ROOT = Path(__file__).resolve().parent.parent
 LINE_COLOR = (0.1, 0.15, 0.6)
 MARK_COLORS = [(0.9, 0.1, 0.1), (0.1, 0.8, 0.1), (0.85, 0.85, 0.1), (0.85, 0.1, 0.85)]
-MARKS = np.array([[-3.15, 3.999, 0.15], [-2.85, 3.999, 0.15], [-2.85, 3.999, 0.45], [-3.15, 3.999, 0.45]])
+MARKS = np.array([[-3.06, 3.999, 0.39], [-2.94, 3.999, 0.39], [-2.94, 3.999, 0.51], [-3.06, 3.999, 0.51]])
 HYPERBOLIC = dict(shape="hyperbolic", design=dict(l_f_m=0.004, r_top_m=0.03, r_pixel=120, t_pixel_m=1e-5,
                                                   p_over_q=1.2))
 PARABOLIC = dict(shape="parabolic", a_m=0.010, r_top_m=0.024, r_pixel=115)
@@ -40,7 +40,7 @@ def in_sensor(tf, pts):
 
 def test_pinhole_blob_centroids_and_bearing_feature(world):
     cam = build_pinhole(PinholeSpec(fx=200.0, width=200, height=150))
-    mount = MountSpec(xyz=(0.0, 0.0, 0.3)).transform()
+    mount = MountSpec(xyz=(0.0, 0.0, 0.45)).transform()
     tf = sensor_frame((-3.1, 2.6, 85.0), mount)
     res = Renderer(cam).render(world, tf)
     uv = F.blob_centroids(res.image, MARK_COLORS, res.valid)
@@ -55,19 +55,19 @@ def test_pinhole_blob_centroids_and_bearing_feature(world):
 def test_leader_pattern_9_59_to_9_61(world):
     """The four marks of a square of side L seen by a pinhole camera: distance, bearing and
     relative orientation of the square (9.59-9.61) against the pose the image was rendered at."""
-    cam = build_pinhole(PinholeSpec(fx=300.0, width=240, height=180))
-    mount = MountSpec(xyz=(0.0, 0.0, 0.3)).transform()
-    tf = sensor_frame((-2.75, 2.7, 95.0), mount)
-    res = Renderer(cam).render(world, tf)
+    cam = build_pinhole(PinholeSpec(fx=400.0, width=320, height=120))
+    mount = MountSpec(xyz=(0.0, 0.0, 0.45)).transform()
+    tf = sensor_frame((-2.85, 3.2, 115.0), mount)
+    res = Renderer(cam, supersample=2).render(world, tf)
     uv = F.blob_centroids(res.image, MARK_COLORS, res.valid)
     xy = np.stack([(uv[:, 0] - cam.cx) / cam.fx, (uv[:, 1] - cam.cy) / cam.fy], axis=1)   # x right, y down
-    pose = F.leader_pattern(xy, 0.30)
-    centre = in_sensor(tf, np.array([[-3.0, 3.999, 0.3]]))[0]       # sensor frame: x depth, y left
+    pose = F.leader_pattern(xy, 0.12)
+    centre = in_sensor(tf, np.array([[-3.0, 3.999, 0.45]]))[0]       # sensor frame: x depth, y left
     assert pose.l == pytest.approx(np.hypot(centre[0], centre[1]), rel=0.02)
     assert pose.varphi == pytest.approx(np.arctan2(-centre[1], centre[0]), abs=0.01)
-    # tg phi = (z_R - z_L) / (x_R - x_L): the camera looks along 95 deg, 5 deg past the square's
-    # normal (+y), so its right mark is nearer: phi = -5 deg
-    assert pose.phi == pytest.approx(np.radians(-5.0), abs=np.radians(2.0))
+    # tg phi = (z_R - z_L) / (x_R - x_L): the camera looks along 115 deg, 25 deg past the square's
+    # normal (+y), so its right mark is nearer: phi = -25 deg
+    assert pose.phi == pytest.approx(np.radians(-25.0), abs=np.radians(3.0))
 
 
 def test_ground_line_rho_theta(world):

@@ -15,9 +15,9 @@ import yaml
 HERE = Path(__file__).resolve().parent
 
 LINE_WIDTH_M = 0.05
-SQUARE_SIDE_M = 0.30          # distance between the mark centres (a square)
-MARK_SIZE_M = 0.06
-TARGET_CENTRE = (-3.0, 4.0, 0.3)  # on the panel's face (plane y = 4), facing -y
+SQUARE_SIDE_M = 0.12          # distance between the mark centres (a square)
+MARK_SIZE_M = 0.03
+TARGET_CENTRE = (-3.0, 4.0, 0.45)  # on the panel's face (plane y = 4), facing -y
 MARKS = {  # name: colour; order: (-s, -s), (+s, -s), (+s, +s), (-s, +s) in (image right, image up) from the front
     "mark_red": (0.9, 0.1, 0.1),
     "mark_green": (0.1, 0.8, 0.1),
@@ -31,8 +31,8 @@ HEADER = """\
 # Frame: x east, y north, z up; the floor top is z = 0.
 # - line: a dark blue strip 0.05 m wide along y = 0, x from -6 to 6 m (its top 1 mm above the floor).
 # - panel: a white board in the plane y = 4.0 m (facing -y), x from -3.6 to -2.4 m, z from 0 to 1 m.
-# - marks: four coloured squares of 0.06 m on the panel's face, centred on the corners of a square
-#   of side 0.30 m about (-3.0, 4.0, 0.3): seen from the front (looking +y), red lower left,
+# - marks: four coloured squares of 0.03 m on the panel's face, centred on the corners of a square
+#   of side 0.12 m about (-3.0, 4.0, 0.45): seen from the front (looking +y), red lower left,
 #   green lower right, yellow upper right, magenta upper left.
 """
 

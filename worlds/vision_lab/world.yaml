@@ -3,8 +3,8 @@
 # Frame: x east, y north, z up; the floor top is z = 0.
 # - line: a dark blue strip 0.05 m wide along y = 0, x from -6 to 6 m (its top 1 mm above the floor).
 # - panel: a white board in the plane y = 4.0 m (facing -y), x from -3.6 to -2.4 m, z from 0 to 1 m.
-# - marks: four coloured squares of 0.06 m on the panel's face, centred on the corners of a square
-#   of side 0.30 m about (-3.0, 4.0, 0.3): seen from the front (looking +y), red lower left,
+# - marks: four coloured squares of 0.03 m on the panel's face, centred on the corners of a square
+#   of side 0.12 m about (-3.0, 4.0, 0.45): seen from the front (looking +y), red lower left,
 #   green lower right, yellow upper right, magenta upper left.
 
 name: vision_lab
@@ -47,24 +47,24 @@ meshes:
 - name: mark_red
   file: mark.ply
   pose:
-    xyz: [-3.15, 3.999, 0.15]
+    xyz: [-3.06, 3.999, 0.39]
   material: mark_red
   obstacle: false
 - name: mark_green
   file: mark.ply
   pose:
-    xyz: [-2.85, 3.999, 0.15]
+    xyz: [-2.94, 3.999, 0.39]
   material: mark_green
   obstacle: false
 - name: mark_yellow
   file: mark.ply
   pose:
-    xyz: [-2.85, 3.999, 0.45]
+    xyz: [-2.94, 3.999, 0.51]
   material: mark_yellow
   obstacle: false
 - name: mark_magenta
   file: mark.ply
   pose:
-    xyz: [-3.15, 3.999, 0.45]
+    xyz: [-3.06, 3.999, 0.51]
   material: mark_magenta
   obstacle: false
