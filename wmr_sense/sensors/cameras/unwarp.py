@@ -21,6 +21,10 @@ import cv2
 import numpy as np
 
 
+#: Default lower elevation of a panorama (rad).
+PANORAMA_ELEVATION_MIN = float(np.radians(-20.0))
+
+
 def perspective_directions(width: int, height: int, focal_px: float, pan: float, tilt: float) -> np.ndarray:
     """(H, W, 3) sensor-frame directions of a virtual perspective view (book 4.6 geometry)."""
     ca, sa, ce, se = np.cos(pan), np.sin(pan), np.cos(tilt), np.sin(tilt)
@@ -82,17 +86,36 @@ class Unwarper:
 
     @classmethod
     def panorama(cls, camera, width: int, height: int | None = None,
-                 elevation_min: float = np.radians(-50.0)) -> "Unwarper":
+                 elevation_min: float = PANORAMA_ELEVATION_MIN) -> "Unwarper":
         """The camera's whole azimuth, from ``elevation_min`` (a cylinder cannot reach the
-        nadir; default -50 deg, or the camera's lowest elevation if higher) up to its rim."""
+        nadir; default -20 deg, or the camera's lowest elevation if higher) up to its rim.
+        Rows are linear in tan(elevation), so a low limit spends most rows on the floor: at
+        -50 deg, 92 % of a hyperbolic mirror's panorama lay below the horizon; at -20 deg the
+        floor band starts 1.4 m from a camera 0.5 m up and the walls fill the picture."""
         lo, hi = elevation_range(camera)
         lo = max(lo, elevation_min)
         height = panorama_height(width, lo, hi) if height is None else height
         return cls.for_directions(camera, panorama_directions(width, height, lo, hi))
 
-    def __call__(self, image: np.ndarray) -> np.ndarray:
-        return cv2.remap(image, self.map_x, self.map_y, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT,
-                         borderValue=0)
+    def __call__(self, image: np.ndarray, valid: np.ndarray | None = None) -> np.ndarray:
+        """The view of ``image``.  With ``valid`` (the camera's mask of pixels that see through
+        the optics) the interpolation weighs only valid pixels (normalized bilinear
+        interpolation): a view pixel next to the mirror's rim is not darkened by the black
+        masked pixels beyond it; a pixel with no valid neighbour stays black."""
+        if valid is None:
+            return self._remap(image)
+        w = self._remap(np.asarray(valid, dtype=np.float32))
+        mask = np.asarray(valid, dtype=np.float32)
+        if image.ndim == 3:
+            w, mask = w[..., None], mask[..., None]
+        acc = self._remap(image.astype(np.float32) * mask)
+        out = np.where(w > 1e-3, acc / np.maximum(w, 1e-3), 0.0)
+        if np.issubdtype(image.dtype, np.integer):
+            out = np.clip(np.rint(out), 0, np.iinfo(image.dtype).max)
+        return out.astype(image.dtype)
+
+    def _remap(self, a: np.ndarray) -> np.ndarray:
+        return cv2.remap(a, self.map_x, self.map_y, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT, borderValue=0)
 
 
 def elevation_range(camera, samples: int = 4096) -> tuple[float, float]:
