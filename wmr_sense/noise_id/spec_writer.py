@@ -1,0 +1,73 @@
+"""Sensor files that reproduce an identified log, checked by the project's own sensor loader.
+
+Gyro: ``type: gyro`` with the white (``arw_rad_per_sqrt_s``) and Gauss-Markov
+(``bias_instability_rad_s``, ``bias_tau_s``) pieces of the least-squares fit and the rate
+resolution where the samples lie on a grid.  A rate random walk is reported in the header
+comment: the gyro file has no field for it (its noise chain is fixed).  Range sensors: a base
+sensor file (the shipped preset of the kind, or the user's) with ``sigma_fraction`` and
+``noise: [white, quantization]`` replaced by the fitted pieces.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import yaml
+
+from ..config import load_yaml, resolve_shipped
+from ..sensors.loader import sensor_from_dict
+
+#: The sensor file a range spec starts from, per --sensor kind (noise fields replaced).
+RANGE_BASES = {"laser": "laser_sick_lms200.yaml", "sonar": "sonar_polaroid.yaml", "ir": "ir_phase.yaml"}
+#: Fields of a base that carry its own range noise, zeroed so the fitted pieces are all of it.
+OWN_NOISE = {"ir_phase": {"phase_sigma_rad": 0.0}}
+
+
+def _dump(header: list[str], data: dict) -> str:
+    lines = "".join(f"# {h}\n" for h in header)
+    return lines + yaml.safe_dump(data, sort_keys=False, default_flow_style=None)
+
+
+def gyro_spec(idn, rate_hz: float, resolution: float | None, source: str) -> tuple[dict, str]:
+    """(spec dict, YAML text) of a gyro file reproducing ``idn``; loaded once as a check."""
+    f = idn.fit
+    t = idn.terms
+    data = {"type": "gyro", "description": f"identified from {Path(source).name}", "rate_hz": float(rate_hz),
+            "arw_rad_per_sqrt_s": float(f"{f.arw:.4g}"),
+            "bias_instability_rad_s": float(f"{f.gm_sigma:.4g}"),
+            "bias_tau_s": float(f"{f.gm_tau_s:.4g}")}
+    if resolution:
+        data["resolution_rad_s"] = float(f"{resolution:.6g}")
+    header = [f"Gyro identified from {Path(source).name} by wmr-sense noise-id (overlapping Allan deviation).",
+              f"Fit of white + Gauss-Markov + random walk: N = {f.arw:.4g} rad/sqrt(s), "
+              f"GM sigma = {f.gm_sigma:.4g} rad/s, tau_c = {f.gm_tau_s:.4g} s, K = {f.rrw:.3g} rad/s/sqrt(s)."]
+    for k in ("N", "B", "K", "Q"):
+        if t[k].visible:
+            header.append(f"Read off the curve: {k} = {t[k].value:.4g} {t[k].unit} (68 % CI {t[k].lo:.4g} - {t[k].hi:.4g})")
+    if f.rrw > 0 and t["K"].visible:
+        header.append("The rate random walk K has no field in a gyro file and is not reproduced.")
+    header.append("A static log cannot show a turn-on bias, scale factor or range: add them from the datasheet.")
+    sensor_from_dict("identified", data, "<identified gyro>", "")
+    return data, _dump(header, data)
+
+
+def range_spec(kind: str, fit, source: str, base: str | None = None) -> tuple[dict, str]:
+    """(spec dict, YAML text): the base file with the fitted range pieces; loaded once as a check."""
+    path = Path(base) if base else resolve_shipped(RANGE_BASES[kind], "sensors")
+    data = dict(load_yaml(path))
+    data.update(OWN_NOISE.get(str(data.get("type")), {}))
+    data["description"] = f"{data.get('description', kind)}; noise identified from {Path(source).name}"
+    data["sigma_fraction"] = float(f"{fit.sigma_fraction:.4g}")
+    noise = []
+    if fit.white_m > 0:
+        noise.append({"type": "white", "sigma": float(f"{fit.white_m:.4g}")})
+    if fit.resolution_m:
+        noise.append({"type": "quantization", "resolution": float(f"{fit.resolution_m:.6g}")})
+    data["noise"] = noise
+    header = [f"{kind} identified from {Path(source).name} by wmr-sense noise-id, on {path.name}:",
+              f"sigma(d)^2 = {fit.white_m:.4g}^2 + ({fit.sigma_fraction:.4g} d)^2 + res^2/12 (m), res = "
+              f"{fit.resolution_m if fit.resolution_m else 'none'}; largest misfit {100 * fit.max_rel_error:.2g} %."]
+    sensor_from_dict("identified", data, str(path), "")
+    return data, _dump(header, data)
+
+
+__all__ = ["gyro_spec", "range_spec", "RANGE_BASES"]
