@@ -10,7 +10,7 @@ from wmr_sense.sensors.cameras.hyperbolic import hyperbolic_camera
 from wmr_sense.sensors.cameras.parabolic import parabolic_camera
 from wmr_sense.sensors.cameras.render import Renderer, Shading
 from wmr_sense.sensors.cameras.unwarp import (Unwarper, elevation_range, focal_from_fov, panorama_directions,
-                                              perspective_angles, perspective_directions)
+                                              PANORAMA_ELEVATION_MIN, perspective_angles, perspective_directions)
 
 DES = design_hyperbolic(0.008, 0.030, 240, 1.0e-5, 1.2)
 
@@ -73,7 +73,7 @@ def test_panorama_layout():
     cam = hyperbolic_camera(DES.p, DES.q, 0.008, 1.0e-5, 0.030, 640, 480)
     lo, hi = elevation_range(cam)
     assert hi == pytest.approx(cam.elevation_max, abs=2e-3)
-    lo = np.radians(-50.0)
+    lo = max(lo, PANORAMA_ELEVATION_MIN)
     d = panorama_directions(720, 100, lo, hi)
     az = np.arctan2(d[50, :, 1], d[50, :, 0])
     assert az[359] > 0 > az[361] and np.all(np.diff(np.unwrap(az)) < 0)     # forward in the middle, right to the right
@@ -86,3 +86,19 @@ def test_panorama_layout():
     _, dd, ok = cam.rays(pano.map_x[i, j:j + 1].astype(float), pano.map_y[i, j:j + 1].astype(float))
     dir_want = panorama_directions(720, pano.map_x.shape[0], lo, hi)[i, j]
     assert ok[0] and np.degrees(np.arccos(dd[0] @ dir_want / np.linalg.norm(dir_want))) < 1e-3
+
+
+def test_panorama_with_the_validity_mask_has_no_dark_rim_row():
+    """Normalized interpolation: a uniform image seen through a mask stays uniform up to the
+    rim (plain bilinear sampling mixes in the masked pixels and the black beyond the image's
+    border there)."""
+    cam = hyperbolic_camera(DES.p, DES.q, 0.008, 1.0e-5, 0.030, 640, 480)
+    u, v = np.meshgrid(np.arange(640.0), np.arange(480.0))
+    _, _, valid = cam.rays(u.ravel(), v.ravel())
+    valid = valid.reshape(480, 640)
+    image = np.where(valid[..., None], 200, 0).astype(np.uint8).repeat(3, axis=2)
+    pano = Unwarper.panorama(cam, 1440)
+    plain, weighted = pano(image), pano(image, valid)
+    seen = pano.map_x >= 0
+    assert plain[0][seen[0]].min() < 190                     # the rim row darkened without the mask
+    assert np.all(weighted[seen] == 200)                      # and clean with it
