@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Sets up everything wmr-sense needs on a Debian machine: the system library Open3D loads
-# (libusb-1.0-0), a virtual environment .venv and the package with its dev extras.
+# (libusb-1.0-0), a virtual environment .venv and the package with its dev and dask extras.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -31,7 +31,12 @@ stamp=.venv/.wmr-sense-installed
 if [ ! -f "$stamp" ] || [ pyproject.toml -nt "$stamp" ]; then
     echo "setup: installing wmr-sense and its dependencies into .venv (a few minutes the first time)"
     .venv/bin/python -m pip install -q --upgrade pip 2>/dev/null >/dev/null || true
-    if ! .venv/bin/python -m pip install -q -e '.[dev]' > .venv/install.log 2>&1; then
+    # open3d-cpu and open3d install the same module: an environment made with the full build
+    # drops it before the CPU-only build (the dependency on Linux x86-64) goes in
+    if [ "$(uname -s)-$(uname -m)" = Linux-x86_64 ] && .venv/bin/python -m pip show -q open3d >/dev/null 2>&1; then
+        .venv/bin/python -m pip uninstall -q -y open3d >/dev/null 2>&1 || true
+    fi
+    if ! .venv/bin/python -m pip install -q -e '.[dev,dask]' > .venv/install.log 2>&1; then
         cat .venv/install.log >&2
         echo "error: installing wmr-sense into .venv failed (log above, also in .venv/install.log)" >&2
         exit 2

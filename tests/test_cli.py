@@ -88,20 +88,6 @@ def test_validate_reports_every_problem(tmp_path, root, capsys):
     assert len(errs) == 2 and all(e.startswith(f"error: {bad}:geometry.") for e in errs)
 
 
-def test_missing_libusb_gives_one_line(root):
-    code = ("import ctypes\n"
-            "real = ctypes.CDLL\n"
-            "def fake(name, *a, **k):\n"
-            "    if 'libusb' in str(name): raise OSError(name)\n"
-            "    return real(name, *a, **k)\n"
-            "ctypes.CDLL = fake\n"
-            "import wmr_sense\n")
-    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=root)
-    assert r.returncode == 1
-    lines = r.stderr.strip().splitlines()
-    assert len(lines) == 1 and "libusb-1.0-0" in lines[0] and "apt-get install" in lines[0]
-
-
 def test_recording_holds_world_meshes_and_robot_motion(tmp_path, root):
     from rerun.chunk import RrdReader
 

@@ -118,7 +118,11 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _dispatch(argv: list[str] | None) -> int:
-    parser = build_parser()
+    try:
+        parser = build_parser()
+    except WmrSenseError as exc:    # e.g. a system library a command module needs is missing
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
     try:
         args = parser.parse_args(join_negative_values(sys.argv[1:] if argv is None else list(argv)))
     except UsageError as exc:

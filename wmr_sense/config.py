@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import difflib
 import functools
+import importlib.resources
 import math
 import os
 import typing
@@ -18,7 +19,21 @@ from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationErr
 
 from .errors import ConfigError
 
-PROJECT_ROOT = Path(__file__).resolve().parent.parent
+SHIPPED_FOLDERS = ("worlds", "robots", "sensors", "estimators", "scenarios", "studies")
+
+
+def _shipped_root() -> Path:
+    """The folder holding the shipped ``worlds/``, ``robots/``, ``sensors/``, ``estimators/``,
+    ``scenarios/`` and ``studies/``: the package data ``wmr_sense/data`` of an installed wheel
+    (found through :mod:`importlib.resources`), or the checkout the package runs from (where those
+    top-level folders are the source the wheel's copy is built from)."""
+    shipped = Path(str(importlib.resources.files("wmr_sense") / "data"))
+    if shipped.is_dir():
+        return shipped
+    return Path(__file__).resolve().parent.parent
+
+
+PROJECT_ROOT = _shipped_root()
 
 MAX_MAGNITUDE = 1.0e12     # config numbers beyond this are typos (and overflow squares and products)
 MIN_MAGNITUDE = 1.0e-12    # a size, sigma, rate or time constant below this (but not 0) overflows its inverse
@@ -324,7 +339,8 @@ def parse(model: type[M], data: Any, file: str | Path, prefix: str = "") -> M:
 
 
 def resolve_path(ref: str | Path, base_file: str | Path | None = None) -> Path:
-    """Resolve a file reference relative to the referring file's folder, then the project root."""
+    """Resolve a file reference relative to the referring file's folder, then the shipped data
+    (:data:`PROJECT_ROOT`): ``sensors/gyro_mems.yaml`` names a shipped spec from any folder."""
     p = Path(ref)
     if p.is_absolute():
         return p
@@ -336,6 +352,20 @@ def resolve_path(ref: str | Path, base_file: str | Path | None = None) -> Path:
         except (OSError, ValueError, RuntimeError):   # a name the OS refuses, a symlink loop
             pass
     return PROJECT_ROOT / p
+
+
+def resolve_shipped(ref: str | Path, folder: str) -> Path:
+    """A file named on the command line or in the API: an existing path (relative to the working
+    directory), else a shipped file: ``default`` or ``default.yaml`` in ``folder`` (e.g.
+    ``scenarios``), or a path relative to the shipped data (``scenarios/default.yaml``).
+    Returns the path as given when none exists, so the caller reports it as not found."""
+    p = Path(ref)
+    if is_file(p) or p.is_absolute():
+        return p
+    for cand in (PROJECT_ROOT / folder / p, PROJECT_ROOT / folder / f"{p}.yaml", PROJECT_ROOT / p):
+        if is_file(cand):
+            return cand
+    return p
 
 
 def deg(value: float) -> float:

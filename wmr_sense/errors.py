@@ -59,3 +59,7 @@ class ConfigError(WmrSenseError):
 
 class NumericalError(WmrSenseError):
     """A NaN, a diverging filter or another numerical failure detected at run time."""
+
+
+class MissingSystemLibrary(WmrSenseError, ImportError):
+    """A system library a module needs is not installed (the message names the package)."""

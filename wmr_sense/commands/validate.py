@@ -50,10 +50,12 @@ def _check_controller_set(data: dict, path: str) -> None:
 
 
 def check(path: str) -> str:
-    """Load one file completely, as the command that uses it would; return its kind.  Raises
-    ConfigError."""
-    from ..config import load_yaml, parse
+    """Load one file completely, as the command that uses it would; return its kind.  A path
+    that does not exist may name a shipped file (``scenarios/default.yaml`` or ``default``).
+    Raises ConfigError."""
+    from ..config import load_yaml, parse, resolve_shipped
 
+    path = str(resolve_shipped(path, "scenarios"))
     data = load_yaml(path)
     kind = file_kind(data)
     if kind == "world":

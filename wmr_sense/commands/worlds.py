@@ -9,9 +9,14 @@ def register(sub) -> None:
 
 def run(args) -> int:
     from ..config import load_yaml
+    from ..errors import WmrSenseError
     from ..world import list_worlds, resolve_world
+    from ..world.world import WORLDS_DIR
 
-    for name in list_worlds():
+    names = list_worlds()
+    if not names:     # an installation without its data: say so instead of printing nothing
+        raise WmrSenseError(f"no worlds found in {WORLDS_DIR} (the package's data is missing: reinstall wmr-sense)")
+    for name in names:
         data = load_yaml(resolve_world(name))
         print(f"{name:12s} {data.get('description', '')}".rstrip())
     return 0

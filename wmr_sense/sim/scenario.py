@@ -17,7 +17,7 @@ import numpy as np
 from pydantic import Field, field_validator
 
 from ..config import (Finite, PositiveFloat, StrictModel, deg, did_you_mean, is_file, load_ref, load_yaml, parse,
-                      resolve_path)
+                      resolve_path, resolve_shipped)
 from ..errors import ConfigError
 from ..sensors.loader import MountEntry, mounted_sensor
 from .belief import Belief
@@ -169,11 +169,13 @@ def load_world_cached(ref: str, base_file: str):
 
 
 def load_scenario(path: str | Path, overrides: Optional[dict[str, Any]] = None) -> Scenario:
-    """Load and build a scenario; ``overrides`` maps dotted paths to values (studies, CLI)."""
+    """Load and build a scenario; ``overrides`` maps dotted paths to values (studies, CLI).
+    ``path`` is a file, or a shipped scenario's name (``default``), from any folder."""
     from ..control.base import make_controller
     from ..control.references import make_reference
     from ..estimators.base import make_estimator, twist_of_state
     from ..robots import load_robot
+    path = resolve_shipped(path, "scenarios")
     file = str(path)
     data = copy.deepcopy(load_yaml(path))
     for key, value in (overrides or {}).items():

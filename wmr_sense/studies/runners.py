@@ -134,6 +134,10 @@ class DaskRunner(Runner):
     package installed and the study's files at the same paths (a shared checkout)."""
 
     def __init__(self, scheduler: str | None = None, workers: int | None = None, prefix: str = "wmr-trial"):
+        try:
+            import distributed  # noqa: F401  (an optional extra: say so before any work)
+        except ImportError:
+            raise WmrSenseError("the Dask options need the optional extra: pip install 'wmr-sense[dask]'") from None
         self.scheduler = scheduler
         self.workers = workers or default_workers()
         self.prefix = prefix
@@ -145,10 +149,8 @@ class DaskRunner(Runner):
         return f"Dask LocalCluster, {self.workers} worker{'s' if self.workers > 1 else ''}"
 
     def _client(self):
-        try:
-            from distributed import Client, LocalCluster
-        except ImportError:
-            raise WmrSenseError("Dask is not installed: pip install 'dask[distributed]'") from None
+        from distributed import Client, LocalCluster
+
         if self.scheduler:
             try:
                 return Client(self.scheduler, timeout="5s"), None

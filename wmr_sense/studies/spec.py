@@ -28,7 +28,7 @@ from typing import Any, Literal, Optional, Union
 
 from pydantic import Field, model_validator
 
-from ..config import Finite, StrictModel, did_you_mean, is_file, load_yaml, parse, resolve_path
+from ..config import Finite, StrictModel, did_you_mean, is_file, load_yaml, parse, resolve_path, resolve_shipped
 from ..errors import ConfigError
 
 
@@ -188,7 +188,9 @@ def study_hash(data: dict, scenario_path: Path) -> str:
 
 
 def load_study(path: str | Path) -> Study:
-    """Read and validate a study file (the scenario is checked by :mod:`.validate`)."""
+    """Read and validate a study file, or a shipped study by name (the scenario is checked by
+    :mod:`.validate`)."""
+    path = resolve_shipped(path, "studies")
     file = str(path)
     data = load_yaml(path)
     spec = parse(StudySpec, data, file)

@@ -38,7 +38,7 @@ def check_free(world, x: float, y: float, file: str, field: str) -> None:
 
 def _inside(mesh, p: np.ndarray) -> bool:
     """Whether ``p`` lies inside the closed ``mesh`` (Open3D's occupancy: ray parity)."""
-    import open3d as o3d
+    from ..open3d_loader import o3d
 
     scene = o3d.t.geometry.RaycastingScene()
     scene.add_triangles(o3d.core.Tensor(np.asarray(mesh.vertices, dtype=np.float32)),

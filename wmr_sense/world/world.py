@@ -12,12 +12,12 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import open3d as o3d
 import trimesh
 
 from ..config import PROJECT_ROOT, deg, is_file, load_yaml, parse, resolve_path
 from ..errors import ConfigError
 from ..geometry import se3
+from ..open3d_loader import o3d
 from .hits import NO_ID, Hits, _DeferredHits
 from .kernels import pack_rays, unpack_hits
 from . import primitives

@@ -29,10 +29,10 @@ from dataclasses import dataclass
 from typing import Optional
 
 import numpy as np
-import open3d as o3d
 
 from ...config import NonNegFloat, Probability, StrictModel, Vec3
 from ...errors import NumericalError
+from ...open3d_loader import o3d
 from ...world.world import cast_threads
 from . import kernels
 
