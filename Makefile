@@ -2,7 +2,7 @@
 VENV := .venv
 BIN := $(VENV)/bin
 
-.PHONY: setup demo test test-slow bench clean
+.PHONY: setup demo test test-slow bench mutation clean
 
 setup:
 	@bash scripts/setup.sh
@@ -18,6 +18,9 @@ test-slow: setup  # pytest's exit 5 (no test marked slow) is not a failure
 
 bench: setup
 	@for b in benchmarks/*.py; do [ "$$b" = benchmarks/machine.py ] && continue; echo "== $$b"; $(BIN)/python $$b || exit 1; done
+
+mutation: setup  # mutmut on a scratch copy of the last commit, one process at nice 15; GROUPS="kalman rng" picks groups
+	@$(BIN)/python scripts/mutation.py $(GROUPS)
 
 clean:
 	rm -rf out .pytest_cache

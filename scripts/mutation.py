@@ -1,0 +1,192 @@
+"""Mutation testing of the core with mutmut 3: how many planted bugs do the tests catch?
+
+Each group below names source files and the test files that exercise them.  For each group the
+driver exports the last commit (``git archive HEAD``; ``--tree`` copies the working tree
+instead) into a scratch folder, runs ``mutmut run`` there with one process (the repository's
+own files are never mutated), and prints per group: mutants, killed, survived (with "no tests":
+no selected test calls the function), the score, and every surviving mutant that is not an
+accepted equivalent in ``mutation/equivalents.txt``.  Exit status 1 if any such survivor is
+left, so a new one stands out.
+
+    python scripts/mutation.py                     # every group (hours: see docs/testing.md)
+    python scripts/mutation.py geometry rng        # some groups
+    python scripts/mutation.py --list              # the groups and their files
+
+mutmut cannot mutate decorated functions (the Numba kernels, properties, class methods): those
+are covered by the kernels' own tests against NumPy references, not by this score.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+EQUIVALENTS = ROOT / "mutation" / "equivalents.txt"
+SENTINEL = ".wmr-sense-mutation"          # marks a scratch folder this script made (and may delete)
+DATA_DIRS = ["tests", "robots", "sensors", "worlds", "scenarios", "estimators"]
+# error messages and type names are checked by the CLI and config tests, not by these groups
+DISABLED = ["string.lower", "string.upper", "string.wrap", "string.method.swap"]
+
+S, E, T = "wmr_sense/sensors/", "wmr_sense/estimators/", "tests/"
+GROUPS: dict[str, tuple[list[str], list[str]]] = {
+    "geometry": (["wmr_sense/geometry.py"],
+                 [T + "test_core.py", T + "test_geometry.py"]),
+    "rng": (["wmr_sense/rng.py"], [T + "test_core.py", T + "test_noise_streams.py"]),
+    "noise": ([S + "noise.py"], [T + "test_noise.py"]),
+    "proprioceptive": ([S + f for f in ("encoders.py", "odometry.py", "gyro.py", "compass.py")],
+                       [T + f for f in ("test_encoders.py", "test_odometry.py", "test_gyro.py", "test_compass.py",
+                                        "test_boundaries.py")]),
+    "gps": ([S + "gps.py", S + "constellation.py"], [T + "test_gps.py"]),
+    "range": ([S + f for f in ("sonar.py", "sonar_array.py", "range_model.py", "laser.py", "ir.py", "ranging.py",
+                               "beacons.py", "landmarks.py")],
+              [T + f for f in ("test_sonar.py", "test_sonar_kernels.py", "test_sonar_sampling.py", "test_range_models.py",
+                               "test_range_kernels.py", "test_laser.py", "test_ir.py", "test_beacons.py",
+                               "test_landmarks.py", "test_boundaries.py")]),
+    "cameras": ([S + "cameras/*"],
+                [T + f for f in ("test_cameras_models.py", "test_cameras_render.py", "test_cameras_sensor.py",
+                                 "test_cameras_unwarp.py", "test_vision_jacobians.py", "test_boundaries.py")]),
+    "sensor-base": ([S + "base.py", S + "loader.py"],
+                    [T + "test_sensor_files.py", T + "test_sensor_frames.py", T + "test_sensors_in_loop.py"]),
+    "kalman": ([E + f for f in ("kalman.py", "ekf.py", "ukf.py", "gating.py")],
+               [T + f for f in ("test_kalman.py", "test_ekf_ukf.py", "test_filter_numerics.py", "test_boundaries.py",
+                                "test_example_12_5.py")]),
+    "localization": ([E + f for f in ("localization.py", "fusion.py", "models.py", "motion.py")],
+                     [T + f for f in ("test_ekf_ukf.py", "test_fusion.py", "test_filter_numerics.py",
+                                      "test_estimation_scenarios.py")]),
+    "particle": ([E + "particle.py"], [T + "test_particle.py"]),
+    "slam": ([E + "slam.py", E + "trilateration.py"], [T + "test_slam.py", T + "test_trilateration.py"]),
+    "estimator-misc": ([E + f for f in ("metrics.py", "truth.py", "dead_reckoning.py", "base.py", "example_12_5.py")],
+                       [T + "test_metrics.py", T + "test_odometry.py", T + "test_example_12_5.py"]),
+    "loop": (["wmr_sense/sim/loop.py"],
+             [T + f for f in ("test_loop.py", "test_loop_casts.py", "test_noise_streams.py",
+                              "test_wheel_angles_dynamic.py", "test_sensors_in_loop.py")]),
+    "lyapunov": (["wmr_sense/control/lyapunov.py"], [T + "test_controllers_lyapunov.py", T + "test_controllers_tracking.py"]),
+}
+KILLED = {"killed", "timeout", "caught by type check", "segfault"}
+
+
+def load_equivalents(path: Path = EQUIVALENTS) -> dict[str, str]:
+    """``mutant name  # reason`` per line ('#' lines and blank lines skipped); a reason is required."""
+    out = {}
+    if not path.exists():
+        return out
+    for n, line in enumerate(path.read_text().splitlines(), 1):
+        if not line.strip() or line.lstrip().startswith("#"):
+            continue
+        name, sep, reason = line.partition("#")
+        if not sep or not reason.strip():
+            raise SystemExit(f"error: {path.name}:{n}: an equivalent mutant needs '# reason'")
+        out[name.strip()] = reason.strip()
+    return out
+
+
+def export(dest: Path, tree: bool) -> None:
+    """The last commit (or, with ``tree``, the working tree's tracked and unignored files) into ``dest``."""
+    dest.mkdir(parents=True)
+    (dest / SENTINEL).write_text("scratch copy for scripts/mutation.py\n")
+    if not tree:
+        archive = subprocess.run(["git", "archive", "HEAD"], cwd=ROOT, check=True, capture_output=True).stdout
+        subprocess.run(["tar", "-x", "-C", str(dest)], input=archive, check=True)
+        return
+    files = subprocess.run(["git", "ls-files", "-co", "--exclude-standard", "-z"], cwd=ROOT, check=True,
+                           capture_output=True).stdout.decode().split("\0")
+    for f in filter(None, files):
+        src = ROOT / f
+        if src.is_file():
+            (dest / f).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(src, dest / f)
+
+
+def configure(dest: Path, sources: list[str], tests: list[str]) -> list[str]:
+    """Append the group's [tool.mutmut] table to the copy's pyproject.toml; returns the tests kept."""
+    kept = [t for t in tests if (dest / t).is_file()]
+    if not kept:
+        raise SystemExit(f"error: none of the group's test files exist: {tests}")
+    q = lambda xs: "[" + ", ".join(json.dumps(x) for x in xs) + "]"   # noqa: E731
+    with open(dest / "pyproject.toml", "a") as fh:
+        fh.write("\n[tool.mutmut]\n"
+                 f'source_paths = ["wmr_sense"]\nonly_mutate = {q(sources)}\n'
+                 f"pytest_add_cli_args_test_selection = {q(kept)}\n"
+                 f"also_copy = {q([d for d in DATA_DIRS if (dest / d).exists()])}\n"
+                 f"disable_mutation_types = {q(DISABLED)}\n")
+    return kept
+
+
+def results(dest: Path) -> dict[str, str]:
+    out = subprocess.run([sys.executable, "-m", "mutmut", "results", "--all", "true"], cwd=dest,
+                         capture_output=True, text=True).stdout
+    return dict(m.groups() for m in re.finditer(r"^\s+(\S+): (.+?)\s*$", out, re.M))
+
+
+def run_group(name: str, work: Path, tree: bool, equivalents: dict[str, str]) -> dict:
+    sources, tests = GROUPS[name]
+    dest = work / name
+    if dest.exists():
+        if not (dest / SENTINEL).exists():
+            raise SystemExit(f"error: {dest} exists and was not made by this script; choose another --work")
+        shutil.rmtree(dest)
+    export(dest, tree)
+    kept = configure(dest, sources, tests)
+    t0 = time.time()
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    with open(dest / "mutmut.log", "w") as log:
+        rc = subprocess.run(["nice", "-n", "15", sys.executable, "-m", "mutmut", "run", "--max-children", "1"],
+                            cwd=dest, env=env, stdout=log, stderr=subprocess.STDOUT).returncode
+    status = results(dest)
+    if not status:
+        raise SystemExit(f"error: mutmut gave no results for {name} (exit {rc}); see {dest / 'mutmut.log'}")
+    minutes = (time.time() - t0) / 60
+    killed = sum(s in KILLED for s in status.values())
+    survivors = sorted(m for m, s in status.items() if s not in KILLED and s != "skipped")
+    equivalent = [m for m in survivors if m in equivalents]
+    new = [m for m in survivors if m not in equivalents]
+    tested = len(status) - sum(s == "skipped" for s in status.values())
+    score = 100.0 * (killed + len(equivalent)) / tested if tested else 0.0
+    return {"group": name, "rc": rc, "minutes": round(minutes, 1), "mutants": len(status), "killed": killed,
+            "equivalent": len(equivalent), "survivors": {m: status[m] for m in new}, "score": round(score, 1),
+            "tests": kept, "log": str(dest / "mutmut.log")}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("groups", nargs="*", help=f"groups to run (default all): {', '.join(GROUPS)}")
+    ap.add_argument("--work", type=Path, default=Path(tempfile.gettempdir()) / "wmr-sense-mutation",
+                    help="scratch folder for the copies (default: %(default)s)")
+    ap.add_argument("--tree", action="store_true", help="mutate the working tree's files, not the last commit")
+    ap.add_argument("--list", action="store_true", help="print the groups and exit")
+    args = ap.parse_args(argv)
+    if args.list:
+        for g, (src, tests) in GROUPS.items():
+            print(f"{g:16s} {' '.join(src)}\n{'':16s} tests: {' '.join(tests)}")
+        return 0
+    unknown = [g for g in args.groups if g not in GROUPS]
+    if unknown:
+        print(f"error: unknown group(s) {', '.join(unknown)}; choose from {', '.join(GROUPS)}", file=sys.stderr)
+        return 2
+    equivalents = load_equivalents()
+    rows = []
+    for g in args.groups or list(GROUPS):
+        r = run_group(g, args.work, args.tree, equivalents)
+        rows.append(r)
+        print(f"{g:16s} {r['mutants']:5d} mutants  {r['killed']:5d} killed  {r['equivalent']:3d} equivalent  "
+              f"{len(r['survivors']):3d} surviving  score {r['score']:5.1f} %  ({r['minutes']} min)", flush=True)
+        for m, s in r["survivors"].items():
+            print(f"    {m}: {s}   (mutmut show {m}, in {args.work / g})")
+    total = sum(r["mutants"] for r in rows)
+    good = sum(r["killed"] + r["equivalent"] for r in rows)
+    left = sum(len(r["survivors"]) for r in rows)
+    print(f"total: {total} mutants, score {100.0 * good / max(total, 1):.1f} %, {left} unexplained survivors")
+    (args.work / "summary.json").write_text(json.dumps(rows, indent=1))
+    return 1 if left else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
