@@ -1,0 +1,194 @@
+"""Every gyro and range preset reproduces its datasheet: a long static log simulated with the
+project's own sensor code, identified by noise-id, against the declared figures in
+sensors/datasheets/noise_figures.yaml (slow: about 3 minutes in all)."""
+from __future__ import annotations
+
+import math
+import sys
+
+import numpy as np
+import pytest
+
+from wmr_sense.config import load_yaml
+from wmr_sense.noise_id.allan import identify
+from wmr_sense.noise_id.ranges import fit_ranges
+from wmr_sense.noise_id.simulate import static_rate_log
+from wmr_sense.noise_id.units import DEG
+from wmr_sense.sensors.loader import sensor_from_dict
+
+from conftest import ROOT
+
+sys.path.insert(0, str(ROOT / "tests"))
+from range_helpers import calibration, rng, sensor, truth  # noqa: E402
+
+pytestmark = pytest.mark.slow
+FIGURES = load_yaml(ROOT / "sensors" / "datasheets" / "noise_figures.yaml")
+#: gyro preset -> (simulated rate Hz, hours).  The FOG's bias shows only at tau of hours, so its log
+#: is 60 h at 1 Hz: white rate noise of density N and the exact Gauss-Markov step give the same
+#: Allan curve at tau >= 1 s at any sample rate (docs/noise_id.md).
+GYRO_LOGS = {"gyro_mems": (None, 2.0), "gyro_fog": (1.0, 60.0)}
+
+
+def _datasheet_gyro(name):
+    f = FIGURES[name]
+    n = f["arw_deg_per_s_per_sqrt_hz"] * DEG if "arw_deg_per_s_per_sqrt_hz" in f else f["arw_deg_per_sqrt_h"] * DEG / 60.0
+    return n, f["bias_instability_deg_per_h"] * DEG / 3600.0
+
+
+def _gyro_identification(name):
+    data = load_yaml(ROOT / "sensors" / f"{name}.yaml")
+    rate, hours = GYRO_LOGS[name]
+    if rate is not None:
+        data["rate_hz"] = rate
+    s = sensor_from_dict(name, data, f"{name}.yaml", "")
+    _t, x = static_rate_log(s, hours * 3600.0, seed=1)
+    return s, identify(x, s.spec.rate_hz)
+
+
+_CACHE: dict = {}
+
+
+def _gyro(name):
+    if name not in _CACHE:
+        _CACHE[name] = _gyro_identification(name)
+    return _CACHE[name]
+
+
+@pytest.mark.parametrize("name", list(GYRO_LOGS))
+def test_gyro_preset_angle_random_walk_is_its_datasheet_N(name):
+    s, idn = _gyro(name)
+    n_sheet, _ = _datasheet_gyro(name)
+    assert s.spec.arw_rad_per_sqrt_s == pytest.approx(n_sheet, rel=0.01)       # the file converts the sheet
+    assert idn.terms["N"].value == pytest.approx(n_sheet, rel=0.10)
+    assert idn.terms["N"].value == pytest.approx(n_sheet, rel=0.02)             # in fact much closer
+
+
+@pytest.mark.parametrize("name", list(GYRO_LOGS))
+def test_gyro_preset_gauss_markov_bias_is_its_declared_instability(name):
+    """The white + Gauss-Markov fit finds the file's Gauss-Markov sigma (= the datasheet's B)."""
+    s, idn = _gyro(name)
+    _, b_sheet = _datasheet_gyro(name)
+    assert s.spec.bias_instability_rad_s == pytest.approx(b_sheet, rel=0.01)
+    assert idn.fit.gm_sigma == pytest.approx(b_sheet, rel=0.10)
+    assert idn.fit.gm_tau_s == pytest.approx(s.spec.bias_tau_s, rel=0.25)
+
+
+@pytest.mark.xfail(strict=True, reason="a Gauss-Markov bias of sigma = B has no flat Allan floor at 0.664 B: "
+                                       "the MEMS preset's flat minimum reads 0.75 B, the FOG's curve has no flat part")
+@pytest.mark.parametrize("name", list(GYRO_LOGS))
+def test_gyro_preset_flat_minimum_reads_its_datasheet_B(name):
+    _s, idn = _gyro(name)
+    _, b_sheet = _datasheet_gyro(name)
+    assert idn.terms["B"].visible and idn.terms["B"].value == pytest.approx(b_sheet, rel=0.10)
+
+
+# ------------------------------------------------------------------------------ range sensors
+DISTANCES = np.linspace(0.5, 4.5, 10)          # the calibration room: a wall 5 m ahead of the origin
+
+
+def _sheet_sigma(name, d):
+    f = FIGURES[name]
+    return np.sqrt(f["white_m"] ** 2 + (f["fraction"] * d) ** 2 + f["resolution_m"] ** 2 / 12.0)
+
+
+@pytest.mark.parametrize("name,half_width_deg,scans", [("laser_indoor", 5.0, 80), ("laser_sick_lms200", 5.0, 160)])
+def test_laser_preset_sigma_of_distance_is_its_datasheet(name, half_width_deg, scans):
+    """Scans of the wall through the scanner itself; beams within +-5 deg of the axis, each at its
+    exact wall distance d / cos(bearing)."""
+    world, s = calibration(), sensor(name, z=0.5)
+    g = rng(11)
+    s.reset(g)
+    near = np.abs(s.bearings) <= math.radians(half_width_deg) + 1e-9
+    d_all, r_all, v_all = [], [], []
+    for d in DISTANCES:
+        for k in range(scans):
+            m = s.measure(truth(5.0 - d, 0.0, 0.0, t=k / s.spec.rate_hz), world, g)
+            d_all.append(np.round(d / np.cos(s.bearings[near]), 9))
+            r_all.append(np.asarray(m.value)[near])
+            v_all.append(np.asarray(m.extra["beam_valid"])[near])
+    d_all, r_all, v_all = map(np.concatenate, (d_all, r_all, v_all))
+    rows = fit_ranges(name, np.round(d_all, 1), r_all - d_all + np.round(d_all, 1), v_all)  # pooled per distance
+    sheet = _sheet_sigma(name, np.array([r.distance_m for r in rows.rows]))
+    assert v_all.mean() == 1.0
+    assert np.allclose([r.sigma_m for r in rows.rows], sheet, rtol=0.05)
+    assert np.allclose(rows.sigma_at([r.distance_m for r in rows.rows]), sheet, rtol=0.05)
+    assert max(abs(r.bias_m) for r in rows.rows) < 3 * max(sheet) / math.sqrt(scans)
+
+
+#: sonar preset -> (transducer that faces the wall, robot yaw deg, that transducer's x on the body after the
+#: turn, time of a slot in which it fires)
+SONAR_AIM = {"sonar_polaroid": (0, 0.0, 0.0, 0.0),
+             "sonar_ring24": (0, 0.0, 0.2, 0.0),                     # ring radius 0.2 m, transducer 0 at 0 deg
+             "sonar_pioneer16": (3, -10.0, 0.166 * math.cos(math.radians(10)) + 0.027 * math.sin(math.radians(10)),
+                                 3 / 25.0)}                          # (0.166, 0.027) m at 10 deg, group 3 of 8 at 25 Hz
+
+
+@pytest.mark.parametrize("name", list(SONAR_AIM))
+def test_sonar_preset_sigma_of_distance_is_its_datasheet(name):
+    """The sonar's noise-free first echo off the wall (its own cone and echo rules, noise off) is the
+    distance; its own range noise (``sensor.core.noise``, what every ping goes through) then has the
+    sheet's sigma(d) over 4000 draws a distance."""
+    world = calibration()
+    beam, yaw, x_body, t_fire = SONAR_AIM[name]
+    quiet = sensor(name, z=0.5, sigma_fraction=0.0, noise=[])
+    noisy = sensor(name, z=0.5)
+    g = rng(12)
+    noisy.reset(g)
+    n_beams = np.size(quiet.measure(truth(0.0, 0.0, yaw, t=t_fire), world, rng(0)).value)
+    d_all, r_all = [], []
+    for d in DISTANCES:
+        m = quiet.measure(truth(5.0 - d - x_body, 0.0, yaw, t=t_fire), world, rng(0))
+        true_r = float(np.atleast_1d(m.value)[beam])
+        assert true_r == pytest.approx(d, abs=2e-3)
+        rs, ok = np.full(n_beams, true_r), np.ones(n_beams, bool)
+        out = np.array([noisy.core.noise.apply(rs, ok, g)[0][beam] for _ in range(4000)])
+        d_all.append(np.full(out.size, d))
+        r_all.append(out - true_r + d)
+    fit = fit_ranges(name, np.concatenate(d_all), np.concatenate(r_all))
+    sheet = _sheet_sigma(name, DISTANCES)
+    assert np.allclose([r.sigma_m for r in fit.rows], sheet, rtol=0.05)
+    assert fit.sigma_fraction == pytest.approx(FIGURES[name]["fraction"], rel=0.05)
+
+
+def _ir_log(name, distances, n, seed):
+    world, s = calibration(), sensor(name, z=0.5)
+    g = rng(seed)
+    s.reset(g)
+    d_all, r_all, v_all, amp = [], [], [], {}
+    for d in distances:
+        for _ in range(n):
+            m = s.measure(truth(5.0 - d, 0.0, 0.0), world, g)
+            d_all.append(d)
+            r_all.append(m.value)
+            v_all.append(m.valid)
+        amp[d] = m.extra["amplitude"]
+    return s, np.array(d_all), np.array(r_all), np.array(v_all), amp
+
+
+def test_ir_phase_preset_sigma_of_distance_is_its_phase_noise():
+    """sigma(D) = lambda_mod/(4 pi) phase_sigma / sqrt(A) (+ the 1 mm step), A = f / D^2 square on."""
+    f = FIGURES["ir_phase"]
+    s, d, r, v, amp = _ir_log("ir_phase", DISTANCES, 1500, 13)
+    refl = np.array([a * dd ** 2 for dd, a in amp.items()])
+    assert np.ptp(refl) < 1e-5 * refl.mean()                   # the return falls as 1/D^2 ...
+    assert refl.mean() == pytest.approx(0.2 + 0.8 * 0.7 * (1 - 0.5 * 0.8), rel=1e-5)   # Webots' f of the wall's ir block
+    lam = 299_792_458.0 / s.spec.modulation_frequency_hz
+    fit = fit_ranges("ir_phase", d, r, v)
+    sheet = np.sqrt((lam / (4 * math.pi) * f["phase_sigma_rad"] * DISTANCES / math.sqrt(refl.mean())) ** 2
+                    + f["resolution_m"] ** 2 / 12)
+    assert np.allclose([row.sigma_m for row in fit.rows], sheet, rtol=0.05)
+    assert fit.max_rel_error < 0.05                           # proportional noise: the sigma_fraction piece fits
+
+
+def test_ir_triangulation_preset_sigma_of_distance_is_its_voltage_noise():
+    """sigma(D) = fraction(D) V(D) / |dV/dD| of the response table (linear between its rows)."""
+    s, d, r, v, _ = _ir_log("ir_sharp_gp2d12", np.array([0.125, 0.175, 0.225, 0.275, 0.325, 0.375, 0.425, 0.475,
+                                                        0.525, 0.575]), 1500, 14)
+    table = np.array(load_yaml(ROOT / "sensors" / "ir_sharp_gp2d12.yaml")["response"])
+    fit = fit_ranges("ir_sharp_gp2d12", d, r, v)
+    for row in fit.rows:
+        k = int(np.searchsorted(table[:, 0], row.distance_m)) - 1
+        (d0, v0, f0), (d1, v1, f1) = table[k], table[k + 1]
+        u = (row.distance_m - d0) / (d1 - d0)
+        volts, frac = v0 + u * (v1 - v0), f0 + u * (f1 - f0)
+        assert row.sigma_m == pytest.approx(frac * volts / abs((v1 - v0) / (d1 - d0)), rel=0.05), row
