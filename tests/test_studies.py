@@ -218,7 +218,7 @@ def test_run_resume_and_report(tmp_path, capsys):
     assert len(table) == 8 and {r["status"] for r in table} == {"ok"}
     p0 = [float(r["position_rmse_m"]) for r in table if r["point"] == "0"]
     assert p0 == [r["metrics"]["position_rmse_m"] for r in rows2 if r["point_index"] == 0]
-    s = summarize(p0)
+    s = summarize(p0, method=None)          # the report's choice: bootstrap for a metric >= 0
     report = (out / "report.md").read_text()
     assert f"| 0 | 0.01 | 4 | {s.mean:.4g} | {s.std:.4g} | [{s.ci_low:.4g}, {s.ci_high:.4g}] |" in report
     assert (out / "plots" / "position_rmse_m_vs_sensors_encoders_slip_sigma_m_per_sqrt_m.png").stat().st_size > 1000

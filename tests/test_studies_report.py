@@ -3,6 +3,7 @@ computed independently (Python's ``statistics``), failed points are marked, ever
 from __future__ import annotations
 
 import csv
+import itertools
 import math
 import statistics
 
@@ -12,7 +13,17 @@ from study_helpers import write_study
 from wmr_sense.studies import Store, load_study, study_trials
 from wmr_sense.studies.report import write_report
 
-T975 = {1: 12.706, 2: 4.303, 3: 3.182}     # Student t quantiles (0.975) from the tables
+def exact_bootstrap_ci(values, level=0.95):
+    """The percentile interval of the mean over all n^n resamples (equally likely), with
+    linear interpolation between order statistics - computed here without numpy."""
+    means = sorted(statistics.fmean(r) for r in itertools.product(values, repeat=len(values)))
+
+    def q(p):
+        h = (len(means) - 1) * p
+        lo = math.floor(h)
+        return means[lo] + (h - lo) * (means[min(lo + 1, len(means) - 1)] - means[lo])
+
+    return q(0.5 - level / 2), q(0.5 + level / 2)
 
 
 def fill_store(folder, study_path, value, fail=lambda t: False):
@@ -48,7 +59,8 @@ def test_two_way_grid_report_tables_and_heatmap(tmp_path):
 
     out, trials = fill_store(tmp_path, path, value, fail)
     info = write_report(out)
-    assert info == {"trials": 12, "failed": 4, "points": 4, "plots": 6}
+    assert {k: info[k] for k in ("trials", "failed", "points", "plots")} == \
+        {"trials": 12, "failed": 4, "points": 4, "plots": 3}           # "completed" is 1 everywhere: no plot
     report = (out / "report.md").read_text()
     assert "| point | `reference.period_s` | `controller.K_x` | n |" in report
     for t in trials[::3]:
@@ -60,20 +72,21 @@ def test_two_way_grid_report_tables_and_heatmap(tmp_path):
             assert "| — | — | — | **FAILED** (all 3 trials): RuntimeError: boom |" in line
             continue
         mean, sd = statistics.mean(reps), statistics.stdev(reps)
-        half = T975[len(reps) - 1] * sd / math.sqrt(len(reps))
         cells = [c.strip() for c in line.split("|")[1:-1]]
         assert float(cells[4]) == pytest.approx(mean, rel=1e-3)
         assert float(cells[5]) == pytest.approx(sd, rel=1e-3)
         lo, hi = (float(x) for x in cells[6].strip("[]").split(","))
-        assert lo == pytest.approx(mean - half, rel=2e-3, abs=1e-3) and hi == pytest.approx(mean + half, rel=2e-3)
+        want_lo, want_hi = exact_bootstrap_ci(reps)                    # a metric >= 0: the bootstrap interval
+        assert cells[7] == "bootstrap" and min(reps) <= lo <= mean <= hi <= max(reps)
+        assert lo == pytest.approx(want_lo, rel=2e-3) and hi == pytest.approx(want_hi, rel=2e-3)
         if len(reps) == 2:
-            assert cells[7] == "**1 of 3 trials failed**: RuntimeError: boom"
+            assert cells[8] == "**1 of 3 trials failed**: RuntimeError: boom"
     assert "Trials stored: 12 of 13 planned (8 finished, 4 failed). **The study is incomplete**" in report
     assert report.count("RuntimeError: boom |") >= 4          # the failed-trials table lists each one
-    for name in ("tracking_rms_m_vs_controller_K_x", "tracking_rms_m_vs_reference_period_s", "tracking_rms_m_heatmap",
-                 "completed_heatmap"):
+    for name in ("tracking_rms_m_vs_controller_K_x", "tracking_rms_m_vs_reference_period_s", "tracking_rms_m_heatmap"):
         assert (out / "plots" / f"{name}.png").stat().st_size > 1000
         assert f"(plots/{name}.png)" in report
+    assert not (out / "plots" / "completed_heatmap.png").exists() and "Every finished trial gave 1: no plot." in report
     with open(out / "results.csv") as fh:
         rows = list(csv.DictReader(fh))
     assert [r["status"] for r in rows].count("failed") == 4

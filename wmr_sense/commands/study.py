@@ -7,6 +7,7 @@ import sys
 from pathlib import Path
 
 from ..errors import ConfigError
+from ..progress import Progress, add_arguments
 
 
 def register(sub) -> None:
@@ -21,7 +22,7 @@ def register(sub) -> None:
     p.add_argument("--new", action="store_true",
                    help="the study file changed: move the old store aside and start a new study")
     p.add_argument("--scale", type=int, default=1, help="multiply the seeds per point by K (resumable: adds trials)")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_arguments(p)
     p.set_defaults(func=run)
 
 
@@ -59,8 +60,9 @@ def run(args) -> int:
     runner = make_runner(args)
     print(f"study {args.study}: running on a {runner.describe()}", file=sys.stderr)
     try:
+        phases = Progress("study", quiet=args.quiet)
         res = run_study(args.study, args.out, runner, retry_failed=args.retry_failed, new=args.new,
-                        scale=args.scale, progress=False if args.quiet else None)
+                        scale=args.scale, progress=False if args.quiet else None, fmt=args.format, phases=phases)
     except KeyboardInterrupt:
         print("interrupted: the finished trials are stored; run the same command again to resume", file=sys.stderr)
         return 130
@@ -69,5 +71,5 @@ def run(args) -> int:
     if res.failed:
         print(f"warning: {res.failed} trials failed; their errors are in {out / 'report.md'} "
               f"(rerun with --retry-failed to try them again)", file=sys.stderr)
-    print(f"outputs in {out}: study.sqlite results.csv results.parquet report.md plots/")
+    phases.list_files()
     return 0

@@ -42,20 +42,23 @@ def pending_trials(trials: list[Trial], statuses: dict, retry_failed: bool) -> l
 
 def run_study(study_file: str | Path, out_dir: str | Path, runner, retry_failed: bool = False,
               new: bool = False, scale: int = 1, progress: Optional[bool] = None,
-              report: bool = True) -> StudyOutcome:
+              report: bool = True, fmt: str = "png", phases=None) -> StudyOutcome:
     """Run (or resume) the study in ``study_file`` into ``out_dir``, then (``report``) write
-    its results and report; ``progress`` None shows a bar only when stderr is a terminal."""
+    its results and report (plots as ``fmt``); ``progress`` None shows a bar only when stderr is
+    a terminal; ``phases`` (a :class:`wmr_sense.progress.Progress`) shows the report's phases
+    and collects its files."""
     if not 1 <= scale <= MAX_SCALE:
         raise ConfigError("<command line>", "--scale", f"must be a whole number from 1 to {MAX_SCALE}")
     out = check_study_folder(out_dir)
     runner.start()          # workers start up while the study is checked
     try:
-        return _run_started(study_file, out, runner, retry_failed, new, scale, progress, report)
+        return _run_started(study_file, out, runner, retry_failed, new, scale, progress, report, fmt, phases)
     finally:
         runner.stop()
 
 
-def _run_started(study_file, out: Path, runner, retry_failed, new, scale, progress, report) -> StudyOutcome:
+def _run_started(study_file, out: Path, runner, retry_failed, new, scale, progress, report, fmt,
+                 phases) -> StudyOutcome:
     from tqdm import tqdm
 
     study = load_study(study_file)
@@ -84,5 +87,7 @@ def _run_started(study_file, out: Path, runner, retry_failed, new, scale, progre
         finally:
             bar.close()
     if report:
-        write_report(out)
+        info = write_report(out, fmt, phases)
+        if phases is not None:
+            phases.wrote([out / STORE_NAME, *info["files"]])
     return StudyOutcome(len(trials), len(trials) - len(todo), len(todo), failed, out / STORE_NAME)

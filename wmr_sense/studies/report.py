@@ -1,6 +1,8 @@
 """Study outputs from the store alone: results.csv / results.parquet (one row per trial),
-report.md (a table per metric: mean, std, 95 % CI per point; failed points marked) and PNG
-plots (each metric against each swept parameter with CI bands; heat maps for two-way grids).
+report.md (a table per metric: mean, std, 95 % CI per point; failed points marked), report.html
+(the same, self-contained, see :mod:`wmr_sense.studies.report_html`) and plots (each metric
+against each swept parameter with CI bands; heat maps for two-way grids; none for a metric that
+is the same in every trial).
 Every file is written to a temporary name and renamed, so a full disk never leaves a torn one."""
 from __future__ import annotations
 
@@ -146,7 +148,7 @@ def point_stats(meta: dict, trials: list[dict]) -> list[dict]:
         failed = [t for t in ts if t["status"] == "failed"]
         out.append({"point": idx, "params": ts[0]["params"], "n_trials": len(ts), "n_failed": len(failed),
                     "error": (failed[0]["error"] or "").split("\n", 1)[0] if failed else None,
-                    "stats": {m: summarize([t["metrics"].get(m) for t in ts if t["status"] == "ok"])
+                    "stats": {m: summarize([t["metrics"].get(m) for t in ts if t["status"] == "ok"], method=None)
                               for m in metrics}})
     return out
 
@@ -176,30 +178,62 @@ def _numeric(values) -> bool:
     return all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values)
 
 
-def _save(fig, path: Path, right: float = 0.97) -> None:
-    import matplotlib.pyplot as plt
+def log_spaced(values) -> bool:
+    """Positive numbers spanning at least a factor 10 whose logarithms are closer to evenly
+    spaced than the numbers themselves (a grid like 0.1, 0.3, 1, 3, 10)."""
+    import numpy as np
 
-    fig.subplots_adjust(left=0.14, right=right, bottom=0.17, top=0.91)    # fixed margins: tight_layout is slow
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png")
-    plt.close(fig)
-    _atomic_write(path, buf.getvalue())
+    v = np.sort(np.unique(np.asarray([float(x) for x in values])))
+    if v.size < 3 or v[0] <= 0 or v[-1] / v[0] < 10:
+        return False
+    spread = lambda d: float(np.std(d) / np.mean(d))  # noqa: E731
+    return spread(np.diff(np.log(v))) < spread(np.diff(v))
 
 
-def plot_metric_vs_axis(path: Path, metric: str, axis: Axis, axes: list[Axis], trials: list[dict]) -> None:
-    """``metric`` against ``axis``: mean and 95 % CI band, one line per combination of the other
-    grid axes (sampled axes are pooled); x marks where every trial failed."""
-    import matplotlib
+def log_axis(axis: Axis, values) -> bool:
+    """Whether ``axis`` is drawn on a log scale: a log-sampled range, or a log-spaced grid."""
+    if axis.kind == "sample":
+        return bool(axis.range.log)
+    return _numeric(values) and log_spaced(values)
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+
+def constant_metric(metric: str, trials: list[dict]) -> float | None:
+    """The one value every finished trial gave for ``metric`` (None when it varies or none)."""
+    vals = {t["metrics"].get(metric) for t in trials if t["status"] == "ok"}
+    vals.discard(None)
+    if len(vals) == 1:
+        v = next(iter(vals))
+        return v if isinstance(v, (int, float)) and math.isfinite(v) else None
+    return None
+
+
+def _save(fig, path: Path, fmt: str, right: float = 0.97) -> None:
+    from ..viz.style import figure_bytes
+
+    fig.subplots_adjust(left=0.14, right=right, bottom=0.17, top=0.89)    # fixed margins: tight_layout is slow
+    _atomic_write(path, figure_bytes(fig, fmt))
+
+
+def _ci_words(n_max: int, method: str) -> str:
+    if n_max < 2:
+        return "one trial per point, no interval"
+    return f"mean and 95 % CI ({'bootstrap' if method == 'bootstrap' else 'Student t'})"
+
+
+def plot_metric_vs_axis(path: Path, metric: str, axis: Axis, axes: list[Axis], trials: list[dict],
+                        study: str = "", fmt: str = "png") -> None:
+    """``metric`` against ``axis``: mean and 95 % CI band (when a point has two trials or more),
+    one line per combination of the other grid axes (sampled axes are pooled), each with one
+    colour; x marks where every trial failed.  Log-spaced grids get a log axis."""
+    from ..viz.labels import axis_label, metric_label
+    from ..viz.style import ROLE, SeriesColours, plt, title
 
     others = [a for a in axes if a.kind == "grid" and a.path != axis.path]
     groups = defaultdict(lambda: defaultdict(list))
     names = {}
     for t in trials:
         series = tuple(value_label(t["params"][a.path]) for a in others)
-        names[series] = ", ".join(f"{a.path}={a.label(t['params'][a.path])}" for a in others) or None
+        names[series] = ", ".join(f"{axis_label(a.path)} = {a.label(t['params'][a.path])}" for a in others) or None
         groups[series][value_label(t["params"][axis.path])].append(t)
     raw = {value_label(t["params"][axis.path]): t["params"][axis.path] for t in trials}
     numeric = _numeric(raw.values())
@@ -208,50 +242,58 @@ def plot_metric_vs_axis(path: Path, metric: str, axis: Axis, axes: list[Axis], t
     else:
         order = [k for k in dict.fromkeys(value_label(v) for v in axis.values) if k in raw]
     pos = {k: (float(raw[k]) if numeric else i) for i, k in enumerate(order)}
-    fig, ax = plt.subplots(figsize=(6.4, 4.2), dpi=100)
+    colours = SeriesColours()
+    fig, ax = plt.subplots(figsize=(6.4, 4.2))
+    n_max, methods, dead_shown = 0, set(), False
     for series, by_x in sorted(groups.items()):
         xs, mean, lo, hi, dead = [], [], [], [], []
         for k in order:
             if k not in by_x:
                 continue
-            ok = [t["metrics"].get(metric) for t in by_x[k] if t["status"] == "ok"]
-            s = summarize(ok)
+            s = summarize([t["metrics"].get(metric) for t in by_x[k] if t["status"] == "ok"], method=None)
             if s.n == 0:
                 dead.append(pos[k])
                 continue
+            n_max = max(n_max, s.n)
+            methods.add(s.method)
             xs.append(pos[k])
             mean.append(s.mean)
             lo.append(s.ci_low if math.isfinite(s.ci_low) else s.mean)
             hi.append(s.ci_high if math.isfinite(s.ci_high) else s.mean)
-        line, = ax.plot(xs, mean, "o-" if numeric else "o", label=names[series])
-        if numeric and len(xs) > 1:
-            ax.fill_between(xs, lo, hi, color=line.get_color(), alpha=0.2, linewidth=0)
-        else:
-            ax.errorbar(xs, mean, yerr=[[m - a for m, a in zip(mean, lo)], [b - m for m, b in zip(mean, hi)]],
-                        fmt="none", ecolor=line.get_color(), capsize=4)
+        c = colours[str(series)]
+        ax.plot(xs, mean, "o-" if numeric else "o", color=c, label=names[series])
+        if n_max >= 2:
+            if numeric and len(xs) > 1:
+                ax.fill_between(xs, lo, hi, color=c, alpha=0.2, linewidth=0)
+            else:
+                ax.errorbar(xs, mean, yerr=[[m - a for m, a in zip(mean, lo)], [b - m for m, b in zip(mean, hi)]],
+                            fmt="none", ecolor=c, capsize=4)
         if dead:
-            ax.plot(dead, [0.0] * len(dead), "x", color="red", markersize=10, mew=2,
-                    label="all trials failed" if series == min(groups) else None)
+            ax.plot(dead, [0.0] * len(dead), "x", color=ROLE["failed"], markersize=10, mew=2,
+                    label=None if dead_shown else "all trials failed")
+            dead_shown = True
     if not numeric:
         ax.set_xlim(-0.5, len(order) - 0.5)
         ax.set_xticks(range(len(order)))
         ax.set_xticklabels([axis.label(raw[k]) for k in order], rotation=15)
-    ax.set_xlabel(axis.path)
-    ax.set_ylabel(metric)
-    ax.set_title(f"{metric} vs {axis.path} (mean, 95% CI)", fontsize=10)
-    ax.grid(alpha=0.3)
+    elif log_axis(axis, raw.values()):
+        ax.set_xscale("log")
+    ax.set_xlabel(axis_label(axis.path) + (" (log scale)" if ax.get_xscale() == "log" else ""))
+    ax.set_ylabel(metric_label(metric))
+    method = "bootstrap" if methods == {"bootstrap"} else "t"
+    ax.set_title(title(f"{metric_label(metric)}: {_ci_words(n_max, method)}", study), fontsize=9)
     if ax.get_legend_handles_labels()[0]:
         ax.legend(fontsize=7)
-    _save(fig, path)
+    _save(fig, path, fmt)
 
 
-def plot_heatmap(path: Path, metric: str, ax_x: Axis, ax_y: Axis, stats_by_point: list[dict]) -> None:
+def plot_heatmap(path: Path, metric: str, ax_x: Axis, ax_y: Axis, stats_by_point: list[dict],
+                 study: str = "", fmt: str = "png") -> None:
     """Mean of ``metric`` over a two-way grid; cells where every trial failed are marked."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
     import numpy as np
+
+    from ..viz.labels import axis_label, metric_label
+    from ..viz.style import ROLE, SEQUENTIAL, plt, title
 
     xs, ys = list(ax_x.values), list(ax_y.values)
     grid = np.full((len(ys), len(xs)), np.nan)
@@ -262,9 +304,9 @@ def plot_heatmap(path: Path, metric: str, ax_x: Axis, ax_y: Axis, stats_by_point
         grid[i, j] = s.mean
         if s.n == 0:
             failed.append((j, i))
-    fig, ax = plt.subplots(figsize=(6.4, 4.8), dpi=100)
-    im = ax.imshow(grid, origin="lower", aspect="auto", cmap="viridis")
-    fig.colorbar(im, ax=ax, label=f"{metric} (mean)")
+    fig, ax = plt.subplots(figsize=(6.4, 4.8))
+    im = ax.imshow(grid, origin="lower", aspect="auto", cmap=SEQUENTIAL)
+    fig.colorbar(im, ax=ax, label=f"{metric_label(metric)}, mean")
     mid = np.nanmean(grid) if np.isfinite(grid).any() else 0.0
     for i in range(len(ys)):
         for j in range(len(xs)):
@@ -272,15 +314,16 @@ def plot_heatmap(path: Path, metric: str, ax_x: Axis, ax_y: Axis, stats_by_point
                 ax.text(j, i, f"{grid[i, j]:.3g}", ha="center", va="center", fontsize=8,
                         color="black" if grid[i, j] > mid else "white")
     for j, i in failed:
-        ax.text(j, i, "FAILED", ha="center", va="center", color="red", fontsize=8, fontweight="bold")
+        ax.text(j, i, "FAILED", ha="center", va="center", color=ROLE["failed"], fontsize=8, fontweight="bold")
     ax.set_xticks(range(len(xs)))
     ax.set_xticklabels([ax_x.label(v) for v in xs])
     ax.set_yticks(range(len(ys)))
     ax.set_yticklabels([ax_y.label(v) for v in ys])
-    ax.set_xlabel(ax_x.path)
-    ax.set_ylabel(ax_y.path)
-    ax.set_title(f"{metric}: mean over trials", fontsize=10)
-    _save(fig, path, right=0.9)
+    ax.set_xlabel(axis_label(ax_x.path))
+    ax.set_ylabel(axis_label(ax_y.path))
+    ax.grid(False)
+    ax.set_title(title(f"{metric_label(metric)}: mean over trials", study), fontsize=9)
+    _save(fig, path, fmt, right=0.9)
 
 
 # ---------------------------------------------------------------------------- report.md
@@ -319,7 +362,10 @@ def report_markdown(meta: dict, trials: list[dict], pstats: list[dict], plots: d
     L += [status, "", "## How to read the tables", "",
           "Each row is one point (one combination of the swept settings). *n* is the number of trials "
           "that gave a value, *mean* and *std* (sample standard deviation) are over those trials, and "
-          "*95% CI* is the Student-t 95% confidence interval of the mean (shown when n >= 2). "
+          "*95% CI* is the 95% confidence interval of the mean (shown when n >= 2): the percentile "
+          "bootstrap for a metric whose values are all >= 0 (an error, a count, a share: its interval "
+          "stays within the values and never below zero; exact enumeration of the resamples for small n), "
+          "Student t otherwise; the column *CI* says which. "
           "A point whose trials raised an error is marked in the last column; a run that ended before "
           "a metric could be computed (for example a collision) gives no value.", ""]
     if n_failed:
@@ -336,43 +382,82 @@ def report_markdown(meta: dict, trials: list[dict], pstats: list[dict], plots: d
         if meaning:
             L += [meaning[0].upper() + meaning[1:] + ".", ""]
         heads = [a.path for a in axes]
-        L.append("| point | " + " | ".join(f"`{h}`" for h in heads) + (" | " if heads else "") + "n | mean | std | 95% CI | note |")
-        L.append("|" + "---|" * (len(heads) + 6))
+        L.append("| point | " + " | ".join(f"`{h}`" for h in heads) + (" | " if heads else "") +
+                 "n | mean | std | 95% CI | CI | note |")
+        L.append("|" + "---|" * (len(heads) + 7))
         for p in pstats:
             s = p["stats"][m]
             ci = "—" if not math.isfinite(s.ci_low) else f"[{_fmt(s.ci_low)}, {_fmt(s.ci_high)}]"
             vals = [_md_escape(a.label(p["params"][a.path])) for a in axes]
             L.append(f"| {p['point']} | " + " | ".join(vals) + (" | " if vals else "") +
-                     f"{s.n} | {_fmt(s.mean)} | {_fmt(s.std)} | {ci} | {_md_escape(_note(p, s))} |")
+                     f"{s.n} | {_fmt(s.mean)} | {_fmt(s.std)} | {ci} | {s.method if s.n >= 2 else '—'} | "
+                     f"{_md_escape(_note(p, s))} |")
         L.append("")
+        const = constant_metric(m, trials)
+        if const is not None:
+            L += [f"Every finished trial gave {const:.6g}: no plot.", ""]
         for rel in plots.get(m, []):
             L += [f"![{m}]({rel})", ""]
     return "\n".join(L) + "\n"
 
 
-def write_report(out_dir: str | Path) -> dict:
-    """Rebuild every output of the study in ``out_dir`` from ``out_dir/study.sqlite``."""
+def write_report(out_dir: str | Path, fmt: str = "png", progress=None, runs: bool = False) -> dict:
+    """Rebuild every output of the study in ``out_dir`` from ``out_dir/study.sqlite``: the
+    tables, report.md, report.html and the plots (``fmt``: png, svg or pdf; report.html embeds
+    PNG and SVG plots and links PDF ones).  ``runs``: also run the lowest- and highest-valued
+    trial of every metric again into ``runs/`` (same seed: the same run) with its plots and
+    recording, linked from report.html.  Returns counts and ``files``, every file written."""
+    from ..progress import Progress
+
+    progress = progress or Progress("study-report", quiet=True)
     out = Path(out_dir)
-    with Store.read(out / "study.sqlite") as store:
-        meta, trials = store.meta(), store.trials()
-    cols, rows = trial_table(meta, trials)
-    _atomic_write(out / "results.csv", csv_bytes(cols, rows))
-    _atomic_write(out / "results.parquet", parquet_bytes(cols, rows))
-    pstats = point_stats(meta, trials)
+    with progress.phase("loading the store"):
+        with Store.read(out / "study.sqlite") as store:
+            meta, trials = store.meta(), store.trials()
+    files = []
+    with progress.phase("writing the tables"):
+        cols, rows = trial_table(meta, trials)
+        _atomic_write(out / "results.csv", csv_bytes(cols, rows))
+        _atomic_write(out / "results.parquet", parquet_bytes(cols, rows))
+        files += [out / "results.csv", out / "results.parquet"]
+        pstats = point_stats(meta, trials)
     axes = axes_from_meta(meta)
     plots: dict = defaultdict(list)
+    name = meta["study_spec"]["name"]
     if trials and axes:
         (out / "plots").mkdir(exist_ok=True)
         grid = [a for a in axes if a.kind == "grid"]
+        metrics = [m for m in meta["study_spec"]["metrics"] if constant_metric(m, trials) is None]
+        with progress.phase(f"writing plots for {len(metrics)} metrics", total=len(metrics)) as update:
+            for k, m in enumerate(metrics):
+                for a in axes:
+                    rel = f"plots/{_safe(m)}_vs_{_safe(a.path)}.{fmt}"
+                    plot_metric_vs_axis(out / rel, m, a, axes, trials, name, fmt)
+                    plots[m].append(rel)
+                if len(grid) == 2 and len(axes) == 2:
+                    rel = f"plots/{_safe(m)}_heatmap.{fmt}"
+                    plot_heatmap(out / rel, m, grid[0], grid[1], pstats, name, fmt)
+                    plots[m].append(rel)
+                update((k + 1) / max(1, len(metrics)))
+    files += [out / rel for rels in plots.values() for rel in rels]
+    if runs:
+        from ..progress import files_in
+        from .report_html import extremes, rerun, run_folder_name
+
+        done = set()
         for m in meta["study_spec"]["metrics"]:
-            for a in axes:
-                rel = f"plots/{_safe(m)}_vs_{_safe(a.path)}.png"
-                plot_metric_vs_axis(out / rel, m, a, axes, trials)
-                plots[m].append(rel)
-            if len(grid) == 2 and len(axes) == 2:
-                rel = f"plots/{_safe(m)}_heatmap.png"
-                plot_heatmap(out / rel, m, grid[0], grid[1], pstats)
-                plots[m].append(rel)
-    _atomic_write(out / "report.md", report_markdown(meta, trials, pstats, plots).encode())
+            for kind, t in zip(("lowest", "highest"), extremes(m, trials) or ()):
+                folder = run_folder_name(kind, m, t)
+                if folder in done:
+                    continue
+                done.add(folder)
+                (out / "runs").mkdir(exist_ok=True)
+                files += files_in(rerun(out, meta, t, folder, progress))
+    with progress.phase("writing report.md and report.html"):
+        _atomic_write(out / "report.md", report_markdown(meta, trials, pstats, plots).encode())
+        from .report_html import report_html
+
+        _atomic_write(out / "report.html", report_html(out, meta, trials, pstats, plots, fmt).encode())
+        files += [out / "report.md", out / "report.html"]
     return {"trials": len(trials), "failed": sum(t["status"] == "failed" for t in trials),
-            "points": len(pstats), "plots": sum(len(v) for v in plots.values())}
+            "points": len(pstats), "plots": sum(len(v) for v in plots.values()), "files": files}
