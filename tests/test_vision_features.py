@@ -101,7 +101,7 @@ def test_square_corners_in_a_virtual_view_and_recentring(world):
     tf = sensor_frame((-3.2, 3.0, 60.0), mount)
     res = Renderer(cam).render(world, tf)
     view = F.VirtualView(96, 72, 90.0, pan=np.radians(35.0), tilt=np.radians(-5.0))
-    corners = F.square_corners(res.image, cam, view, MARK_COLORS, min_area_px=1)
+    corners = F.square_corners(view.unwarp(cam, res.image), view, MARK_COLORS, min_area_px=1)
     q = in_sensor(tf, MARKS)
     assert np.isfinite(corners).all()
     assert np.abs(corners - view.project(q)).max() < 1.0

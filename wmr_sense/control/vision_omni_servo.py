@@ -9,11 +9,14 @@ with the view it used.  The law is the image-based resolved rate (9.34) or its P
     r_c' = J^+ [K_p e + K_d e'],   e = f_T,d - f,   f_T,d = [-eta, eta, eta, -eta, eta, eta, -eta, -eta]
 
 with J the stack of four (9.15) blocks at the depth ``z_m`` (the book puts z = 1 "without losing
-convergence"), restricted to the planar translation of a synchro-drive (the book's u = [v, steer]:
-the chassis does not turn; the virtual pan takes the rotation): the camera twist (v_x^c, v_z^c)
-in the view frame, with the moving-camera sign (a static target).  The twist is turned into the
-body frame through the view's pan; the robot is driven as a synchro-drive (a holonomic base
-commanded with omega = 0).
+convergence"), restricted to planar motion: the camera twist (v_x^c, v_z^c, omega_y^c) in the
+view frame (y down), with the moving-camera sign (a static target).  A synchro-drive's chassis does
+not turn (the book's u = [v, steer]), so the rotation omega_y^c is left to the virtual pan, which
+the tracker re-centres on the target every frame; the translation (v_x^c, v_z^c) is turned into
+the body frame through the view's pan and drives a holonomic base with omega = 0.  (With a
+translation-only Jacobian the law would only centre the square - which the pan already does -
+and never correct an oblique view: the omega_y column's x y / l_f terms see the unequal heights of
+the square's left and right sides.)
 """
 from __future__ import annotations
 
@@ -52,8 +55,8 @@ class OmniVisualServo(VisionController):
         pts = np.stack([value[:4], value[4:]], axis=1) / fpx             # normalised (l_f = 1)
         Jb = stacked_point_jacobian(pts, self.spec.z_m, 1.0)             # rows x1, y1, x2, y2, ...
         order = np.r_[np.arange(0, 8, 2), np.arange(1, 8, 2)]           # -> x1..x4, y1..y4
-        L = ibvs.interaction_matrix(Jb[order][:, [0, 2]], ibvs.Convention.MOVING_CAMERA)
-        vx_c, vz_c = self.law(L, value / fpx, self.f_d / fpx, frame.time_s)
+        L = ibvs.interaction_matrix(Jb[order][:, [0, 2, 4]], ibvs.Convention.MOVING_CAMERA)
+        vx_c, vz_c, _ = self.law(L, value / fpx, self.f_d / fpx, frame.time_s)
         pan, tilt = view["pan"], view["tilt"]
         ex = np.array([np.sin(pan), -np.cos(pan)])                      # view x (right), horizontal part
         n = np.array([np.cos(pan), np.sin(pan)]) * np.cos(tilt)          # view axis, horizontal part

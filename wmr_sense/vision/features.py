@@ -128,9 +128,13 @@ class VirtualView:
     pan: float = 0.0
     tilt: float = 0.0
 
-    def unwarp(self, camera, image: np.ndarray) -> np.ndarray:
+    def unwarper(self, camera) -> Unwarper:
+        """The remap from ``camera``'s image to this view (its pan and tilt now)."""
         return Unwarper.perspective(camera, self.width, self.height,
-                                    2.0 * np.arctan(self.width / 2.0 / self.focal_px), self.pan, self.tilt)(image)
+                                    2.0 * np.arctan(self.width / 2.0 / self.focal_px), self.pan, self.tilt)
+
+    def unwarp(self, camera, image: np.ndarray) -> np.ndarray:
+        return self.unwarper(camera)(image)
 
     def axes(self) -> np.ndarray:
         """Rows: the view's x (right), y (down) and z (forward) axes in the sensor frame."""
@@ -160,12 +164,12 @@ class VirtualView:
         return self.focal_px * q[:, :2] / q[:, 2:3]
 
 
-def square_corners(image: np.ndarray, camera, view: VirtualView, colors, tolerance: float = 0.06,
+def square_corners(view_image: np.ndarray, view: VirtualView, colors, tolerance: float = 0.06,
                    min_area_px: int = 3) -> np.ndarray:
-    """(4, 2) corners (x_im, y_im) px of a square marked by four colours in the virtual view of
-    the omnidirectional ``image``; NaN rows for missing marks (Okamoto and Grassi, 9.9.3)."""
-    persp = view.unwarp(camera, image)
-    uv = blob_centroids(persp, colors, None, tolerance, min_area_px)
+    """(4, 2) corners (x_im, y_im) px of a square marked by four colours in ``view_image``, the
+    virtual view of an omnidirectional image (``view.unwarp``); NaN rows for missing marks
+    (Okamoto and Grassi, 9.9.3)."""
+    uv = blob_centroids(view_image, colors, None, tolerance, min_area_px)
     return view.to_view_coords(uv)
 
 

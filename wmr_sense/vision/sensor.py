@@ -1,13 +1,16 @@
-"""The feature camera: a camera (pinhole or omnidirectional, any spec a camera sensor file takes)
-whose reading is an image feature extracted from the image it renders (:mod:`.features`),
-with the vision system's noise, quantization and missed detections (:mod:`.readout`).
+"""Feature cameras: a camera sensor (``pinhole_feature_camera``, ``omni_feature_camera``: every
+field of ``pinhole_camera`` / ``omni_camera`` except ``bearings``) whose reading is an image
+feature extracted from the image it renders (:mod:`.features`), with the vision system's
+noise, quantization and missed detections (:mod:`.readout`).
 
 Sensor file::
 
-    type: feature_camera
+    type: omni_feature_camera
     rate_hz: 30.303030303030305      # the visual loop (N10: 33 ms)
     latency_s: 0.0
-    camera: {type: omni_camera, width: 320, height: 240, mirror: {...}}
+    width: 320
+    height: 240
+    mirror: {...}
     features: {kind: square_corners, colors: [[0.9, 0.1, 0.1], ...], view: {...}}
     noise: {variance_px2: 2.0, round_to_pixel: false, missed_detection_prob: 0.0}
 
@@ -18,27 +21,29 @@ Readings (``value``, with ``valid`` False when the feature is not seen or the fr
 - ``ground_line``: [rho, theta] (9.81: rho = mu x distance, mu = 1 / h; theta rad);
 - ``square_corners``: [x_1..x_4, y_1..y_4] px in the virtual view (x right, y down from its
   centre); ``extra['view']`` the view's pan, tilt (rad) and focal length (px) used for this
-  frame; the view is then re-centred on the square for the next frame;
+  frame; the view is then re-centred on the square for the next frame.  With ``window: true``
+  (the default) only the rectangle of the omnidirectional image that the view samples is
+  rendered (:mod:`.window`); the view image is the same as from the whole image;
 - ``line_conic``: [h3, h4, y_c, phi] (13.7.3): the normalised conic coefficients, the signed
   lateral position (m) of the viewpoint relative to the line and the heading relative to it
   (rad), for a line ``line_depth_m`` below the viewpoint.
 """
 from __future__ import annotations
 
-from typing import Annotated, Literal, Optional, Union
+from typing import Literal, Optional
 
 import numpy as np
 from pydantic import Field, model_validator
 
 from ..config import Finite, PositiveFloat, Probability, StrictModel, deg
-from ..sensors.base import Sensor, SensorSpec, register_sensor
+from ..sensors.base import register_sensor
 from ..sensors.cameras.render import Renderer
-from ..sensors.cameras.sensor import OmniSpec, PinholeSpec, build_omni, build_pinhole
+from ..sensors.cameras.sensor import OmniCameraSensor, OmniSpec, PinholeCameraSensor, PinholeSpec
 from . import features as F
 from .readout import PixelNoise
+from .window import CameraWindow, window_size
 
 Color = tuple[Probability, Probability, Probability]
-CameraChoice = Annotated[Union[PinholeSpec, OmniSpec], Field(discriminator="type")]
 
 
 class ViewSpec(StrictModel):
@@ -56,6 +61,7 @@ class FeatureSpec(StrictModel):
     min_pixels: int = Field(3, ge=1)
     l_f: PositiveFloat = 1.0                     # bearings: the focal length of f = l_f y / x
     view: Optional[ViewSpec] = None              # square_corners
+    window: bool = True                          # square_corners: render only the part of the image the view reads
     line_depth_m: Optional[PositiveFloat] = None  # line_conic: the line's depth below the viewpoint
 
     @model_validator(mode="after")
@@ -71,35 +77,53 @@ class FeatureSpec(StrictModel):
         return self
 
 
-class FeatureCameraSpec(SensorSpec):
-    type: Literal["feature_camera"] = "feature_camera"
+def _no_bearings(spec):
+    if "bearings" in spec.model_fields_set:
+        raise ValueError("a feature camera takes no 'bearings': its reading is the image feature "
+                         "('features', 'noise')")
+    return spec
+
+
+class PinholeFeatureSpec(PinholeSpec):
+    type: Literal["pinhole_feature_camera"] = "pinhole_feature_camera"
     rate_hz: PositiveFloat = 30.0
-    camera: CameraChoice
     features: FeatureSpec
     noise: PixelNoise = PixelNoise()
 
     @model_validator(mode="after")
-    def _camera_fits(self):
-        omni = self.camera.type == "omni_camera"
-        if self.features.kind in ("square_corners", "line_conic") and not omni:
-            raise ValueError(f"features of kind {self.features.kind} need an omni_camera")
-        if self.features.kind == "ground_line" and omni:
-            raise ValueError("ground_line features need a pinhole_camera looking down")
-        return self
+    def _fits(self):
+        if self.features.kind in ("square_corners", "line_conic"):
+            raise ValueError(f"features of kind {self.features.kind} need an omni_feature_camera")
+        return _no_bearings(self)
 
 
-@register_sensor
-class FeatureCameraSensor(Sensor):
-    type_name = "feature_camera"
-    spec_model = FeatureCameraSpec
+class OmniFeatureSpec(OmniSpec):
+    type: Literal["omni_feature_camera"] = "omni_feature_camera"
+    rate_hz: PositiveFloat = 30.0
+    features: FeatureSpec
+    noise: PixelNoise = PixelNoise()
+
+    @model_validator(mode="after")
+    def _fits(self):
+        if self.features.kind == "ground_line":
+            raise ValueError("ground_line features need a pinhole_feature_camera looking down")
+        return _no_bearings(self)
+
+
+class FeatureReading:
+    """What a feature camera adds to a camera sensor: its reading is the image feature (so it
+    has no bearing model for estimators); rendering, mounts and frame recording are the camera's."""
+
     unit = "image feature"
 
     def __init__(self, name, spec, mount=None, failures=None):
         super().__init__(name, spec, mount, failures)
-        cam = spec.camera
-        self.camera = build_omni(cam) if cam.type == "omni_camera" else build_pinhole(cam)
-        self.renderer = Renderer(self.camera, cam.shading, cam.supersample, cam.tile_rays)
         self.view = self._initial_view()
+        self._window = None
+        if self.view is not None and spec.features.window:
+            self._window = CameraWindow(self.camera, *window_size(self.camera, self.view))
+            self._window_renderer = Renderer(self._window, spec.shading, spec.supersample, spec.tile_rays,
+                                             cache_rays=0)
         self.frames = 0
         self.render_time_s = 0.0       # wall time spent rendering (benchmarks)
 
@@ -112,18 +136,32 @@ class FeatureCameraSensor(Sensor):
         self.frames = 0
         self.render_time_s = 0.0
 
-    def render(self, truth, world):
-        """The camera's image at ``truth`` (what the recorder of ``--camera-frames`` saves)."""
-        return self.renderer.render(world, self.sensor_tf(truth))
+    def measurement_model(self, world=None):
+        return None
+
+    def _view_image(self, truth, world) -> np.ndarray:
+        """The virtual view of this frame, from the whole omnidirectional image or (``window``)
+        from only the window of it the view reads."""
+        un = self.view.unwarper(self.camera)
+        if self._window is None:
+            return un(self.render(truth, world).image)
+        self._window.place(un.map_x, un.map_y)
+        part = self._window_renderer.render(world, self.sensor_tf(truth)).image
+        return self._window.remap(part, un.map_x, un.map_y)
 
     def _measure(self, truth, world, rng):
         import time
 
+        fs, noise = self.spec.features, self.spec.noise
+        self._world = world
         t0 = time.perf_counter()
-        res = self.render(truth, world)
+        if fs.kind == "square_corners":
+            persp = self._view_image(truth, world)
+            res = None
+        else:
+            res = self.render(truth, world)
         self.render_time_s += time.perf_counter() - t0
         self.frames += 1
-        fs, noise = self.spec.features, self.spec.noise
         missed = noise.missed(rng)
         kind = fs.kind
         extra: dict = {}
@@ -134,8 +172,8 @@ class FeatureCameraSensor(Sensor):
         elif kind == "square_corners":
             view = self.view
             extra["view"] = {"pan": view.pan, "tilt": view.tilt, "focal_px": view.focal_px}
-            corners = noise.perturb(F.square_corners(res.image, self.camera, view, fs.colors,
-                                                     fs.color_tolerance, fs.min_pixels), rng)
+            corners = noise.perturb(F.square_corners(persp, view, fs.colors, fs.color_tolerance, fs.min_pixels),
+                                    rng)
             value = F.square_features(corners)
             ok = bool(np.isfinite(value).all())
             if ok:
@@ -162,3 +200,15 @@ class FeatureCameraSensor(Sensor):
         """Pixel noise on the points a line is fitted to (drawn per pixel)."""
         noise = self.spec.noise
         return lambda uv: noise.perturb(uv, rng)
+
+
+@register_sensor
+class PinholeFeatureCamera(FeatureReading, PinholeCameraSensor):
+    type_name = "pinhole_feature_camera"
+    spec_model = PinholeFeatureSpec
+
+
+@register_sensor
+class OmniFeatureCamera(FeatureReading, OmniCameraSensor):
+    type_name = "omni_feature_camera"
+    spec_model = OmniFeatureSpec
