@@ -49,6 +49,8 @@ VALUE_MISTAKES = {
     "compare": (["compare", BASE_SCENARIO, "--converge-m", "-1"], "<command line>:--converge-m: must be a positive"),
     "frames": (["frames", OMNI, "--out", "{tmp}/f", "--every", "0"], "<command line>:--every: must be >= 1"),
     "gps-map": (["gps-map", "campus", "--out", "{tmp}/m.png", "--height", "nan"], "<command line>:--height: must be"),
+    "noise-id": (["noise-id", "{tmp}/none.csv", "--sensor", "gyro", "--out", "{tmp}/o", "--rate-hz", "-1"],
+                 "<command line>:--rate-hz: must be a positive"),
     "render": (["render", OMNI, "--at", "14,3.75,0", "--out", "{tmp}/a.png", "--perspective", "0,0,60",
                 "--perspective-out", "{tmp}/v.png", "--perspective-size", "0x0"], "<command line>:--perspective-size:"),
     "run": (["run", BASE_SCENARIO, "--out", "{tmp}/r", "--duration", "-3"], "<command line>:--duration: must be"),
