@@ -3,6 +3,8 @@
 Each tick: due sensors read the truth (all ray sensors in one cast) -> measurements wait out
 their latency -> the estimator takes them -> a due controller commands from the belief (or,
 with ``feedback: truth``, from the truth) -> the truth plant steps; the estimator predicts.
+:class:`Simulation` runs those ticks one by one (``step``) or to an end (``run``): the same ticks
+in the same order, so a stepped run equals one ``run()`` bit for bit.
 """
 from __future__ import annotations
 
@@ -10,22 +12,29 @@ import heapq
 import itertools
 import time
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any, Callable, Optional
 
 import numpy as np
 
 from ..control.vision_base import MeasurementObserver
 from ..errors import NumericalError
 from ..rng import RngFactory
-from ..sensors.base import RaySensor, Truth
+from ..sensors.base import Measurement, RaySensor, Truth
 from .belief import Belief
 from .collision import CollisionCheck
 from .history import TruthHistory
 from .log import RunLog
 from .scenario import NS_PER_S, Scenario
 
+if TYPE_CHECKING:
+    import pandas as pd
+
 
 @dataclass
 class RunResult:
+    """What a run produced: its log, the wall and simulated time, the wall time by stage, and
+    whether it ran to its end (False after a collision that stops it or a numerical event)."""
+
     log: RunLog
     wall_time_s: float
     sim_time_s: float
@@ -43,9 +52,13 @@ STAGES = ("truth", "sensors", "estimator", "controller", "logging", "plant", "ch
 
 
 class Simulation:
-    """One run of a scenario.  ``progress`` is a callable(fraction) or None."""
+    """One run of a scenario, stepped tick by tick (:meth:`step`) or run (:meth:`run`).
 
-    def __init__(self, scenario: Scenario, progress=None):
+    ``progress`` is a callable(fraction) or None.  Building a Simulation resets the scenario's
+    sensors, estimator and controller and seeds them from the scenario's seed, so two
+    Simulations of one scenario built one after the other give the same run bit for bit."""
+
+    def __init__(self, scenario: Scenario, progress: Optional[Callable[[float], None]] = None):
         self.sc = scenario
         self.progress = progress
         self.rngs = RngFactory(scenario.spec.seed)
@@ -71,6 +84,13 @@ class Simulation:
         scenario.controller.reset()
         # a controller fed from images gets every delivered measurement (control/vision_base.py)
         self._observer = scenario.controller if isinstance(scenario.controller, MeasurementObserver) else None
+        self._latest: dict[str, Measurement] = {}
+        self._k = 0                 # the next tick
+        self._motion = None         # (twist, wheel speeds) of the current state, once a step computed them
+        self._started = self._done = False
+        self._end_k, self._completed = 0, True
+        self._wall = 0.0            # wall time spent stepping, s
+        self._last = 0.0
 
     # ------------------------------------------------------------------ truth
     def _wheel_speeds(self, state: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -125,6 +145,7 @@ class Simulation:
         deliver_ns = int(round((m.time_s + latency_s) * NS_PER_S))
         heapq.heappush(self._queue, (deliver_ns, next(self._seq), m))
         self.log.measurement(m)
+        self._latest[m.sensor] = m
 
     def _deliver(self, t_ns: int) -> None:
         est = self.sc.estimator
@@ -145,97 +166,170 @@ class Simulation:
     def _collides(self) -> bool:
         return self.collision.collides(self.state)
 
-    # ------------------------------------------------------------------ run
-    def run(self) -> RunResult:
-        sc, clock = self.sc, time.perf_counter
-        dt = sc.base_ns / NS_PER_S
-        wall0 = clock()
+    # ------------------------------------------------------------------ stepping
+    def _start(self) -> bool:
+        """The checks before tick 0; False when the start pose already overlaps an obstacle."""
+        wall0 = time.perf_counter()
         self._truth = self._make_truth(0.0)
         overlaps = self._collides()
-        since = clock()
-        self.stage_time["checks"] += since - wall0
+        self._last = time.perf_counter()
+        self.stage_time["checks"] += self._last - wall0
+        self._wall += self._last - wall0
+        self._started = True
         if overlaps:
             self.log.event(0.0, "collision", message="the start pose overlaps an obstacle",
                            pose=[float(v) for v in self.state[:3]])
-            return RunResult(self.log, since - wall0, 0.0, self.stage_time, False)
+            self._finish(0, False)
+            return False
+        return True
+
+    def _finish(self, k: int, completed: bool) -> None:
+        self._done, self._end_k, self._completed = True, k, completed
+
+    def _lap(self, stage: str) -> None:
+        """Charge the time since the last lap to ``stage`` of ``stage_time``."""
+        now = time.perf_counter()
+        self.stage_time[stage] += now - self._last
+        self._last = now
+
+    def _advance(self, until_k: int) -> None:
+        """Run ticks up to (not including) ``until_k``, or to the run's end."""
+        if self._done or (not self._started and not self._start()):
+            return
+        wall0 = time.perf_counter()
+        self._last = wall0
+        k = self._k
         try:
-            k, completed = self._loop(sc.n_ticks, dt, since)
+            while k < until_k and not self._done:
+                self._tick(k)
+                k += 1
+                self._k = k
         except NumericalError as exc:
-            k = int(round(self._truth.t * NS_PER_S / sc.base_ns))
             self.log.event(self._truth.t, "divergence", message=str(exc))
-            completed = False
-        sim_time = k * sc.base_ns / NS_PER_S
-        return RunResult(self.log, clock() - wall0, sim_time, self.stage_time, completed)
-
-    def _loop(self, n: int, dt: float, since: float) -> tuple[int, bool]:
-        """Ticks 0..n; every moment from ``since`` on is charged to one stage of ``stage_time``."""
-        sc, robot, clock, st = self.sc, self.sc.robot, time.perf_counter, self.stage_time
-        last = since
-
-        def lap(stage: str) -> None:
-            nonlocal last
-            now = clock()
-            st[stage] += now - last
-            last = now
-
-        completed = True
-        k, motion = 0, None
-        try:
-            for k in range(n + 1):
-                t_ns = k * sc.base_ns
-                t = t_ns / NS_PER_S
-                self._truth = self._make_truth(t, motion)
-                self.history.push(self._truth)
-                lap("truth")
-                self._sense(k)
-                lap("sensors")
-                self._deliver(t_ns)
-                logged = k % sc.log_ticks == 0
-                belief = sc.estimator.belief(t) if logged else None     # a query: only when logged
-                lap("estimator")
-                commanded = k % sc.controller_ticks == 0 and k < n
-                if commanded:
-                    cmd = np.asarray(sc.controller.command(self._belief_for_control(t), sc.reference, t),
-                                     dtype=float)
-                    if not np.isfinite(cmd).all():
-                        self.log.event(t, "numerical", message="the controller returned a non-finite command")
-                        completed = False
-                        break
-                    self.u = np.asarray(robot.saturate(cmd, self.u, sc.controller_ticks * dt), dtype=float)
-                lap("controller")
-                if logged:
-                    self.log.signal(t, self.state, belief.state, belief.cov, sc.reference.sample(t).pose, self.u)
-                lap("logging")
-                if k == n:
-                    break
-                # the wheels turn with the input that moves the robot over this step (trapezoid in
-                # the speeds: exact for constant-twist kinematic steps, second order for dynamic plants)
-                start_speeds = self._wheel_speeds(self.state, self.u)[1] if commanded else self._truth.wheel_speeds
-                if self._step_takes_time:       # plants with time-windowed disturbances
-                    self.state = np.asarray(robot.step(self.state, self.u, dt, t=t), dtype=float)
-                else:
-                    self.state = np.asarray(robot.step(self.state, self.u, dt), dtype=float)
-                motion = self._wheel_speeds(self.state, self.u)      # also the next tick's truth
-                self.wheel_angles = self.wheel_angles + 0.5 * (start_speeds + motion[1]) * dt
-                lap("plant")
-                sc.estimator.predict(self.u, dt, t + dt)
-                lap("estimator")
-                if not np.isfinite(self.state).all():
-                    self.log.event(t + dt, "numerical", message="the true state became non-finite")
-                    completed = False
-                    break
-                if self._collides():
-                    self.log.event(t + dt, "collision", message="the robot body touched an obstacle",
-                                   pose=[float(v) for v in self.state[:3]])
-                    if sc.spec.stop_on_collision:
-                        completed = False
-                        break
-                if self.progress is not None and k % 200 == 0:
-                    self.progress(k / n)
-                lap("checks")
+            self._finish(int(round(self._truth.t * NS_PER_S / self.sc.base_ns)), False)
         finally:
-            lap("checks")     # the part of the tick that ended the run (or raised)
-        return k, completed
+            self._lap("checks")     # the part of the tick that ended the run (or raised)
+            self._wall += time.perf_counter() - wall0
+
+    def _tick(self, k: int) -> None:
+        """Tick ``k``: truth, sensors, deliveries, control and logging at ``k * dt``; then (before
+        the last tick) the plant and the estimator's prediction move to ``(k + 1) * dt``."""
+        sc, robot, lap = self.sc, self.sc.robot, self._lap
+        n, dt = sc.n_ticks, sc.base_ns / NS_PER_S
+        t_ns = k * sc.base_ns
+        t = t_ns / NS_PER_S
+        self._truth = self._make_truth(t, self._motion)
+        self.history.push(self._truth)
+        lap("truth")
+        self._sense(k)
+        lap("sensors")
+        self._deliver(t_ns)
+        logged = k % sc.log_ticks == 0
+        belief = sc.estimator.belief(t) if logged else None     # a query: only when logged
+        lap("estimator")
+        commanded = k % sc.controller_ticks == 0 and k < n
+        if commanded:
+            cmd = np.asarray(sc.controller.command(self._belief_for_control(t), sc.reference, t), dtype=float)
+            if not np.isfinite(cmd).all():
+                self.log.event(t, "numerical", message="the controller returned a non-finite command")
+                return self._finish(k, False)
+            self.u = np.asarray(robot.saturate(cmd, self.u, sc.controller_ticks * dt), dtype=float)
+        lap("controller")
+        if logged:
+            self.log.signal(t, self.state, belief.state, belief.cov, sc.reference.sample(t).pose, self.u)
+        lap("logging")
+        if k == n:
+            return self._finish(k, True)
+        # the wheels turn with the input that moves the robot over this step (trapezoid in the
+        # speeds: exact for constant-twist kinematic steps, second order for dynamic plants)
+        start_speeds = self._wheel_speeds(self.state, self.u)[1] if commanded else self._truth.wheel_speeds
+        if self._step_takes_time:       # plants with time-windowed disturbances
+            self.state = np.asarray(robot.step(self.state, self.u, dt, t=t), dtype=float)
+        else:
+            self.state = np.asarray(robot.step(self.state, self.u, dt), dtype=float)
+        self._motion = self._wheel_speeds(self.state, self.u)      # also the next tick's truth
+        self.wheel_angles = self.wheel_angles + 0.5 * (start_speeds + self._motion[1]) * dt
+        lap("plant")
+        sc.estimator.predict(self.u, dt, t + dt)
+        lap("estimator")
+        if not np.isfinite(self.state).all():
+            self.log.event(t + dt, "numerical", message="the true state became non-finite")
+            return self._finish(k, False)
+        if self._collides():
+            self.log.event(t + dt, "collision", message="the robot body touched an obstacle",
+                           pose=[float(v) for v in self.state[:3]])
+            if sc.spec.stop_on_collision:
+                return self._finish(k, False)
+        if self.progress is not None and k % 200 == 0:
+            self.progress(k / n)
+        lap("checks")
+
+    # ------------------------------------------------------------------ public
+    def step(self, n: int = 1) -> Simulation:
+        """Advance ``n`` physics ticks (each: sense, estimate, control at ``t``, then move the
+        plant by one tick).  Stepping in any pieces gives the same run as one :meth:`run`."""
+        if n < 0:
+            raise ValueError("step(n) needs n >= 0")
+        self._advance(self._k + n)
+        return self
+
+    def run(self, until_s: float | None = None) -> RunResult:
+        """Run to the scenario's end (or a collision or numerical event), or until the plant has
+        reached ``until_s`` simulated seconds; returns the result so far."""
+        if until_s is None:
+            self._advance(self.sc.n_ticks + 1)
+        else:
+            self._advance(min(int(round(until_s * NS_PER_S / self.sc.base_ns)), self.sc.n_ticks + 1))
+        return self.result()
+
+    def result(self) -> RunResult:
+        """The log, the wall and simulated time so far, and whether the run ended normally."""
+        k = self._end_k if self._done else self._k
+        return RunResult(self.log, self._wall, k * self.sc.base_ns / NS_PER_S, self.stage_time,
+                         self._completed if self._done else True)
+
+    @property
+    def done(self) -> bool:
+        """True once the run has ended (its last tick, a collision or a numerical event)."""
+        return self._done
+
+    @property
+    def t(self) -> float:
+        """The simulated time of the current state, s (the next tick's time)."""
+        return min(self._k, self.sc.n_ticks) * self.sc.base_ns / NS_PER_S
+
+    @property
+    def truth(self) -> Truth:
+        """The true state now (a copy: changing it changes nothing)."""
+        return self._make_truth(self.t, self._motion)
+
+    @property
+    def belief(self) -> Belief:
+        """The estimator's belief now (what a controller fed by the estimate would use)."""
+        return self.sc.estimator.belief(self.t)
+
+    @property
+    def readings(self) -> dict[str, Measurement]:
+        """The latest measurement of each sensor (drawn, not necessarily delivered yet)."""
+        return dict(self._latest)
+
+    @property
+    def events(self) -> list[dict[str, Any]]:
+        """Collisions, numerical events and divergences so far: ``{"time_s", "kind", ...}``."""
+        return list(self.log.events)
+
+    def signals(self) -> pd.DataFrame:
+        """The signals so far as a DataFrame (the columns of ``signals.parquet``; units in
+        ``attrs["units"]``)."""
+        from .frames import signals_frame
+
+        return signals_frame(self.log)
+
+    def measurements(self) -> pd.DataFrame:
+        """Every reading so far as a DataFrame (the table of ``measurements.parquet``)."""
+        from .frames import measurements_frame
+
+        return measurements_frame(self.log, self.sc.sensors)
 
 
 _DOWN = np.array([[0.0, 0.0, -1.0]])
