@@ -71,7 +71,7 @@ def test_sense_json_has_every_sensor_with_time_valid_value_unit(capsys):
     scen = yaml.safe_load((ROOT / "scenarios" / "outdoor_campus.yaml").read_text())
     assert set(out) == set(scen["sensors"])
     for reading in out.values():
-        assert set(reading) == {"time_s", "valid", "value", "unit"}
+        assert set(reading) == {"time_s", "valid", "value", "unit", "extra", "cov", "description"}
     assert out["compass"]["value"] == pytest.approx(np.pi / 2, abs=np.radians(3))   # 1 deg compass at 90 deg
     assert out["encoders"]["value"] == [0, 0]
 

@@ -287,3 +287,17 @@ def test_bad_primitive_entries(tmp_path, entry, match):
     with pytest.raises(ConfigError, match=match) as err:
         World.load(write_world(tmp_path, [entry]))
     assert "world.yaml:meshes[0]" in err.value.line()
+
+
+def test_loading_a_world_and_running_import_neither_pycollada_nor_rosbags():
+    import subprocess
+
+    from conftest import ROOT
+
+    code = ("import sys\n"
+            "from wmr_sense.sim.loop import run_loop\n"
+            "from wmr_sense.sim.scenario import load_scenario\n"
+            f"run_loop(load_scenario({str(ROOT / 'scenarios/default.yaml')!r}, {{'duration_s': 0.05}}))\n"
+            "print(' '.join(m for m in ('collada', 'rosbags') if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=ROOT).stdout
+    assert out.split() == []

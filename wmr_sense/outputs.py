@@ -185,6 +185,37 @@ def check_file(path, option: str, suffixes: tuple[str, ...] = (".png",)) -> Path
     return p
 
 
+def check_marked_file(path, option: str, suffixes: tuple[str, ...], is_ours, what: str) -> Path:
+    """The resolved path of a non-PNG output file (a bag, a robot file) the command may
+    (re)place: it ends in one of ``suffixes``; an existing file is replaced only when
+    ``is_ours(path)`` recognizes it as written by wmr-sense (``what`` names the kind)."""
+    p = _resolve(path, option)
+    if p.is_dir():
+        raise OutputError(option, f"{p} is a folder; give the path of a {'/'.join(suffixes)} file")
+    if p.suffix.lower() not in suffixes:
+        raise OutputError(option, f"{p} must end in {' or '.join(suffixes)}")
+    if os.path.lexists(p) and not is_ours(p):
+        raise _refuse(option, p, f"{what} written by wmr-sense")
+    _check_parent(p, option)
+    return p
+
+
+def install_file(src: Path, path: Path, option: str) -> Path:
+    """Move the finished file ``src`` (written beside ``path``, checked by
+    :func:`check_marked_file`) over ``path`` in one rename."""
+    try:
+        os.chmod(src, 0o644)
+        os.replace(src, path)
+    except OSError as exc:
+        raise OutputError(option, f"cannot write {path}: {exc.strerror or exc}") from None
+    return path
+
+
+def write_marked_file(path: Path, data: bytes, option: str) -> Path:
+    """Write a file checked by :func:`check_marked_file` whole (temporary sibling, then renamed)."""
+    return _write_whole(path, data, option)
+
+
 def distinct(paths: dict[str, Path]) -> None:
     """Refuse two options naming the same file (option -> resolved path)."""
     seen: dict[Path, str] = {}

@@ -19,6 +19,8 @@ def register(sub) -> None:
                    help="also save every N-th frame of each camera (frames/<camera>/*.png, camera_frames.rrd)")
     p.add_argument("--no-plots", action="store_true",
                    help="write no plots and no recording.rrd (the logs and summary.json only)")
+    p.add_argument("--bag", metavar="PATH", default=None,
+                   help="also write the run as a ROS 2 bag: a .mcap file, or a rosbag2 folder (sqlite3) for any other name")
     add_arguments(p)
     p.set_defaults(func=run)
 
@@ -88,6 +90,9 @@ def run(args) -> int:
         raise ConfigError("<command line>", "--camera-frames", "must be a whole number >= 0")
     if args.out:
         check_folder(args.out)
+    if args.bag:
+        from .export_bag import bag_format, check_bag_target
+        check_bag_target(args.bag, bag_format(args.bag), "--bag")
     progress = Progress(args.command, quiet=args.quiet)
     with progress.phase("loading the scenario"):
         from ..sim.run import run_scenario
@@ -103,4 +108,7 @@ def run(args) -> int:
         print(f"camera frames: {summary['camera_frames_written']} in {out / 'frames'}")
     progress.wrote(files_in(out))
     progress.list_files()
+    if args.bag:
+        from .export_bag import bag_format, export, print_report
+        print_report(export(out, args.bag, bag_format(args.bag), "--bag"))
     return 0

@@ -95,7 +95,10 @@ def run(args) -> int:
             progress.wrote(plot_scenario_sensing(plot, scenario, standing_truth(scenario, *pose_), args.sensor,
                                                  args.seed))
     if args.json:
-        print(json.dumps({name: m.as_json() for name, m in found.items()}))
+        from ..sim.log import measurement_record, sensor_description
+
+        print(json.dumps({name: {**measurement_record(m), "description": sensor_description(scenario.sensors[name])}
+                          for name, m in found.items()}))
     else:
         for name, m in found.items():
             state = "valid" if m.valid else "INVALID"

@@ -80,7 +80,7 @@ def write_outputs(folder: Path, sc: Scenario, result: RunResult, summary: dict, 
     recording.rrd.  ``progress`` shows each phase."""
     progress = progress or Progress("run", quiet=True)
     with progress.phase("writing the logs"):
-        result.log.write_parquet(folder)
+        result.log.write_parquet(folder, sc.sensors)
         (folder / "summary.json").write_text(json.dumps(summary, indent=2, default=_json_default) + "\n")
     if plots:
         with progress.phase("writing plots"):
