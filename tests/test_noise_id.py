@@ -253,3 +253,31 @@ def test_a_folder_not_written_by_wmr_sense_is_not_replaced(capsys, tmp_path):
     (tmp_path / "mine" / "keep.txt").write_text("x")
     res = run_cli(capsys, "noise-id", str(tmp_path / "g.csv"), "--sensor", "gyro", "--out", str(tmp_path / "mine"))
     assert res.returncode == 2 and (tmp_path / "mine" / "keep.txt").read_text() == "x"
+
+
+@pytest.mark.slow
+def test_heading_error_of_gyro_only_integration_grows_as_the_closed_forms():
+    """The gyro model at rest, its rate integrated: the spread of the heading error over 150 runs
+    follows N sqrt(t) (white), and N^2 t + 2 s^2 tc^2 (t/tc - 1 + e^(-t/tc)) + (s0 t)^2 with a
+    Gauss-Markov and a turn-on bias, inside the 99 % chi-squared band of the spread."""
+    from scipy.stats import chi2
+
+    from wmr_sense.noise_id.heading_growth import PointRuns, heading_variance, var_white
+    from wmr_sense.rng import component_rng
+
+    base = {"type": "gyro", "rate_hz": 10.0, "arw_rad_per_sqrt_s": 1e-3}
+    for extra in ({}, {"bias_instability_rad_s": 2e-3, "bias_tau_s": 5.0, "turn_on_bias_sigma_rad_s": 5e-4}):
+        g = sensor_from_dict("g", {**base, **extra}, "g.yaml", "")
+        runs = []
+        for seed in range(150):
+            _t, x = static_rate_log(g, 20.0, seed)
+            runs.append(np.concatenate([[0.0], np.cumsum(x[1:]) * 0.1]))   # rectangle rule, from the first reading
+        p = PointRuns("", g.spec, np.arange(200) * 0.1, np.array(runs))
+        at = [20, 60, 199]
+        s = p.mc_sigma()[at]
+        truth = np.sqrt(heading_variance(p.time_s[at], g.spec))
+        n = len(runs)
+        assert np.all(s ** 2 * (n - 1) / truth ** 2 > chi2.ppf(0.005, n - 1)), (s, truth)
+        assert np.all(s ** 2 * (n - 1) / truth ** 2 < chi2.ppf(0.995, n - 1)), (s, truth)
+        if not extra:
+            assert np.allclose(truth, np.sqrt(var_white(p.time_s[at], 1e-3)))

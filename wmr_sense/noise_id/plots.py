@@ -36,7 +36,7 @@ def allan_figure(idn: Identification, title: str, unit: str = "rad/s"):
         ax.plot([3.0], [t["K"].value], "s", color="C3", ms=6)
     f = idn.fit
     ax.loglog(tau, np.sqrt(model_avar(tau, f.arw, f.gm_sigma, f.gm_tau_s, f.rrw)), "-", color="k", lw=1.2,
-              label=f"fit: white + Gauss-Markov (tau_c {f.gm_tau_s:.3g} s) + random walk")
+              label=f"fit: white + Gauss-Markov (tau_c {f.gm_tau_s:.3g} s)" + (" + random walk" if f.rrw > 0 else ""))
     lo, hi = float(np.min(c.lo)), float(np.max(c.hi))
     ax.set_ylim(lo / 2.0, hi * 2.0)
     ax.set_xlabel("averaging time tau (s)")
