@@ -57,7 +57,7 @@ class TickOdometry:
     def __init__(self):
         self.prev: Optional[np.ndarray] = None
 
-    def increment(self, m, robot) -> Optional[np.ndarray]:
+    def increment(self, m, robot, assumed: Optional["AssumedOdometry"] = None) -> Optional[np.ndarray]:
         from ..sensors.odometry import body_increment
 
         ticks = np.asarray(m.value, dtype=float)
@@ -66,7 +66,19 @@ class TickOdometry:
             return None
         dtheta = 2.0 * np.pi * (ticks - prev) / float(m.extra["counts_per_rev"])
         steer = m.extra.get("steer_angle_rad")
-        return body_increment(robot, dtheta, steer=steer, use_steering=steer is not None)
+        ratio = 1.0
+        if assumed is not None and assumed.wheel_radius_m is not None:
+            dtheta = dtheta * (assumed.wheel_radius_m / robot.wheel_radius)   # dl = r_assumed dtheta
+        if assumed is not None and assumed.half_track_m is not None:
+            ratio = robot.half_track / assumed.half_track_m
+        return body_increment(robot, dtheta, steer=steer, wheelbase_ratio=ratio, use_steering=steer is not None)
+
+
+class AssumedOdometry(StrictModel):
+    """The wheel geometry the odometry assumes (default: the robot's nominal one)."""
+
+    wheel_radius_m: Optional[PositiveFloat] = None
+    half_track_m: Optional[PositiveFloat] = None
 
 
 class PredictionSpec(StrictModel):
@@ -76,6 +88,7 @@ class PredictionSpec(StrictModel):
     sensor: Optional[str] = None                 # the mounted encoder sensor (source: encoders)
     gyro: Optional[str] = None                   # a mounted gyro driving the heading increment
     gyro_sigma_rad_s: Optional[PositiveFloat] = None   # its rate noise; default: the gyro's R
+    assumed: AssumedOdometry = AssumedOdometry()
 
     @model_validator(mode="after")
     def _sensor_for_encoders(self):
@@ -85,10 +98,12 @@ class PredictionSpec(StrictModel):
 
 
 class UpdateEntry(StrictModel):
-    """One measurement source; ``r_scale`` multiplies the sensor's R (filter tuning)."""
+    """One measurement source; ``r_scale`` multiplies the sensor's R (filter tuning); ``assumed``
+    replaces fields of the sensor's spec (and its ``mount``) in the filter's model only."""
 
     sensor: str
     r_scale: PositiveFloat = 1.0
+    assumed: dict[str, Any] = Field(default_factory=dict)
 
 
 class PoseFilterSpec(EstimatorSpec):
@@ -124,6 +139,8 @@ class PoseFilter(Estimator):
         super().__init__(spec, robot, sensors, world, initial, file, field)
         self.entries = {e.sensor: e for e in spec.update_entries()}
         self._check_sensors()
+        self.assumed = {name: sensors[name].assuming(e.assumed, file, self.where(f"updates[{i}].assumed"))
+                        if e.assumed else sensors[name] for i, (name, e) in enumerate(self.entries.items())}
         off = spec.initial_offset
         x0 = np.asarray(initial.state[:3], dtype=float) + [off[0], off[1], deg(off[2])]
         s_xy, s_phi = spec.initial_sigma_xy_m, deg(spec.initial_sigma_phi_deg)
@@ -197,7 +214,7 @@ class PoseFilter(Estimator):
         sensor = self.sensors[m.sensor]
         if isinstance(sensor, IncrementSensor):
             return np.asarray(sensor.odometry_increment(m), dtype=float)
-        return self._ticks.increment(m, self.robot)
+        return self._ticks.increment(m, self.robot, self.spec.prediction.assumed)
 
     def _gyro_reading(self, m) -> None:
         rate = float(np.atleast_1d(np.asarray(m.value, dtype=float))[0])
@@ -248,7 +265,7 @@ class PoseFilter(Estimator):
         entry = self.entries.get(m.sensor)
         if entry is None or not m.valid:
             return None
-        obs = self.sensors[m.sensor].observe(m, self.world)
+        obs = self.assumed[m.sensor].observe(m, self.world)
         if obs is None:
             return None
         if obs.gate_parts:
@@ -263,7 +280,7 @@ class PoseFilter(Estimator):
         """Book Sec 12.6.2-12.6.3 as a filter initialiser: trilaterate (ranges) or triangulate
         (bearings) the first reading with at least three beacons; the pose and its covariance
         replace the prior (ranges leave the heading and its variance as they were)."""
-        obs = self.sensors[m.sensor].observe(m, self.world)
+        obs = self.assumed.get(m.sensor, self.sensors[m.sensor]).observe(m, self.world)
         if obs is None or not isinstance(obs.parts[0][1], BeaconModel):
             return
         z, model = obs.parts[0]

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 from typing import Any, ClassVar, Optional, Protocol, runtime_checkable
 
 import numpy as np
-from ..config import NonNegFloat, PositiveFloat, StrictModel, Vec3, deg
+from ..config import NonNegFloat, PositiveFloat, StrictModel, Vec3, deg, parse
 from ..geometry import planar_pose_to_se3, se3, wrap_angle
 
 
@@ -375,6 +375,19 @@ class Sensor:
         """The sensor's model (on ``world`` where the physics needs the map); None for sensors no
         estimator consumes directly.  Filters do not call this: they call :meth:`observe`."""
         return None
+
+    def assuming(self, overrides: Optional[dict], file: str = "<inline>", field: str = "assumed") -> "Sensor":
+        """The sensor as a filter assumes it: a copy whose spec fields (noise sigmas, biases, ...)
+        and ``mount`` (xyz, rpy_deg) are replaced by ``overrides``; itself when there are none.
+        The simulator keeps drawing from the true sensor; the filter's models come from the copy."""
+        if not overrides:
+            return self
+        data = dict(overrides)
+        mount = data.pop("mount", None)
+        spec = parse(type(self.spec), {**self.spec.model_dump(exclude_unset=True), **data}, file, prefix=field)
+        if mount is not None:
+            mount = parse(MountSpec, {**self.mount.model_dump(exclude_unset=True), **dict(mount)}, file, prefix=f"{field}.mount")
+        return type(self)(self.name, spec, mount or self.mount, [])
 
     @property
     def planar_mount(self) -> PlanarMount:

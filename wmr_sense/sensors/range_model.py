@@ -100,9 +100,14 @@ class BeamRangeModel(MeasurementModel):
         self.variance = variance
         self.dim = expected.n_beams
         self.angular = (False,) * self.dim
+        self._last: tuple = (None, None)       # (pose bytes, ranges) of the last h: R(x) at that x casts nothing
 
     def h(self, x) -> np.ndarray:
-        return self.expected(np.asarray(x, dtype=float)[None, :3])[0]
+        pose = np.asarray(x, dtype=float)[:3]
+        key = pose.tobytes()
+        if self._last[0] != key:
+            self._last = (key, self.expected(pose[None, :])[0])
+        return self._last[1].copy()
 
     def h_many(self, poses) -> np.ndarray:
         """(M, K) expected readings of M poses (one ray cast): what a particle filter weighs."""
@@ -115,6 +120,8 @@ class BeamRangeModel(MeasurementModel):
         return jac
 
     def R(self, x: Optional[np.ndarray] = None) -> np.ndarray:
+        """Each beam's variance at its expected range from ``x`` (where the noise is a fraction
+        of the range, a near wall gives a small R); at the maximum range without ``x``."""
         r = self.h(x) if x is not None else np.full(self.dim, self.expected.max_range_m)
         return np.diag(np.broadcast_to(self.variance(r), (self.dim,)).astype(float))
 
