@@ -7,7 +7,6 @@ shipped file (``default`` or ``scenarios/default.yaml`` for a scenario, ``office
 """
 from __future__ import annotations
 
-import os
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any, Union
@@ -17,7 +16,7 @@ from .errors import ConfigError
 from .sensors.base import Measurement, MountSpec, Sensor
 from .sim.scenario import Scenario
 
-PathLike = Union[str, "os.PathLike[str]"]
+PathLike = Union[str, Path]
 
 
 def load_scenario(path_or_name: PathLike, seed: int | None = None, **overrides: Any) -> Scenario:
@@ -85,10 +84,11 @@ def sense(world: Any, spec: Sensor | PathLike | Mapping[str, Any], pose: Sequenc
     defaults to the shipped differential drive; the noise is the stream of run seed ``seed``."""
     from .sensing import reading_at, standing_truth
 
-    w = world if not isinstance(world, (str, os.PathLike)) else load_world(world)
+    w = load_world(world) if isinstance(world, (str, Path)) else world
     sensor = spec if isinstance(spec, Sensor) else load_sensor(spec, mount_xyz=mount_xyz)
-    bot = load_robot("diff_drive") if robot is None else (
-        robot if not isinstance(robot, (str, os.PathLike, Mapping)) else load_robot(robot))
+    if robot is None:
+        robot = "diff_drive"
+    bot = load_robot(robot) if isinstance(robot, (str, Path, Mapping)) else robot
     if len(pose) != 3:
         raise ConfigError("<arguments>", "pose", f"expected (x, y, yaw_rad), got {len(pose)} values")
     x, y, yaw = (float(v) for v in pose)

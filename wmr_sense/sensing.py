@@ -1,6 +1,8 @@
 """One reading of a sensor with the robot standing still at a pose, without a scenario."""
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from .rng import component_rng
@@ -8,7 +10,7 @@ from .sensors.base import Measurement, Sensor, Truth
 from .sim.history import TruthHistory
 
 
-def standing_truth(robot, world, x: float, y: float, yaw_rad: float) -> Truth:
+def standing_truth(robot: Any, world: Any, x: float, y: float, yaw_rad: float) -> Truth:
     """The robot at rest at (x, y, yaw): zero twist and wheel rates, wheel angles zero, a history
     of this one sample (every earlier time sees this pose) and the floor material under it."""
     state = np.asarray(robot.initial_state(x, y, yaw_rad), dtype=float)
@@ -21,9 +23,10 @@ def standing_truth(robot, world, x: float, y: float, yaw_rad: float) -> Truth:
     return truth
 
 
-def reading_at(sensor: Sensor, world, truth: Truth, seed: int = 0) -> Measurement:
+def reading_at(sensor: Sensor, world: Any, truth: Truth, seed: int = 0) -> Measurement:
     """``sensor``'s reading of ``truth`` with its noise stream of run seed ``seed`` (the stream
     a run with that seed gives the sensor's name), after a reset of its state."""
     rng = component_rng(seed, "sensor/" + sensor.name)
     sensor.reset(rng)
-    return sensor.measure(truth, world, rng)
+    reading: Measurement = sensor.measure(truth, world, rng)
+    return reading

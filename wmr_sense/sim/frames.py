@@ -51,7 +51,7 @@ def measurements_frame(log: RunLog, sensors: dict[str, Any]) -> pd.DataFrame:
     from .log import SENSORS_METADATA_KEY, measurement_table
 
     table = measurement_table(log.measurements, sensors)
-    frame = table.to_pandas()
+    frame: pd.DataFrame = table.to_pandas()
     frame.attrs["units"] = {"time_s": "s"}
     frame.attrs["sensors"] = json.loads(table.schema.metadata[SENSORS_METADATA_KEY])
     return frame

@@ -38,15 +38,17 @@ class RunResult:
     log: RunLog
     wall_time_s: float
     sim_time_s: float
-    stage_time_s: dict = field(default_factory=dict)
+    stage_time_s: dict[str, float] = field(default_factory=dict)
     completed: bool = True
 
 
-def body_twist(state, state_dot) -> np.ndarray:
+def body_twist(state: np.ndarray, state_dot: np.ndarray) -> np.ndarray:
     """World-frame pose rate -> body twist (vx, vy, omega)."""
     c, s = np.cos(state[2]), np.sin(state[2])
     return np.array([c * state_dot[0] + s * state_dot[1], -s * state_dot[0] + c * state_dot[1], state_dot[2]])
 
+
+Motion = tuple[np.ndarray, np.ndarray]      # a state's body twist and wheel speeds
 
 STAGES = ("truth", "sensors", "estimator", "controller", "logging", "plant", "checks")
 
@@ -65,9 +67,9 @@ class Simulation:
         self.log = RunLog(tuple(scenario.robot.state_names), tuple(scenario.robot.input_names))
         self.history = TruthHistory()
         self.state = scenario.start_state.copy()
-        self.wheel_angles = None
+        self.wheel_angles: Any = None        # an array once the first truth gives the wheel count
         self.u = np.zeros(len(scenario.robot.input_names))
-        self._queue: list = []
+        self._queue: list[tuple[int, int, Measurement]] = []
         self._seq = itertools.count()
         self.collision = CollisionCheck(scenario.world, scenario.robot.footprint)
         # (period in ticks, sensor, its noise stream) in the scenario's sensor order
@@ -86,7 +88,7 @@ class Simulation:
         self._observer = scenario.controller if isinstance(scenario.controller, MeasurementObserver) else None
         self._latest: dict[str, Measurement] = {}
         self._k = 0                 # the next tick
-        self._motion = None         # (twist, wheel speeds) of the current state, once a step computed them
+        self._motion: Optional[Motion] = None   # (twist, wheel speeds) of the current state, once a step computed them
         self._started = self._done = False
         self._end_k, self._completed = 0, True
         self._wall = 0.0            # wall time spent stepping, s
@@ -99,7 +101,7 @@ class Simulation:
         twist = body_twist(state, robot.state_derivative(state, u))
         return twist, np.asarray(robot.wheel_speeds(twist), dtype=float)
 
-    def _make_truth(self, t: float, motion=None) -> Truth:
+    def _make_truth(self, t: float, motion: Optional[Motion] = None) -> Truth:
         """The truth at ``t``; ``motion``: the (twist, wheel speeds) of the current state and
         input when the last step already computed them."""
         twist, wheel_speeds = motion if motion is not None else self._wheel_speeds(self.state, self.u)
@@ -120,7 +122,7 @@ class Simulation:
         rays = [(sensor, rng, sensor.ray_request(truth, rng)) for _, sensor, rng in due
                 if isinstance(sensor, RaySensor)]
         floor = any(sensor.reads_floor for _, sensor, _ in due)
-        hits = None
+        hits: Any = None
         if rays or floor:
             reqs = [r for _, _, r in rays]
             origins = [np.broadcast_to(r.origins, r.directions.shape) for r in reqs]
@@ -141,7 +143,7 @@ class Simulation:
             start += n
             self._enqueue(sensor.finish(req, part, truth, world, rng), sensor.latency_s)
 
-    def _enqueue(self, m, latency_s: float) -> None:
+    def _enqueue(self, m: Measurement, latency_s: float) -> None:
         deliver_ns = int(round((m.time_s + latency_s) * NS_PER_S))
         heapq.heappush(self._queue, (deliver_ns, next(self._seq), m))
         self.log.measurement(m)
@@ -161,10 +163,11 @@ class Simulation:
         if self.sc.spec.feedback == "truth":
             tr = self._truth
             return Belief(t, tr.state.copy(), None, tr.twist.copy())
-        return self.sc.estimator.belief(t)
+        belief: Belief = self.sc.estimator.belief(t)
+        return belief
 
     def _collides(self) -> bool:
-        return self.collision.collides(self.state)
+        return bool(self.collision.collides(self.state))
 
     # ------------------------------------------------------------------ stepping
     def _start(self) -> bool:
@@ -225,7 +228,7 @@ class Simulation:
         lap("sensors")
         self._deliver(t_ns)
         logged = k % sc.log_ticks == 0
-        belief = sc.estimator.belief(t) if logged else None     # a query: only when logged
+        belief: Any = sc.estimator.belief(t) if logged else None     # a query: only when logged
         lap("estimator")
         commanded = k % sc.controller_ticks == 0 and k < n
         if commanded:
@@ -306,7 +309,8 @@ class Simulation:
     @property
     def belief(self) -> Belief:
         """The estimator's belief now (what a controller fed by the estimate would use)."""
-        return self.sc.estimator.belief(self.t)
+        belief: Belief = self.sc.estimator.belief(self.t)
+        return belief
 
     @property
     def readings(self) -> dict[str, Measurement]:
@@ -335,6 +339,6 @@ class Simulation:
 _DOWN = np.array([[0.0, 0.0, -1.0]])
 
 
-def run_loop(scenario: Scenario, progress=None) -> RunResult:
+def run_loop(scenario: Scenario, progress: Optional[Callable[[float], None]] = None) -> RunResult:
     """Run a loaded scenario to its end (or to a collision / numerical event)."""
     return Simulation(scenario, progress).run()
