@@ -39,6 +39,11 @@ def test_rpy_order_is_yaw_after_pitch_after_roll():
     assert r @ np.array([0.0, 0.0, 1.0]) == pytest.approx([1.0, 0.0, 0.0], abs=1e-15)
 
 
+def test_the_body_frame_lies_on_the_floor_by_default():
+    """Kills: the default ``z = 0.0`` of planar_pose_to_se3 changed (the body frame is on the floor)."""
+    assert planar_pose_to_se3(1.0, 2.0, 0.3)[:3, 3].tolist() == [1.0, 2.0, 0.0]
+
+
 def test_points_move_and_directions_only_turn():
     t = planar_pose_to_se3(1.0, 2.0, Q, z=0.5)
     pts = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
