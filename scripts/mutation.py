@@ -68,7 +68,7 @@ GROUPS: dict[str, tuple[list[str], list[str]]] = {
     "loop": (["wmr_sense/sim/loop.py"],
              [T + f for f in ("test_loop.py", "test_loop_casts.py", "test_noise_streams.py",
                               "test_wheel_angles_dynamic.py", "test_sensors_in_loop.py")]),
-    "lyapunov": (["wmr_sense/control/lyapunov.py"], [T + "test_controllers_lyapunov.py", T + "test_controllers_tracking.py"]),
+    "lyapunov": (["wmr_sense/control/lyapunov.py"], [T + "test_controllers_lyapunov.py", T + "test_lyapunov_rate.py"]),
 }
 KILLED = {"killed", "timeout", "caught by type check", "segfault"}
 
