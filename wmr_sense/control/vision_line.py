@@ -12,9 +12,10 @@ theta' = -omega.  Kinematic law at a constant speed v:
 so that (theta - psi)' = -K_theta (theta - psi) and, on theta = psi, rho' = -mu |v| sin(...)
 drives rho to 0.  With ``adaptive_mu`` the aspect ratio is unknown and psi' uses its estimate
 (9.99); the book leaves the update to the form of (7.40); here mu_hat follows a normalised
-gradient on the frame-to-frame change of rho, mu_hat' = gamma s (rho' - mu_hat s) / (1 + s^2),
-s = sin(theta) v, projected onto [mu_min, mu_max] (an assumption, labelled as such in
-docs/controllers.md).
+gradient on the frame-to-frame change of rho, mu_hat' = gamma s (rho' - mu_hat s) / (eps + s^2),
+s = sin(theta) v, eps = ``mu_eps`` (m^2/s^2), projected onto [mu_min, mu_max] (an assumption,
+labelled as such in docs/controllers.md).  It learns only while the robot approaches the line
+(s != 0).
 """
 from __future__ import annotations
 
@@ -34,6 +35,7 @@ class VisionLineSpec(VisionControllerSpec):
     mu: PositiveFloat = 2.5                    # l_f / h of the camera (the initial guess when adaptive)
     adaptive_mu: bool = False
     gamma_mu: PositiveFloat = 5.0
+    mu_eps: PositiveFloat = 1.0e-3
     mu_min: PositiveFloat = 0.1
     mu_max: PositiveFloat = 100.0
 
@@ -64,7 +66,7 @@ class VisionLineFollowing(VisionController):
             dt = frame.time_s - t0
             rate = (rho - rho0) / dt
             s_mid = 0.5 * (s + s0)
-            self.mu_hat += dt * sp.gamma_mu * s_mid * (rate - self.mu_hat * s_mid) / (1.0 + s_mid * s_mid)
+            self.mu_hat += dt * sp.gamma_mu * s_mid * (rate - self.mu_hat * s_mid) / (sp.mu_eps + s_mid * s_mid)
             self.mu_hat = float(np.clip(self.mu_hat, sp.mu_min, sp.mu_max))
         if self._last is None or frame.time_s > self._last[0]:
             self._last = (frame.time_s, rho, s)

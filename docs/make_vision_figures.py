@@ -1,0 +1,126 @@
+#!/usr/bin/env python
+"""Redraw the figures of the "Vision-based control" section of docs/controllers.md: one per
+law, from a run of its shipped scenario (the robot path and the image-feature trajectories).
+
+    python docs/make_vision_figures.py            # writes docs/img/vision_*.png
+"""
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+from wmr_sense.sim.loop import run_loop  # noqa: E402
+from wmr_sense.sim.scenario import load_scenario  # noqa: E402
+from wmr_sense.vision.features import square_target  # noqa: E402
+
+IMG = ROOT / "docs" / "img"
+
+
+def run(name: str):
+    sc = load_scenario(ROOT / "scenarios" / f"{name}.yaml")
+    r = run_loop(sc)
+    frames = [m for m in r.log.measurements if m.valid]
+    t = np.array([m.time_s for m in frames])
+    f = np.array([np.asarray(m.value, dtype=float).ravel() for m in frames])
+    return sc, r.log.signals(), t, f
+
+
+def path_panel(ax, s, title: str) -> None:
+    ax.plot(s["true_x"], s["true_y"], label="robot path (truth)")
+    ax.plot(s["true_x"][0], s["true_y"][0], "o", label="start")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_title(title)
+    ax.grid(alpha=0.3)
+
+
+def line_following() -> None:
+    sc, s, t, f = run("vision_line_following")
+    fig, ax = plt.subplots(1, 2, figsize=(11, 3.8))
+    path_panel(ax[0], s, "9.7: downward camera, path")
+    ax[0].plot([-6, 6], [0, 0], color="navy", lw=3, alpha=0.3, label="painted line")
+    ax[0].set_xlim(-5.5, 1.5)
+    ax[0].legend(loc="upper right")
+    ax[1].plot(t, f[:, 0], label="rho (mu x distance, l_f = 1)")
+    ax[1].plot(t, f[:, 1], label="theta (rad)")
+    ax[1].axhline(0.0, color="k", lw=0.8, ls="--", label="goal (0)")
+    ax[1].set_xlabel("time (s)")
+    ax[1].set_ylabel("image feature")
+    ax[1].set_title("line features from the rendered images")
+    ax[1].legend()
+    ax[1].grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(IMG / "vision_line_following.png", dpi=110)
+
+
+def omni_servo() -> None:
+    sc, s, t, f = run("vision_omni_servo")
+    fd = square_target(sc.controller.spec.eta_px)
+    fig, ax = plt.subplots(1, 3, figsize=(15, 4.2))
+    path_panel(ax[0], s, "9.9.3: omni visual servoing, path")
+    ax[0].plot([-3.06, -2.94], [4.0, 4.0], "s", color="crimson", label="target marks (seen from above)")
+    ax[0].plot(-3.0, 3.28, "x", color="k", label="pose where the square has half side eta")
+    ax[0].legend(loc="lower right", fontsize=8)
+    names = ["red", "green", "yellow", "magenta"]
+    for i, c in enumerate(["crimson", "green", "goldenrod", "m"]):
+        ax[1].plot(f[:, i], f[:, 4 + i], ".", ms=2, color=c, label=f"{names[i]} corner")
+        ax[1].plot(fd[i], fd[4 + i], "x", ms=10, color=c)
+    ax[1].set_xlim(-48, 48)
+    ax[1].set_ylim(36, -36)
+    ax[1].set_xlabel("x_im (px, right)")
+    ax[1].set_ylabel("y_im (px, down)")
+    ax[1].set_title("corners in the virtual view (x: desired)")
+    ax[1].legend(fontsize=8)
+    ax[1].grid(alpha=0.3)
+    err = np.abs(f - fd)
+    ax[2].plot(t, err.mean(axis=1), label="mean |e| over the 8 coordinates")
+    ax[2].plot(t, err.max(axis=1), alpha=0.5, label="max |e|")
+    ax[2].axhline(2.0, color="k", ls="--", lw=0.8, label="2 px (book N10)")
+    ax[2].set_xlabel("time (s)")
+    ax[2].set_ylabel("feature error (px)")
+    ax[2].set_yscale("log")
+    ax[2].set_title("feature error, 33 ms frames, 2 px^2 noise")
+    ax[2].legend(fontsize=8)
+    ax[2].grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(IMG / "vision_omni_servo.png", dpi=110)
+
+
+def omni_line() -> None:
+    fig, ax = plt.subplots(1, 2, figsize=(11, 3.8))
+    for mirror, style in (("hyperbolic", "-"), ("parabolic", "--")):
+        sc, s, t, f = run(f"vision_omni_line_{mirror}")
+        ax[0].plot(s["true_x"], s["true_y"], style, label=f"path, {mirror} mirror")
+        ax[1].plot(t, f[:, 2], style, label=f"y_c (m), {mirror}")
+        ax[1].plot(t, f[:, 3], style, label=f"phi (rad), {mirror}")
+    ax[0].plot([-6, 6], [0, 0], color="navy", lw=3, alpha=0.3, label="painted line")
+    ax[0].axhline(0.5, color="k", ls=":", lw=0.8, label="y_c,d = 0.5 m")
+    ax[0].set_xlabel("x (m)")
+    ax[0].set_ylabel("y (m)")
+    ax[0].set_xlim(-5.5, 3.5)
+    ax[0].set_title("13.7.3: omni line following, path")
+    ax[0].legend(fontsize=8)
+    ax[0].grid(alpha=0.3)
+    ax[1].axhline(0.5, color="k", ls=":", lw=0.8, label="y_c,d")
+    ax[1].set_xlabel("time (s)")
+    ax[1].set_ylabel("feature from the line conic (h3, h4)")
+    ax[1].set_title("y_c = h / sqrt(h3^2 + h4^2) and the heading")
+    ax[1].legend(fontsize=8)
+    ax[1].grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(IMG / "vision_omni_line.png", dpi=110)
+
+
+if __name__ == "__main__":
+    line_following()
+    omni_servo()
+    omni_line()

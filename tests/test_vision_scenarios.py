@@ -1,0 +1,72 @@
+"""The book's claims for the shipped vision scenarios, closed through rendered images (slow: each
+run renders a few hundred frames)."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from wmr_sense.sim.loop import run_loop
+from wmr_sense.sim.scenario import load_scenario
+from wmr_sense.vision.features import square_target
+
+ROOT = Path(__file__).resolve().parent.parent / "scenarios"
+pytestmark = pytest.mark.slow
+
+
+def run(name, overrides=None):
+    sc = load_scenario(ROOT / name, overrides or {})
+    return sc, run_loop(sc)
+
+
+@pytest.mark.parametrize("mu0", [None, 1.2, 6.0], ids=["known_mu", "mu_low", "mu_high"])
+def test_line_following_9_7(mu0):
+    """9.7: the line error (rho, theta) -> 0 and the robot ends on the line; with an unknown aspect
+    ratio (9.99) the estimate approaches mu = l_f / h = 2.506 while the robot approaches the line."""
+    over = {} if mu0 is None else {"controller.adaptive_mu": True, "controller.mu": mu0}
+    sc, r = run("vision_line_following.yaml", over)
+    assert r.completed
+    s = r.log.signals()
+    late = s["time_s"] > 10.0
+    assert np.abs(s["true_y"][late]).max() < 0.01 and np.abs(s["true_phi"][late]).max() < 0.02
+    frames = [m for m in r.log.measurements if m.valid and m.time_s > 10.0]
+    rho = np.array([m.value[0] for m in frames])
+    assert np.abs(rho).max() < 0.03
+    if mu0 is not None:
+        assert abs(sc.controller.mu_hat - 2.506) < 0.35 * abs(mu0 - 2.506)
+
+
+def test_omni_visual_servoing_9_9_3():
+    """9.9.3 / N10: with the 33 ms visual loop, the 7.5 ms execution loop and 2 px^2 pixel noise,
+    the target never leaves the view and the steady feature error is within about 2 px: the mean
+    error of every coordinate over the last 3 s within 1 px, the rms within 2.5 px (the noise alone
+    is 1.41 px); the robot ends within 0.15 m of the pose where the square has half side eta."""
+    sc, r = run("vision_omni_servo.yaml")
+    assert r.completed
+    ms = r.log.measurements
+    assert all(m.valid for m in ms)                        # the target stays in view in every frame
+    t = np.array([m.time_s for m in ms])
+    e = np.array([m.value for m in ms]) - square_target(sc.controller.spec.eta_px)
+    late = t > t[-1] - 3.0
+    assert np.abs(e[late].mean(axis=0)).max() < 1.0
+    assert np.sqrt((e[late] ** 2).mean()) < 2.5
+    assert np.abs(e[t < 0.1]).max() > 10.0                 # it started far from the goal
+    s = r.log.signals()
+    assert np.hypot(s["true_x"][-1] + 3.0, s["true_y"][-1] - 3.28) < 0.15
+
+
+@pytest.mark.parametrize("mirror", ["hyperbolic", "parabolic"])
+def test_omni_line_following_13_7_3(mirror):
+    """13.7.3: the lateral distance y_c -> y_c,d = 0.5 m and the heading -> 0, for both mirrors."""
+    sc, r = run(f"vision_omni_line_{mirror}.yaml")
+    assert r.completed
+    s = r.log.signals()
+    late = s["time_s"] > 12.0
+    assert np.abs(s["true_y"][late] - 0.5).max() < 0.02
+    assert np.abs(s["true_phi"][late]).max() < 0.03
+    frames = [m for m in r.log.measurements if m.valid and m.time_s > 12.0]
+    y_c = np.array([m.value[2] for m in frames])
+    h = 0.499
+    assert np.abs(h / np.hypot([m.value[0] for m in frames], [m.value[1] for m in frames]) - 0.5).max() < 0.03
+    assert np.abs(y_c - 0.5).max() < 0.03
