@@ -114,7 +114,9 @@ def write_run_recording(folder: Path, sc: Scenario, result: RunResult, summary: 
     signals = result.log.signals()
     every = max(1, int(round(len(signals["time_s"]) / max(1.0, summary["sim_time_s"] * 10))))
     return write_recording(folder / "recording.rrd", sc.world, sc.robot, signals, f"{sc.spec.name}-{sc.spec.seed}",
-                           every)
+                           every, sensors=sc.sensors, measurements=result.log.measurements,
+                           updates=result.log.updates, events=summary["events"], metrics=summary["metrics"],
+                           title=f"{sc.spec.name}, seed {sc.spec.seed}")
 
 
 def run_scenario(sc: Scenario, out_dir: str | Path | None = None, progress: Progress | None = None,

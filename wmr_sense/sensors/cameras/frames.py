@@ -1,7 +1,8 @@
 """Saving the camera frames of a run: every ``every``-th measurement of each camera sensor is
 rendered and written to ``<out_dir>/frames/<sensor>/<time_ns>.png`` and, with ``rerun_path``,
-logged as ``camera/<sensor>`` on the ``sim_time`` timeline of a rerun recording (give it the
-run's recording id and the viewer merges it with the run's own ``recording.rrd``)."""
+logged as ``world/robot/<sensor>/image`` (the camera's entity in the run's ``recording.rrd``,
+which carries its mount frame and, for a perspective camera, its Pinhole) on the ``sim_time``
+timeline of a rerun recording (give it the run's recording id and the viewer merges the two)."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -46,7 +47,7 @@ class CameraFrameRecorder:
                 self._rec = rr.RecordingStream("wmr_sense", recording_id=self._rr_id)
                 self._rec.save(str(self._rr_path))
             self._rec.set_time("sim_time", duration=float(truth.t))
-            self._rec.log(f"camera/{name}", rr.Image(image))
+            self._rec.log(f"world/robot/{name}/image", rr.Image(image))     # under the camera's mount frame
 
     def attach(self, sensors: dict) -> None:
         """Wrap the ``measure`` of every camera in ``sensors`` (name -> Sensor) so that each
