@@ -9,6 +9,7 @@ from __future__ import annotations
 import base64
 import html
 import math
+import re
 import shlex
 from pathlib import Path
 
@@ -91,7 +92,40 @@ def rerun_command(meta: dict, trial: dict) -> str:
     return " ".join(shlex.quote(p) for p in parts)
 
 
-def report_html(out: Path, meta: dict, trials: list[dict], pstats: list[dict], plots: dict, fmt: str) -> str:
+def markdown_block(md: str, out: Path) -> list[str]:
+    """HTML of a report section written in the report's Markdown subset: ``## `` headings,
+    pipe tables, ``![alt](plot)`` images (embedded like the others) and paragraphs."""
+    H, table = [], []
+
+    def flush():
+        if table:
+            rows = [[c.strip() for c in r.strip().strip("|").split("|")] for r in table
+                    if not re.fullmatch(r"\|?[\s|:-]+\|?", r.strip())]
+            H.append("<table>" + "".join("<tr>" + "".join(f"<{'th' if i == 0 else 'td'}>{_e(c)}</{'th' if i == 0 else 'td'}>"
+                                                          for c in r) + "</tr>" for i, r in enumerate(rows)) + "</table>")
+            table.clear()
+
+    for line in md.splitlines():
+        if line.startswith("|"):
+            table.append(line)
+            continue
+        flush()
+        img = re.fullmatch(r"!\[([^\]]*)\]\(([^)]+)\)", line.strip())
+        if line.startswith("## "):
+            H.append(f"<h2>{_e(line[3:])}</h2>")
+        elif img:
+            uri = data_uri(out / img.group(2))
+            H.append(f'<figure><img src="{uri}" alt="{_e(img.group(1))}"></figure>' if uri else
+                     f'<p><a href="{_e(img.group(2))}">{_e(img.group(2))}</a></p>')
+        elif line.strip():
+            H.append(f"<p>{_e(line)}</p>")
+    flush()
+    return H
+
+
+def report_html(out: Path, meta: dict, trials: list[dict], pstats: list[dict], plots: dict, fmt: str,
+                extra_md: str = "") -> str:
+    """The page; ``extra_md``: further sections in Markdown (the Monte-Carlo consistency)."""
     from ..viz.labels import axis_label, metric_label, plain
     from .report import axes_from_meta, constant_metric, metric_meaning
 
@@ -167,5 +201,6 @@ def report_html(out: Path, meta: dict, trials: list[dict], pstats: list[dict], p
                          f'<td>{_fmt(t["metrics"][m])}</td><td class="l">{_e(params)}</td><td>{t["seed"]}</td>'
                          f'<td class="l">{link}<code>{_e(rerun_command(meta, t))}</code></td></tr>')
             H.append("</table>")
+    H += markdown_block(extra_md, out)
     H.append("</body></html>")
     return "\n".join(H) + "\n"
