@@ -2,7 +2,8 @@
 """Redraw the figures of the "Vision-based control" section of docs/controllers.md: one per
 law, from a run of its shipped scenario (the robot path and the image-feature trajectories).
 
-    python docs/make_vision_figures.py            # writes docs/img/vision_*.png
+    python docs/make_vision_figures.py [line_following omni_servo omni_line wall_following]
+                                                  # writes docs/img/vision_*.png
 """
 from __future__ import annotations
 
@@ -69,11 +70,11 @@ def omni_servo() -> None:
     path_panel(ax[0], s, "9.9.3: omni visual servoing, path")
     ax[0].plot([-3.06, -2.94], [4.0, 4.0], "s", color="crimson", label="target marks (seen from above)")
     ax[0].plot(-3.0, 3.28, "x", color="k", label="pose where the square has half side eta")
-    ax[0].legend(loc="lower right", fontsize=8)
+    ax[0].legend(loc="upper left", fontsize=8)
     names = ["red", "green", "yellow", "magenta"]
     for i, c in enumerate(["crimson", "green", "goldenrod", "m"]):
         ax[1].plot(f[:, i], f[:, 4 + i], ".", ms=2, color=c, label=f"{names[i]} corner")
-        ax[1].plot(fd[i], fd[4 + i], "x", ms=10, color=c)
+        ax[1].plot(fd[i], fd[4 + i], "x", ms=12, mew=2.5, color="k", zorder=5)
     ax[1].set_xlim(-48, 48)
     ax[1].set_ylim(36, -36)
     ax[1].set_xlabel("x_im (px, right)")
@@ -120,7 +121,28 @@ def omni_line() -> None:
     fig.savefig(IMG / "vision_omni_line.png", dpi=110)
 
 
+def wall_following() -> None:
+    sc, s, t, f = run("vision_omni_wall_following")
+    fig, ax = plt.subplots(1, 2, figsize=(11, 3.8))
+    path_panel(ax[0], s, "9.5.2: omni wall following, path")
+    ax[0].axhline(0.0, color="0.3", lw=4, label="south wall (y = 0)")
+    ax[0].axhline(1.0, color="k", ls=":", lw=0.8, label="d_0 = 1.0 m")
+    ax[0].set_ylim(-0.3, 1.8)
+    ax[0].legend(fontsize=8, loc="upper right")
+    ax[1].plot(t, f[:, 0], label="d from the floor edge (m)")
+    ax[1].plot(t, f[:, 1], label="beta, heading to the wall (rad)")
+    ax[1].plot(s["time_s"], s["true_y"], "--", alpha=0.7, label="true distance (m)")
+    ax[1].axhline(1.0, color="k", ls=":", lw=0.8, label="d_0")
+    ax[1].set_xlabel("time (s)")
+    ax[1].set_ylabel("image feature")
+    ax[1].set_title("wall features from a Sobel gradient of the omni image")
+    ax[1].legend(fontsize=8)
+    ax[1].grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(IMG / "vision_omni_wall_following.png", dpi=110)
+
+
 if __name__ == "__main__":
-    line_following()
-    omni_servo()
-    omni_line()
+    names = sys.argv[1:] or ["line_following", "omni_servo", "omni_line", "wall_following"]
+    for name in names:
+        globals()[name]()

@@ -135,3 +135,20 @@ def test_line_conic_13_7_3(world, mirror):
                       np.ones(ok.sum())], axis=1)
         resid = np.einsum("ni,ij,nj->n", m, c.H / np.abs(c.H).max(), m)
         assert ok.sum() >= 3 and np.abs(resid).max() < 0.02
+
+
+def test_floor_edge_wall_distance_9_5_2():
+    """The wall's floor edge in the office hall (south wall y = 0) from a Sobel gradient of the
+    omni image: distance and heading against the pose."""
+    office = World.load(ROOT / "worlds" / "office" / "world.yaml")
+    cam = build_omni(OmniSpec(width=240, height=240, mirror=dict(
+        shape="hyperbolic", design=dict(l_f_m=0.004, r_top_m=0.03, r_pixel=115, t_pixel_m=1e-5, p_over_q=1.2))))
+    mount = MountSpec(xyz=(0.0, 0.0, 0.5)).transform()
+    az = np.radians(np.arange(-130.0, -49.0, 2.0))
+    for x, y, phi in [(10.0, 1.0, 0.0), (14.0, 1.3, -15.0)]:
+        res = Renderer(cam).render(office, sensor_frame((x, y, phi), mount))
+        uv = F.floor_edge_pixels(res.image, cam, az)
+        wall = F.wall_from_points(F.floor_points(cam, uv, 0.5))
+        assert wall.points >= 30
+        assert wall.d == pytest.approx(y, abs=0.03)
+        assert wall.beta == pytest.approx(np.radians(phi), abs=np.radians(2.0))

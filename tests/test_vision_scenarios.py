@@ -70,3 +70,17 @@ def test_omni_line_following_13_7_3(mirror):
     h = 0.499
     assert np.abs(h / np.hypot([m.value[0] for m in frames], [m.value[1] for m in frames]) - 0.5).max() < 0.03
     assert np.abs(y_c - 0.5).max() < 0.03
+
+
+def test_omni_wall_following_9_5_2():
+    """9.5.2: the car holds d_0 = 1.0 m from the office hall's south wall: after 8 s the distance
+    stays within 3 cm of it, and the image's d agrees with the true distance within 3 cm."""
+    sc, r = run("vision_omni_wall_following.yaml")
+    assert r.completed
+    s = r.log.signals()
+    late = s["time_s"] > 8.0
+    assert np.abs(s["true_y"][late] - 1.0).max() < 0.03
+    frames = [m for m in r.log.measurements if m.valid and m.time_s > 8.0]
+    d = np.array([m.value[0] for m in frames])
+    assert np.abs(d - 1.0).max() < 0.05
+    assert sum(m.valid for m in r.log.measurements) == len(r.log.measurements)

@@ -16,6 +16,9 @@ the book's form; None (or NaN entries) when the image does not show it.
   h_L, h_R of its left and right pairs, and the pose (l, varphi, phi) of (9.59)-(9.61).
 - :func:`line_conic`: the catadioptric image of a 3-D line (13.7.3): the interpretation-plane
   normal fitted to the line's pixels, the conic H and its normalised (h3, h4).
+- :func:`floor_edge_pixels`, :func:`floor_points` and :func:`wall_from_points`: the floor edge of
+  a wall along the azimuths of a sector, from a Sobel gradient of the omnidirectional image, its
+  floor points from their depression angles, and the wall's distance and relative heading (9.5.2).
 """
 from __future__ import annotations
 
@@ -277,3 +280,65 @@ def line_pose_below(n: np.ndarray, height_m: float) -> tuple[float, float]:
     phi = -float(np.arctan2(d[1], d[0]))
     y_c = float(d[0] * (-c[1]) - d[1] * (-c[0]))          # cross(d, foot - c)
     return y_c, phi
+
+
+# ---------------------------------------------------------------------- floor edge (9.5.2)
+@dataclass(frozen=True)
+class WallFeature:
+    d: float        # perpendicular distance of the wall base from the viewpoint's foot point (m)
+    beta: float     # heading of the sensor x axis relative to the wall's direction (rad), |beta| < pi/2
+    points: int     # edge points the line was fitted to
+
+
+def floor_edge_pixels(image: np.ndarray, camera, azimuths: np.ndarray, threshold: float = 40.0,
+                      elevations: np.ndarray | None = None) -> np.ndarray:
+    """Book 9.5.2: a Sobel gradient of the omnidirectional image, and along each azimuth (rad,
+    sensor frame) the first edge outward from the nadir whose gradient magnitude exceeds
+    ``threshold`` (grey levels per pixel): (n, 2) pixels (u, v) of those edges, NaN where none."""
+    grey = cv2.cvtColor(image, cv2.COLOR_RGB2GRAY).astype(np.float32)
+    mag = cv2.magnitude(cv2.Sobel(grey, cv2.CV_32F, 1, 0, ksize=3), cv2.Sobel(grey, cv2.CV_32F, 0, 1, ksize=3))
+    el = np.radians(np.linspace(-75.0, -3.0, 400)) if elevations is None else np.asarray(elevations, dtype=float)
+    az = np.asarray(azimuths, dtype=float)
+    A, E = np.meshgrid(az, el, indexing="ij")                            # (n_az, n_el)
+    d = np.stack([np.cos(E) * np.cos(A), np.cos(E) * np.sin(A), np.sin(E)], axis=-1).reshape(-1, 3)
+    uv, ok = camera.project(d * 100.0)
+    uv = np.where(ok[:, None], uv, -1.0).astype(np.float32)
+    mu, mv = uv[:, 0].reshape(A.shape), uv[:, 1].reshape(A.shape)
+    prof = cv2.remap(mag, mu, mv, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT, borderValue=0)
+    prof[~ok.reshape(A.shape)] = 0.0
+    out = np.full((len(az), 2), np.nan)
+    for i in range(len(az)):
+        hit = np.flatnonzero(prof[i] > threshold)
+        if hit.size:
+            j = hit[0]
+            k = j + int(np.argmax(prof[i, j:j + 8]))                     # the edge's crest
+            out[i] = mu[i, k], mv[i, k]
+    return out
+
+
+def floor_points(camera, uv: np.ndarray, height_m: float) -> np.ndarray:
+    """Image points of obstacle bases on a planar floor ``height_m`` below the viewpoint ->
+    (n, 2) floor points (x, y) in the sensor frame: the ray's depression angle delta gives the
+    range h / tan(delta) (9.5.2); NaN rows for missing or upward rays."""
+    uv = np.asarray(uv, dtype=float).reshape(-1, 2)
+    out = np.full((len(uv), 2), np.nan)
+    ok = np.isfinite(uv).all(axis=1)
+    if ok.any():
+        _, d, valid = camera.rays(uv[ok, 0], uv[ok, 1])
+        down = -d[:, 2]
+        good = valid & (down > 1e-6)
+        k = height_m / np.where(good, down, np.nan)
+        out[ok] = d[:, :2] * k[:, None]
+    return out
+
+
+def wall_from_points(points: np.ndarray, min_points: int = 5) -> Optional[WallFeature]:
+    """A straight wall fitted (``cv2.fitLine``, Huber) to floor-edge points (x, y)."""
+    pts = np.asarray(points, dtype=float).reshape(-1, 2)
+    pts = pts[np.isfinite(pts).all(axis=1)]
+    if len(pts) < min_points:
+        return None
+    vx, vy, x0, y0 = cv2.fitLine(pts.astype(np.float32), cv2.DIST_HUBER, 0, 1e-6, 1e-6).ravel()
+    if vx < 0:
+        vx, vy = -vx, -vy
+    return WallFeature(float(abs(-vy * x0 + vx * y0)), float(-np.arctan2(vy, vx)), len(pts))

@@ -26,7 +26,10 @@ Readings (``value``, with ``valid`` False when the feature is not seen or the fr
   rendered (:mod:`.window`); the view image is the same as from the whole image;
 - ``line_conic``: [h3, h4, y_c, phi] (13.7.3): the normalised conic coefficients, the signed
   lateral position (m) of the viewpoint relative to the line and the heading relative to it
-  (rad), for a line ``line_depth_m`` below the viewpoint.
+  (rad), for a line ``line_depth_m`` below the viewpoint;
+- ``floor_edge``: [d, beta] (9.5.2): the perpendicular distance (m) of a straight wall's base
+  found by a Sobel gradient along the azimuths of ``sector_deg``, and the heading relative to
+  the wall (rad), on a floor ``floor_depth_m`` below the viewpoint.
 """
 from __future__ import annotations
 
@@ -55,21 +58,29 @@ class ViewSpec(StrictModel):
 
 
 class FeatureSpec(StrictModel):
-    kind: Literal["blobs", "bearings", "ground_line", "square_corners", "line_conic"]
-    colors: list[Color] = Field(min_length=1)
+    kind: Literal["blobs", "bearings", "ground_line", "square_corners", "line_conic", "floor_edge"]
+    colors: list[Color] = Field(default_factory=list)
     color_tolerance: float = Field(0.06, gt=0.0, le=1.0)
     min_pixels: int = Field(3, ge=1)
     l_f: PositiveFloat = 1.0                     # bearings: the focal length of f = l_f y / x
     view: Optional[ViewSpec] = None              # square_corners
     window: bool = True                          # square_corners: render only the part of the image the view reads
     line_depth_m: Optional[PositiveFloat] = None  # line_conic: the line's depth below the viewpoint
+    floor_depth_m: Optional[PositiveFloat] = None  # floor_edge: the floor's depth below the viewpoint
+    sector_deg: tuple[Finite, Finite] = (-130.0, -50.0)   # floor_edge: azimuths searched (sensor frame)
+    sector_step_deg: float = Field(2.0, gt=0.0, le=30.0)
+    edge_threshold: PositiveFloat = 40.0         # floor_edge: Sobel magnitude (grey levels / px)
 
     @model_validator(mode="after")
     def _fits_kind(self):
-        need = {"ground_line": 1, "line_conic": 1, "square_corners": 4}
+        need = {"ground_line": 1, "line_conic": 1, "square_corners": 4, "floor_edge": 0}
         n = need.get(self.kind)
         if n is not None and len(self.colors) != n:
             raise ValueError(f"features of kind {self.kind} take {n} colour(s), not {len(self.colors)}")
+        if n is None and not self.colors:
+            raise ValueError(f"features of kind {self.kind} need 'colors'")
+        if self.kind == "floor_edge" and self.floor_depth_m is None:
+            raise ValueError("floor_edge needs floor_depth_m (the floor's depth below the viewpoint)")
         if self.kind == "square_corners" and self.view is None:
             raise ValueError("square_corners needs a 'view' (the virtual perspective camera)")
         if self.kind == "line_conic" and self.line_depth_m is None:
@@ -92,7 +103,7 @@ class PinholeFeatureSpec(PinholeSpec):
 
     @model_validator(mode="after")
     def _fits(self):
-        if self.features.kind in ("square_corners", "line_conic"):
+        if self.features.kind in ("square_corners", "line_conic", "floor_edge"):
             raise ValueError(f"features of kind {self.features.kind} need an omni_feature_camera")
         return _no_bearings(self)
 
@@ -183,6 +194,12 @@ class FeatureReading:
                                  fs.color_tolerance, fs.min_pixels, self._jitter(rng))
             value = np.array([line.rho, line.theta]) if line else np.full(2, np.nan)
             ok = line is not None
+        elif kind == "floor_edge":
+            az = np.radians(np.arange(fs.sector_deg[0], fs.sector_deg[1] + 1e-9, fs.sector_step_deg))
+            uv = noise.perturb(F.floor_edge_pixels(res.image, self.camera, az, fs.edge_threshold), rng)
+            wall = F.wall_from_points(F.floor_points(self.camera, uv, fs.floor_depth_m))
+            value = np.array([wall.d, wall.beta]) if wall else np.full(2, np.nan)
+            ok = wall is not None
         else:
             conic = F.line_conic(res.image, self.camera, fs.colors[0], res.valid, fs.color_tolerance,
                                  fs.min_pixels, self._jitter(rng))
