@@ -33,7 +33,7 @@ def _merge(base: dict, over: dict) -> dict:
 
 def _import_sensor_modules() -> None:
     """Sensor types register themselves on import; import every module of the package (and of
-    ``wmr_sense.vision``, whose ``feature_camera`` renders a camera and extracts image features)."""
+    ``wmr_sense.vision``, whose feature cameras render and extract image features)."""
     import_all("wmr_sense.sensors", ("base", "loader"))
     import_all("wmr_sense.vision")
 
