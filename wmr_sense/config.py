@@ -339,12 +339,19 @@ def parse(model: type[M], data: Any, file: str | Path, prefix: str = "") -> M:
 
 
 def resolve_path(ref: str | Path, base_file: str | Path | None = None) -> Path:
-    """Resolve a file reference relative to the referring file's folder, then the shipped data
-    (:data:`PROJECT_ROOT`): ``sensors/gyro_mems.yaml`` names a shipped spec from any folder."""
+    """Resolve a file reference relative to the referring file's folder (without one: the working
+    folder), then the shipped data (:data:`PROJECT_ROOT`): ``sensors/gyro_mems.yaml`` names a
+    shipped spec from any folder."""
     p = Path(ref)
     if p.is_absolute():
         return p
-    if base_file is not None:
+    if base_file is None:
+        try:
+            if p.exists():
+                return p
+        except (OSError, ValueError):
+            pass
+    else:
         try:
             cand = Path(base_file).resolve().parent / p
             if cand.exists():

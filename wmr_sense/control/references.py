@@ -13,7 +13,7 @@ import numpy as np
 from pydantic import Field, model_validator
 
 from ..config import MAX_TIME_S, Coord, Duration, Finite, Point2, StrictModel, deg, parse
-from ..errors import ConfigError, shown
+from ..registry import find_type
 
 
 @dataclass
@@ -31,9 +31,12 @@ class RefSample:
 
 
 class Reference:
-    """Base class: subclasses give p(t) and its first three derivatives (world frame)."""
+    """Base class: subclasses give p(t) and its first three derivatives (world frame), and are
+    built from a validated ``spec_model`` (registered under ``type_name`` with
+    :func:`register_reference`)."""
 
     type_name: ClassVar[str] = ""
+    spec_model: ClassVar[type[StrictModel]] = StrictModel
 
     def derivatives(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         raise NotImplementedError
@@ -68,6 +71,15 @@ class _Spec(StrictModel):
     type: str
 
 
+REFERENCE_TYPES: dict[str, type[Reference]] = {}
+
+
+def register_reference(cls: type[Reference]) -> type[Reference]:
+    """Class decorator: make ``cls`` the reference of ``type: <cls.type_name>``."""
+    REFERENCE_TYPES[cls.type_name] = cls
+    return cls
+
+
 class LineSpec(_Spec):
     type: Literal["line"]
     start: Point2 = (0.0, 0.0)
@@ -75,10 +87,12 @@ class LineSpec(_Spec):
     speed_m_s: Speed = 0.5
 
 
+@register_reference
 class Line(Reference):
     """Straight line p(t) = start + speed t (cos h, sin h)."""
 
     type_name = "line"
+    spec_model = LineSpec
 
     def __init__(self, spec: LineSpec):
         self.p0 = np.asarray(spec.start, dtype=float)
@@ -102,10 +116,12 @@ class CircleSpec(_Spec):
     phase_deg: Finite = 0.0
 
 
+@register_reference
 class Circle(Reference):
     """p(t) = c + R (cos(w t + a), sin(w t + a)), w = speed / R (CCW for positive speed)."""
 
     type_name = "circle"
+    spec_model = CircleSpec
 
     def __init__(self, spec: CircleSpec):
         self.c = np.asarray(spec.center, dtype=float)
@@ -130,10 +146,12 @@ class FigureEightSpec(_Spec):
     heading_deg: Finite = 0.0              # rotation of the figure
 
 
+@register_reference
 class FigureEight(Reference):
     """Lissajous lemniscate p(t) = c + Rot(h) (A sin(w t), B sin(2 w t)), w = 2 pi / T."""
 
     type_name = "figure_eight"
+    spec_model = FigureEightSpec
 
     def __init__(self, spec: FigureEightSpec):
         self.c = np.asarray(spec.center, dtype=float)
@@ -159,10 +177,12 @@ class GoalSpec(_Spec):
     pose: tuple[Coord, Coord, Finite]     # x, y, yaw_deg
 
 
+@register_reference
 class Goal(Reference):
     """A fixed goal pose for parking and stabilization (zero twist)."""
 
     type_name = "goal"
+    spec_model = GoalSpec
 
     def __init__(self, spec: GoalSpec):
         self.p = np.array(spec.pose[:2], dtype=float)
@@ -236,6 +256,7 @@ class AzimuthLineSpec(_Spec):
         return self
 
 
+@register_reference
 class AzimuthLine(Reference):
     """Holonomic reference of Sec 5.7 (T7/T8): travel at a fixed azimuth psi_d with the smooth speed
     profile, x_d' = v cos psi_d, y_d' = v sin psi_d, while the heading phi_d follows its own
@@ -243,6 +264,7 @@ class AzimuthLine(Reference):
     (speed, phi_d') and ``accel`` (speed', phi_d'')."""
 
     type_name = "azimuth_line"
+    spec_model = AzimuthLineSpec
 
     def __init__(self, spec: AzimuthLineSpec):
         self.p0 = np.asarray(spec.start, dtype=float)
@@ -294,6 +316,7 @@ class SplineSpec(_Spec):
         return self
 
 
+@register_reference
 class Spline(Reference):
     """Waypoint path: a cubic spline S(u) through the waypoints, parameterised by chord length u,
     traversed with the smooth speed profile u(t) (at rest at both ends).
@@ -305,6 +328,7 @@ class Spline(Reference):
     """
 
     type_name = "spline"
+    spec_model = SplineSpec
 
     def __init__(self, spec: SplineSpec):
         from scipy.interpolate import CubicSpline
@@ -337,11 +361,13 @@ class SpeedProfileLineSpec(_Spec):
     period_s: Duration = 5.0
 
 
+@register_reference
 class SpeedProfileLine(Reference):
     """Straight line with a periodic speed (T11, Sec 13.15): v_d = a - b cos(2 pi t / T), omega_d = 0;
     the distance travelled is a t - b T/(2 pi) sin(2 pi t / T)."""
 
     type_name = "speed_profile_line"
+    spec_model = SpeedProfileLineSpec
 
     def __init__(self, spec: SpeedProfileLineSpec):
         self.p0 = np.asarray(spec.start, dtype=float)
@@ -359,26 +385,10 @@ class SpeedProfileLine(Reference):
         return self.heading
 
 
-REFERENCE_TYPES: dict[str, tuple[type[StrictModel], type[Reference]]] = {
-    "speed_profile_line": (SpeedProfileLineSpec, SpeedProfileLine),
-    "azimuth_line": (AzimuthLineSpec, AzimuthLine),
-    "spline": (SplineSpec, Spline),
-    "line": (LineSpec, Line),
-    "circle": (CircleSpec, Circle),
-    "figure_eight": (FigureEightSpec, FigureEight),
-    "goal": (GoalSpec, Goal),
-}
-
-
 def make_reference(data: dict, file: str, field: str = "reference") -> Reference:
     """Build a reference from its mapping (``type`` picks the kind)."""
-    kind = data.get("type") if isinstance(data, dict) else None
-    kind = kind if isinstance(kind, str) else None
-    if kind not in REFERENCE_TYPES:
-        raise ConfigError(file, f"{field}.type",
-                          f"unknown reference type {shown(kind)} (allowed: {', '.join(sorted(REFERENCE_TYPES))})")
-    spec_cls, ref_cls = REFERENCE_TYPES[kind]
-    return ref_cls(parse(spec_cls, data, file, prefix=field))
+    cls = find_type(REFERENCE_TYPES, data, file, field, "reference")
+    return cls(parse(cls.spec_model, data, file, prefix=field))
 
 
-__all__ = ["RefSample", "Reference", "REFERENCE_TYPES", "make_reference"]
+__all__ = ["RefSample", "Reference", "REFERENCE_TYPES", "make_reference", "register_reference"]
