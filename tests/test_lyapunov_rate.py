@@ -47,3 +47,49 @@ def test_c1_law_rate_is_the_time_derivative_of_the_law(K_y):
     assert np.all(np.abs(err) > 0.1)
     exact = c1_law_rate(err, (vd0, wd0), (dvd, dwd), (v, w), K_x, K_phi, K_y)
     assert exact == pytest.approx(numeric, abs=1e-7)
+
+
+CIRCLE = {"type": "circle", "center": [0.0, 0.0], "radius_m": 1.0, "speed_m_s": 0.5}
+GENERAL = {"type": "lyapunov_tracking_general", "K_p": 0.8, "K_q": 2.3, "mu": 1.7, "F_gain": 1.7, "G_gain": 0.6}
+
+
+def test_remark2_law_gives_the_promised_lyapunov_rate():
+    """Remark 2 (5.58c-e) with every gain distinct from 1: along the real motion (the robot on the
+    commanded (v, omega), the reference on its circle) the central difference of
+    V = K_p P^mu + K_q (1 - cos phi~) equals -2 mu^2 K_p^2 F P^(mu-1) x~^2 - K_q^2 G sin^2 phi~.
+    Kills mutants of the gains, powers and signs in LyapunovTrackingGeneral.command."""
+    from control_helpers import build, diff_drive
+    from wmr_sense.sim.belief import Belief
+
+    Kp, Kq, mu, F, G = (GENERAL[k] for k in ("K_p", "K_q", "mu", "F_gain", "G_gain"))
+    ctl, ref = build(GENERAL, diff_drive(), CIRCLE)
+    x0 = np.array([0.2, 0.3, 0.5])
+    v, w = ctl.command(Belief(0.0, x0), ref, 0.0)
+
+    def V(t):
+        x = _unicycle(x0, lambda s: v, lambda s: w, 0.0, t)
+        ex, ey, ep = robot_frame_error(x, ref.sample(t).pose)
+        return Kp * (ex * ex + ey * ey) ** mu + Kq * (1 - np.cos(ep))
+
+    h = 1e-4
+    numeric = (V(h) - V(-h)) / (2 * h)
+    ex, ey, ep = robot_frame_error(x0, ref.sample(0.0).pose)
+    P = ex * ex + ey * ey
+    assert min(abs(ex), abs(ey), abs(ep)) > 0.1 and abs(P - 1.0) > 0.1
+    promised = -2 * mu**2 * Kp**2 * F * P ** (mu - 1) * ex**2 - Kq**2 * G * np.sin(ep) ** 2
+    assert numeric == pytest.approx(promised, rel=1e-6)
+
+
+def test_remark2_law_hands_the_belief_state_to_a_steered_drive():
+    """The same (v, omega) drives a car through its twist_to_input, which needs the steering angle
+    from the belief's state. Kills: ``state=belief.state`` dropped in LyapunovTrackingGeneral.command."""
+    from control_helpers import build, diff_drive, rear_car
+    from wmr_sense.sim.belief import Belief
+
+    car = rear_car()
+    ctl_car, ref = build(GENERAL, car, CIRCLE)
+    ctl_uni, _ = build(GENERAL, diff_drive(), CIRCLE)
+    state = np.array([0.6, -0.5, 1.0, 0.2])
+    v, w = ctl_uni.command(Belief(0.0, state[:3]), ref, 0.0)
+    got = ctl_car.command(Belief(0.0, state), ref, 0.0)
+    assert np.array_equal(got, car.twist_to_input(v, w, state=state))
