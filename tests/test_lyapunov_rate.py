@@ -47,6 +47,9 @@ def test_c1_law_rate_is_the_time_derivative_of_the_law(K_y):
     assert np.all(np.abs(err) > 0.1)
     exact = c1_law_rate(err, (vd0, wd0), (dvd, dwd), (v, w), K_x, K_phi, K_y)
     assert exact == pytest.approx(numeric, abs=1e-7)
+    if K_y == 1.0:   # (5.57) itself: the default weight of both the law and its rate is 1
+        assert np.array_equal(c1_law_rate(err, (vd0, wd0), (dvd, dwd), (v, w), K_x, K_phi), exact)
+        assert np.array_equal(c1_law(err, vd0, wd0, K_x, K_phi), c1_law(err, vd0, wd0, K_x, K_phi, 1.0))
 
 
 CIRCLE = {"type": "circle", "center": [0.0, 0.0], "radius_m": 1.0, "speed_m_s": 0.5}
