@@ -107,3 +107,33 @@ def test_pinhole_given_principal_point_is_kept():
     """The other branch of the default: a given (cx, cy) is used as is."""
     cam = sensor({"type": "pinhole_camera", "fx": 80.0, "width": 64, "height": 48, "cx": 30.0, "cy": 20.0}).camera
     assert np.abs(_optical_axis_pixel(cam) - [30.0, 20.0]).max() < 1e-12
+
+
+def test_gate_probability_bounds_and_the_open_gate():
+    """probability in (0, 1]: 0 and anything above 1 are refused; 1.0 and None leave the gate open
+    (an infinite threshold) but still count; a non-finite NIS never passes."""
+    for bad in (0.0, -0.1, 1.0000001):
+        with pytest.raises(ValueError, match="probability"):
+            NISGate(bad)
+    for open_gate in (NISGate(1.0), NISGate(None)):
+        assert open_gate.threshold(2) == math.inf
+        assert open_gate.check("a", 1e300, 2) is True
+        assert open_gate.check("a", float("nan"), 2) is False
+        assert open_gate.check("a", math.inf, 2) is False
+        assert open_gate.counts() == {"a": {"accepted": 1, "rejected": 2}}
+    gate = NISGate(0.5)          # the median of chi-square(2) is 2 ln 2
+    assert gate.threshold(2) == pytest.approx(2 * math.log(2), rel=1e-12)
+    gate.check("b", 0.1, 2)
+    gate.check("a", 5.0, 2)
+    assert list(gate.counts()) == ["a", "b"]
+    assert gate.counts()["b"] == {"accepted": 1, "rejected": 0}
+
+
+def test_nis_is_the_quadratic_form_of_the_inverse_covariance():
+    """z~^T S^-1 z~ against the explicit inverse, for a vector and for a scalar innovation."""
+    from wmr_sense.estimators.gating import nis
+
+    S = np.array([[2.0, 0.3], [0.3, 0.5]])
+    nu = np.array([0.4, -0.7])
+    assert nis(nu, S) == pytest.approx(float(nu @ np.linalg.inv(S) @ nu), rel=1e-12)
+    assert nis(0.5, 0.25) == pytest.approx(1.0, rel=1e-15)
