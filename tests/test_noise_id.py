@@ -281,3 +281,39 @@ def test_heading_error_of_gyro_only_integration_grows_as_the_closed_forms():
         assert np.all(s ** 2 * (n - 1) / truth ** 2 < chi2.ppf(0.995, n - 1)), (s, truth)
         if not extra:
             assert np.allclose(truth, np.sqrt(var_white(p.time_s[at], 1e-3)))
+
+
+def test_noise_id_compass_recovers_noise_resolution_and_a_disturbance_zone(capsys, tmp_path):
+    """Synthetic compass log: headings every 30 deg, 2 deg noise, 5 deg steps, and a zone at (3, 0)
+    of 20 deg deflection and radius 2 m on a line of positions (closed form D (1 - (d/r)^2)^2)."""
+    rng = np.random.default_rng(15)
+    rows = []
+    for h in np.arange(0.0, 360.0, 30.0):
+        for x in np.linspace(-2.0, 6.0, 80):
+            d = abs(x - 3.0)
+            defl = 20.0 * (1 - (d / 2.0) ** 2) ** 2 if d < 2.0 else 0.0
+            r = np.round((h - defl + 2.0 * rng.standard_normal()) / 5.0) * 5.0
+            rows.append([f"{(r + 180) % 360 - 180:.6g}", f"{(h + 180) % 360 - 180:.6g}", f"{x:.6g}", "0"])
+    _write_csv(tmp_path / "c.csv", ["heading_deg", "true_heading_deg", "x_m", "y_m"], rows)
+    res = run_cli(capsys, "noise-id", tmp_path / "c.csv", "--sensor", "compass", "--zone", "3,0", "--out", tmp_path / "o")
+    assert res.returncode == 0, res.stderr
+    s = json.loads((tmp_path / "o" / "summary.json").read_text())
+    assert s["headline"]["resolution_deg"] == pytest.approx(5.0)
+    assert s["zone"]["deflection_deg"] == pytest.approx(20.0, rel=0.05)
+    assert s["zone"]["radius_m"] == pytest.approx(2.0, rel=0.05)
+    from wmr_sense.sensors.loader import load_sensor_file
+    assert load_sensor_file(tmp_path / "o" / "compass.yaml").spec.resolution_deg == pytest.approx(5.0)
+    assert (tmp_path / "o" / "compass.png").is_file()
+
+
+def test_compass_noise_under_coarse_steps_by_maximum_likelihood():
+    """45 deg steps over 2 deg noise: the spread of the readings says little, the rounded-normal
+    likelihood recovers sigma (every 2.5 deg of heading, 200 readings each)."""
+    from wmr_sense.noise_id.compass import fit_compass
+
+    rng = np.random.default_rng(16)
+    true = np.repeat(np.arange(0.0, 360.0, 2.5), 200)
+    reading = np.round((true + 1.0 + 2.0 * rng.standard_normal(true.size)) / 45.0) * 45.0
+    fit = fit_compass("c.csv", reading, true)
+    assert fit.resolution_deg == pytest.approx(45.0)
+    assert fit.noise_sigma_deg == pytest.approx(2.0, rel=0.08)

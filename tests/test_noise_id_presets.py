@@ -23,9 +23,9 @@ from range_helpers import calibration, rng, sensor, truth  # noqa: E402
 
 pytestmark = pytest.mark.slow
 FIGURES = load_yaml(ROOT / "sensors" / "datasheets" / "noise_figures.yaml")
-#: gyro preset -> (simulated rate Hz, hours).  The FOG's bias shows only at tau of hours, so its log
-#: is 60 h at 1 Hz: white rate noise of density N and the exact Gauss-Markov step give the same
-#: Allan curve at tau >= 1 s at any sample rate (docs/noise_id.md).
+#: gyro preset -> (simulated rate Hz or None for its own, hours).  The MEMS log is 2 h at its 100 Hz.
+#: The FOG's bias shows only at taus of hours, so its log is 60 h at 1 Hz: white rate noise of
+#: density N and the exact Gauss-Markov step give the same Allan curve at tau >= 1 s at any rate.
 GYRO_LOGS = {"gyro_mems": (None, 2.0), "gyro_fog": (1.0, 60.0)}
 
 
@@ -65,7 +65,10 @@ def test_gyro_preset_angle_random_walk_is_its_datasheet_N(name):
 
 @pytest.mark.parametrize("name", list(GYRO_LOGS))
 def test_gyro_preset_gauss_markov_bias_is_its_declared_instability(name):
-    """The white + Gauss-Markov fit finds the file's Gauss-Markov sigma (= the datasheet's B)."""
+    """The white + Gauss-Markov fit finds the file's Gauss-Markov sigma (= the datasheet's B).  A log
+    of T = 72 tau_c (MEMS) or 720 tau_c (FOG) holds few independent bias values: the sigma of a
+    finite realization scatters by about sqrt(tau_c / T) (12 % and 4 %); 4 h of the MEMS at 20 Hz
+    gave -12 %, 2 h at 100 Hz (this log) -1.5 %."""
     s, idn = _gyro(name)
     _, b_sheet = _datasheet_gyro(name)
     assert s.spec.bias_instability_rad_s == pytest.approx(b_sheet, rel=0.01)
@@ -192,3 +195,23 @@ def test_ir_triangulation_preset_sigma_of_distance_is_its_voltage_noise():
         u = (row.distance_m - d0) / (d1 - d0)
         volts, frac = v0 + u * (v1 - v0), f0 + u * (f1 - f0)
         assert row.sigma_m == pytest.approx(frac * volts / abs((v1 - v0) / (d1 - d0)), rel=0.05), row
+
+
+@pytest.mark.parametrize("name", ["compass_analog8", "compass_digital"])
+def test_compass_preset_noise_and_resolution_are_its_datasheet(name):
+    """Readings of the compass itself in the calibration room at 72 headings: noise sigma within 10 %
+    and the resolution exact (the digital one's hard-iron residue is the heading-dependent error)."""
+    from wmr_sense.noise_id.compass import fit_compass
+
+    world, s = calibration(), sensor(name, z=0.5)
+    g = rng(17)
+    s.reset(g)
+    reading, true = [], []
+    for h in np.arange(0.0, 360.0, 5.0):
+        for k in range(100):
+            reading.append(math.degrees(s.measure(truth(0.0, 0.0, h), world, g).value))
+            true.append(h)
+    fit = fit_compass(name, np.array(reading), np.array(true))
+    f = FIGURES[name]
+    assert fit.resolution_deg == pytest.approx(f["resolution_deg"])
+    assert fit.noise_sigma_deg == pytest.approx(f["noise_sigma_deg"], rel=0.10)

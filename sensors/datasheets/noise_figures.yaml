@@ -47,3 +47,12 @@ ir_phase:
 ir_sharp_gp2d12:
   source: Sharp GP2D12 response curve (voltage vs distance) with a noise fraction of the voltage per row
   voltage_table: response                # sigma(D) = fraction(D) V(D) / |dV/dD| from the file's table
+# Compasses: white heading noise and the output step.
+compass_analog8:
+  source: book Sec 4.6.2 (L3585) analog compass distinguishing 8 directions; 2 deg noise
+  noise_sigma_deg: 2.0
+  resolution_deg: 45.0
+compass_digital:
+  source: book Sec 4.6.2 digital compass, 1 deg resolution; 0.5 deg noise
+  noise_sigma_deg: 0.5
+  resolution_deg: 1.0

@@ -13,7 +13,7 @@ from pathlib import Path
 from ..errors import ConfigError
 from ._args import CLI
 
-SENSORS = ("gyro", "laser", "sonar", "ir")
+SENSORS = ("gyro", "compass", "laser", "sonar", "ir")
 GYRO_COLUMNS = ("angular_velocity.z", "gyro_z", "wz", "rate_rad_s", "rate")
 
 
@@ -25,11 +25,13 @@ def register(sub) -> None:
     p.add_argument("--sensor", required=True, choices=SENSORS, help="kind of sensor the log is from")
     p.add_argument("--column", default=None,
                    help="column of the readings (gyro: default angular_velocity.z, gyro_z, wz, rate_rad_s or rate; "
-                        "range sensors: default range_m)")
+                        "compass: heading_rad or heading_deg; range sensors: default range_m)")
     p.add_argument("--rate-hz", type=float, default=None, help="sample rate when the log has no time column")
     p.add_argument("--unit", default="rad/s", choices=sorted(RATE_UNITS), help="unit of a gyro column (default rad/s)")
     p.add_argument("--tau-max", type=float, default=None, help="longest averaging time (s); default a tenth of the log")
     p.add_argument("--topic", default=None, help="the sensor_msgs/Imu topic of a bag with several")
+    p.add_argument("--zone", default=None, metavar="X,Y",
+                   help="compass: centre (m) of a magnetic disturbance zone to fit from the x_m, y_m columns")
     p.add_argument("--base", default=None, help="range sensors: the sensor file whose noise fields are replaced "
                                                 "(default: the shipped laser_sick_lms200, sonar_polaroid or ir_phase)")
     p.add_argument("--out", required=True, help="output folder")
@@ -150,6 +152,55 @@ def _ranges(args, log) -> dict:
     return {"files": files, "pngs": pngs, "summary": summary, "lines": lines}
 
 
+def _angle_column(log, names, option):
+    """(values in degrees, name) of the first column present among ``names``; *_rad converted."""
+    import numpy as np
+
+    name = next((c for c in names if c in log.columns), None)
+    if name is None:
+        raise ConfigError(log.file, option, f"no column {' or '.join(names)} (the log has: {', '.join(sorted(log.columns))})")
+    v = log.finite_column(name)
+    return (v if name.endswith("_deg") else np.degrees(v)), name
+
+
+def _compass(args, log) -> dict:
+    import numpy as np
+
+    from ..noise_id.compass import fit_compass
+    from ..noise_id.plots import compass_figure
+    from ..noise_id.readers import sample_times
+    from ..noise_id.spec_writer import compass_spec
+    from ._args import numbers
+
+    reading, name = _angle_column(log, [args.column] if args.column else ["heading_rad", "heading_deg"], "--column")
+    truth, _ = _angle_column(log, ["true_heading_rad", "true_heading_deg"], "true_heading_rad")
+    rate = 10.0
+    if log.time_s is not None or args.rate_hz is not None:
+        _t, rate = sample_times(log, args.rate_hz, reading.size)
+    xy = centre = None
+    if args.zone is not None:
+        centre = numbers(args.zone, 2, "--zone", "X,Y (two numbers, m)")
+        xy = np.column_stack([log.finite_column("x_m"), log.finite_column("y_m")])
+    fit = fit_compass(log.file, reading, truth, xy, centre)
+    spec, spec_text = compass_spec(fit, rate, log.file)
+    rows = [[f"{h:.6g}", n, f"{m:.6g}", f"{sd:.6g}"] for h, n, m, sd in fit.headings]
+    files = {"compass.csv": _csv_text(["true_heading_deg", "readings", "mean_error_deg", "std_deg"], rows),
+             "compass.yaml": spec_text}
+    from ..outputs import figure_png
+    from ..noise_id.compass import _wrap_deg
+    zd = None if xy is None else np.hypot(xy[:, 0] - centre[0], xy[:, 1] - centre[1])
+    fig = compass_figure(fit, f"{Path(log.file).name} [{name}]: compass", zd, _wrap_deg(reading - truth))
+    summary = {"sensor": "compass", "column": name, "headings": len(fit.headings),
+               "headline": {"noise_sigma_deg": fit.noise_sigma_deg, "resolution_deg": fit.resolution_deg,
+                            "bias_deg": fit.bias_deg}, "harmonics_deg": fit.harmonics_deg, "zone": fit.zone,
+               "spec": spec}
+    lines = [f"noise sigma {fit.noise_sigma_deg:.4g} deg, resolution "
+             f"{'none' if not fit.resolution_deg else f'{fit.resolution_deg:.4g} deg'}, mean error {fit.bias_deg:.3g} deg"]
+    if fit.zone:
+        lines.append(f"zone: deflection {fit.zone['deflection_deg']:.4g} deg, radius {fit.zone['radius_m']:.4g} m")
+    return {"files": files, "pngs": {"compass.png": figure_png(fig)}, "summary": summary, "lines": lines}
+
+
 def run(args) -> int:
     from .. import __version__
     from ..noise_id.readers import read_log
@@ -163,7 +214,7 @@ def run(args) -> int:
     if args.sensor != "gyro" and args.base is not None and not Path(args.base).is_file():
         raise ConfigError(CLI, "--base", f"{args.base}: no such sensor file")
     log = read_log(args.log, args.topic)
-    result = _gyro(args, log) if args.sensor == "gyro" else _ranges(args, log)
+    result = {"gyro": _gyro, "compass": _compass}.get(args.sensor, _ranges)(args, log)
     summary = {"command": "noise-id", "version": __version__, "log": str(Path(args.log).resolve()),
                "log_sha256": _digest(Path(args.log)), "notes": log.notes, **result["summary"]}
     with replacing_folder(out, "noise-id") as tmp:

@@ -93,4 +93,45 @@ def range_figure(fit, title: str):
     return fig
 
 
-__all__ = ["allan_figure", "range_figure"]
+def compass_figure(fit, title: str, zone_d=None, zone_e=None):
+    """Mean error and spread against the true heading with the harmonic fit; the zone's deflection
+    against the distance from its centre where a zone was fitted."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    has_zone = fit.zone is not None and zone_d is not None
+    fig, axes = plt.subplots(1, 2 if has_zone else 1, figsize=(11 if has_zone else 6.5, 4.2), dpi=110, squeeze=False)
+    ax = axes[0, 0]
+    h = np.array([r[0] for r in fit.headings])
+    ax.errorbar(h, [r[2] for r in fit.headings], yerr=[r[3] for r in fit.headings], fmt="o", ms=3,
+                label="mean error +- std at each heading")
+    if fit.harmonics_deg:
+        c = fit.harmonics_deg
+        hh = np.linspace(h.min(), h.max(), 300)
+        r = np.radians(hh)
+        ax.plot(hh, c["mean"] + c["cos1"] * np.cos(r) + c["sin1"] * np.sin(r) + c["cos2"] * np.cos(2 * r)
+                + c["sin2"] * np.sin(2 * r), "k-", label="1st + 2nd harmonic fit (hard / soft iron)")
+    res = f", resolution {fit.resolution_deg:.3g} deg" if fit.resolution_deg else ""
+    ax.set_title(f"noise sigma {fit.noise_sigma_deg:.3g} deg{res}", fontsize=9)
+    ax.set_xlabel("true heading (deg)")
+    ax.set_ylabel("reading - true heading (deg)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    if has_zone:
+        ax = axes[0, 1]
+        z = fit.zone
+        ax.plot(zone_d, zone_e, ".", ms=2, alpha=0.4, label="reading errors")
+        dd = np.linspace(0.0, float(np.max(zone_d)), 300)
+        ax.plot(dd, z["offset_deg"] - z["deflection_deg"] * np.where(dd < z["radius_m"], (1 - (dd / z["radius_m"]) ** 2) ** 2, 0.0),
+                "k-", label=f"fit: D = {z['deflection_deg']:.3g} deg, r = {z['radius_m']:.3g} m")
+        ax.set_xlabel("distance from the zone centre (m)")
+        ax.set_ylabel("reading - true heading (deg)")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
+__all__ = ["allan_figure", "range_figure", "compass_figure"]

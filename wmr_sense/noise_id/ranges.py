@@ -58,7 +58,7 @@ def grid_step(values: np.ndarray, rel_tol: float = 1e-3) -> float | None:
     q = float(np.min(steps))
     if q <= 0:
         return None
-    k = v / q
+    k = (v - v[0]) / q                        # a grid through the smallest value (any offset)
     if np.all(np.abs(k - np.round(k)) <= rel_tol * np.maximum(1.0, 1e-6 * np.abs(k))) and v.size < 0.5 * np.size(values):
         return q
     return None

@@ -9,6 +9,7 @@ sensor file (the shipped preset of the kind, or the user's) with ``sigma_fractio
 """
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import yaml
@@ -70,4 +71,24 @@ def range_spec(kind: str, fit, source: str, base: str | None = None) -> tuple[di
     return data, _dump(header, data)
 
 
-__all__ = ["gyro_spec", "range_spec", "RANGE_BASES"]
+def compass_spec(fit, rate_hz: float, source: str) -> tuple[dict, str]:
+    """(spec dict, YAML text) of a compass file with the fitted noise and resolution."""
+    data = {"type": "compass", "description": f"identified from {Path(source).name}", "rate_hz": float(rate_hz),
+            "noise_sigma_deg": float(f"{fit.noise_sigma_deg:.4g}")}
+    if fit.resolution_deg:
+        data["resolution_deg"] = float(f"{fit.resolution_deg:.6g}")
+    header = [f"Compass identified from {Path(source).name} by wmr-sense noise-id.",
+              f"Mean error {fit.bias_deg:.3g} deg (declination or a fixed offset: set declination_correction_deg)."]
+    c = fit.harmonics_deg
+    if c:
+        header.append(f"Error against heading: 1st harmonic {math.hypot(c['cos1'], c['sin1']):.3g} deg (hard iron), "
+                      f"2nd {math.hypot(c['cos2'], c['sin2']):.3g} deg (soft iron).")
+    if fit.zone:
+        z = fit.zone
+        header.append(f"Disturbance zone at {z['centre']}: deflection {z['deflection_deg']:.3g} deg, radius "
+                      f"{z['radius_m']:.3g} m (a world's magnetic_disturbances entry, not a sensor field).")
+    sensor_from_dict("identified", data, "<identified compass>", "")
+    return data, _dump(header, data)
+
+
+__all__ = ["gyro_spec", "range_spec", "compass_spec", "RANGE_BASES"]
