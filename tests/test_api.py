@@ -45,9 +45,10 @@ def test_stepped_run_equals_a_plain_run(monkeypatch):
 
 def test_load_scenario_by_name_with_seed_and_overrides():
     sc = wmr_sense.load_scenario("default", seed=7, duration_s=0.5, controller__K_x=2.5,
-                                 **{"reference.period_s": 30})
+                                 sensors__gyro__arw_rad_per_sqrt_s=1e-4, **{"reference.period_s": 30})
     assert (sc.spec.seed, sc.spec.duration_s, sc.spec.controller["K_x"], sc.spec.reference["period_s"]) == \
         (7, 0.5, 2.5, 30)
+    assert sc.sensors["gyro"].spec.arw_rad_per_sqrt_s == 1e-4
     with pytest.raises(wmr_sense.ConfigError, match=r"default\.yaml:controller\.K_x"):
         wmr_sense.load_scenario("default", controller__K_x="fast")
 

@@ -1,5 +1,5 @@
 """The Python interface: load shipped or own files by name or path, step a simulation, take
-single readings.  Everything here is exported from :mod:`wmr_sense` (see ``docs/python.md``).
+single readings.  Everything here is exported from ``wmr_sense`` (see ``docs/python.md``).
 
 Names resolve as on the command line, from any working folder: an existing path first, else a
 shipped file (``default`` or ``scenarios/default.yaml`` for a scenario, ``office`` for a world,
@@ -25,8 +25,8 @@ def load_scenario(path_or_name: PathLike, seed: int | None = None, **overrides: 
     ``path_or_name`` is a scenario file or a shipped scenario's name (``"default"``).
     ``seed`` replaces the scenario's run seed.  Each keyword in ``overrides`` changes one field,
     named by its dotted path with ``__`` for the dots: ``duration_s=5``,
-    ``controller__K_x=2.0``, ``sensors__gyro__noise__white__sigma_rad_s=0.01`` (or pass
-    ``**{"controller.K_x": 2.0}``).  A bad file or value raises :class:`ConfigError` naming the
+    ``controller__K_x=2.0``, ``sensors__gyro__arw_rad_per_sqrt_s=1e-4`` (or pass
+    ``**{"controller.K_x": 2.0}``).  A bad file or value raises ``ConfigError`` naming the
     file and the field."""
     from .sim.scenario import load_scenario as _load
 
@@ -37,7 +37,7 @@ def load_scenario(path_or_name: PathLike, seed: int | None = None, **overrides: 
 
 
 def load_world(path_or_name: PathLike) -> Any:
-    """A :class:`~wmr_sense.world.World` from a shipped world's name (``"office"``), a world
+    """A ``wmr_sense.world.World`` from a shipped world's name (``"office"``), a world
     folder or a world file."""
     from .world import World, resolve_world
 
@@ -79,8 +79,8 @@ def sense(world: Any, spec: Sensor | PathLike | Mapping[str, Any], pose: Sequenc
     """One reading of a sensor with the robot standing still at ``pose`` = (x m, y m, yaw rad)
     in ``world`` (a World or a world's name), no scenario needed.
 
-    ``spec`` is a Sensor (see :func:`load_sensor`) or what :func:`load_sensor` takes (then
-    mounted at ``mount_xyz``).  ``robot`` (a robot model or what :func:`load_robot` takes)
+    ``spec`` is a Sensor (see ``load_sensor``) or what ``load_sensor`` takes (then
+    mounted at ``mount_xyz``).  ``robot`` (a robot model or what ``load_robot`` takes)
     defaults to the shipped differential drive; the noise is the stream of run seed ``seed``."""
     from .sensing import reading_at, standing_truth
 

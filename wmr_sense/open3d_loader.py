@@ -1,7 +1,7 @@
 """Open3D for the modules that need it (ray casting, occupancy grids, camera rendering).
 
 Open3D loads the system library libusb-1.0 when it is imported; without it the import fails deep
-inside Open3D.  Importing ``o3d`` from here raises :class:`~wmr_sense.errors.MissingSystemLibrary`
+inside Open3D.  Importing ``o3d`` from here raises ``wmr_sense.errors.MissingSystemLibrary``
 (an ``ImportError``) with one line naming the Debian package instead, and only in the modules that
 need Open3D: ``import wmr_sense`` itself always works.
 """

@@ -45,7 +45,7 @@ def load_plugins() -> tuple[str, ...]:
 
 def find_type(registry: dict[str, type], data: Any, file: str, field: str, what: str) -> type:
     """The class named by ``data['type']``, or a ConfigError at ``field`` listing the allowed names
-    (installed plug-ins are loaded first, see :func:`load_plugins`)."""
+    (installed plug-ins are loaded first, see ``load_plugins``)."""
     load_plugins()
     kind = data.get("type") if isinstance(data, dict) else None
     if not isinstance(kind, str) or kind not in registry:

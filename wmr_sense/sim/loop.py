@@ -3,7 +3,7 @@
 Each tick: due sensors read the truth (all ray sensors in one cast) -> measurements wait out
 their latency -> the estimator takes them -> a due controller commands from the belief (or,
 with ``feedback: truth``, from the truth) -> the truth plant steps; the estimator predicts.
-:class:`Simulation` runs those ticks one by one (``step``) or to an end (``run``): the same ticks
+``Simulation`` runs those ticks one by one (``step``) or to an end (``run``): the same ticks
 in the same order, so a stepped run equals one ``run()`` bit for bit.
 """
 from __future__ import annotations
@@ -54,7 +54,7 @@ STAGES = ("truth", "sensors", "estimator", "controller", "logging", "plant", "ch
 
 
 class Simulation:
-    """One run of a scenario, stepped tick by tick (:meth:`step`) or run (:meth:`run`).
+    """One run of a scenario, stepped tick by tick (``step``) or run (``run``).
 
     ``progress`` is a callable(fraction) or None.  Building a Simulation resets the scenario's
     sensors, estimator and controller and seeds them from the scenario's seed, so two
@@ -270,7 +270,7 @@ class Simulation:
     # ------------------------------------------------------------------ public
     def step(self, n: int = 1) -> Simulation:
         """Advance ``n`` physics ticks (each: sense, estimate, control at ``t``, then move the
-        plant by one tick).  Stepping in any pieces gives the same run as one :meth:`run`."""
+        plant by one tick).  Stepping in any pieces gives the same run as one ``run``."""
         if n < 0:
             raise ValueError("step(n) needs n >= 0")
         self._advance(self._k + n)
