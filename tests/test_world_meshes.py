@@ -301,3 +301,16 @@ def test_loading_a_world_and_running_import_neither_pycollada_nor_rosbags():
             "print(' '.join(m for m in ('collada', 'rosbags') if m in sys.modules))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=ROOT).stdout
     assert out.split() == []
+
+
+def test_cli_prints_the_size_warning_as_one_line(tmp_path, capsys):
+    from wmr_sense.cli import main
+
+    write_collada_box(tmp_path / "wall.dae", size=(100.0, 4.0, 80.0), unit_m=25.4, up="Z_UP", translate=(0, 0, 0))
+    p = write_world(tmp_path, [{"name": "wall", "file": "wall.dae"}])
+    assert main(["validate", str(p)]) == 0
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith(f"warning: {p}:meshes[0].file: mesh 'wall.dae' is 2540 m across")
+    p = write_world(tmp_path, [{"name": "wall", "file": "wall.dae", "units": "in"}])      # the override fixes it
+    assert main(["validate", str(p)]) == 0
+    assert capsys.readouterr().err == ""

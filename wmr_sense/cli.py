@@ -10,9 +10,10 @@ import os
 import pkgutil
 import re
 import sys
+import warnings
 
 from . import __version__
-from .errors import ConfigError, WmrSenseError
+from .errors import ConfigError, WmrSenseError, WmrSenseWarning
 
 
 class UsageError(Exception):
@@ -117,7 +118,16 @@ def main(argv: list[str] | None = None) -> int:
     return code
 
 
+def _show_warning(message, category, filename, lineno, file=None, line=None, _default=warnings.showwarning):
+    """The project's own warnings as one line ``warning: ...`` on stderr; others as Python shows them."""
+    if issubclass(category, WmrSenseWarning):
+        print(f"warning: {message}", file=sys.stderr if file is None else file)
+    else:
+        _default(message, category, filename, lineno, file, line)
+
+
 def _dispatch(argv: list[str] | None) -> int:
+    warnings.showwarning = _show_warning
     try:
         parser = build_parser()
     except WmrSenseError as exc:    # e.g. a system library a command module needs is missing

@@ -57,6 +57,10 @@ class ConfigError(WmrSenseError):
         return f"{self.file}:{field}: {self.message}"
 
 
+class WmrSenseWarning(UserWarning):
+    """A suspicious but usable input (the CLI prints it as one line ``warning: ...``)."""
+
+
 class NumericalError(WmrSenseError):
     """A NaN, a diverging filter or another numerical failure detected at run time."""
 

@@ -31,6 +31,15 @@ def rot_rpy(roll: float, pitch: float, yaw: float) -> np.ndarray:
     return rz @ ry @ rx
 
 
+def rpy_of(R: np.ndarray) -> tuple[float, float, float]:
+    """(roll, pitch, yaw) in rad with ``rot_rpy(roll, pitch, yaw) == R`` (pitch in [-pi/2, pi/2];
+    at pitch +-pi/2 the roll is taken as 0)."""
+    pitch = float(np.arcsin(np.clip(-R[2, 0], -1.0, 1.0)))
+    if abs(R[2, 0]) < 1.0 - 1e-12:
+        return float(np.arctan2(R[2, 1], R[2, 2])), pitch, float(np.arctan2(R[1, 0], R[0, 0]))
+    return 0.0, pitch, float(np.arctan2(-R[0, 1], R[1, 1]))
+
+
 def se3(xyz, rpy=(0.0, 0.0, 0.0)) -> np.ndarray:
     """4x4 homogeneous transform from a translation and roll-pitch-yaw angles (rad)."""
     t = np.eye(4)

@@ -115,16 +115,12 @@ def sensor_frames(name: str, desc: dict) -> list[tuple[str, tuple, tuple]]:
     rpy = tuple(math.radians(a) for a in m["rpy_deg"])
     frames = [(name, tuple(m["xyz"]), _quat_rpy(*rpy))]
     if desc["type"] == "sonar_array":
-        from ..geometry import se3
+        from ..geometry import rpy_of, se3
 
         base = se3(m["xyz"], rpy)
         for i, tr in enumerate(desc["transducers"]):
             tf = base @ se3(tr["xyz"], (0.0, 0.0, tr["yaw_rad"]))
-            r = tf[:3, :3]
-            yaw = math.atan2(r[1, 0], r[0, 0])
-            pitch = math.asin(-max(-1.0, min(1.0, r[2, 0])))
-            roll = math.atan2(r[2, 1], r[2, 2])
-            frames.append((f"{name}_{i}", tuple(tf[:3, 3]), _quat_rpy(roll, pitch, yaw)))
+            frames.append((f"{name}_{i}", tuple(tf[:3, 3]), _quat_rpy(*rpy_of(tf[:3, :3]))))
     return frames
 
 

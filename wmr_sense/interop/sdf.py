@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ConfigError
-from ..geometry import se3
+from ..geometry import rpy_of, se3
 
 SUPPORTED_VERSIONS = ("1.4", "1.5", "1.6", "1.7", "1.8", "1.9")
 MODEL_PATH_VARS = ("GAZEBO_MODEL_PATH", "GZ_SIM_RESOURCE_PATH", "IGN_GAZEBO_RESOURCE_PATH")
@@ -110,14 +110,9 @@ def parse_pose(el, file: str, where: str) -> np.ndarray:
     return se3(v[:3], tuple(rpy))
 
 
-def _rpy_deg(R: np.ndarray) -> list[float]:
-    """R = Rz(yaw) Ry(pitch) Rx(roll) -> [roll, pitch, yaw] in degrees."""
-    pitch = math.asin(max(-1.0, min(1.0, -R[2, 0])))
-    if abs(R[2, 0]) < 1 - 1e-12:
-        roll, yaw = math.atan2(R[2, 1], R[2, 2]), math.atan2(R[1, 0], R[0, 0])
-    else:                                            # gimbal lock: put everything in yaw
-        roll, yaw = 0.0, math.atan2(-R[0, 1], R[1, 1])
-    return [round(math.degrees(a), 10) + 0.0 for a in (roll, pitch, yaw)]      # + 0.0: no -0.0
+def rpy_deg(R: np.ndarray) -> list[float]:
+    """R = Rz(yaw) Ry(pitch) Rx(roll) -> [roll, pitch, yaw] in degrees, rounded for a world file."""
+    return [round(math.degrees(a), 9) + 0.0 for a in rpy_of(R)]      # + 0.0: no -0.0
 
 
 class _Scope:
@@ -422,7 +417,7 @@ def _geometry(ctx: _Ctx, el, tf: np.ndarray, where: str, base: Path, name: str) 
     else:
         ctx.out.skipped[g.tag] += 1
         return False
-    entry["pose"] = {"xyz": [round(float(c), 12) + 0.0 for c in tf[:3, 3]], "rpy_deg": _rpy_deg(tf[:3, :3])}
+    entry["pose"] = {"xyz": [round(float(c), 12) + 0.0 for c in tf[:3, 3]], "rpy_deg": rpy_deg(tf[:3, :3])}
     if scale is not None and scale != 1.0:
         entry["scale"] = scale
     entry["material"] = _material(ctx, el.find("material"), el.findtext("transparency"))

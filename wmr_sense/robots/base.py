@@ -110,6 +110,8 @@ class RobotModel:
     dynamic: bool = False
     #: the pydantic schema of the YAML ``geometry`` section; ``from_geometry`` builds the model
     Geometry: type | None = None
+    #: named frames on the body from the robot file's ``mounts`` (name -> NamedMount: xyz m, rpy_deg)
+    mounts: dict = {}
 
     def __init__(self, footprint: Footprint, limits: Limits):
         self.footprint = footprint

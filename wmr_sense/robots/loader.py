@@ -90,9 +90,17 @@ def _or_inf(value, convert=float) -> float:
     return math.inf if value is None else convert(value)
 
 
+class NamedMount(StrictModel):
+    """A named frame on the body (``mounts.<name>``): where sensors can be mounted by name."""
+
+    xyz: tuple[Finite, Finite, Finite] = (0.0, 0.0, 0.0)
+    rpy_deg: tuple[Finite, Finite, Finite] = (0.0, 0.0, 0.0)
+
+
 class RobotFileBase(StrictModel):
     model: str
     footprint: FootprintConfig
+    mounts: dict[str, NamedMount] = Field(default_factory=dict)
 
 
 @lru_cache(maxsize=None)
@@ -128,4 +136,7 @@ def load_robot(source, file: str = "<inline>", prefix: str = "") -> RobotModel:
     cls = ROBOT_TYPES[model]
     cfg = parse(file_schema(cls), data, file, prefix)
     limits = cfg.limits.build() if hasattr(cfg, "limits") else Limits()
-    return cls.from_geometry(cfg.geometry, cfg.footprint.build(), limits)
+    robot = cls.from_geometry(cfg.geometry, cfg.footprint.build(), limits)
+    if cfg.mounts:
+        robot.mounts = dict(cfg.mounts)
+    return robot

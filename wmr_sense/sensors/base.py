@@ -284,10 +284,13 @@ class RangeBearingModel(MeasurementModel):
 
 
 class MountSpec(StrictModel):
-    """Where a device sits on the body: position (m) and roll, pitch, yaw (degrees)."""
+    """Where a device sits on the body: position (m) and roll, pitch, yaw (degrees).  With
+    ``frame`` (a named mount of the robot file), ``xyz``/``rpy_deg`` are offsets in that frame;
+    the scenario resolves it to the body frame before the sensor is built."""
 
     xyz: Vec3 = (0.0, 0.0, 0.0)
     rpy_deg: Vec3 = (0.0, 0.0, 0.0)
+    frame: Optional[str] = None
 
     def transform(self) -> np.ndarray:
         return se3(self.xyz, tuple(deg(a) for a in self.rpy_deg))

@@ -124,6 +124,24 @@ class Scenario:
         return int(round(self.spec.duration_s * NS_PER_S / self.base_ns))
 
 
+def named_mount(entry: MountEntry, robot, file: str, name: str) -> MountEntry:
+    """``mount: {frame: NAME, xyz, rpy_deg}``: the robot file's mount NAME, then the offset in it."""
+    from ..geometry import rpy_of, se3
+    from ..sensors.base import MountSpec
+
+    frame = entry.mount.frame
+    if frame is None:
+        return entry
+    if frame not in robot.mounts:
+        known = ", ".join(robot.mounts) or "none (add 'mounts' to the robot file)"
+        raise ConfigError(file, f"sensors.{name}.mount.frame", f"the robot has no mount {frame!r}; named mounts: {known}")
+    m = robot.mounts[frame]
+    tf = se3(m.xyz, tuple(deg(a) for a in m.rpy_deg)) @ entry.mount.transform()
+    mount = MountSpec(xyz=tuple(float(c) for c in tf[:3, 3]),
+                      rpy_deg=tuple(float(np.degrees(a)) for a in rpy_of(tf[:3, :3])))
+    return entry.model_copy(update={"mount": mount})
+
+
 def _check_mount(sensor, robot, file: str, name: str) -> None:
     fp = robot.footprint
     extent = max(getattr(fp, "radius_m", 0.0) or 0.0,
@@ -193,7 +211,7 @@ def load_scenario(path: str | Path, overrides: Optional[dict[str, Any]] = None) 
         raise ConfigError(file, "physics_rate_hz", "must give a whole number of nanoseconds per tick")
     sensors, sensor_ticks = {}, {}
     for name, entry in spec.sensors.items():
-        s = mounted_sensor(name, entry, file)
+        s = mounted_sensor(name, named_mount(entry, robot, file, name), file)
         if entry.spec is not None:
             inputs.append(str(resolve_path(entry.spec, file)))
         _check_mount(s, robot, file, name)

@@ -23,7 +23,7 @@ import numpy as np
 import trimesh
 
 from ..config import did_you_mean, is_file
-from ..errors import ConfigError
+from ..errors import ConfigError, WmrSenseWarning
 
 #: Metres per unit for the unit names a world file may give.
 UNIT_METRES = {"m": 1.0, "cm": 0.01, "mm": 0.001, "in": 0.0254, "ft": 0.3048}
@@ -40,7 +40,7 @@ MAX_MESH_BYTES = 256 * 1024 * 1024
 MAX_TRIANGLES = 5_000_000   # per mesh file: the scene of a world stays within a few GB
 
 
-class MeshSizeWarning(UserWarning):
+class MeshSizeWarning(WmrSenseWarning):
     """A mesh far larger or smaller than anything a robot's world holds (a unit mistake?)."""
 
 
