@@ -1,4 +1,4 @@
-# Outdoor sensors of issue 3 on a Pioneer-like robot on the campus' open ground: standalone and
+# The outdoor sensors on a Pioneer-like robot on the campus' open ground: standalone and
 # differential GPS (the buildings shadow satellites), compasses (the steel hall's disturbance is
 # at (23, 3)), a rotating optical bearing head seeing the four building beacons, gyro, encoders.
 name: outdoor_campus

@@ -1,4 +1,4 @@
-# Every proprioceptive and beacon sensor of issue 3 on a Pioneer-like robot in the office hall,
+# Every proprioceptive and beacon sensor on a Pioneer-like robot in the office hall,
 # driven by the Lyapunov tracker on the true pose while the odometry estimator dead-reckons from
 # the wheel encoders (compare its drift with the truth in the run outputs).  GPS is mounted to
 # show that it has no fix indoors.

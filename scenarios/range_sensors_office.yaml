@@ -1,4 +1,4 @@
-# Every range sensor of issue 4 on a Pioneer-like robot in the office hall: the Pioneer 16-sonar
+# Every range sensor on a Pioneer-like robot in the office hall: the Pioneer 16-sonar
 # layout, a 24-sonar ring, a single Polaroid sonar, a SICK LMS 200-like scanner (also as a pole
 # landmark extractor), the indoor scanner, and phase-shift and Sharp-type IR rangers.  The
 # Lyapunov tracker drives on the true pose.  Try:

@@ -86,6 +86,8 @@ def test_a_user_scenario_in_another_folder_uses_shipped_world_robot_and_specs(tm
 
 # ----------------------------------------------------------------------- documents
 DOCS = sorted((ROOT / "docs").rglob("*.md")) + [ROOT / "README.md"]
+SHIPPED = sorted(p for folder in ("worlds", "robots", "sensors", "estimators", "scenarios", "studies", "examples")
+                 for p in (ROOT / folder).rglob("*") if p.suffix in (".yaml", ".ipynb"))
 PLANNING = re.compile(r"\bissues?\s*#?\s*\d+|(?<![\w&])#\d{1,4}\b|\bhelper sessions?\b|\bplanning notes?\b", re.I)
 OUTSIDE = re.compile(r"(?<![\w.])(?:/(?:work|root)/\S*|shared/(?:book|design|notes)/\S*)")
 LINK = re.compile(r"\]\(([^)#\s]+)(?:#[^)]*)?\)")
@@ -103,6 +105,15 @@ def test_documents_refer_only_to_what_a_user_has(doc):
         resolved = (doc.parent / target).resolve()
         assert resolved.is_relative_to(ROOT), f"{doc.relative_to(ROOT)} links outside the repository: {target}"
         assert resolved.exists(), f"{doc.relative_to(ROOT)} links to a missing file: {target}"
+
+
+@pytest.mark.parametrize("path", SHIPPED, ids=lambda p: str(p.relative_to(ROOT)))
+def test_shipped_files_refer_only_to_what_a_user_has(path):
+    """The comments of shipped files are documents too."""
+    text = path.read_text()
+    for pattern in (PLANNING, OUTSIDE):
+        hits = [m.group() for m in pattern.finditer(text) if not m.group().startswith("#")]
+        assert not hits, f"{path.relative_to(ROOT)}: {hits[:5]}"
 
 
 def test_the_document_check_finds_what_it_looks_for():
