@@ -30,7 +30,7 @@ class LinearModel(MeasurementModel):
     def H(self, x):
         return self._H
 
-    def R(self):
+    def R(self, x=None):
         return self._R
 
 
