@@ -10,7 +10,8 @@ from wmr_sense.sensors.cameras.hyperbolic import hyperbolic_camera
 from wmr_sense.sensors.cameras.parabolic import parabolic_camera
 from wmr_sense.sensors.cameras.render import Renderer, Shading
 from wmr_sense.sensors.cameras.unwarp import (Unwarper, elevation_range, focal_from_fov, panorama_directions,
-                                              PANORAMA_ELEVATION_MIN, perspective_angles, perspective_directions)
+                                              PANORAMA_ELEVATION_MIN, RIM_INSET_PX, perspective_angles,
+                                              perspective_directions)
 
 DES = design_hyperbolic(0.008, 0.030, 240, 1.0e-5, 1.2)
 
@@ -84,21 +85,24 @@ def test_panorama_layout():
     # a panorama pixel's omni source lifts back to the panorama pixel's direction
     i, j = 10, 100
     _, dd, ok = cam.rays(pano.map_x[i, j:j + 1].astype(float), pano.map_y[i, j:j + 1].astype(float))
-    dir_want = panorama_directions(720, pano.map_x.shape[0], lo, hi)[i, j]
+    hi_pano = elevation_range(cam, inset_px=RIM_INSET_PX)[1]          # the top row looks just inside the rim
+    dir_want = panorama_directions(720, pano.map_x.shape[0], lo, hi_pano)[i, j]
     assert ok[0] and np.degrees(np.arccos(dd[0] @ dir_want / np.linalg.norm(dir_want))) < 1e-3
 
 
 def test_panorama_with_the_validity_mask_has_no_dark_rim_row():
-    """Normalized interpolation: a uniform image seen through a mask stays uniform up to the
-    rim (plain bilinear sampling mixes in the masked pixels and the black beyond the image's
-    border there)."""
+    """A uniform image seen through its mask: up to the very rim, plain bilinear sampling darkens
+    the top rows (it mixes in the masked pixels and the black beyond the image border); the
+    default panorama (top row inside the rim) weighted by the mask is uniform to its top row."""
     cam = hyperbolic_camera(DES.p, DES.q, 0.008, 1.0e-5, 0.030, 640, 480)
     u, v = np.meshgrid(np.arange(640.0), np.arange(480.0))
     _, _, valid = cam.rays(u.ravel(), v.ravel())
     valid = valid.reshape(480, 640)
     image = np.where(valid[..., None], 200, 0).astype(np.uint8).repeat(3, axis=2)
+    lo, hi = elevation_range(cam)
+    to_rim = Unwarper.for_directions(cam, panorama_directions(1440, 100, max(lo, PANORAMA_ELEVATION_MIN), hi))
+    assert to_rim(image)[0].min() < 190
     pano = Unwarper.panorama(cam, 1440)
-    plain, weighted = pano(image), pano(image, valid)
-    seen = pano.map_x >= 0
-    assert plain[0][seen[0]].min() < 190                     # the rim row darkened without the mask
-    assert np.all(weighted[seen] == 200)                      # and clean with it
+    assert elevation_range(cam, inset_px=2.0)[1] < hi
+    weighted = pano(image, valid)
+    assert np.all(weighted[pano.map_x >= 0] == 200) and np.all(weighted[0] == 200)

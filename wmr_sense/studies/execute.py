@@ -59,10 +59,14 @@ def run_study(study_file: str | Path, out_dir: str | Path, runner, retry_failed:
 
 def _run_started(study_file, out: Path, runner, retry_failed, new, scale, progress, report, fmt,
                  phases) -> StudyOutcome:
+    from contextlib import nullcontext
+
     from tqdm import tqdm
 
-    study = load_study(study_file)
-    validate_study(study)
+    phase = phases.phase if phases is not None else (lambda name, total=None: nullcontext(None))
+    with phase("checking the study and its base scenario"):
+        study = load_study(study_file)
+        validate_study(study)
     trials = study_trials(study, scale)
     meta = {"study_name": study.spec.name, "study_file": str(study.file),
             "study_spec": study.spec.model_dump(mode="json")}
@@ -80,10 +84,11 @@ def _run_started(study_file, out: Path, runner, retry_failed, new, scale, progre
                    dynamic_ncols=True)
         failed = 0
         try:
-            for result in runner.results(trial_task(study, t) for t in todo):
-                store.write_trial(by_key[result["key"]], result)
-                failed += result["status"] == "failed"
-                bar.update(1)
+            with phase(f"running {len(todo)} of {len(trials)} trials"):
+                for result in runner.results(trial_task(study, t) for t in todo):
+                    store.write_trial(by_key[result["key"]], result)
+                    failed += result["status"] == "failed"
+                    bar.update(1)
         finally:
             bar.close()
     if report:

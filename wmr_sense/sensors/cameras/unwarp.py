@@ -23,6 +23,9 @@ import numpy as np
 
 #: Default lower elevation of a panorama (rad).
 PANORAMA_ELEVATION_MIN = float(np.radians(-20.0))
+#: A panorama's top row looks this many pixels inside the mirror's rim (whose own pixels, and
+#: their neighbours in a validity-weighted view, are only partly inside it).
+RIM_INSET_PX = 2.0
 
 
 def perspective_directions(width: int, height: int, focal_px: float, pan: float, tilt: float) -> np.ndarray:
@@ -88,24 +91,27 @@ class Unwarper:
     def panorama(cls, camera, width: int, height: int | None = None,
                  elevation_min: float = PANORAMA_ELEVATION_MIN) -> "Unwarper":
         """The camera's whole azimuth, from ``elevation_min`` (a cylinder cannot reach the
-        nadir; default -20 deg, or the camera's lowest elevation if higher) up to its rim.
+        nadir; default -20 deg, or the camera's lowest elevation if higher) up to its rim (less
+        ``RIM_INSET_PX``).
         Rows are linear in tan(elevation), so a low limit spends most rows on the floor: at
         -50 deg, 92 % of a hyperbolic mirror's panorama lay below the horizon; at -20 deg the
         floor band starts 1.4 m from a camera 0.5 m up and the walls fill the picture."""
-        lo, hi = elevation_range(camera)
+        lo, hi = elevation_range(camera, inset_px=RIM_INSET_PX)
         lo = max(lo, elevation_min)
         height = panorama_height(width, lo, hi) if height is None else height
         return cls.for_directions(camera, panorama_directions(width, height, lo, hi))
 
     def __call__(self, image: np.ndarray, valid: np.ndarray | None = None) -> np.ndarray:
         """The view of ``image``.  With ``valid`` (the camera's mask of pixels that see through
-        the optics) the interpolation weighs only valid pixels (normalized bilinear
-        interpolation): a view pixel next to the mirror's rim is not darkened by the black
-        masked pixels beyond it; a pixel with no valid neighbour stays black."""
+        the optics) the interpolation weighs only valid pixels away from the rim (normalized
+        bilinear interpolation): a view pixel next to the mirror's rim is not darkened by the
+        black masked pixels beyond it; a pixel with no valid neighbour stays black."""
         if valid is None:
             return self._remap(image)
-        w = self._remap(np.asarray(valid, dtype=np.float32))
-        mask = np.asarray(valid, dtype=np.float32)
+        # pixels on the rim itself are only partly inside it (their supersampled colour is mixed
+        # with the black beyond): only pixels whose 3 x 3 neighbourhood is valid count
+        mask = cv2.erode(np.asarray(valid, dtype=np.uint8), np.ones((3, 3), np.uint8)).astype(np.float32)
+        w = self._remap(mask)
         if image.ndim == 3:
             w, mask = w[..., None], mask[..., None]
         acc = self._remap(image.astype(np.float32) * mask)
@@ -118,13 +124,22 @@ class Unwarper:
         return cv2.remap(a, self.map_x, self.map_y, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT, borderValue=0)
 
 
-def elevation_range(camera, samples: int = 4096) -> tuple[float, float]:
+def elevation_range(camera, samples: int = 4096, inset_px: float = 0.0) -> tuple[float, float]:
     """Lowest and highest elevation an omnidirectional camera sees, from its rays along the
-    image row through the principal point (the mirror is rotationally symmetric)."""
+    image row through the principal point (the mirror is rotationally symmetric).  With
+    ``inset_px`` the highest is taken that many pixels inside the image point that sees it
+    (toward the principal point): the rim's own pixels are only partly inside the rim."""
     u0, v0 = camera.principal_point
     u = np.linspace(0.0, camera.width - 1.0, samples)
     _, d, valid = camera.rays(u, np.full_like(u, v0))
     e = np.arctan2(d[valid, 2], np.hypot(d[valid, 0], d[valid, 1]))
     if e.size == 0:
         raise ValueError("the camera sees nothing along its centre row")
-    return float(e.min()), float(e.max())
+    hi = float(e.max())
+    if inset_px > 0.0:
+        u_top = float(u[valid][np.argmax(e)])
+        u_in = u_top - np.sign(u_top - u0) * inset_px
+        _, d_in, ok = camera.rays(np.array([u_in]), np.array([v0]))
+        if ok[0]:
+            hi = min(hi, float(np.arctan2(d_in[0, 2], np.hypot(d_in[0, 0], d_in[0, 1]))))
+    return float(e.min()), hi
