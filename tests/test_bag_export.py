@@ -220,3 +220,29 @@ def test_bad_export_inputs(run_dir, tmp_path, capsys, make, args, match):
     assert sorted(p.name for p in tmp_path.iterdir()) == before          # nothing written
     if (tmp_path / "mine.mcap").exists():
         assert (tmp_path / "mine.mcap").read_text() == "not mine"
+
+
+def test_saved_camera_frames_become_images(tmp_path):
+    """A pinhole camera at 4 Hz for 0.5 s, every frame saved: each PNG is one rgb8 Image, pixel for pixel."""
+    from PIL import Image as PILImage
+
+    sc = {"name": "cam_bag", "world": "office", "robot": str(ROOT / "robots/pioneer.yaml"), "start_pose": [14.0, 3.75, 0.0],
+          "duration_s": 0.5, "seed": 1, "feedback": "truth",
+          "sensors": {"front": {"spec": str(ROOT / "sensors/camera_pinhole_vga.yaml"), "rate_hz": 4,
+                                "overrides": {"width": 64, "height": 48, "pixel_size_m": 5.6e-5},
+                                "mount": {"xyz": [0.2, 0.0, 0.45], "rpy_deg": [0, 5, 0]}}},
+          "estimator": {"type": "truth"},
+          "controller": {"type": "lyapunov_tracking", "rate_hz": 20, "K_x": 1.0, "K_phi": 3.0},
+          "reference": {"type": "circle", "center": [14.0, 4.75], "radius_m": 1.0, "speed_m_s": 0.2}}
+    p = tmp_path / "cam.yaml"
+    p.write_text(yaml.safe_dump(sc, sort_keys=False))
+    out = tmp_path / "run"
+    assert main(["run", str(p), "--out", str(out), "--no-plots", "--quiet", "--camera-frames", "1",
+                 "--bag", str(tmp_path / "cam.mcap")]) == 0
+    pngs = sorted((out / "frames" / "front").glob("*.png"))
+    images = _messages(tmp_path / "cam.mcap")["/front/image"]
+    assert len(images) == len(pngs) >= 2
+    for (t, msg), png in zip(images, pngs):
+        assert t == int(png.stem) and msg.encoding == "rgb8" and (msg.width, msg.height) == (64, 48)
+        expect = np.asarray(PILImage.open(png).convert("RGB"))
+        np.testing.assert_array_equal(np.asarray(msg.data).reshape(48, 64, 3), expect)

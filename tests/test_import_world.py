@@ -78,6 +78,23 @@ def test_imported_world_fields_and_materials(room):
     assert by_name["wall_north_link_visual"]["file"] == by_name["wall_east_link_visual"]["file"] == "meshes/wall.dae"
     assert sorted(p.name for p in (room / "meshes").iterdir()) == ["wall.dae"]
     assert by_name["low_wall_l_v"]["scale"] == [1.0, 1.0, 0.25]
+    # a mesh visual without <material> takes the mesh file's own colour (the COLLADA lambert diffuse)
+    assert by_name["low_wall_l_v"]["material"] == by_name["wall_north_link_visual"]["material"]
+
+
+def test_obj_mesh_visual_takes_its_mtl_colour(tmp_path):
+    from interop_assets import write_obj_with_mtl
+
+    write_obj_with_mtl(tmp_path, "crate", kd=(0.2, 0.4, 0.6))
+    src = tmp_path / "crate.sdf"
+    src.write_text('<sdf version="1.6"><model name="m"><static>true</static><link name="l"><visual name="v">'
+                   '<geometry><mesh><uri>crate.obj</uri></mesh></geometry></visual></link></model></sdf>')
+    out = tmp_path / "w"
+    assert main(["import-world", str(src), "--out", str(out)]) == 0
+    data = yaml.safe_load((out / "world.yaml").read_text())
+    (mat,) = data["materials"].values()
+    assert mat["color"] == pytest.approx([0.2, 0.4, 0.6], abs=1e-3)
+    assert sorted(p.name for p in (out / "meshes").iterdir()) == ["crate.mtl", "crate.obj"]
 
 
 def test_unsupported_elements_are_listed_once_each(room, tmp_path, capsys, monkeypatch):

@@ -379,6 +379,7 @@ def _geometry(ctx: _Ctx, el, tf: np.ndarray, where: str, base: Path, name: str) 
     entry: dict = {"name": ctx.out.unique(name)}
     obstacle = True
     scale = None
+    file_color = None
     gw = f"{where}.geometry.{g.tag}"
     if g.tag == "box":
         entry["box"] = {"size": _floats(g, "size", 3, ctx, gw)}
@@ -412,6 +413,9 @@ def _geometry(ctx: _Ctx, el, tf: np.ndarray, where: str, base: Path, name: str) 
                 target = f"meshes/{stem}_{k}{path.suffix.lower()}"
             ctx.out.copies[path] = target
         entry["file"] = target
+        if el.find("material") is None:                       # the mesh file's own colour (COLLADA, OBJ+MTL, glTF)
+            from ..world.meshio import load_mesh_file
+            file_color = load_mesh_file(path, ctx.file, f"{gw}.uri", want_color=True).color
         s = _floats(g, "scale", 3, ctx, gw, [1.0, 1.0, 1.0])
         scale = s[0] if s[0] == s[1] == s[2] else s
     else:
@@ -420,7 +424,7 @@ def _geometry(ctx: _Ctx, el, tf: np.ndarray, where: str, base: Path, name: str) 
     entry["pose"] = {"xyz": [round(float(c), 12) + 0.0 for c in tf[:3, 3]], "rpy_deg": rpy_deg(tf[:3, :3])}
     if scale is not None and scale != 1.0:
         entry["scale"] = scale
-    entry["material"] = _material(ctx, el.find("material"), el.findtext("transparency"))
+    entry["material"] = _material(ctx, el.find("material"), el.findtext("transparency"), file_color)
     if not obstacle:
         entry["obstacle"] = False
     ctx.out.meshes.append(entry)
@@ -456,7 +460,7 @@ def material_from_visual(diffuse, specular=None, transparency: float = 0.0) -> d
     return m
 
 
-def _material(ctx: _Ctx, mat, transparency_text) -> str:
+def _material(ctx: _Ctx, mat, transparency_text, file_color=None) -> str:
     diffuse, specular, label = None, None, None
     if mat is not None:
         for tag in ("diffuse", "ambient"):
@@ -481,7 +485,7 @@ def _material(ctx: _Ctx, mat, transparency_text) -> str:
                 if diffuse is None:
                     ctx.out.skipped[f"material script {label}"] += 1
     if diffuse is None:
-        diffuse = (0.7, 0.7, 0.7)
+        diffuse = file_color if file_color is not None else (0.7, 0.7, 0.7)
     try:
         transparency = float(transparency_text) if transparency_text and transparency_text.strip() else 0.0
     except ValueError:
