@@ -22,7 +22,8 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ConfigError
-from ..geometry import rpy_of, se3
+from ..geometry import se3
+from .common import rpy_deg, xml_root
 
 SUPPORTED_VERSIONS = ("1.4", "1.5", "1.6", "1.7", "1.8", "1.9")
 MODEL_PATH_VARS = ("GAZEBO_MODEL_PATH", "GZ_SIM_RESOURCE_PATH", "IGN_GAZEBO_RESOURCE_PATH")
@@ -110,11 +111,6 @@ def parse_pose(el, file: str, where: str) -> np.ndarray:
     return se3(v[:3], tuple(rpy))
 
 
-def rpy_deg(R: np.ndarray) -> list[float]:
-    """R = Rz(yaw) Ry(pitch) Rx(roll) -> [roll, pitch, yaw] in degrees, rounded for a world file."""
-    return [round(math.degrees(a), 9) + 0.0 for a in rpy_of(R)]      # + 0.0: no -0.0
-
-
 class _Scope:
     """Named frames of one model: each name -> (pose element, default parent name)."""
 
@@ -199,12 +195,7 @@ def resolve_uri(uri: str, ctx: _Ctx, where: str, base: Path) -> Path | None:
 
 
 def read_sdf(path: Path, file: str):
-    try:
-        root = ET.parse(path).getroot()
-    except ET.ParseError as exc:
-        raise ConfigError(file, "", f"not valid XML: {exc}") from None
-    except OSError as exc:
-        raise ConfigError(file, "", f"cannot read: {exc.strerror or exc}") from None
+    root = xml_root(path, file)
     if root.tag != "sdf":
         raise ConfigError(file, "", f"not an SDF file (root element <{root.tag}>, expected <sdf>)")
     version = root.get("version", "")

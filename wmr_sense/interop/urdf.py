@@ -17,7 +17,6 @@ collision/visual/geometry, as yourdfpy and urdfpy read them); xacro files must b
 from __future__ import annotations
 
 import math
-import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -25,7 +24,7 @@ import numpy as np
 
 from ..errors import ConfigError
 from ..geometry import se3
-from .sdf import rpy_deg
+from .common import rpy_deg, xml_root
 
 
 @dataclass
@@ -59,12 +58,7 @@ def _origin(el, file: str, where: str) -> np.ndarray:
 
 def read_urdf(path: Path) -> tuple[str, dict[str, Link], list[Joint]]:
     file = str(path)
-    try:
-        root = ET.parse(path).getroot()
-    except ET.ParseError as exc:
-        raise ConfigError(file, "", f"not valid XML: {exc}") from None
-    except OSError as exc:
-        raise ConfigError(file, "", f"cannot read: {exc.strerror or exc}") from None
+    root = xml_root(path, file)
     if root.tag != "robot":
         raise ConfigError(file, "", f"not a URDF file (root element <{root.tag}>, expected <robot>)"
                                     + (" (expand xacro files first)" if "xacro" in root.tag else ""))
