@@ -317,3 +317,46 @@ def test_compass_noise_under_coarse_steps_by_maximum_likelihood():
     fit = fit_compass("c.csv", reading, true)
     assert fit.resolution_deg == pytest.approx(45.0)
     assert fit.noise_sigma_deg == pytest.approx(2.0, rel=0.08)
+
+
+def _drive(preset: str, seconds: float, seed: int):
+    """A straight drive at 0.5 m/s of the Pioneer through the encoder model itself: (times, ticks,
+    true travel per wheel, robot, sensor)."""
+    from wmr_sense.robots.loader import load_robot
+    from wmr_sense.rng import component_rng
+    from wmr_sense.sensors.base import Truth
+    from wmr_sense.sensors.loader import load_sensor_file
+    from conftest import ROOT
+
+    robot = load_robot(ROOT / "robots" / "pioneer.yaml")
+    s = load_sensor_file(ROOT / "sensors" / f"{preset}.yaml")
+    g = component_rng(seed, "sensor/encoders")
+    s.reset(g)
+    r, nw = robot.wheel_radius, len(robot.wheel_names)
+    t = np.arange(int(seconds * s.spec.rate_hz)) / s.spec.rate_hz
+    ticks, travel = [], []
+    for tk in t:
+        ang = np.full(nw, 0.5 * tk / r)
+        truth = Truth(float(tk), np.array([0.5 * tk, 0.0, 0.0]), np.array([0.5, 0.0, 0.0]), ang, np.full(nw, 0.5 / r), robot)
+        ticks.append(s.measure(truth, None, g).value)
+        travel.append(ang * r)
+    return t, np.array(ticks), np.array(travel), robot, s
+
+
+def test_noise_id_encoders_find_the_slip_and_the_counts_of_a_logged_drive(capsys, tmp_path):
+    t, ticks, travel, robot, s = _drive("encoders_pioneer", 200.0, 18)
+    names = robot.wheel_names
+    _write_csv(tmp_path / "drive.csv", ["time_s"] + [f"ticks_{w}" for w in names] + [f"true_travel_{w}_m" for w in names],
+               [[f"{a:.4f}", *map(int, k), *(f"{x:.9f}" for x in tr)] for a, k, tr in zip(t, ticks, travel)])
+    res = run_cli(capsys, "noise-id", tmp_path / "drive.csv", "--sensor", "encoders", "--wheel-radius-m",
+                  robot.wheel_radius, "--counts-per-rev", 2000, "--out", tmp_path / "o")
+    assert res.returncode == 0, res.stderr
+    from wmr_sense.sensors.loader import load_sensor_file
+    spec = load_sensor_file(tmp_path / "o" / "encoders.yaml").spec
+    assert spec.counts_per_rev == 2000
+    assert spec.slip_sigma_m_per_sqrt_m == pytest.approx(0.002, rel=0.2)
+    summary = json.loads((tmp_path / "o" / "summary.json").read_text())
+    for w in summary["wheels"]:
+        assert w["resolution_m"] == pytest.approx(2 * math.pi * robot.wheel_radius / 2000, rel=1e-3)
+    res = run_cli(capsys, "noise-id", tmp_path / "drive.csv", "--sensor", "encoders", "--out", tmp_path / "p")
+    assert res.returncode == 2 and "--wheel-radius-m: required" in res.stderr and not (tmp_path / "p").exists()

@@ -215,3 +215,23 @@ def test_compass_preset_noise_and_resolution_are_its_datasheet(name):
     f = FIGURES[name]
     assert fit.resolution_deg == pytest.approx(f["resolution_deg"])
     assert fit.noise_sigma_deg == pytest.approx(f["noise_sigma_deg"], rel=0.10)
+
+
+@pytest.mark.parametrize("name", ["encoders_pioneer", "encoders_umbmark"])
+def test_encoder_preset_slip_and_diameters_are_its_figures(name):
+    """A 200 m straight drive through the encoders themselves: the slip density within 10 % and each
+    wheel's diameter factor (Borenstein's e_d split, mean kept nominal) within 1e-5."""
+    from test_noise_id import _drive
+
+    from wmr_sense.noise_id.encoders import fit_wheel
+
+    _t, ticks, travel, robot, s = _drive(name, 400.0, 19)
+    f = FIGURES[name]
+    ed = f["diameter_ratio"]
+    factors = {"right": 2 * ed / (1 + ed), "left": 2 / (1 + ed)}
+    for i, w in enumerate(robot.wheel_names):
+        fit = fit_wheel(name, w, ticks[:, i], travel[:, i], robot.wheel_radius, f["counts_per_rev"])
+        if f["slip_m_per_sqrt_m"]:
+            assert fit.slip_m_per_sqrt_m == pytest.approx(f["slip_m_per_sqrt_m"], rel=0.10)
+        else:
+            assert fit.slip_m_per_sqrt_m < 1e-4 and fit.diameter_factor == pytest.approx(factors[w], abs=1e-5)

@@ -56,3 +56,14 @@ compass_digital:
   source: book Sec 4.6.2 digital compass, 1 deg resolution; 0.5 deg noise
   noise_sigma_deg: 0.5
   resolution_deg: 1.0
+# Wheel encoders: counts per revolution (lines x quadrature), slip density, diameter ratio e_d = d_R/d_L.
+encoders_pioneer:
+  source: 500-line quadrature encoders (2000 counts/rev), 2 mm/sqrt(m) slip
+  counts_per_rev: 2000
+  slip_m_per_sqrt_m: 0.002
+  diameter_ratio: 1.0
+encoders_umbmark:
+  source: Borenstein's UMBmark calibration example, e_d = 1.002, no slip
+  counts_per_rev: 2000
+  slip_m_per_sqrt_m: 0.0
+  diameter_ratio: 1.002

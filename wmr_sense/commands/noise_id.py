@@ -13,7 +13,7 @@ from pathlib import Path
 from ..errors import ConfigError
 from ._args import CLI
 
-SENSORS = ("gyro", "compass", "laser", "sonar", "ir")
+SENSORS = ("gyro", "compass", "encoders", "laser", "sonar", "ir")
 GYRO_COLUMNS = ("angular_velocity.z", "gyro_z", "wz", "rate_rad_s", "rate")
 
 
@@ -32,6 +32,8 @@ def register(sub) -> None:
     p.add_argument("--topic", default=None, help="the sensor_msgs/Imu topic of a bag with several")
     p.add_argument("--zone", default=None, metavar="X,Y",
                    help="compass: centre (m) of a magnetic disturbance zone to fit from the x_m, y_m columns")
+    p.add_argument("--wheel-radius-m", type=float, default=None, help="encoders: nominal wheel radius (m)")
+    p.add_argument("--counts-per-rev", type=int, default=None, help="encoders: counts per revolution (lines x quadrature)")
     p.add_argument("--base", default=None, help="range sensors: the sensor file whose noise fields are replaced "
                                                 "(default: the shipped laser_sick_lms200, sonar_polaroid or ir_phase)")
     p.add_argument("--out", required=True, help="output folder")
@@ -201,6 +203,39 @@ def _compass(args, log) -> dict:
     return {"files": files, "pngs": {"compass.png": figure_png(fig)}, "summary": summary, "lines": lines}
 
 
+def _encoders(args, log) -> dict:
+    from ..noise_id.encoders import fit_wheel
+    from ..noise_id.readers import sample_times
+    from ..noise_id.spec_writer import encoder_spec
+
+    if args.wheel_radius_m is None or not (math.isfinite(args.wheel_radius_m) and args.wheel_radius_m > 0):
+        raise ConfigError(CLI, "--wheel-radius-m", "required for encoders: the nominal wheel radius, a positive number of m")
+    if args.counts_per_rev is None or args.counts_per_rev <= 0:
+        raise ConfigError(CLI, "--counts-per-rev", "required for encoders: counts per revolution, a positive whole number")
+    names = [c[len("ticks_"):] for c in log.columns if c.startswith("ticks_")]
+    if not names:
+        raise ConfigError(log.file, "ticks_WHEEL", f"no tick columns ticks_<wheel> (the log has: {', '.join(sorted(log.columns))})")
+    n = log.column(f"ticks_{names[0]}").size
+    _t, rate = sample_times(log, args.rate_hz, n)
+    wheels = [fit_wheel(log.file, w, log.finite_column(f"ticks_{w}"), log.finite_column(f"true_travel_{w}_m"),
+                        args.wheel_radius_m, args.counts_per_rev) for w in names]
+    spec, spec_text = encoder_spec(wheels, args.counts_per_rev, rate, log.file)
+    rows = [[w.name, f"{w.diameter_factor:.8g}", f"{w.resolution_m:.6g}", f"{w.slip_m_per_sqrt_m:.6g}",
+             f"{w.intercept_m2:.6g}", f"{w.resolution_m ** 2 / 6:.6g}", f"{w.travel_m:.6g}"] for w in wheels]
+    files = {"encoders.csv": _csv_text(["wheel", "diameter_factor", "resolution_m", "slip_m_per_sqrt_m",
+                                        "fitted_q2_over_6_m2", "resolution2_over_6_m2", "travel_m"], rows),
+             "encoders.yaml": spec_text}
+    from ..noise_id.plots import encoder_figure
+    from ..outputs import figure_png
+    summary = {"sensor": "encoders", "wheels": [w.__dict__ for w in wheels], "rate_hz": rate, "spec": spec,
+               "headline": {"slip_m_per_sqrt_m": [w.slip_m_per_sqrt_m for w in wheels],
+                            "diameter_factor": [w.diameter_factor for w in wheels]}}
+    lines = [f"{w.name}: diameter x{w.diameter_factor:.6g}, one count {1e3 * w.resolution_m:.4g} mm, slip "
+             f"{1e3 * w.slip_m_per_sqrt_m:.4g} mm/sqrt(m) over {w.travel_m:.4g} m" for w in wheels]
+    return {"files": files, "pngs": {"encoders.png": figure_png(encoder_figure(wheels, Path(log.file).name))},
+            "summary": summary, "lines": lines}
+
+
 def run(args) -> int:
     from .. import __version__
     from ..noise_id.readers import read_log
@@ -214,7 +249,7 @@ def run(args) -> int:
     if args.sensor != "gyro" and args.base is not None and not Path(args.base).is_file():
         raise ConfigError(CLI, "--base", f"{args.base}: no such sensor file")
     log = read_log(args.log, args.topic)
-    result = {"gyro": _gyro, "compass": _compass}.get(args.sensor, _ranges)(args, log)
+    result = {"gyro": _gyro, "compass": _compass, "encoders": _encoders}.get(args.sensor, _ranges)(args, log)
     summary = {"command": "noise-id", "version": __version__, "log": str(Path(args.log).resolve()),
                "log_sha256": _digest(Path(args.log)), "notes": log.notes, **result["summary"]}
     with replacing_folder(out, "noise-id") as tmp:

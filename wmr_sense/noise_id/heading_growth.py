@@ -74,7 +74,7 @@ def study_heading_errors(study_file: str, gyro: str = "gyro", scale: int = 1) ->
     from ..sim.loop import run_loop
     from ..sim.scenario import load_scenario
     from ..studies.plan import study_trials, trial_overrides
-    from ..studies.spec import load_study, value_label
+    from ..studies.spec import load_study
 
     study = load_study(study_file)
     by_point: dict[int, list] = {}
@@ -86,7 +86,8 @@ def study_heading_errors(study_file: str, gyro: str = "gyro", scale: int = 1) ->
     out = []
     for _, runs in sorted(by_point.items()):
         point, spec, t, _ = runs[0]
-        label = ", ".join(f"{k.split('.')[-1]} = {value_label(v)}" for k, v in point.params.items())
+        axes = {a.path: a for a in study.axes}
+        label = ", ".join(f"{k.split('.')[-1]}: {axes[k].label(v)}" for k, v in point.params.items())
         out.append(PointRuns(label, spec, t - t[0], np.array([r[3] for r in runs])))
     return out
 

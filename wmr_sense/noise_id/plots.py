@@ -134,4 +134,28 @@ def compass_figure(fit, title: str, zone_d=None, zone_e=None):
     return fig
 
 
-__all__ = ["allan_figure", "range_figure", "compass_figure"]
+def encoder_figure(wheels, title: str):
+    """Variance of the travel error over windows of L metres against L, per wheel, with the fitted
+    slip^2 L + q^2/6."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6.5, 4.2), dpi=110)
+    for i, w in enumerate(wheels):
+        L = np.array([x[0] for x in w.windows])
+        v = np.array([x[1] for x in w.windows])
+        ax.loglog(L, 1e6 * v, "o", color=f"C{i}", label=f"{w.name}: error variance over windows of L")
+        ll = np.geomspace(L.min(), L.max(), 100)
+        ax.loglog(ll, 1e6 * (w.intercept_m2 + w.slip_m_per_sqrt_m ** 2 * ll), "-", color=f"C{i}",
+                  label=f"{w.name}: slip {1e3 * w.slip_m_per_sqrt_m:.3g} mm/sqrt(m), one count {1e3 * w.resolution_m:.3g} mm")
+    ax.set_xlabel("window of travel L (m)")
+    ax.set_ylabel("variance of the travel error (mm^2)")
+    ax.set_title(f"{title}: wheel encoders", fontsize=10)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=7.5)
+    fig.tight_layout()
+    return fig
+
+
+__all__ = ["allan_figure", "range_figure", "compass_figure", "encoder_figure"]

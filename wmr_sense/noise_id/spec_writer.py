@@ -91,4 +91,21 @@ def compass_spec(fit, rate_hz: float, source: str) -> tuple[dict, str]:
     return data, _dump(header, data)
 
 
-__all__ = ["gyro_spec", "range_spec", "compass_spec", "RANGE_BASES"]
+def encoder_spec(wheels, cpr: int, rate_hz: float, source: str) -> tuple[dict, str]:
+    """(spec dict, YAML text) of a wheel-encoder file: the counts per turn, each wheel's diameter
+    factor and the slip density (the mean over the wheels)."""
+    quad = 4 if cpr % 4 == 0 else 1
+    slip = sum(w.slip_m_per_sqrt_m for w in wheels) / len(wheels)
+    data = {"type": "wheel_encoders", "description": f"identified from {Path(source).name}", "rate_hz": float(rate_hz),
+            "lines_per_rev": cpr // quad, "quadrature": quad,
+            "diameter_errors": [float(f"{w.diameter_factor:.7g}") for w in wheels],
+            "slip_sigma_m_per_sqrt_m": float(f"{slip:.4g}")}
+    header = [f"Wheel encoders identified from {Path(source).name} by wmr-sense noise-id, wheels in the log's order "
+              f"({', '.join(w.name for w in wheels)}): order them as the robot model's wheel_names.",
+              "Per wheel: " + "; ".join(f"{w.name} diameter {w.diameter_factor:.6g}, slip {1e3 * w.slip_m_per_sqrt_m:.3g} "
+                                        f"mm/sqrt(m) over {w.travel_m:.3g} m" for w in wheels)]
+    sensor_from_dict("identified", data, "<identified encoders>", "")
+    return data, _dump(header, data)
+
+
+__all__ = ["gyro_spec", "range_spec", "compass_spec", "encoder_spec", "RANGE_BASES"]
