@@ -1,0 +1,125 @@
+"""The package's import graph has no cycle.
+
+Two levels, both from the modules' top-level imports (an import inside a function runs later and
+is how a lower layer may reach a plug-in; ``if TYPE_CHECKING:`` blocks are not imports):
+
+* modules: no module imports (through any chain) a module that imports it back (a submodule's
+  import of its own package, which Python initialises first, is not a cycle);
+* subpackages (``wmr_sense.sensors``, ``wmr_sense.sim``, ...): acyclic once the upward edges
+  listed in ``KNOWN_UPWARD`` are set aside, each with the shared piece that causes it; a new
+  upward import, or a cycle through a new edge, fails.
+"""
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+PKG = ROOT / "wmr_sense"
+
+# (importer, imported): the shared core state both sides need lives in the upper one for now
+KNOWN_UPWARD = {
+    ("wmr_sense.sensors", "wmr_sense.estimators"): "sensors/odometry.py uses estimators/motion.py's odometry_step",
+    ("wmr_sense.estimators", "wmr_sense.sim"): "estimators build sim/belief.py's Belief",
+}
+
+
+def module_name(path: Path) -> str:
+    parts = list(path.relative_to(ROOT).with_suffix("").parts)
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def _is_module(name: str) -> bool:
+    p = ROOT / name.replace(".", "/")
+    return p.with_suffix(".py").is_file() or (p / "__init__.py").is_file()
+
+
+def top_level_imports(path: Path) -> set[str]:
+    """The wmr_sense modules ``path`` imports at its top level."""
+    mod = module_name(path)
+    package = mod.split(".") if path.name == "__init__.py" else mod.split(".")[:-1]
+    out: set[str] = set()
+    for node in ast.parse(path.read_text()).body:
+        if isinstance(node, ast.Import):
+            out |= {a.name for a in node.names if a.name.split(".")[0] == "wmr_sense"}
+        elif isinstance(node, ast.ImportFrom):
+            base = package[:len(package) - node.level + 1] if node.level else []
+            target = ".".join(base + ([node.module] if node.module else []))
+            if target.split(".")[0] != "wmr_sense":
+                continue
+            subs = {f"{target}.{a.name}" for a in node.names if _is_module(f"{target}.{a.name}")}
+            out |= subs if subs and len(subs) == len(node.names) else subs | {target}
+    return {t for t in out if not mod.startswith(t + ".") and t != mod}
+
+
+def graph() -> dict[str, set[str]]:
+    return {module_name(p): top_level_imports(p) for p in PKG.rglob("*.py")}
+
+
+def cycles(edges: dict[str, set[str]]) -> list[list[str]]:
+    """The strongly connected components with more than one node (Tarjan, iterative)."""
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    on: set[str] = set()
+    found: list[list[str]] = []
+    for root in sorted(edges):
+        if root in index:
+            continue
+        work = [(root, iter(sorted(edges.get(root, ()))))]
+        index[root] = low[root] = len(index)
+        stack.append(root)
+        on.add(root)
+        while work:
+            v, it = work[-1]
+            w = next(it, None)
+            if w is not None:
+                if w not in index:
+                    index[w] = low[w] = len(index)
+                    stack.append(w)
+                    on.add(w)
+                    work.append((w, iter(sorted(edges.get(w, ())))))
+                elif w in on:
+                    low[v] = min(low[v], index[w])
+                continue
+            work.pop()
+            if work:
+                low[work[-1][0]] = min(low[work[-1][0]], low[v])
+            if low[v] == index[v]:
+                comp = []
+                while True:
+                    w = stack.pop()
+                    on.discard(w)
+                    comp.append(w)
+                    if w == v:
+                        break
+                if len(comp) > 1:
+                    found.append(sorted(comp))
+    return found
+
+
+def test_no_module_import_cycle():
+    assert cycles(graph()) == []
+
+
+def test_subpackages_are_layered():
+    packages: dict[str, set[str]] = {}
+    for mod, targets in graph().items():
+        a = ".".join(mod.split(".")[:2])
+        for t in targets:
+            b = ".".join(t.split(".")[:2])
+            if a != b and (a, b) not in KNOWN_UPWARD:
+                packages.setdefault(a, set()).add(b)
+    assert cycles(packages) == []
+
+
+def test_known_upward_edges_still_exist():
+    """An entry of KNOWN_UPWARD that no longer happens is removed from the list (so it cannot
+    come back unnoticed)."""
+    seen = {(".".join(m.split(".")[:2]), ".".join(t.split(".")[:2])) for m, ts in graph().items() for t in ts}
+    assert set(KNOWN_UPWARD) <= seen
+
+
+def test_the_cycle_finder_finds_cycles():
+    assert cycles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]
+    assert cycles({"a": {"b"}, "b": set()}) == []
