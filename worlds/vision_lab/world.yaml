@@ -6,6 +6,8 @@
 # - marks: four coloured squares of 0.03 m on the panel's face, centred on the corners of a square
 #   of side 0.12 m about (-3.0, 4.0, 0.45): seen from the front (looking +y), red lower left,
 #   green lower right, yellow upper right, magenta upper left.
+# - landmark lm_orange: an orange sphere of radius 0.05 m at (2.5, 2.5, 0.3), free all around
+#   (the point landmark of book 9.6).
 
 name: vision_lab
 description: a floor with a painted line and a target panel with four coloured marks
@@ -68,3 +70,8 @@ meshes:
     xyz: [-3.06, 3.999, 0.51]
   material: mark_magenta
   obstacle: false
+landmarks:
+- name: lm_orange
+  position: [2.5, 2.5, 0.3]
+  radius_m: 0.05
+  color: [1.0, 0.5, 0.0]
