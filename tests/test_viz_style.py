@@ -100,3 +100,11 @@ def test_progress_lines_on_a_pipe_a_terminal_and_quiet(tmp_path):
     listing = io.StringIO()
     q.list_files(listing)
     assert listing.getvalue().splitlines() == ["wrote 2 files:", f"  {tmp_path / 'a.txt'}", f"  {tmp_path / 'sub' / 'b.png'}"]
+
+
+def test_log_spaced_grids_get_log_axes():
+    from wmr_sense.studies.report import log_spaced
+
+    assert log_spaced([0.3, 1.0, 3.0]) and log_spaced([0.01, 0.1, 1.0, 10.0])
+    assert not log_spaced([1.0, 2.0, 3.0]) and not log_spaced([0.1, 0.2, 0.3]) and not log_spaced([1.0, 10.0])
+    assert not log_spaced([-1.0, 1.0, 10.0])

@@ -278,6 +278,10 @@ def plot_metric_vs_axis(path: Path, metric: str, axis: Axis, axes: list[Axis], t
         ax.set_xticklabels([axis.label(raw[k]) for k in order], rotation=15)
     elif log_axis(axis, raw.values()):
         ax.set_xscale("log")
+        if axis.kind == "grid":                  # ticks at the grid's values, written plainly
+            ticks = sorted(float(raw[k]) for k in order)
+            ax.set_xticks(ticks, [f"{v:g}" for v in ticks])
+            ax.minorticks_off()
     ax.set_xlabel(axis_label(axis.path) + (" (log scale)" if ax.get_xscale() == "log" else ""))
     ax.set_ylabel(metric_label(metric))
     method = "bootstrap" if methods == {"bootstrap"} else "t"
