@@ -84,3 +84,33 @@ def test_omni_wall_following_9_5_2():
     d = np.array([m.value[0] for m in frames])
     assert np.abs(d - 1.0).max() < 0.05
     assert sum(m.valid for m in r.log.measurements) == len(r.log.measurements)
+
+
+@pytest.mark.parametrize("name", ["vision_landmark_fov.yaml", "vision_landmark_fov_odometry.yaml"],
+                         ids=["truth_fed", "odometry_fed"])
+def test_landmark_stays_in_view_9_6(name):
+    """9.6 with N5/N6: once the first turn has put the landmark on the image edge it is in every
+    frame (|psi| < psi~ = 30 deg), the robot moves on T-curves (9.69) inside the annulus, theta
+    reaches theta_d and rho is regulated to rho_d = 1.2 m, and the robot ends facing the landmark."""
+    sc, r = run(name)
+    ctl = sc.controller
+    assert r.completed and ctl.phases[-1][1] == "align"
+    t_acquired = ctl.phases[0][0]
+    frames = [m for m in r.log.measurements if m.sensor == "cam" and m.time_s >= t_acquired]
+    assert len(frames) > 500 and all(m.valid for m in frames)
+    psi = np.degrees(np.arctan([m.value[0] for m in frames]))
+    assert np.abs(psi).max() < 30.0
+    s = r.log.signals()
+    x, y = s["true_x"] - 2.5, s["true_y"] - 2.5
+    rho, theta = np.hypot(x, y), np.arctan2(y, x)
+    assert rho.max() < 3.1 and rho.min() > 0.9
+    assert abs(rho[-1] - 1.2) < 0.03 and abs(np.cos(theta[-1]) + 1.0) < 1e-3
+    assert abs(s["true_phi"][-1]) < 0.03
+    # one 'in' segment on the edge psi = s psi_m: rho(theta) = rho_0 exp(-(theta - theta_0) / tan psi)
+    starts = [t for t, p in ctl.phases if p == "in"]
+    ends = [t for t, p in ctl.phases if p == "turn" and t > starts[0]]
+    seg = (s["time_s"] > starts[0] + 0.5) & (s["time_s"] < ends[0] - 0.2)
+    edge = np.radians(30.0 * ctl.spec.edge_margin)
+    k = np.flatnonzero(seg)
+    predicted = rho[k[0]] * np.exp(-(theta[k] - theta[k[0]]) / np.tan(edge))
+    assert np.abs(predicted - rho[k]).max() < 0.05
