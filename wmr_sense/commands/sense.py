@@ -27,24 +27,15 @@ def register(sub) -> None:
 
 
 def standing_truth(scenario, x: float, y: float, yaw_deg: float):
-    """The robot at rest at the pose: zero twist and wheel rates, wheel angles zero."""
-    from ..sensors.base import Truth
-    from ..sim.history import TruthHistory
+    """The scenario's robot at rest at the pose (see ``wmr_sense.sensing.standing_truth``)."""
+    from ..sensing import standing_truth as at_rest
 
-    robot, world = scenario.robot, scenario.world
-    state = np.asarray(robot.initial_state(x, y, deg(yaw_deg)), dtype=float)
-    n_wheels = len(robot.wheel_names)
-    truth = Truth(0.0, state, np.zeros(3), np.zeros(n_wheels), np.zeros(n_wheels), robot)
-    truth.history = TruthHistory()          # the one sample: every earlier time sees this pose
-    truth.history.push(truth)
-    down = world.cast([x, y, 0.5], [[0.0, 0.0, -1.0]], 1.0)
-    truth.floor_material = int(down.material_id[0]) if down.hit[0] else None
-    return truth
+    return at_rest(scenario.robot, scenario.world, x, y, deg(yaw_deg))
 
 
 def readings(scenario, pose, only=None, seed=None) -> dict:
     """{name: Measurement} for the scenario's sensors at ``pose`` (x, y, yaw_deg)."""
-    from ..rng import component_rng
+    from ..sensing import reading_at
 
     names = list(scenario.sensors)
     if only is not None:
@@ -55,13 +46,7 @@ def readings(scenario, pose, only=None, seed=None) -> dict:
     if seed < 0:
         raise ConfigError(CLI, "--seed", "must be a non-negative integer")
     truth = standing_truth(scenario, *pose)
-    out = {}
-    for name in names:
-        sensor = scenario.sensors[name]
-        rng = component_rng(seed, "sensor/" + name)
-        sensor.reset(rng)
-        out[name] = sensor.measure(truth, scenario.world, rng)
-    return out
+    return {name: reading_at(scenario.sensors[name], scenario.world, truth, seed) for name in names}
 
 
 def _short(value) -> str:
