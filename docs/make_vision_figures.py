@@ -2,7 +2,7 @@
 """Redraw the figures of the "Vision-based control" section of docs/controllers.md: one per
 law, from a run of its shipped scenario (the robot path and the image-feature trajectories).
 
-    python docs/make_vision_figures.py [line_following omni_servo omni_line wall_following]
+    python docs/make_vision_figures.py [line_following omni_servo omni_line wall_following landmark_fov]
                                                   # writes docs/img/vision_*.png
 """
 from __future__ import annotations
@@ -142,7 +142,32 @@ def wall_following() -> None:
     fig.savefig(IMG / "vision_omni_wall_following.png", dpi=110)
 
 
+def landmark_fov() -> None:
+    sc, s, t, f = run("vision_landmark_fov")
+    fig, ax = plt.subplots(1, 2, figsize=(11, 4.2))
+    path_panel(ax[0], s, "9.6: landmark kept in view, path")
+    a = np.linspace(0, 2 * np.pi, 200)
+    for r, lab in ((1.0, "annulus rho_min = 1 m"), (3.0, "rho_max = 3 m")):
+        ax[0].plot(2.5 + r * np.cos(a), 2.5 + r * np.sin(a), ":", color="0.5", lw=0.8, label=lab)
+    ax[0].plot(2.5, 2.5, "*", ms=14, color="darkorange", mec="k", label="landmark")
+    ax[0].plot(1.3, 2.5, "x", color="k", ms=9, label="goal (rho_d = 1.2 m, theta_d = pi)")
+    ax[0].legend(fontsize=7, loc="upper left")
+    ax[1].plot(t, np.degrees(np.arctan(f[:, 0])), ".", ms=2, label="landmark bearing psi in the image (deg)")
+    ax[1].axhline(30.0, color="r", ls="--", lw=0.8, label="image edges +-30 deg (N5)")
+    ax[1].axhline(-30.0, color="r", ls="--", lw=0.8)
+    x, y = s["true_x"] - 2.5, s["true_y"] - 2.5
+    ax[1].plot(s["time_s"], np.degrees(np.unwrap(np.arctan2(y, x))) / 10.0, label="theta / 10 (deg)")
+    ax[1].plot(s["time_s"], 10.0 * np.hypot(x, y), label="10 x rho (m)")
+    ax[1].set_xlabel("time (s)")
+    ax[1].set_ylabel("deg, or as labelled")
+    ax[1].set_title("bearing from the image; polar state")
+    ax[1].legend(fontsize=7)
+    ax[1].grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(IMG / "vision_landmark_fov.png", dpi=110)
+
+
 if __name__ == "__main__":
-    names = sys.argv[1:] or ["line_following", "omni_servo", "omni_line", "wall_following"]
+    names = sys.argv[1:] or ["line_following", "omni_servo", "omni_line", "wall_following", "landmark_fov"]
     for name in names:
         globals()[name]()
