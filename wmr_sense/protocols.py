@@ -1,0 +1,119 @@
+"""The contracts of the pluggable parts, written down as typing Protocols.
+
+The simulator relies on these methods and attributes only; the base classes
+(``wmr_sense.sensors.base.Sensor``, ``wmr_sense.estimators.base.Estimator``,
+``wmr_sense.control.base.Controller``, ``wmr_sense.control.references.Reference``) provide them
+with defaults, and ``docs/extending.md`` shows each in use.  A class with the same members
+satisfies a protocol without subclassing (``isinstance`` works on instances: the protocols are
+runtime-checkable).  The measurement model a reading carries for the filters is
+``wmr_sense.sensors.base.MeasurementModel`` (re-exported here).
+
+This module imports nothing of the package at run time, so any layer may use it.
+"""
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any, Optional, Protocol, runtime_checkable
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from .control.references import RefSample
+    from .estimators.base import UpdateReport
+    from .sensors.base import Measurement, MountSpec, Observation, Truth
+    from .sim.belief import Belief
+    from .world.hits import Hits
+
+
+@runtime_checkable
+class RayCaster(Protocol):
+    """The world as the range sensors see it: first hits of a batch of rays."""
+
+    def cast(self, origins: Any, directions: Any, max_range: float = np.inf) -> Hits:
+        """Cast (N, 3) rays from (N, 3) or one origin; the first hit of each within ``max_range``
+        metres: distance, point, normal, material and entity ids (``wmr_sense.world.hits.Hits``)."""
+        ...
+
+
+@runtime_checkable
+class Sensor(Protocol):
+    """A device mounted on the body, sampled every ``1 / rate_hz`` s, delivered after ``latency_s``."""
+
+    name: str
+    mount: MountSpec
+
+    @property
+    def rate_hz(self) -> float: ...
+
+    @property
+    def latency_s(self) -> float: ...
+
+    def reset(self, rng: np.random.Generator) -> None:
+        """Start of a run: draw the per-run constants (turn-on biases) from ``rng``."""
+        ...
+
+    def measure(self, truth: Truth, world: Any, rng: np.random.Generator) -> Measurement:
+        """One reading of ``truth`` at ``truth.t``, with noise drawn from ``rng`` only."""
+        ...
+
+    def observe(self, m: Measurement, world: Any) -> Optional[Observation]:
+        """What a filter takes from reading ``m``: its vector and its measurement model (None:
+        nothing a filter can use)."""
+        ...
+
+
+@runtime_checkable
+class Estimator(Protocol):
+    """A filter: predicts with the input, updates with measurements, never steps the robot."""
+
+    def reset(self, rng: np.random.Generator) -> None:
+        """Start of a run: the estimator's own random stream (particle filters draw from it)."""
+        ...
+
+    def predict(self, u: np.ndarray, dt: float, t: float) -> None:
+        """Propagate over ``dt`` seconds under input ``u``, to time ``t``."""
+        ...
+
+    def update(self, measurement: Measurement) -> Optional[UpdateReport]:
+        """Take one delivered measurement; the report (innovation, NIS, accepted) or None when the
+        reading is not used."""
+        ...
+
+    def belief(self, t: float) -> Belief:
+        """The estimate at ``t`` (a query: it changes nothing)."""
+        ...
+
+
+@runtime_checkable
+class Controller(Protocol):
+    """A control law: the robot model's inputs from the belief and the reference."""
+
+    @property
+    def rate_hz(self) -> float: ...
+
+    def reset(self) -> None:
+        """Start of a run: clear internal states (integrators, adaptive estimates)."""
+        ...
+
+    def command(self, belief: Belief, reference: Reference, t: float) -> np.ndarray:
+        """The input vector (``robot.input_names``) at time ``t``."""
+        ...
+
+
+@runtime_checkable
+class Reference(Protocol):
+    """A reference trajectory: pose, twist and acceleration at any time."""
+
+    def sample(self, t: float) -> RefSample:
+        """The reference at ``t``: pose (x, y, phi), twist (v, omega), their rates, p', p'', p'''."""
+        ...
+
+
+def __getattr__(name: str) -> Any:
+    if name == "MeasurementModel":      # defined with the sensors; loaded on first use
+        from .sensors.base import MeasurementModel
+
+        return MeasurementModel
+    raise AttributeError(f"module 'wmr_sense.protocols' has no attribute {name!r}")
+
+
+__all__ = ["RayCaster", "Sensor", "Estimator", "Controller", "Reference", "MeasurementModel"]
