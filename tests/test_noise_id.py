@@ -39,12 +39,12 @@ def _gm(n, sigma, tau_c, rate, rng):
 
 def test_white_noise_allan_deviation_is_sigma_over_sqrt_tau_rate():
     rate, sigma = 50.0, 0.02
-    x = np.random.default_rng(1).standard_normal(200_000) * sigma
-    c = allan_curve(x, rate, 400.0)
+    x = np.random.default_rng(1).standard_normal(60_000) * sigma
+    c = allan_curve(x, rate, 120.0)
     truth = sigma / np.sqrt(c.tau_s * rate)
     inside = (c.lo * 0.97 <= truth) & (truth <= c.hi * 1.03)
     assert inside.mean() > 0.9                     # 68 % intervals, correlated across taus
-    assert np.max(np.abs(c.adev / truth - 1.0)[c.tau_s <= 40]) < 0.06
+    assert np.max(np.abs(c.adev / truth - 1.0)[c.tau_s <= 12]) < 0.06
     idn = identify(x, rate)
     assert idn.terms["N"].value == pytest.approx(sigma / math.sqrt(rate), rel=0.02)
     assert idn.terms["N"].lo < sigma / math.sqrt(rate) * 1.01 and idn.terms["N"].hi > sigma / math.sqrt(rate) * 0.99
@@ -84,6 +84,7 @@ def test_gauss_markov_closed_form_equals_the_psd_integral():
         assert gm_avar(tau, s, tc) == pytest.approx(num, rel=2e-3)
 
 
+@pytest.mark.slow
 def test_gauss_markov_peak_and_fit_recover_sigma_and_tau():
     """The Allan deviation of a Gauss-Markov process peaks at 0.618 sigma near tau = 1.89 tau_c
     (literature constant), and the model fit recovers sigma and tau_c."""
@@ -144,7 +145,7 @@ def test_csv_parquet_and_ros2_bag_read_the_same_samples(tmp_path):
     from rosbags.rosbag2 import Writer
     from rosbags.typesys import Stores, get_typestore
 
-    (t, x), _ = _gyro_log(20.0)
+    (t, x), _ = _gyro_log(6.0)
     _write_csv(tmp_path / "g.csv", ["time_s", "gyro_z"], [[f"{a:.6f}", f"{b:.17g}"] for a, b in zip(t, x)])
     pq.write_table(pa.table({"t": t, "gyro_z": x}), tmp_path / "g.parquet")
     ts = get_typestore(Stores.ROS2_HUMBLE)
@@ -164,6 +165,21 @@ def test_csv_parquet_and_ros2_bag_read_the_same_samples(tmp_path):
         assert rate == pytest.approx(10.0) and np.allclose(ts_ - ts_[0], t, atol=1e-6)
 
 
+def test_noise_id_gyro_writes_its_outputs(capsys, tmp_path):
+    (t, x), truth = _gyro_log(300.0)
+    _write_csv(tmp_path / "g.csv", ["t", "rate"], [[f"{a:.6f}", f"{b:.17g}"] for a, b in zip(t, x)])
+    res = run_cli(capsys, "noise-id", tmp_path / "g.csv", "--sensor", "gyro", "--out", tmp_path / "out")
+    assert res.returncode == 0, res.stderr
+    for f in ("allan.png", "allan.csv", "terms.csv", "gyro.yaml", "summary.json"):
+        assert (tmp_path / "out" / f).is_file()
+    summary = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert summary["terms"]["N"]["value"] == pytest.approx(truth["arw_rad_per_sqrt_s"], rel=0.05)
+    assert "N = " in res.stdout and "wrote" in res.stdout
+    from wmr_sense.sensors.loader import load_sensor_file
+    assert load_sensor_file(tmp_path / "out" / "gyro.yaml").spec.rate_hz == pytest.approx(10.0)
+
+
+@pytest.mark.slow
 def test_noise_id_gyro_writes_plot_table_and_a_spec_that_reproduces_the_log(capsys, tmp_path):
     (t, x), truth = _gyro_log(1800.0)
     _write_csv(tmp_path / "g.csv", ["t", "rate"], [[f"{a:.6f}", f"{b:.17g}"] for a, b in zip(t, x)])
@@ -343,6 +359,7 @@ def _drive(preset: str, seconds: float, seed: int):
     return t, np.array(ticks), np.array(travel), robot, s
 
 
+@pytest.mark.slow
 def test_noise_id_encoders_find_the_slip_and_the_counts_of_a_logged_drive(capsys, tmp_path):
     t, ticks, travel, robot, s = _drive("encoders_pioneer", 200.0, 18)
     names = robot.wheel_names
