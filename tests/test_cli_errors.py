@@ -47,6 +47,9 @@ def test_a_type_error_keeps_the_usage_and_ends_in_the_one_line_form(capsys):
 # One mistaken value per command, refused by the command itself: (argv, text in the line).
 VALUE_MISTAKES = {
     "compare": (["compare", BASE_SCENARIO, "--converge-m", "-1"], "<command line>:--converge-m: must be a positive"),
+    "export-bag": (["export-bag", "{tmp}/none", "--out", "{tmp}/b.mcap"], "none:RUN_DIR: no such folder"),
+    "import-robot": (["import-robot", "{tmp}/none.urdf", "--out", "{tmp}/r.yaml"], "none.urdf:URDF: no such file"),
+    "import-world": (["import-world", "{tmp}/none.sdf", "--out", "{tmp}/w"], "none.sdf:SRC: no such file"),
     "frames": (["frames", OMNI, "--out", "{tmp}/f", "--every", "0"], "<command line>:--every: must be >= 1"),
     "gps-map": (["gps-map", "campus", "--out", "{tmp}/m.png", "--height", "nan"], "<command line>:--height: must be"),
     "noise-id": (["noise-id", "{tmp}/none.csv", "--sensor", "gyro", "--out", "{tmp}/o", "--rate-hz", "-1"],
