@@ -83,6 +83,13 @@ def test_progress_lines_on_a_pipe_a_terminal_and_quiet(tmp_path):
             raise ValueError("boom")
     assert pipe.getvalue().startswith("run: loading ") and pipe.getvalue().count("\n") == 1   # a failed phase says nothing
     assert [n for n, _ in p.phases] == ["loading"]
+    last = io.StringIO()
+    one = Progress("sense", stream=last)
+    with one.phase("loading"):
+        pass
+    assert last.getvalue() == ""                  # held back: an error right after loading stays one line
+    one.list_files(io.StringIO())
+    assert last.getvalue().startswith("sense: loading ")
     tty = Tty()
     with Progress("run", stream=tty).phase("writing plots"):
         pass

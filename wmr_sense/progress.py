@@ -3,9 +3,10 @@ the recording, ...) and, at the end, every file it wrote (on stdout).
 
 - On a terminal a phase is a status line (``run: writing plots ...``, replaced by
   ``run: writing plots 2.3 s`` when it ends) or, when the phase knows its total, a tqdm bar.
-- When stderr is not a terminal (piped, a log file, CI) each phase is one line when it ends,
-  with its duration, so a log shows where a slow command spent its time, without bar redraws;
-  a phase that fails prints nothing (the error is the command's one line).
+- When stderr is not a terminal (piped, a log file, CI) each phase is one line with its
+  duration, written when the next phase starts (or the command lists its files), so a log shows
+  where a slow command spent its time without bar redraws, and a command that stops at a bad
+  input right after loading prints only its one ``error:`` line.
 - ``quiet`` silences the phases; the list of written files is still printed.
 
 Nothing heavy is imported here (tqdm only when a bar is drawn), so the trial path of a study may
@@ -30,6 +31,13 @@ class Progress:
         self.tty = bool(getattr(self.stream, "isatty", lambda: False)())
         self.files: list[Path] = []
         self.phases: list[tuple[str, float]] = []          # (name, seconds), for tests and summaries
+        self._pending = ""                                   # a piped phase's line, written at the next phase
+
+    def _flush(self) -> None:
+        if self._pending:
+            self.stream.write(self._pending)
+            self.stream.flush()
+            self._pending = ""
 
     @contextmanager
     def phase(self, name: str, total: float | None = None) -> Iterator[Callable[[float], None]]:
@@ -38,6 +46,7 @@ class Progress:
         otherwise."""
         start = time.perf_counter()
         bar = None
+        self._flush()
         if not self.quiet:
             if self.tty and total is not None:
                 from tqdm import tqdm
@@ -64,8 +73,7 @@ class Progress:
                 self.stream.write(f"\r\x1b[K{self.command}: {name} {took:.1f} s\n" if ok else "\r\x1b[K")
                 self.stream.flush()
             elif not self.quiet and ok:
-                self.stream.write(f"{self.command}: {name} {took:.1f} s\n")
-                self.stream.flush()
+                self._pending = f"{self.command}: {name} {took:.1f} s\n"
             if ok:
                 self.phases.append((name, took))
 
@@ -77,6 +85,7 @@ class Progress:
 
     def list_files(self, out=None) -> None:
         """Print every file recorded, one a line, after a count (stdout by default)."""
+        self._flush()
         out = sys.stdout if out is None else out
         if not self.files:
             return
