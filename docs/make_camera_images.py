@@ -33,12 +33,13 @@ def save(name: str, image: np.ndarray) -> None:
 def views(world: World, tag: str, pose, persp, light: dict) -> None:
     truth = Truth(0.0, np.array(pose, dtype=float), np.zeros(3), np.zeros(2), np.zeros(2))
     omni = camera("omni_hyperbolic.yaml", 0.5, light)
-    img = omni.render(truth, world).image
+    res = omni.render(truth, world)
+    img = res.image
     save(f"{tag}_hyperbolic", img)
-    save(f"{tag}_panorama", Unwarper.panorama(omni.camera, 1440, elevation_min=np.radians(-30))(img))
+    save(f"{tag}_panorama", Unwarper.panorama(omni.camera, 1440)(img, res.valid))      # the command's defaults
     pan, tilt, fov = persp
     save(f"{tag}_perspective",
-         Unwarper.perspective(omni.camera, 480, 360, np.radians(fov), np.radians(pan), np.radians(tilt))(img))
+         Unwarper.perspective(omni.camera, 480, 360, np.radians(fov), np.radians(pan), np.radians(tilt))(img, res.valid))
     for file, name in (("omni_parabolic.yaml", "parabolic"), ("omni_spherical.yaml", "spherical")):
         save(f"{tag}_{name}", camera(file, 0.5, light).render(truth, world).image)
     pin = camera("camera_pinhole_vga.yaml", 0.45, light, rpy=(0.0, 5.0, 0.0))
