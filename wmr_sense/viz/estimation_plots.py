@@ -84,7 +84,7 @@ def plot_trajectory_with_ellipses(path, signals, world=None, every_s: float = 2.
     ax.set_aspect("equal")
     ax.set_xlabel("$x$ (m)")
     ax.set_ylabel("$y$ (m)")
-    ax.set_title(title or "trajectory and covariance")
+    ax.set_title(f"trajectory and covariance: {title}" if title else "trajectory and covariance")
     ax.legend(loc="best")
     return _save(fig, path, fmt)
 
@@ -100,7 +100,7 @@ def plot_errors(path, signals, title: str = "", fmt: str | None = None) -> Path:
         ax.plot(t, e[:, i], color=ROLE["estimate"], lw=0.9, label="estimate - truth")
         ax.set_ylabel(label)
     axes[0].legend(loc="upper right")
-    axes[0].set_title(title or "estimation errors")
+    axes[0].set_title(f"estimation errors: {title}" if title else "estimation errors")
     axes[-1].set_xlabel("$t$ (s)")
     fig.align_ylabels(axes)
     return _save(fig, path, fmt)
@@ -120,7 +120,7 @@ def plot_nees_nis(path, signals, updates=(), probability: float = 0.95, title: s
     axes[0].axhspan(lo, hi, color=ROLE["band"], alpha=0.2, label=f"{probability:.0%} $\\chi^2$ band, 3 dof")
     axes[0].set_ylabel("NEES (-)")
     axes[0].legend(loc="upper right")
-    axes[0].set_title(title or "consistency")
+    axes[0].set_title(f"consistency: {title}" if title else "consistency")
     for ax, name in zip(axes[1:], sensors):
         pts = [(tt, rep.nis, rep.dim, rep.accepted) for tt, rep in updates if rep.sensor == name and rep.nis is not None]
         tt, nis_v, dims, ok = (np.array(c) for c in zip(*pts))
