@@ -1,6 +1,6 @@
 """Every gyro and range preset reproduces its datasheet: a long static log simulated with the
 project's own sensor code, identified by noise-id, against the declared figures in
-sensors/datasheets/noise_figures.yaml (slow: about 3 minutes in all)."""
+tests/datasheet_figures.yaml (slow: about 3 minutes in all)."""
 from __future__ import annotations
 
 import math
@@ -22,7 +22,7 @@ sys.path.insert(0, str(ROOT / "tests"))
 from range_helpers import calibration, rng, sensor, truth  # noqa: E402
 
 pytestmark = pytest.mark.slow
-FIGURES = load_yaml(ROOT / "sensors" / "datasheets" / "noise_figures.yaml")
+FIGURES = load_yaml(ROOT / "tests" / "datasheet_figures.yaml")
 #: gyro preset -> (simulated rate Hz or None for its own, hours).  The MEMS log is 2 h at its 100 Hz.
 #: The FOG's bias shows only at taus of hours, so its log is 60 h at 1 Hz: white rate noise of
 #: density N and the exact Gauss-Markov step give the same Allan curve at tau >= 1 s at any rate.

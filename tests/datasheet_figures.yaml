@@ -1,5 +1,5 @@
-# Declared noise figures of the shipped presets, as their datasheets (or the book) state them, in
-# the datasheet's own units.  `wmr-sense noise-id` on a long static log simulated from each preset
+# Declared noise figures of the shipped presets in sensors/, as their datasheets (or the book) state
+# them, in the datasheet's own units.  `wmr-sense noise-id` on a long static log simulated from each preset
 # must find them (tests/test_noise_id_presets.py; docs/noise_id.md).
 #
 # Gyros (IEEE Std 952 Allan-deviation terms): N angle random walk, B bias instability (flat
