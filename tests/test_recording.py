@@ -10,7 +10,7 @@ import pytest
 from conftest import ROOT
 from wmr_sense.sim.loop import run_loop
 from wmr_sense.sim.scenario import load_scenario
-from wmr_sense.viz.recording import magnification, sensor_frame_readings, write_recording
+from wmr_sense.viz.recording import sensor_frame_readings, write_recording
 
 pytest.importorskip("rerun.chunk")
 
@@ -98,8 +98,3 @@ def test_beacons_gps_compass_ellipse_and_consistency(tmp_path):
     label = column(batches, "/world/estimate_2sigma", "LineStrips3D:labels")[0][0]
     k = int(label.split("x", 1)[1].split()[0])
     assert "true semi-axes" in label and k > 1                    # centimetre ellipses on a campus: magnified
-
-
-def test_magnification_is_the_smallest_visible_step():
-    assert magnification(0.01, 10.0) == 50            # 0.01 m x 50 = 0.5 m >= 3 % of 10 m
-    assert magnification(1.0, 10.0) == 1 and magnification(0.0, 10.0) == 1

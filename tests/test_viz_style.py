@@ -12,7 +12,7 @@ import pytest
 from wmr_sense.outputs import OutputError, check_file, is_our_file
 from wmr_sense.progress import Progress, files_in
 from wmr_sense.viz import style
-from wmr_sense.viz.estimation_plots import ellipse_magnification
+from wmr_sense.viz.scale import length_text, magnification
 from wmr_sense.viz.labels import axis_label, input_label, metric_label, plain
 from wmr_sense.viz.range_plot import sensor_groups
 
@@ -49,9 +49,10 @@ def test_labels_have_units_and_symbols():
 
 
 def test_ellipse_magnification_makes_the_median_ellipse_visible():
-    assert ellipse_magnification(np.array([0.013, 0.02, 0.01]), 7.0) == 20       # 1.3 cm x 20 >= 3 % of 7 m
-    assert ellipse_magnification(np.array([0.5]), 7.0) == 1
-    assert ellipse_magnification(np.array([]), 7.0) == 1
+    assert magnification(np.array([0.013, 0.02, 0.01]), 7.0) == 20       # 1.3 cm x 20 >= 3 % of 7 m
+    assert magnification(np.array([0.5]), 7.0) == 1 and magnification(np.array([]), 7.0) == 1
+    assert magnification(0.01, 10.0) == 50 and magnification(0.0, 10.0) == 1
+    assert length_text(0.013) == "1.3 cm" and length_text(2.5) == "2.5 m"
 
 
 def test_more_than_three_sensors_are_grouped_by_kind():

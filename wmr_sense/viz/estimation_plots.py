@@ -13,10 +13,9 @@ from matplotlib.patches import Ellipse
 
 from ..estimators.metrics import chi2_band, covariances_from_signals, nees, pose_errors
 from . import style
+from .scale import length_text, magnification
 from .style import ROLE, plt
 
-#: Magnifications an ellipse may be drawn at (1-2-5 steps).
-MAGNIFICATIONS = [1, 2, 5, 10, 20, 50, 100, 200, 500, 1000, 2000, 5000, 10000]
 
 
 def _arrays(signals):
@@ -32,22 +31,6 @@ def covariance_ellipse(mean, cov, n_sigma: float = 2.0, **kw) -> Ellipse:
     vals = np.maximum(vals, 0.0)
     angle = np.degrees(np.arctan2(vecs[1, 1], vecs[0, 1]))
     return Ellipse(mean, 2 * n_sigma * np.sqrt(vals[1]), 2 * n_sigma * np.sqrt(vals[0]), angle=angle, **kw)
-
-
-def ellipse_magnification(semi_major: np.ndarray, extent_m: float, share: float = 0.03) -> int:
-    """The smallest 1-2-5 magnification that draws the median ellipse's semi-major axis at
-    least ``share`` of the plot's extent (1 when it already is)."""
-    a = float(np.median(semi_major)) if len(semi_major) else 0.0
-    if not a > 0.0:
-        return 1
-    for k in MAGNIFICATIONS:
-        if k * a >= share * extent_m:
-            return k
-    return MAGNIFICATIONS[-1]
-
-
-def _length(m: float) -> str:
-    return f"{m * 100:.2g} cm" if m < 1.0 else f"{m:.3g} m"
 
 
 def plot_trajectory_with_ellipses(path, signals, world=None, every_s: float = 2.0, n_sigma: float = 2.0,
@@ -71,11 +54,11 @@ def plot_trajectory_with_ellipses(path, signals, world=None, every_s: float = 2.
     pad = 1.0
     lo = np.minimum(truth[:, :2].min(0), est[:, :2].min(0)) - pad
     hi = np.maximum(truth[:, :2].max(0), est[:, :2].max(0)) + pad
-    mag = ellipse_magnification(semi, float(np.max(hi - lo)))
+    mag = magnification(semi, float(np.max(hi - lo)))
     for k in picks:
         ax.add_patch(covariance_ellipse(est[k, :2], P[k, :2, :2] * mag**2, n_sigma, fill=False,
                                         color=ROLE["ellipse"], lw=0.9))
-    size = f"median semi-major axis {_length(float(np.median(semi)))}" if len(semi) else "none finite"
+    size = f"median semi-major axis {length_text(float(np.median(semi)))}" if len(semi) else "none finite"
     scale = f" drawn x{mag}" if mag > 1 else " at true size"
     ax.plot([], [], color=ROLE["ellipse"], lw=0.9, label=f"{n_sigma:g}$\\sigma$ ellipse every {every_s:g} s,"
                                                          f"{scale} ({size})")

@@ -29,12 +29,11 @@ from pathlib import Path
 import numpy as np
 import rerun as rr
 
+from .scale import length_text, magnification
+
 #: Colours (Okabe-Ito, as the plots; RGBA).
 BLUE, VERMILLION, ORANGE, GREEN, PURPLE, SKY = ([0, 114, 178, 255], [213, 94, 0, 255], [230, 159, 0, 255],
                                                 [0, 158, 115, 255], [204, 121, 167, 255], [86, 180, 233, 255])
-#: Magnifications of the covariance ellipse (1-2-5 steps) and the share of the scene it aims at.
-MAGNIFICATIONS = (1, 2, 5, 10, 20, 50, 100, 200, 500, 1000)
-ELLIPSE_SHARE = 0.03
 
 
 def _rgba(color) -> list[int]:
@@ -52,21 +51,6 @@ def ellipse_points(mean_xy, cov_xy, n_sigma: float = 2.0, n: int = 48) -> np.nda
     a = np.linspace(0.0, 2.0 * np.pi, n + 1)
     circle = np.stack([np.cos(a), np.sin(a)], axis=1)
     return np.asarray(mean_xy) + n_sigma * (circle * np.sqrt(w)) @ v.T
-
-
-def magnification(semi_major_m: float, scene_m: float) -> int:
-    """The smallest 1-2-5 factor that draws a semi-major axis at least ``ELLIPSE_SHARE`` of the
-    scene (1 when it already is)."""
-    if not semi_major_m > 0.0:
-        return 1
-    for k in MAGNIFICATIONS:
-        if k * semi_major_m >= ELLIPSE_SHARE * scene_m:
-            return k
-    return MAGNIFICATIONS[-1]
-
-
-def _size(m: float) -> str:
-    return f"{m * 100:.2g} cm" if m < 1.0 else f"{m:.3g} m"
 
 
 def _with_z(xy: np.ndarray, z: float) -> np.ndarray:
@@ -238,8 +222,8 @@ def write_recording(path: Path, world, robot, signals: dict, recording_id: str, 
             if ell is not None:
                 w = np.sqrt(np.maximum(np.linalg.eigvalsh(0.5 * (cov + cov.T)), 0.0))
                 k = magnification(2.0 * w[-1], scene)
-                label = (f"2\u03c3 x{k} (true semi-axes {_size(2 * w[-1])}, {_size(2 * w[0])})" if k > 1 else
-                         f"2\u03c3 (semi-axes {_size(2 * w[-1])}, {_size(2 * w[0])})")
+                label = (f"2\u03c3 x{k} (true semi-axes {length_text(2 * w[-1])}, {length_text(2 * w[0])})" if k > 1 else
+                         f"2\u03c3 (semi-axes {length_text(2 * w[-1])}, {length_text(2 * w[0])})")
                 rec.log("world/estimate_2sigma", rr.LineStrips3D([_with_z(est_xy[i] + k * ell, 0.03)],
                                                                 colors=[ORANGE], labels=[label]))
             if np.isfinite(nees[i]):
