@@ -1,7 +1,8 @@
 """Plug-in registries: sensors, estimators, controllers and references register under their
 ``type`` name with their kind's class decorator (``register_sensor``, ``register_estimator``,
-``register_controller``, ``register_reference``) when their module is imported; a file's
-``type:`` picks the class.
+``register_controller``, ``register_reference``) when their module is imported, robot models
+under their ``model`` name with ``register_robot``; a file's ``type:`` (``model:``) picks the
+class.
 
 Other packages add types through the entry-point group ``wmr_sense.plugins``: each entry names a
 module, imported (once per process) before the first type is looked up, so every command and

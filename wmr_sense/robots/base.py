@@ -232,6 +232,16 @@ class RobotModel:
         return out
 
 
+#: Robot model types by their YAML ``model`` name (filled by :func:`register_robot`).
+ROBOT_TYPES: dict[str, type[RobotModel]] = {}
+
+
+def register_robot(cls: type[RobotModel]) -> type[RobotModel]:
+    """Class decorator: make ``cls`` the robot of ``model: <cls.name>`` in robot files."""
+    ROBOT_TYPES[cls.name] = cls
+    return cls
+
+
 class LinearDriveModel(RobotModel):
     """Drives whose wheel speeds are a constant linear map of the body twist: ``w = A t``.
 

@@ -15,7 +15,7 @@ from dataclasses import replace
 import numpy as np
 
 from ..config import PositiveFloat, StrictModel
-from .base import STEER_HORIZON_S, Footprint, Limits, RobotModel, rk4
+from .base import Footprint, Limits, RobotModel, STEER_HORIZON_S, register_robot, rk4
 from .diff_drive import axle_constraint, axle_matrix
 
 #: Largest steering angle any steered model allows (rad): just inside the pi/2 singularity of (2.55).
@@ -101,6 +101,7 @@ class BicycleModel(RobotModel):
         return np.array([self._drive_for(v, psi), (psi - state[3]) / dt])
 
 
+@register_robot
 class CarRear(BicycleModel):
     """Rear-wheel-drive car (2.52): ``x' = v1 cos phi, y' = v1 sin phi, phi' = v1 tan(psi)/D,
     psi' = v2``; ``v1`` is the speed of Q (m/s).  Wheel speeds are the two driven rear wheels
@@ -176,6 +177,7 @@ class FrontDriveBicycle(BicycleModel):
         return v / math.cos(psi) / self.speed_per_input
 
 
+@register_robot
 class CarFront(FrontDriveBicycle):
     """Front-wheel-drive car (2.56a); ``v1`` is the (bicycle-equivalent) front-wheel speed, m/s."""
 

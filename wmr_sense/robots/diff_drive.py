@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..config import PositiveFloat, StrictModel
-from .base import Footprint, Limits, LinearDriveModel
+from .base import Footprint, Limits, LinearDriveModel, register_robot
 
 
 def axle_matrix(r: float, a: float) -> np.ndarray:
@@ -31,6 +31,7 @@ class DiffDriveGeometry(StrictModel):
     half_track_m: PositiveFloat
 
 
+@register_robot
 class DiffDrive(LinearDriveModel):
     """Differential drive: (2.36) forward and (2.41) inverse kinematics, (2.42) constraint."""
 

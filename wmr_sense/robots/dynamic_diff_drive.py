@@ -24,7 +24,7 @@ import numpy as np
 
 from ..config import Finite, NonNegFloat, PositiveFloat, StrictModel
 from ..geometry import wrap_angle
-from .base import Footprint, Limits, rk4
+from .base import Footprint, Limits, register_robot, rk4
 from .diff_drive import DiffDrive
 
 YAW_FACTORS = {"book": 2.0, "physical": 1.0}
@@ -69,6 +69,7 @@ class DynamicDiffDriveGeometry(StrictModel):
     push: Optional[PushSpec] = None
 
 
+@register_robot
 class DynamicDiffDrive(DiffDrive):
     """(3.30)/(7.88) truth plant; kinematics, wheel maps and footprint as :class:`DiffDrive`."""
 
@@ -177,12 +178,3 @@ class DynamicDiffDrive(DiffDrive):
         out[2] = float(wrap_angle(out[2]))
         return out
 
-
-def register() -> None:
-    """Make ``model: diff_drive_dynamic`` loadable by :func:`wmr_sense.robots.load_robot`."""
-    from .loader import ROBOT_TYPES
-
-    ROBOT_TYPES.setdefault(DynamicDiffDrive.name, DynamicDiffDrive)
-
-
-register()

@@ -26,7 +26,7 @@ import numpy as np
 
 from ..config import NonNegFloat, PositiveFloat, StrictModel
 from ..geometry import rot2, wrap_angle
-from .base import Footprint, Limits, rk4
+from .base import Footprint, Limits, register_robot, rk4
 from .omni3 import LAYOUTS_DEG, Omni3
 
 
@@ -53,6 +53,7 @@ def omni_constants(g: DynamicOmni3Geometry) -> dict[str, float]:
             "b1": K * r / den, "b2": K * r * D / den_phi}
 
 
+@register_robot
 class DynamicOmni3(Omni3):
     """(3.77) truth plant; wheel maps and footprint as :class:`Omni3` (Watanabe layout)."""
 
@@ -117,12 +118,3 @@ class DynamicOmni3(Omni3):
         out[2] = float(wrap_angle(out[2]))
         return out
 
-
-def register() -> None:
-    """Make ``model: omni3_dynamic`` loadable by :func:`wmr_sense.robots.load_robot`."""
-    from .loader import ROBOT_TYPES
-
-    ROBOT_TYPES.setdefault(DynamicOmni3.name, DynamicOmni3)
-
-
-register()

@@ -2,7 +2,7 @@
 
 A robot file (``robots/*.yaml``) or an inline mapping in a scenario::
 
-    model: diff_drive            # one of ROBOT_TYPES
+    model: diff_drive            # one of ROBOT_TYPES (each model class registers with @register_robot)
     geometry: {wheel_radius_m: 0.0975, half_track_m: 0.165}
     footprint: {shape: box, length_m: 0.455, width_m: 0.381, height_m: 0.237, offset_x_m: 0.0}
     limits: {wheel_speed_rad_s: 12.3, wheel_accel_rad_s2: 20}    # optional; steered drives also
@@ -25,17 +25,10 @@ from pydantic import Field, create_model, model_validator
 
 from ..config import Finite, PositiveFloat, StrictModel, deg, load_yaml, parse, resolve_path
 from ..errors import ConfigError, shown
-from .base import Footprint, Limits, RobotModel
-from .car import PSI_MAX_RAD, CarFront, CarRear
-from .diff_drive import DiffDrive
-from .mecanum import Mecanum
-from .omni3 import Omni3
-from .tricycle import Tricycle
+from ..registry import import_all, load_plugins
+from .base import ROBOT_TYPES, Footprint, Limits, RobotModel
+from .car import PSI_MAX_RAD
 
-#: Robot model types by their YAML ``model`` name.
-ROBOT_TYPES: dict[str, type[RobotModel]] = {
-    cls.name: cls for cls in (DiffDrive, CarRear, CarFront, Tricycle, Omni3, Mecanum)
-}
 
 
 class FootprintConfig(StrictModel):
@@ -127,7 +120,9 @@ def load_robot(source, file: str = "<inline>", prefix: str = "") -> RobotModel:
         data = dict(source)
     else:
         raise ConfigError(file, prefix, "a robot must be a path to a robot file or a mapping")
-    allowed = ", ".join(ROBOT_TYPES)
+    import_all("wmr_sense.robots", ("base", "loader"))      # every model registers itself
+    load_plugins()
+    allowed = ", ".join(sorted(ROBOT_TYPES))
     model = data.get("model")
     if model is None:
         raise ConfigError(file, _join(prefix, "model"), f"required field is missing; allowed: {allowed}")

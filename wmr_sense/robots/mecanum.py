@@ -15,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..config import PositiveFloat, StrictModel
-from .base import Footprint, Limits, LinearDriveModel
+from .base import Footprint, Limits, LinearDriveModel, register_robot
 
 #: REP-103 body twist (vx, vy, omega) -> the book's platform twist (x_Q', y_Q', phi_Q').
 REP_TO_BOOK = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
@@ -35,6 +35,7 @@ class MecanumGeometry(StrictModel):
     d2_m: PositiveFloat
 
 
+@register_robot
 class Mecanum(LinearDriveModel):
     """Mecanum platform: inverse (2.84) in REP-103 axes; the forward map is its pseudo-inverse,
     which equals (2.82) exactly."""

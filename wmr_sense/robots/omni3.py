@@ -21,7 +21,7 @@ import numpy as np
 from pydantic import model_validator
 
 from ..config import Finite, PositiveFloat, StrictModel
-from .base import Footprint, Limits, LinearDriveModel
+from .base import Footprint, Limits, LinearDriveModel, register_robot
 
 LAYOUTS_DEG = {"book": (0.0, 120.0, 240.0), "watanabe": (120.0, 240.0, 360.0)}
 
@@ -53,6 +53,7 @@ class Omni3Geometry(StrictModel):
         return self.drive_directions_deg if self.layout == "custom" else LAYOUTS_DEG[self.layout]
 
 
+@register_robot
 class Omni3(LinearDriveModel):
     """Universal-wheel omnidirectional drive; works for any number of wheels >= 3 (e.g. the
     four-wheel 45 deg platform of the VAF remark, L1761-1771), the YAML type has three."""

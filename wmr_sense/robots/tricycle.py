@@ -5,9 +5,11 @@ front-drive car (2.56a) with ``v1 = r theta_w'``.
 """
 from __future__ import annotations
 
+from .base import register_robot
 from .car import FrontDriveBicycle
 
 
+@register_robot
 class Tricycle(FrontDriveBicycle):
     """Tricycle (2.45): ``p' = [r cos psi cos phi, r cos psi sin phi, (r/D) sin psi, 0] theta_w'
     + [0, 0, 0, 1] psi'``."""
