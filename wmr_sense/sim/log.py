@@ -107,6 +107,8 @@ def jsonable(x):
     if isinstance(x, (list, tuple)):
         return [jsonable(v) for v in x]
     if isinstance(x, np.ndarray):
+        if x.dtype.kind in "biu" or (x.dtype.kind == "f" and np.isfinite(x).all()):
+            return x.tolist()                   # plain numbers already: no walk through the elements
         return jsonable(x.tolist())
     if isinstance(x, (np.bool_, bool)):
         return bool(x)
