@@ -2,7 +2,7 @@
 VENV := .venv
 BIN := $(VENV)/bin
 
-.PHONY: setup demo test test-slow bench mutation clean
+.PHONY: setup demo test test-slow bench mutation docs clean
 
 setup:
 	@bash scripts/setup.sh
@@ -22,5 +22,8 @@ bench: setup
 mutation: setup  # mutmut on a scratch copy of the last commit, one process at nice 15; GROUPS="kalman rng" picks groups
 	@$(BIN)/python scripts/mutation.py $(GROUPS)
 
+docs: setup  # the documentation site with its API reference (site/), warnings as errors
+	@$(BIN)/mkdocs build --strict
+
 clean:
-	rm -rf out .pytest_cache
+	rm -rf out .pytest_cache site
