@@ -222,6 +222,7 @@ def test_bad_export_inputs(run_dir, tmp_path, capsys, make, args, match):
         assert (tmp_path / "mine.mcap").read_text() == "not mine"
 
 
+@pytest.mark.slow
 def test_saved_camera_frames_become_images(tmp_path):
     """A pinhole camera at 4 Hz for 0.5 s, every frame saved: each PNG is one rgb8 Image, pixel for pixel."""
     from PIL import Image as PILImage
