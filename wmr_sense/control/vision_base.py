@@ -65,3 +65,29 @@ class VisionController(Controller):
     @property
     def latest(self) -> Optional[object]:
         return self.frame
+
+
+class SteeredVisionSpec(VisionControllerSpec):
+    v_m_s: float = Field(0.4, gt=0.0, le=1.0e3)
+    k_steer: float = Field(8.0, gt=0.0, le=1.0e6)
+
+
+class SteeredVisionController(VisionController):
+    """A law for a car (``car_rear``) that computes tan(psi_d) from the frame
+    (:meth:`tan_steering`); the car takes the steering *rate*, so the wheel is turned toward
+    psi_d with psi' = k_steer (psi_d - psi), psi (the steering joint) from the belief, at the
+    constant speed ``v_m_s``."""
+
+    spec_model = SteeredVisionSpec
+    drives = ("car_rear",)
+
+    def tan_steering(self, value: np.ndarray) -> float:
+        raise NotImplementedError
+
+    def steering_angle(self, value: np.ndarray) -> float:
+        m = self.robot.limits.steer_angle
+        return float(np.clip(np.arctan(self.tan_steering(value)), -m, m))
+
+    def command_from(self, value, frame, belief, t):
+        psi_d = self.steering_angle(value)
+        return np.array([self.spec.v_m_s, self.spec.k_steer * (psi_d - belief.state[3])])

@@ -8,9 +8,8 @@ z_2'' + K_d z_2' + K_p z_2 = 0 (the erratum of 13.7.3) and the steering law
 
     tan(psi) = -D cos^3(phi) [K_d tan(phi) + K_p (y_c - y_c,d)]
 
-(as printed it regulates y_c to 0; here to y_c,d).  The car takes the steering *rate*: it turns
-the wheel toward that angle with psi' = k_steer (psi_d - psi) (psi, the steering joint, from the
-belief).
+(as printed it regulates y_c to 0; here to y_c,d).  The steering rate follows
+:class:`~.vision_base.SteeredVisionController`.
 """
 from __future__ import annotations
 
@@ -18,30 +17,21 @@ import numpy as np
 
 from ..config import Finite, PositiveFloat
 from .base import register_controller
-from .vision_base import VisionController, VisionControllerSpec
+from .vision_base import SteeredVisionController, SteeredVisionSpec
 
 
-class OmniLineSpec(VisionControllerSpec):
-    v_m_s: Finite = 0.4
+class OmniLineSpec(SteeredVisionSpec):
     y_cd_m: Finite = 0.5
     K_p: PositiveFloat = 1.0
     K_d: PositiveFloat = 1.6
-    k_steer: PositiveFloat = 8.0
 
 
 @register_controller
-class OmniLineFollowing(VisionController):
+class OmniLineFollowing(SteeredVisionController):
     type_name = "omni_line_following"
     spec_model = OmniLineSpec
-    drives = ("car_rear",)
 
-    def steering_angle(self, y_c: float, phi: float) -> float:
+    def tan_steering(self, value) -> float:
         sp = self.spec
-        D = self.robot.wheelbase
-        tan_psi = -D * np.cos(phi) ** 3 * (sp.K_d * np.tan(phi) + sp.K_p * (y_c - sp.y_cd_m))
-        m = self.robot.limits.steer_angle
-        return float(np.clip(np.arctan(tan_psi), -m, m))
-
-    def command_from(self, value, frame, belief, t):
-        psi_d = self.steering_angle(float(value[2]), float(value[3]))
-        return np.array([self.spec.v_m_s, self.spec.k_steer * (psi_d - belief.state[3])])
+        y_c, phi = float(value[2]), float(value[3])
+        return -self.robot.wheelbase * np.cos(phi) ** 3 * (sp.K_d * np.tan(phi) + sp.K_p * (y_c - sp.y_cd_m))

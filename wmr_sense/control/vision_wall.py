@@ -9,8 +9,8 @@ u = K_p (d_0 - d) - K_v d' (9.57, a constant d_0), and
 
     psi = atan[ s D / (v_1^2 cos(beta)) {K_p (d_0 - d) - K_v s v_1 sin(beta)} ]     (9.58)
 
-(d' from the image's beta, not from differentiated ranges).  The car takes the steering rate:
-psi' = k_steer (psi_d - psi), psi the steering joint from the belief.
+(d' from the image's beta, not from differentiated ranges).  The steering rate follows
+:class:`~.vision_base.SteeredVisionController`.
 """
 from __future__ import annotations
 
@@ -20,32 +20,25 @@ import numpy as np
 
 from ..config import PositiveFloat
 from .base import register_controller
-from .vision_base import VisionController, VisionControllerSpec
+from .vision_base import SteeredVisionController, SteeredVisionSpec
 
 
-class WallFollowSpec(VisionControllerSpec):
-    v_m_s: PositiveFloat = 0.4
+class WallFollowSpec(SteeredVisionSpec):
     d0_m: PositiveFloat = 1.0
     side: Literal["right", "left"] = "right"
     K_p: PositiveFloat = 1.0
     K_v: PositiveFloat = 1.6
-    k_steer: PositiveFloat = 8.0
 
 
 @register_controller
-class OmniWallFollowing(VisionController):
+class OmniWallFollowing(SteeredVisionController):
     type_name = "omni_wall_following"
     spec_model = WallFollowSpec
-    drives = ("car_rear",)
 
-    def steering_angle(self, d: float, beta: float) -> float:
+    def tan_steering(self, value) -> float:
         sp = self.spec
+        d, beta = float(value[0]), float(value[1])
         s = 1.0 if sp.side == "right" else -1.0
-        v, D = sp.v_m_s, self.robot.wheelbase
+        v = sp.v_m_s
         u = sp.K_p * (sp.d0_m - d) - sp.K_v * s * v * np.sin(beta)
-        m = self.robot.limits.steer_angle
-        return float(np.clip(np.arctan(s * D * u / (v * v * np.cos(beta))), -m, m))
-
-    def command_from(self, value, frame, belief, t):
-        psi_d = self.steering_angle(float(value[0]), float(value[1]))
-        return np.array([self.spec.v_m_s, self.spec.k_steer * (psi_d - belief.state[3])])
+        return s * self.robot.wheelbase * u / (v * v * np.cos(beta))

@@ -88,37 +88,36 @@ class FeatureSpec(StrictModel):
         return self
 
 
-def _no_bearings(spec):
-    if "bearings" in spec.model_fields_set:
-        raise ValueError("a feature camera takes no 'bearings': its reading is the image feature "
-                         "('features', 'noise')")
-    return spec
+OMNI_ONLY = ("square_corners", "line_conic", "floor_edge")
+PINHOLE_ONLY = ("ground_line",)
 
 
-class PinholeFeatureSpec(PinholeSpec):
+class FeatureFields(StrictModel):
+    """What a feature camera's file adds to a camera file (and the check that the feature
+    fits the camera)."""
+
+    rate_hz: PositiveFloat = 30.0
+    features: FeatureSpec
+    noise: PixelNoise = PixelNoise()
+
+    @model_validator(mode="after")
+    def _fits(self):
+        omni = self.type == "omni_feature_camera"
+        if self.features.kind in (PINHOLE_ONLY if omni else OMNI_ONLY):
+            other = "pinhole_feature_camera" if omni else "omni_feature_camera"
+            raise ValueError(f"features of kind {self.features.kind} need the camera type {other}")
+        if "bearings" in self.model_fields_set:
+            raise ValueError("a feature camera takes no 'bearings': its reading is the image feature "
+                             "('features', 'noise')")
+        return self
+
+
+class PinholeFeatureSpec(FeatureFields, PinholeSpec):
     type: Literal["pinhole_feature_camera"] = "pinhole_feature_camera"
-    rate_hz: PositiveFloat = 30.0
-    features: FeatureSpec
-    noise: PixelNoise = PixelNoise()
-
-    @model_validator(mode="after")
-    def _fits(self):
-        if self.features.kind in ("square_corners", "line_conic", "floor_edge"):
-            raise ValueError(f"features of kind {self.features.kind} need an omni_feature_camera")
-        return _no_bearings(self)
 
 
-class OmniFeatureSpec(OmniSpec):
+class OmniFeatureSpec(FeatureFields, OmniSpec):
     type: Literal["omni_feature_camera"] = "omni_feature_camera"
-    rate_hz: PositiveFloat = 30.0
-    features: FeatureSpec
-    noise: PixelNoise = PixelNoise()
-
-    @model_validator(mode="after")
-    def _fits(self):
-        if self.features.kind == "ground_line":
-            raise ValueError("ground_line features need a pinhole_feature_camera looking down")
-        return _no_bearings(self)
 
 
 class FeatureReading:
