@@ -139,7 +139,7 @@ def _gyro_log(seconds=600.0, rate=10.0, seed=7):
     return static_rate_log(sensor_from_dict("g", data, "g.yaml", ""), seconds, seed), data
 
 
-def test_csv_parquet_and_ros2_bag_read_the_same_samples(tmp_path):
+def test_csv_parquet_ros2_bag_and_mcap_read_the_same_samples(tmp_path):
     import pyarrow as pa
     import pyarrow.parquet as pq
     from rosbags.rosbag2 import Writer
@@ -151,14 +151,18 @@ def test_csv_parquet_and_ros2_bag_read_the_same_samples(tmp_path):
     ts = get_typestore(Stores.ROS2_HUMBLE)
     Imu, Header, Time = ts.types["sensor_msgs/msg/Imu"], ts.types["std_msgs/msg/Header"], ts.types["builtin_interfaces/msg/Time"]
     Q, V = ts.types["geometry_msgs/msg/Quaternion"], ts.types["geometry_msgs/msg/Vector3"]
-    with Writer(tmp_path / "bag", version=8) as w:
-        conn = w.add_connection("/imu", Imu.__msgtype__, typestore=ts)
-        for a, b in zip(t + 100.0, x):
-            sec = int(a)
-            msg = Imu(Header(Time(sec, int(round((a - sec) * 1e9))), "imu"), Q(0.0, 0.0, 0.0, 1.0), np.zeros(9),
-                      V(0.0, 0.0, b), np.zeros(9), V(0.0, 0.0, 9.81), np.zeros(9))
-            w.write(conn, int(a * 1e9) + 1000, ts.serialize_cdr(msg, Imu.__msgtype__))
-    for path, col in ((tmp_path / "g.csv", "gyro_z"), (tmp_path / "g.parquet", "gyro_z"), (tmp_path / "bag", "angular_velocity.z")):
+    from rosbags.rosbag2 import StoragePlugin
+    for name, storage in (("bag", StoragePlugin.SQLITE3), ("mcapbag", StoragePlugin.MCAP)):
+        with Writer(tmp_path / name, version=8, storage_plugin=storage) as w:
+            conn = w.add_connection("/imu", Imu.__msgtype__, typestore=ts)
+            for a, b in zip(t + 100.0, x):
+                sec = int(a)
+                msg = Imu(Header(Time(sec, int(round((a - sec) * 1e9))), "imu"), Q(0.0, 0.0, 0.0, 1.0), np.zeros(9),
+                          V(0.0, 0.0, b), np.zeros(9), V(0.0, 0.0, 9.81), np.zeros(9))
+                w.write(conn, int(a * 1e9) + 1000, ts.serialize_cdr(msg, Imu.__msgtype__))
+    logs = ((tmp_path / "g.csv", "gyro_z"), (tmp_path / "g.parquet", "gyro_z"), (tmp_path / "bag", "angular_velocity.z"),
+            (tmp_path / "mcapbag", "angular_velocity.z"), (tmp_path / "mcapbag" / "mcapbag.mcap", "angular_velocity.z"))
+    for path, col in logs:
         log = read_log(path)
         assert np.array_equal(log.column(col), x)
         ts_, rate = sample_times(log, None, x.size)
@@ -239,11 +243,13 @@ def _bad_logs(tmp_path):
     cases["rate disagrees"] = (tmp_path / "ok.csv", ["--rate-hz", "200"], ":--rate-hz: 200 Hz disagrees")
     _write_csv(tmp_path / "notime.csv", ["rate"], [[r[1]] for r in rows])
     cases["no time, no rate"] = (tmp_path / "notime.csv", [], ":time: the log has no time column")
+    (tmp_path / "empty_bag").mkdir()
+    cases["not a bag"] = (tmp_path / "empty_bag", [], ":-: not a readable ROS 2 bag or MCAP file")
     return cases
 
 
 @pytest.mark.parametrize("case", ["missing column", "non-monotonic", "duplicate", "gap", "NaN", "too short",
-                                  "shorter than 3 s taus", "rate disagrees", "no time, no rate"])
+                                  "shorter than 3 s taus", "rate disagrees", "no time, no rate", "not a bag"])
 def test_bad_logs_give_one_line_exit_2_and_write_nothing(capsys, tmp_path, case):
     path, extra, expected = _bad_logs(tmp_path)[case]
     out = tmp_path / "out"
