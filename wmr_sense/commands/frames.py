@@ -25,4 +25,5 @@ def run(args) -> int:
         raise ConfigError("<command line>", "--every", "must be >= 1")
     return run_command.run(argparse.Namespace(scenario=args.scenario, out=args.out, seed=None,
                                               duration=args.duration, camera_frames=args.every, quiet=args.quiet,
-                                              set=[], no_plots=False, command="frames", format=args.format))
+                                              set=[], no_plots=False, command="frames", format=args.format,
+                                              bag=None))
