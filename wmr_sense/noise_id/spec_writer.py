@@ -66,7 +66,7 @@ def range_spec(kind: str, fit, source: str, base: str | None = None) -> tuple[di
     data["noise"] = noise
     header = [f"{kind} identified from {Path(source).name} by wmr-sense noise-id, on {path.name}:",
               f"sigma(d)^2 = {fit.white_m:.4g}^2 + ({fit.sigma_fraction:.4g} d)^2 + res^2/12 (m), res = "
-              f"{fit.resolution_m if fit.resolution_m else 'none'}; largest misfit {100 * fit.max_rel_error:.2g} %."]
+              f"{f'{fit.resolution_m:.6g}' if fit.resolution_m else 'none'}; largest misfit {100 * fit.max_rel_error:.2g} %."]
     sensor_from_dict("identified", data, str(path), "")
     return data, _dump(header, data)
 
