@@ -56,7 +56,7 @@ def test_report_html_is_self_contained_and_complete(report):
         assert base64.b64decode(u)[:8] == b"\x89PNG\r\n\x1a\n"
     assert "<h2>Grid</h2>" in html and "reference.period_s" in html and "Study specification" in html
     assert "FAILED (all 3)" in html and "no plot" in html                    # the failed point; 'completed' is constant
-    assert html.count("wmr-sense run ") == 4                                 # lowest and highest of two metrics
+    assert html.count("wmr-sense run ") == 2             # lowest and highest trial; none for the constant metric
     assert "--seed" in html and "--set controller.K_x=" in html
 
 

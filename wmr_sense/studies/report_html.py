@@ -46,10 +46,11 @@ def data_uri(path: Path) -> str | None:
 
 
 def extremes(metric: str, trials: list[dict]) -> tuple[dict, dict] | None:
-    """(best, worst) finished trial for ``metric``: lowest and highest value (ties: first)."""
+    """(lowest, highest) finished trial for ``metric`` (ties: the first); None when no trial
+    gave a value or every trial gave the same one."""
     ok = [t for t in trials if t["status"] == "ok" and isinstance(t["metrics"].get(metric), (int, float))
           and math.isfinite(t["metrics"][metric])]
-    if not ok:
+    if not ok or len({t["metrics"][metric] for t in ok}) == 1:
         return None
     return min(ok, key=lambda t: t["metrics"][metric]), max(ok, key=lambda t: t["metrics"][metric])
 
