@@ -58,3 +58,49 @@ def test_rls_takes_a_scalar_prior_and_column_vectors():
     assert np.array_equal(a.xi, b.xi) and np.array_equal(a.sigma, b.sigma)
     c = RecursiveLeastSquares.from_batch(M[:4], y[:4].reshape(4, 1))
     assert c.xi == pytest.approx(batch_least_squares(M[:4], y[:4]), rel=1e-10)
+
+
+def test_filter_inputs_scalars_and_column_vectors():
+    """x0 as a column, Sigma0, A and R as numbers (meaning a multiple of I), B and B' u given.
+    Kills: the flattening reshape(-1) of x0, the size arguments of _mat for Sigma0, A and R, the
+    B branch of predict, and ``and`` -> ``or`` in its control-term test."""
+    kf = LinearKalmanFilter([[1.0], [2.0]], 2.0)
+    assert kf.x.shape == (2,) and np.array_equal(kf.P, 2.0 * np.eye(2))
+    kf.predict(0.5, [[0.3]], B=[[1.0], [0.0]])              # P = A P A^T + B Q B^T
+    assert kf.x == pytest.approx([0.5, 1.0]) and kf.P == pytest.approx(np.array([[0.8, 0.0], [0.0, 0.5]]))
+    kf.predict(1.0, np.zeros((2, 2)), Bu=[[1.0], [0.0]], u=None)   # no input: no control term
+    assert kf.x == pytest.approx([0.5, 1.0])
+    step = kf.innovation([1.0, 1.0], np.eye(2), 0.25)
+    assert step.S == pytest.approx(np.array([[1.05, 0.0], [0.0, 0.75]]))
+    assert step.K.shape == (2, 2) and not step.K.any()          # no gain before the update
+    step = kf.update([1.0, 1.0], np.eye(2), 0.25)
+    assert kf.P == pytest.approx(np.diag([0.8 * 0.25 / 1.05, 0.5 * 0.25 / 0.75]), rel=1e-12)
+
+
+def test_information_form_12_10_is_the_one_used_when_asked():
+    """A precise measurement (R = 1e-6) of a correlated state: the information form (12.10) gives
+    the exact posterior (rational arithmetic) to round-off, where the covariance form (12.7) loses
+    about 4 digits to cancellation. Kills: ``gain_form == "12.6"`` -> ``!=`` in update."""
+    from fractions import Fraction
+
+    P, r = np.array([[4e6, 1.9e3], [1.9e3, 1.0]]), 1e-6
+    a, b, c, rr = (Fraction(v) for v in (P[0, 0], P[0, 1], P[1, 1], r))
+    s = a + rr
+    exact = np.array([[float(a - a * a / s), float(b - a * b / s)], [float(b - a * b / s), float(c - b * b / s)]])
+    kf = LinearKalmanFilter([0.0, 0.0], P, "12.10")
+    kf.update([1.0], [[1.0, 0.0]], r)
+    assert np.abs(kf.P / exact - 1).max() < 1e-12
+
+
+def test_bad_inputs_are_named():
+    """Kills: the messages of the filter's ValueError and NumericalErrors replaced by None."""
+    from wmr_sense.errors import NumericalError
+
+    with pytest.raises(ValueError, match="gain_form must be"):
+        LinearKalmanFilter([0.0], 1.0, "12.7")
+    kf = LinearKalmanFilter([0.0, 0.0], np.diag([1.0, 0.0]))   # a perfectly known component
+    with pytest.raises(NumericalError, match="not positive definite"):
+        kf.update([0.0], [[1.0, 0.0]], 0.0)                   # measured perfectly: singular posterior
+    with pytest.raises(NumericalError, match="full column rank"):
+        batch_least_squares([[1.0, 2.0], [2.0, 4.0]], [1.0, 2.0])
+    assert batch_least_squares([[1.0, 0.0], [0.0, 1.0], [1.0, 1.0]], [[1.0], [2.0], [3.0]]) == pytest.approx([1.0, 2.0])
