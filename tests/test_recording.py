@@ -35,9 +35,14 @@ def column(batches, entity, suffix):
     return out
 
 
-def record(scenario, tmp_path, duration):
+def record(scenario, tmp_path, duration, cameras=()):
     sc = load_scenario(ROOT / "scenarios" / scenario, {"duration_s": duration})
     result = run_loop(sc)
+    if cameras:                                     # mounted after the run: entities only, no frames
+        from wmr_sense.sensors import load_sensor_file
+
+        for name, spec in cameras:
+            sc.sensors[name] = load_sensor_file(ROOT / "sensors" / spec)
     signals = result.log.signals()
     every = max(1, int(round(len(signals["time_s"]) / (duration * 10))))
     frames = len(range(0, len(signals["time_s"]), every))
@@ -49,8 +54,13 @@ def record(scenario, tmp_path, duration):
 
 
 def test_range_sensors_at_their_mounts_with_points_rays_and_cones(tmp_path):
-    sc, result, frames, path = record("range_sensors_office.yaml", tmp_path, 0.5)
+    sc, result, frames, path = record("range_sensors_office.yaml", tmp_path, 0.5,
+                                      cameras=[("cam", "camera_pinhole_vga.yaml"), ("omni", "omni_hyperbolic.yaml")])
     reader, rows, batches = read_back(path)
+    assert rows["/world/robot/cam/image"] == 1 and rows["/world/robot/omni/mirror"] == 1
+    fl = column(batches, "/world/robot/cam/image", "Pinhole:image_from_camera")[0]
+    cam = sc.sensors["cam"].camera
+    assert np.allclose(np.asarray(fl).reshape(3, 3).T[0, 0], cam.fx) and np.allclose(np.asarray(fl).reshape(3, 3).T[1, 2], cam.cy)
     assert [s.kind for s in reader.recordings()] == ["recording"] and len(reader.blueprints()) == 1
     for ent in ("/world/robot", "/world/estimate", "/world/true_path", "/world/estimate_path", "/errors/tracking_m",
                 "/errors/estimation_m", "/errors/heading_rad"):
@@ -69,7 +79,7 @@ def test_range_sensors_at_their_mounts_with_points_rays_and_cones(tmp_path):
         by_sensor.setdefault(m.sensor, []).append(m)
     for name, sensor in sc.sensors.items():
         assert rows[f"/world/robot/{name}"] == 1                        # the mount frame, static
-        if sensor_frame_readings(sensor, by_sensor[name][0]) is None:
+        if name not in by_sensor or sensor_frame_readings(sensor, by_sensor[name][0]) is None:
             continue
         assert 1 <= rows[f"/world/robot/{name}/points"] == rows[f"/world/robot/{name}/rays"] <= frames
     assert rows["/world/robot/sonar_front/cone"] == 1
