@@ -5,7 +5,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from wmr_sense.control.comparison import compare_controllers, run_metrics_for, tracking_error, write_report
+from wmr_sense.studies.comparison import compare_controllers, run_metrics_for, tracking_error, write_report
 
 ROOT = Path(__file__).resolve().parent.parent
 

@@ -41,7 +41,7 @@ def _controller_set(args) -> dict:
 
 
 def run(args) -> int:
-    from ..control.comparison import TABLE, compare_controllers, write_report
+    from ..studies.comparison import TABLE, compare_controllers, write_report
     from ..outputs import check_folder, replacing_folder
 
     if not (math.isfinite(args.converge_m) and args.converge_m > 0):
