@@ -32,6 +32,7 @@ def test_geometry_footprint_and_mounts_follow_from_the_urdf(robot_file):
     # base_link 0.08 above base_footprint; axle 0.03 below base_link -> 0.05 = r: body frame = base_footprint
     assert data["footprint"] == {"shape": "box", "length_m": 0.4, "width_m": 0.3,
                                  "height_m": pytest.approx(0.08 + 0.05 + 0.075), "offset_x_m": pytest.approx(-0.05)}
+    assert data["limits"] == {"wheel_speed_rad_s": 20.0}                           # the slower wheel's limit
     mounts = data["mounts"]
     assert set(mounts) == {"base_scan", "camera_link", "camera_optical_frame", "imu_link"}   # no wheels, no caster
     assert mounts["base_scan"]["xyz"] == pytest.approx([-0.03, 0.0, 0.20])
@@ -44,6 +45,7 @@ def test_geometry_footprint_and_mounts_follow_from_the_urdf(robot_file):
     np.testing.assert_allclose(got, expect, atol=1e-8)
     robot = load_robot(str(robot_file))
     assert robot.mounts["base_scan"].xyz == pytest.approx((-0.03, 0.0, 0.2))
+    assert robot.limits.wheel_speed == 20.0
     assert robot_file.read_text().startswith("# Written by wmr-sense import-robot")
 
 

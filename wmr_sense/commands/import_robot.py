@@ -39,7 +39,7 @@ def run(args) -> int:
     data = import_urdf(src)
     wheels = data.pop("wheels")
     name = data.pop("name")
-    body = {k: data[k] for k in ("model", "geometry", "footprint", "mounts")}
+    body = {k: data[k] for k in ("model", "geometry", "footprint", "limits", "mounts") if k in data}
     text = (f"{MARK} from {src.name} (robot '{name}').\n"
             f"# Drive wheels: joints {wheels[0]} (left) and {wheels[1]} (right).  Body frame: on the floor under\n"
             f"# the middle of the axle.  Mount a sensor at a named frame with  mount: {{frame: NAME}}.\n"

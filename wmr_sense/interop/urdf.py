@@ -7,6 +7,7 @@
 - The robot's body frame (wmr-sense's): on the floor under the middle of the axle, x forward.
 - Footprint: the collision geometry of the base link (``base_link`` if present, else the root):
   a box gives a box footprint, a cylinder or sphere a circle; height: its top above the floor.
+- Limits: the wheel joints' ``<limit velocity>`` (the smaller) as ``wheel_speed_rad_s``.
 - Mounts: every link fixed to the base (through fixed joints only), except the wheels, with its
   pose in the body frame (xyz m, rpy deg), named by the link: a scenario mounts a sensor there
   with ``mount: {frame: base_scan}``.
@@ -41,6 +42,7 @@ class Joint:
     parent: str
     child: str
     origin: np.ndarray
+    velocity: float | None = None        # <limit velocity> (rad/s for a wheel), if given
 
 
 def _origin(el, file: str, where: str) -> np.ndarray:
@@ -80,6 +82,9 @@ def read_urdf(path: Path) -> tuple[str, dict[str, Link], list[Joint]]:
             raise ConfigError(file, f"joint[{name}]", "a joint needs <parent link=...> and <child link=...>")
         j = Joint(name, el.get("type", ""), parent.get("link", ""), child.get("link", ""),
                   _origin(el.find("origin"), file, f"joint[{name}].origin"))
+        limit = el.find("limit")
+        if limit is not None and limit.get("velocity") is not None:
+            j.velocity = _num(limit, "velocity", file, f"joint[{name}].limit")
         for end in (j.parent, j.child):
             if end not in links:
                 raise ConfigError(file, f"joint[{name}]", f"names an unknown link {end!r}")
@@ -162,10 +167,13 @@ def import_urdf(path: Path) -> dict:
             tf = from_body @ to_base @ pose[j.child]
             mounts[j.child] = {"xyz": [round(float(c), 9) + 0.0 for c in tf[:3, 3]], "rpy_deg": rpy_deg(tf[:3, :3])}
             stack.append(j.child)
-    return {"name": name, "model": "diff_drive",
-            "geometry": {"wheel_radius_m": round(float(radius), 9), "half_track_m": round(float(half_track), 9)},
-            "footprint": footprint, "mounts": mounts,
-            "wheels": [jl.name, jr.name]}
+    out = {"name": name, "model": "diff_drive",
+           "geometry": {"wheel_radius_m": round(float(radius), 9), "half_track_m": round(float(half_track), 9)},
+           "footprint": footprint, "mounts": mounts, "wheels": [jl.name, jr.name]}
+    speeds = [j.velocity for j in (jl, jr) if j.velocity is not None]
+    if speeds:                                  # the slower wheel's <limit velocity> bounds both
+        out["limits"] = {"wheel_speed_rad_s": float(min(speeds))}
+    return out
 
 
 def _footprint(file: str, link: Link, from_body: np.ndarray) -> dict:

@@ -15,6 +15,7 @@
   <joint name="wheel_left_joint" type="continuous">
     <parent link="base_link"/><child link="wheel_left_link"/>
     <origin xyz="0 0.17 -0.03" rpy="-1.5707963267948966 0 0"/><axis xyz="0 0 1"/>
+    <limit effort="2" velocity="22"/>
   </joint>
   <link name="wheel_left_link">
     <collision><geometry><cylinder radius="0.05" length="0.04"/></geometry></collision>
@@ -22,6 +23,7 @@
   <joint name="wheel_right_joint" type="continuous">
     <parent link="base_link"/><child link="wheel_right_link"/>
     <origin xyz="0 -0.17 -0.03" rpy="-1.5707963267948966 0 0"/><axis xyz="0 0 1"/>
+    <limit effort="2" velocity="20"/>
   </joint>
   <link name="wheel_right_link">
     <collision><geometry><cylinder radius="0.05" length="0.04"/></geometry></collision>
