@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from sensor_helpers import robot, sensor, truth
-from wmr_sense.estimators.gating import NISGate
+from wmr_sense.estimators.gating import NISGate, chi2_quantile
 from wmr_sense.sensors import kernels
 from wmr_sense.sensors.cameras.pinhole import PinholeCamera
 
@@ -54,6 +54,7 @@ def test_nis_exactly_at_the_threshold_is_accepted(dof):
     Kills: ``value <= threshold`` -> ``value < threshold`` in NISGate.check."""
     gate = NISGate(0.99)
     thr = gate.threshold(dof)
+    assert chi2_quantile(0.99, dof) == thr        # the cached threshold is the quantile
     closed = {1: 6.634896601021214, 2: -2.0 * math.log(0.01), 3: 11.344866730144373}[dof]
     assert thr == pytest.approx(closed, rel=1e-12)
     assert gate.check("s", thr, dof) is True
@@ -123,6 +124,7 @@ def test_gate_probability_bounds_and_the_open_gate():
         assert open_gate.counts() == {"a": {"accepted": 1, "rejected": 2}}
     gate = NISGate(0.5)          # the median of chi-square(2) is 2 ln 2
     assert gate.threshold(2) == pytest.approx(2 * math.log(2), rel=1e-12)
+    assert chi2_quantile(0.5, 2) == pytest.approx(2 * math.log(2), rel=1e-12)   # uncached
     gate.check("b", 0.1, 2)
     gate.check("a", 5.0, 2)
     assert list(gate.counts()) == ["a", "b"]

@@ -104,3 +104,15 @@ def test_bad_inputs_are_named():
     with pytest.raises(NumericalError, match="full column rank"):
         batch_least_squares([[1.0, 2.0], [2.0, 4.0]], [1.0, 2.0])
     assert batch_least_squares([[1.0, 0.0], [0.0, 1.0], [1.0, 1.0]], [[1.0], [2.0], [3.0]]) == pytest.approx([1.0, 2.0])
+
+
+def test_default_covariance_update_is_the_books_12_7():
+    """Without ``joseph`` the update is (12.7) Sigma - K C Sigma, which a precise measurement of a
+    vague state drives out of positive definiteness (reported); the Joseph form is the opt-in.
+    Kills: the default ``joseph=False`` changed."""
+    from wmr_sense.errors import NumericalError
+
+    P = [[1e10, 1e5], [1e5, 2.0]]
+    with pytest.raises(NumericalError):
+        LinearKalmanFilter([0.0, 0.0], P).update([0.25], [[1.0, 0.0]], 3e-7)
+    LinearKalmanFilter([0.0, 0.0], P, joseph=True).update([0.25], [[1.0, 0.0]], 3e-7)
