@@ -13,7 +13,7 @@ import pytest
 from wmr_sense.control.chained import brockett_from_chain, unicycle_chain
 from wmr_sense.control.common import goal_frame_pose
 from wmr_sense.control.dynamic_invariant import invariant_s3
-from wmr_sense.control.error_plots import robot_frame_errors
+from wmr_sense.sim.metrics import robot_frame_errors
 from wmr_sense.sim.loop import run_loop
 from wmr_sense.sim.run import summarize
 from wmr_sense.sim.scenario import load_scenario

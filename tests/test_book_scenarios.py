@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from wmr_sense.control.error_plots import robot_frame_errors
+from wmr_sense.sim.metrics import robot_frame_errors
 from wmr_sense.viz.error_plot import plot_errors
 from wmr_sense.sim.run import run_scenario
 from wmr_sense.sim.scenario import load_scenario

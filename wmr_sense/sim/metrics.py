@@ -10,6 +10,16 @@ def _rms(a: np.ndarray) -> float:
     return float(np.sqrt(np.mean(np.square(a)))) if a.size else float("nan")
 
 
+def robot_frame_errors(signals: dict) -> np.ndarray:
+    """(N, 3) errors of the true pose against the reference, rotated into the robot frame: the
+    tracking/parking errors x~_r, y~_r, phi~_r of (5.52) (reference minus truth), as the book's
+    per-example figures plot them (Figs 13.1-13.7, 5.17; drawn by ``wmr_sense.viz.error_plot``)."""
+    phi = signals["true_phi"]
+    dx, dy = signals["ref_x"] - signals["true_x"], signals["ref_y"] - signals["true_y"]
+    c, s = np.cos(phi), np.sin(phi)
+    return np.column_stack([c * dx + s * dy, -s * dx + c * dy, wrap_angle(signals["ref_phi"] - phi)])
+
+
 def run_metrics(signals: dict, estimator_is_truth: bool) -> dict:
     """Tracking error (truth vs reference) and estimation error (estimate vs truth)."""
     t = signals["time_s"]

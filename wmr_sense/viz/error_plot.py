@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..control.error_plots import robot_frame_errors
+from ..sim.metrics import robot_frame_errors
 from . import style
 from .labels import input_label
 from .style import ROLE, plt
