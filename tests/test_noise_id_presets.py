@@ -1,6 +1,7 @@
 """Every gyro and range preset reproduces its datasheet: a long static log simulated with the
 project's own sensor code, identified by noise-id, against the declared figures in
-tests/datasheet_figures.yaml (slow: about 3 minutes in all)."""
+tests/datasheet_figures.yaml (slow: about 5 minutes on a loaded 2-core machine, half of it the MEMS
+gyro's 2 h at 100 Hz through the gyro model)."""
 from __future__ import annotations
 
 import math
