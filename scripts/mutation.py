@@ -10,6 +10,7 @@ left, so a new one stands out.
 
     python scripts/mutation.py                     # every group (hours: see docs/testing.md)
     python scripts/mutation.py geometry rng        # some groups
+    python scripts/mutation.py --again kalman      # after new tests: rerun only the survivors
     python scripts/mutation.py --list              # the groups and their files
 
 mutmut cannot mutate decorated functions (the Numba kernels, properties, class methods): those
@@ -126,31 +127,53 @@ def results(dest: Path) -> dict[str, str]:
     return dict(m.groups() for m in re.finditer(r"^\s+(\S+): (.+?)\s*$", out, re.M))
 
 
-def run_group(name: str, work: Path, tree: bool, equivalents: dict[str, str]) -> dict:
+def refresh_tests(dest: Path, tree: bool, sources: list[str], tests: list[str]) -> list[str]:
+    """Bring a finished group's copy up to date with the current tests (and test selection)."""
+    fresh = dest.parent / f".{dest.name}-fresh"
+    if fresh.exists():
+        shutil.rmtree(fresh)
+    export(fresh, tree)
+    for d in (dest, dest / "mutants"):
+        shutil.rmtree(d / "tests")
+        shutil.copytree(fresh / "tests", d / "tests")
+        shutil.copy2(fresh / "pyproject.toml", d / "pyproject.toml")
+    shutil.rmtree(fresh)
+    kept = configure(dest, sources, tests)
+    shutil.copy2(dest / "pyproject.toml", dest / "mutants" / "pyproject.toml")
+    return kept
+
+
+def run_group(name: str, work: Path, tree: bool, equivalents: dict[str, str], again: bool = False) -> dict:
     sources, tests = GROUPS[name]
     dest = work / name
-    if dest.exists():
-        if not (dest / SENTINEL).exists():
-            raise SystemExit(f"error: {dest} exists and was not made by this script; choose another --work")
-        shutil.rmtree(dest)
-    export(dest, tree)
-    kept = configure(dest, sources, tests)
+    if dest.exists() and not (dest / SENTINEL).exists():
+        raise SystemExit(f"error: {dest} exists and was not made by this script; choose another --work")
+    names: list[str] = []
+    if again and (dest / "mutants").is_dir():
+        names = [m for m, s in results(dest).items() if s in ("survived", "no tests")]
+        kept = refresh_tests(dest, tree, sources, tests)
+    else:
+        if dest.exists():
+            shutil.rmtree(dest)
+        export(dest, tree)
+        kept = configure(dest, sources, tests)
     t0 = time.time()
     env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
-    with open(dest / "mutmut.log", "w") as log:
-        rc = subprocess.run(["nice", "-n", "15", sys.executable, "-m", "mutmut", "run", "--max-children", "1"],
-                            cwd=dest, env=env, stdout=log, stderr=subprocess.STDOUT).returncode
+    with open(dest / "mutmut.log", "a" if names else "w") as log:
+        rc = subprocess.run(["nice", "-n", "15", sys.executable, "-m", "mutmut", "run", "--max-children", "1",
+                             *names], cwd=dest, env=env, stdout=log, stderr=subprocess.STDOUT).returncode
     status = results(dest)
     if not status:
         raise SystemExit(f"error: mutmut gave no results for {name} (exit {rc}); see {dest / 'mutmut.log'}")
     minutes = (time.time() - t0) / 60
     killed = sum(s in KILLED for s in status.values())
-    survivors = sorted(m for m, s in status.items() if s not in KILLED and s != "skipped")
+    unrun = sum(s in ("skipped", "not checked") for s in status.values())     # an interrupted run
+    survivors = sorted(m for m, s in status.items() if s not in KILLED and s not in ("skipped", "not checked"))
     equivalent = [m for m in survivors if m in equivalents]
     new = [m for m in survivors if m not in equivalents]
-    tested = len(status) - sum(s == "skipped" for s in status.values())
+    tested = len(status) - unrun
     score = 100.0 * (killed + len(equivalent)) / tested if tested else 0.0
-    return {"group": name, "rc": rc, "minutes": round(minutes, 1), "mutants": len(status), "killed": killed,
+    return {"group": name, "rc": rc, "minutes": round(minutes, 1), "mutants": tested, "not_run": unrun, "killed": killed,
             "equivalent": len(equivalent), "survivors": {m: status[m] for m in new}, "score": round(score, 1),
             "tests": kept, "log": str(dest / "mutmut.log")}
 
@@ -161,6 +184,8 @@ def main(argv=None) -> int:
     ap.add_argument("--work", type=Path, default=Path(tempfile.gettempdir()) / "wmr-sense-mutation",
                     help="scratch folder for the copies (default: %(default)s)")
     ap.add_argument("--tree", action="store_true", help="mutate the working tree's files, not the last commit")
+    ap.add_argument("--again", action="store_true",
+                    help="reuse a group's earlier copy: refresh its tests and rerun only its survivors")
     ap.add_argument("--list", action="store_true", help="print the groups and exit")
     args = ap.parse_args(argv)
     if args.list:
@@ -174,10 +199,11 @@ def main(argv=None) -> int:
     equivalents = load_equivalents()
     rows = []
     for g in args.groups or list(GROUPS):
-        r = run_group(g, args.work, args.tree, equivalents)
+        r = run_group(g, args.work, args.tree, equivalents, args.again)
         rows.append(r)
         print(f"{g:16s} {r['mutants']:5d} mutants  {r['killed']:5d} killed  {r['equivalent']:3d} equivalent  "
-              f"{len(r['survivors']):3d} surviving  score {r['score']:5.1f} %  ({r['minutes']} min)", flush=True)
+              f"{len(r['survivors']):3d} surviving  score {r['score']:5.1f} %  ({r['minutes']} min)"
+              + (f"  [{r['not_run']} not run]" if r["not_run"] else ""), flush=True)
         for m, s in r["survivors"].items():
             print(f"    {m}: {s}   (mutmut show {m}, in {args.work / g})")
     total = sum(r["mutants"] for r in rows)
