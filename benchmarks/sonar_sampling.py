@@ -14,11 +14,14 @@ shipped spacing measured in the same run (median of ``--repeats`` round-robin re
 hypervisor's steal share and the load during the timing.
 
 Criterion (``meets``): p95 of |r - r_ref| / sigma(r_ref) <= 1, sigma(r) = sqrt((sigma_fraction
-r)^2 + noise-chain variance) of the shipped file, and dropout agreement >= 99 %.  Recommended:
-the coarsest candidate that meets it, with every finer candidate meeting it too.
+r)^2 + noise-chain variance) of the shipped file, and dropout agreement >= 99 %.  Recommended
+uniform spacing: the coarsest candidate that meets it, with every finer candidate meeting it
+too.  Candidates ``FINE/COARSE`` are two-level samplings (``coarse_spacing_deg``): the coarse rays
+first, then the fine rays of the cells that may hold the first echo; their ray count per slot
+is measured.
 
     python benchmarks/sonar_sampling.py [--poses 300] [--seed 1] [--reference 0.125]
-        [--candidates 0.25,0.5,0.75,1,1.25,1.5,2,3,4] [--repeats 3] [--timing-poses 20] [--only FILE]
+        [--candidates 0.25,0.5,...,4,0.5/1.5,0.5/2,0.5/3] [--repeats 3] [--timing-poses 20] [--only FILE]
 """
 from __future__ import annotations
 
@@ -53,6 +56,24 @@ CLEARANCE_M = 0.35         # free pose: no obstacle this close to the robot's ce
 
 
 @dataclass(frozen=True)
+class Sampling:
+    """A cone sampling: rays every ``fine`` degrees, all of them (``coarse`` None) or two-level,
+    every ``coarse`` degrees first and the fine rays of the cells that may hold the first echo."""
+
+    fine: float
+    coarse: float | None = None
+
+    @classmethod
+    def parse(cls, text: str) -> "Sampling":
+        """``0.5`` (uniform) or ``0.5/2`` (fine / coarse)."""
+        fine, _, coarse = text.partition("/")
+        return cls(float(fine), float(coarse) if coarse else None)
+
+    def __str__(self) -> str:
+        return f"{self.fine:g}" if self.coarse is None else f"{self.fine:g}/{self.coarse:g}"
+
+
+@dataclass(frozen=True)
 class Mounted:
     """A shipped sonar file as a scenario mounts it."""
 
@@ -61,14 +82,22 @@ class Mounted:
     name: str
     entry: dict
 
-    def sensor(self, spacing_deg: float | None = None, quiet: bool = True):
-        """The mounted sensor, noise-free if ``quiet``, at ``spacing_deg`` (None: the file's)."""
+    def sensor(self, sampling: Sampling | float | None = None, quiet: bool = True):
+        """The mounted sensor, noise-free if ``quiet``, with ``sampling`` (a number: uniform at
+        that spacing; None: the file's own)."""
         over = dict(self.entry.get("overrides", {}))
         if quiet:
             over.update(QUIET)
-        if spacing_deg is not None:
-            over["ray_spacing_deg"] = spacing_deg
+        if sampling is not None:
+            if not isinstance(sampling, Sampling):
+                sampling = Sampling(float(sampling))
+            over["ray_spacing_deg"] = sampling.fine
+            over["coarse_spacing_deg"] = sampling.coarse
         return mounted_sensor(self.name, MountEntry(**dict(self.entry, overrides=over)), str(self.scenario))
+
+    def shipped_sampling(self) -> Sampling:
+        spec = self.sensor(quiet=False).spec
+        return Sampling(spec.ray_spacing_deg, spec.coarse_spacing_deg)
 
 
 def shipped_sonars(root: Path = PROJECT_ROOT) -> list[Mounted]:
@@ -163,43 +192,71 @@ def sigma_of(mounted: Mounted):
     return lambda r: np.sqrt(noise.variance(r))
 
 
-def time_sampling(sensor, world: World, poses) -> tuple[float, float, int]:
-    """(s per slot through the sensor, s per slot of the raw cast of its primary rays, rays per slot)."""
+def rays_cast(sensor, world: World, truths) -> float:
+    """Mean rays cast per firing slot: primary rays plus, with two-level sampling, refined ones."""
+    core, rng = sensor.core, np.random.default_rng(0)
+    counted = []
+    refined = core.refined_rays
+
+    def counting(*args):
+        out = refined(*args)
+        counted.append(0 if out is None else len(out[0]["fine"]))
+        return out
+
+    core.refined_rays = counting
+    try:
+        primary = 0
+        for tr in truths:
+            primary += len(sensor.ray_request(tr, rng).directions)
+            sensor.measure(tr, world, rng)
+    finally:
+        del core.refined_rays
+    return (primary + sum(counted)) / len(truths)
+
+
+def time_sampling(sensor, world: World, poses) -> tuple[float, float, float]:
+    """(s per slot through the sensor, s per slot of the raw cast of as many rays as it casts
+    (the uniform cone's rays, or the coarse rays and that many more), rays per slot)."""
     rng = np.random.default_rng(0)
     truths = [tr for pose in poses for tr in slot_truths(sensor, pose)]
     t0 = time.perf_counter()
     for tr in truths:
         sensor.measure(tr, world, rng)
     t_sensor = time.perf_counter() - t0
+    per_slot = rays_cast(sensor, world, truths)
     tensors = []
     for tr in truths:
         req = sensor.ray_request(tr, rng)
         d = req.directions / np.linalg.norm(req.directions, axis=1, keepdims=True)
-        tensors.append(o3d.core.Tensor(np.hstack([req.origins, d]).astype(np.float32)))
+        o = req.origins
+        extra = int(round(per_slot)) - len(d)
+        if extra > 0:               # stand-ins for the refined rays: more rays of the same cones
+            o, d = np.concatenate([o, np.resize(o, (extra, 3))]), np.concatenate([d, np.resize(d, (extra, 3))])
+        tensors.append(o3d.core.Tensor(np.hstack([o, d]).astype(np.float32)))
     t0 = time.perf_counter()
     for t in tensors:
         world.scene.cast_rays(t, nthreads=cast_threads())
     t_raw = time.perf_counter() - t0
-    return t_sensor / len(truths), t_raw / len(truths), int(np.mean([t.shape[0] for t in tensors]))
+    return t_sensor / len(truths), t_raw / len(truths), per_slot
 
 
-def study(mounted: Mounted, world: World, poses, reference: float, candidates: list[float]) -> dict[float, dict]:
-    """Statistics of each candidate spacing against the reference at ``poses`` (noise-free)."""
+def study(mounted: Mounted, world: World, poses, reference: float, candidates: list[Sampling]) -> dict[Sampling, dict]:
+    """Statistics of each candidate sampling against the uniform reference at ``poses`` (noise-free)."""
     sigma = sigma_of(mounted)
     ref = readings(mounted.sensor(reference), world, poses)
     out = {}
     for s in candidates:
         sensor = mounted.sensor(s)
         out[s] = dict(compare(ref, readings(sensor, world, poses), sigma),
-                      rays=len(sensor.core.beam.directions))
+                      rays=len(sensor.core.beam.directions) if s.coarse is None else None)
     return out
 
 
-def timings(mounted: Mounted, world: World, poses, spacings: list[float], repeats: int) -> tuple[dict, Watch]:
-    """Median time per slot (sensor, raw cast, rays) of each spacing over round-robin repeats, and
+def timings(mounted: Mounted, world: World, poses, samplings: list[Sampling], repeats: int) -> tuple[dict, Watch]:
+    """Median time per slot (sensor, raw cast, rays) of each sampling over round-robin repeats, and
     what the machine was doing meanwhile (steal share, load)."""
-    sensors = {s: mounted.sensor(s) for s in spacings}
-    runs = {s: [] for s in spacings}
+    sensors = {s: mounted.sensor(s) for s in samplings}
+    runs = {s: [] for s in samplings}
     with Watch() as watch:
         for _ in range(repeats):
             for s, sensor in sensors.items():
@@ -208,32 +265,32 @@ def timings(mounted: Mounted, world: World, poses, spacings: list[float], repeat
             for s, rs in runs.items()}, watch
 
 
-def report(mounted: Mounted, stats: dict[float, dict], times: dict, watch: Watch, default: float,
-           reference: float) -> float | None:
-    """Print one sensor's table and its recommended spacing."""
+def report(mounted: Mounted, stats: dict[Sampling, dict], times: dict, watch: Watch, default: Sampling,
+           reference: float) -> Sampling | None:
+    """Print one sensor's table and its recommended uniform spacing."""
     t_def, raw_def, _ = times[default]
     head = stats[default]
     print(f"\n{mounted.spec} (mounted as '{mounted.name}' in {mounted.scenario.relative_to(PROJECT_ROOT)}); "
-          f"shipped spacing {default:g} deg; reference {reference:g} deg: {head['readings']} readings, "
+          f"shipped sampling {default} deg; reference {reference:g} deg: {head['readings']} readings, "
           f"{100 * head['ref_heard']:.1f} % with an echo, median {head['ref_median_m']:.2f} m")
-    print(f"  {'deg':>5} {'rays':>6} {'mean mm':>8} {'med mm':>7} {'p95 mm':>7} {'max mm':>7} {'p95/sig':>7} "
+    print(f"  {'deg':>7} {'rays':>8} {'mean mm':>8} {'med mm':>7} {'p95 mm':>7} {'max mm':>7} {'p95/sig':>7} "
           f"{'>3sig %':>7} {'agree %':>7} {'ms/slot':>8} {'x def':>6} {'raw ms':>7} {'x def':>6}  ok")
-    for s in sorted(stats):
+    for s in sorted(stats, key=lambda s: (s.fine, s.coarse or 0.0)):
         st = stats[s]
-        t_s, t_raw, _ = times[s]
-        print(f"  {s:5g} {st['rays']:6d} {1e3 * st['mean_m']:8.2f} {1e3 * st['median_m']:7.2f} {1e3 * st['p95_m']:7.2f} "
-              f"{1e3 * st['max_m']:7.0f} {st['p95_sigma']:7.3f} {100 * st['beyond_3sigma']:7.2f} "
+        t_s, t_raw, per_slot = times[s]
+        print(f"  {str(s):>7} {per_slot:8.0f} {1e3 * st['mean_m']:8.2f} {1e3 * st['median_m']:7.2f} "
+              f"{1e3 * st['p95_m']:7.2f} {1e3 * st['max_m']:7.0f} {st['p95_sigma']:7.3f} {100 * st['beyond_3sigma']:7.2f} "
               f"{100 * st['agreement']:7.2f} {1e3 * t_s:8.2f} {t_s / t_def:6.2f} {1e3 * t_raw:7.3f} "
               f"{t_raw / raw_def:6.2f}  {'yes' if meets(st) else 'no'}")
-    best = recommend(stats)
-    print(f"  time per firing slot through the sensor (ms/slot) and of the raw cast_rays of its primary rays "
-          f"(raw ms), x def = ratio to the shipped {default:g} deg: median of repeats; {watch}")
+    uniform = {s.fine: st for s, st in stats.items() if s.coarse is None}
+    best = recommend(uniform)
+    print(f"  rays cast per firing slot; time per firing slot through the sensor (ms/slot) and of a raw cast_rays "
+          f"of as many rays (raw ms), x def = ratio to the shipped {default} deg: median of repeats; {watch}")
     if best is None:
-        print("  recommended: none of the candidates meets the criterion")
+        print("  recommended uniform spacing: none of the candidates meets the criterion")
     else:
-        print(f"  recommended ray_spacing_deg: {best:g} ({stats[best]['rays']} rays per transducer; time per slot "
-              f"{times[best][0] / t_def:.2f}x, raw cast {times[best][1] / raw_def:.2f}x the shipped {default:g} deg)")
-    return best
+        print(f"  recommended uniform ray_spacing_deg: {best:g}")
+    return Sampling(best) if best is not None else None
 
 
 def main() -> None:
@@ -241,12 +298,13 @@ def main() -> None:
     ap.add_argument("--poses", type=int, default=300)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--reference", type=float, default=0.125)
-    ap.add_argument("--candidates", default="0.25,0.5,0.75,1,1.25,1.5,2,3,4")
+    ap.add_argument("--candidates", default="0.25,0.5,0.75,1,1.25,1.5,2,3,4,0.5/1.5,0.5/2,0.5/3",
+                    help="uniform spacings (deg) and two-level samplings FINE/COARSE")
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--timing-poses", type=int, default=20)
     ap.add_argument("--only", default=None, help="study only this sensor file (e.g. sensors/sonar_ring24.yaml)")
     args = ap.parse_args()
-    candidates = sorted(float(c) for c in args.candidates.split(","))
+    candidates = [Sampling.parse(c) for c in args.candidates.split(",")]
 
     world = World.load("office")
     poses = free_poses(world, args.poses, args.seed)
@@ -256,10 +314,10 @@ def main() -> None:
     for mounted in shipped_sonars():
         if args.only and mounted.spec != args.only:
             continue
-        default = mounted.sensor(quiet=False).spec.ray_spacing_deg
-        spacings = sorted(set(candidates) | {default})
-        stats = study(mounted, world, poses, args.reference, spacings)
-        times, watch = timings(mounted, world, poses[:args.timing_poses], spacings, args.repeats)
+        default = mounted.shipped_sampling()
+        samplings = list(dict.fromkeys(candidates + [default]))
+        stats = study(mounted, world, poses, args.reference, samplings)
+        times, watch = timings(mounted, world, poses[:args.timing_poses], samplings, args.repeats)
         report(mounted, stats, times, watch, default, args.reference)
 
 

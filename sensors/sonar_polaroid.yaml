@@ -11,6 +11,7 @@ min_range_m: 0.12
 max_range_m: 5.0
 sampling: cone
 ray_spacing_deg: 0.5
+coarse_spacing_deg: 2.0
 side_lobes: false
 detection_range_m: 10.0
 max_bounces: 2

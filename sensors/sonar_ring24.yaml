@@ -9,6 +9,7 @@ min_range_m: 0.12
 max_range_m: 5.0
 sampling: cone
 ray_spacing_deg: 0.5
+coarse_spacing_deg: 2.0
 detection_range_m: 10.0
 max_bounces: 2
 assumed_temperature_K: 293.15

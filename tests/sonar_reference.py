@@ -136,15 +136,16 @@ def crosstalk_echoes(world, beam: SonarBeam, sonar, origin, axis_of, origin_of, 
 
 def reference_first_echoes(sensor, request, hits, world):
     """(range, entity, kind) per transducer of a sonar or sonar array's request, the old way."""
-    q, core = request.data, sensor.core
-    parts = [trace_echoes(world, core.beam, q["sonar"], request.origins, q["axis"], request.directions,
-                          q["weight"], hits, core.max_path_m(world), sensor.spec.max_bounces)]
-    group = q.get("group", [0])
+    core, rays = sensor.core, request.data["rays"]
+    group = request.data.get("group", [0])
+    sonar = np.asarray(group)[rays["local"]]
+    parts = [trace_echoes(world, core.beam, sonar, request.origins, rays["axis"], request.directions,
+                          rays["weight"], hits, core.max_path_m(world), sensor.spec.max_bounces)]
     if getattr(sensor.spec, "crosstalk", False) and len(group) > 1:
-        axis_of = {g: q["rx_axis"][i] for i, g in enumerate(group)}
-        origin_of = {g: q["rx_origin"][i] for i, g in enumerate(group)}
-        parts.append(crosstalk_echoes(world, core.beam, q["sonar"], request.origins, axis_of, origin_of,
-                                      q["weight"], hits, group, core.threshold))
+        axis_of = {g: rays["tfs"][i][:3, 0] for i, g in enumerate(group)}
+        origin_of = {g: rays["tfs"][i][:3, 3] for i, g in enumerate(group)}
+        parts.append(crosstalk_echoes(world, core.beam, sonar, request.origins, axis_of, origin_of,
+                                      rays["weight"], hits, group, core.threshold))
     k = core.speed_ratio(world)
     echoes = Echoes.concat(parts)
     n = getattr(sensor, "n", 1)

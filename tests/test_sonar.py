@@ -44,10 +44,10 @@ def test_polaroid_preset_beam():
     assert b.weight.max() == pytest.approx(1.0) and b.weight.min() >= 0.0
     assert np.all(b.off_axis <= b.half_extent + 1e-12)
     np.testing.assert_allclose(np.linalg.norm(b.directions, axis=1), 1.0)
-    fan = sensor("sonar_polaroid", sampling="fan").core.beam
+    fan = sensor("sonar_polaroid", sampling="fan", coarse_spacing_deg=None).core.beam
     steps = math.floor(12.75 / s.spec.ray_spacing_deg)          # rays every ray_spacing_deg out to 12.75 deg
     assert len(fan.weight) == 2 * steps + 1 and np.allclose(fan.directions[:, 2], 0.0)
-    m = sensor("sonar_polaroid", sampling="fan", **QUIET).measure(truth(1.0, 0.0, 0.0), calibration(), rng())
+    m = sensor("sonar_polaroid", sampling="fan", coarse_spacing_deg=None, **QUIET).measure(truth(1.0, 0.0, 0.0), calibration(), rng())
     assert m.value == pytest.approx(4.0, abs=2e-5)
 
 

@@ -9,24 +9,22 @@ import pytest
 
 from wmr_sense.sensors import kernels
 from wmr_sense.sensors.sonar import KIND_CROSSTALK, KIND_MULTIPATH
-from wmr_sense.sensors.sonar_array import crosstalk_echoes
-from wmr_sense.sensors.sonar import trace_echoes
 from wmr_sense.world import World
 
-from range_helpers import calibration_variant, sensor, truth
+from range_helpers import calibration_variant, truth
+from range_helpers import sensor as _preset
 from sonar_reference import reference_first_echoes
 
 SMOOTH = {"surface": "specular", "critical_angle_deg": 10.0, "reflectivity": 0.95}
 
 
+def sensor(preset: str, **overrides):
+    """A shipped sonar cast in one pass (uniform cone): what the NumPy pipeline reproduces."""
+    return _preset(preset, coarse_spacing_deg=None, **overrides)
+
+
 def _compiled(s, request, hits, world):
-    q, core = request.data, s.core
-    first = core.first_echoes(getattr(s, "n", 1), world)
-    trace_echoes(world, core.beam, q["sonar"], request.origins, q["axis"], request.directions, q["weight"], hits,
-                 core.max_path_m(world), s.spec.max_bounces, first)
-    if getattr(s.spec, "crosstalk", False) and len(q.get("group", [])) > 1:
-        crosstalk_echoes(world, core.beam, q["sonar"], request.origins, q["weight"], hits, q["group"],
-                         q["rx_origin"], q["rx_axis"], first)
+    first = s.echoes(request, hits, world)
     return first.range_m, first.entity, first.kind
 
 

@@ -1,6 +1,8 @@
-"""Sonar cone sampling: the chosen ``ray_spacing_deg`` reads, noise-free, what a dense sampling
-reads, within the sensor's own range noise (docs/sensors.md, "Cone sampling"); a coarser one
-does not.  The study itself is ``benchmarks/sonar_sampling.py``; these tests run it small."""
+"""Sonar cone sampling: the shipped sampling (rays every 0.5 deg, cast two-level from a 2 deg
+coarse pass) reads, noise-free, what a dense uniform sampling reads, within the sensor's own
+range noise (docs/sensors.md, "Cone sampling"), and what the uniform 0.5 deg cone reads in all but
+a few readings; a coarser uniform one does not.  The study itself is
+``benchmarks/sonar_sampling.py``; these tests run it small."""
 from __future__ import annotations
 
 import functools
@@ -19,8 +21,9 @@ _spec = importlib.util.spec_from_file_location("sonar_sampling", ROOT / "benchma
 study = sys.modules.setdefault("sonar_sampling", importlib.util.module_from_spec(_spec))
 _spec.loader.exec_module(study)
 
-CHOSEN_DEG = 0.5        # the recommended spacing for every shipped sonar
-TOO_COARSE_DEG = 1.5    # the ring's shipped spacing: its first echoes are ~2 sigma off (p95)
+CHOSEN_DEG = 0.5        # the recommended uniform spacing for every shipped sonar
+SHIPPED = study.Sampling(0.5, 2.0)   # what the shipped files cast: 0.5 deg cells refined from a 2 deg pass
+TOO_COARSE_DEG = 1.5    # the ring's original spacing: its first echoes are ~2 sigma off (p95)
 FAST = dict(poses=12, reference=0.25)
 SLOW = dict(poses=60, reference=0.125)
 
@@ -36,11 +39,11 @@ def mounted(spec: str):
 
 
 @functools.lru_cache(maxsize=None)
-def readings(spec: str, spacing: float, poses: int):
+def readings(spec: str, spacing, poses: int):
     return study.readings(mounted(spec).sensor(spacing), office(), study.free_poses(office(), poses, seed=1))
 
 
-def stats(spec: str, spacing: float, poses: int, reference: float) -> dict:
+def stats(spec: str, spacing, poses: int, reference: float) -> dict:
     return study.compare(readings(spec, reference, poses), readings(spec, spacing, poses), study.sigma_of(mounted(spec)))
 
 
@@ -68,11 +71,29 @@ def test_the_recommendation_is_the_coarsest_spacing_with_every_finer_one_passing
     assert study.recommend({0.5: far, 1.0: ok}) is None
 
 
+def test_every_shipped_sonar_casts_the_shipped_sampling():
+    assert {str(m.shipped_sampling()) for m in study.shipped_sonars()} == {str(SHIPPED)}
+
+
 @pytest.mark.parametrize("spec", ["sensors/sonar_ring24.yaml", "sensors/sonar_pioneer16.yaml"])
-def test_the_chosen_spacing_reads_the_dense_reference_within_the_range_noise(spec):
-    st = stats(spec, CHOSEN_DEG, **FAST)
+@pytest.mark.parametrize("sampling", [CHOSEN_DEG, SHIPPED], ids=["uniform", "two-level"])
+def test_the_chosen_spacing_reads_the_dense_reference_within_the_range_noise(spec, sampling):
+    st = stats(spec, sampling, **FAST)
     assert st["pairs"] >= 100
     assert study.meets(st), st
+
+
+@pytest.mark.parametrize("spec", ["sensors/sonar_ring24.yaml", "sensors/sonar_pioneer16.yaml"])
+def test_two_level_sampling_reads_what_the_uniform_fine_cone_reads(spec):
+    """The two-level rays are a subset of the fine cone's rays, so its first echo is never
+    earlier than the uniform one and it hears nothing the uniform cone does not; where the coarse
+    pass keeps the cell of the fine first echo, the reading is the uniform one (measured:
+    98.6-99.4 % of the readings)."""
+    (r0, h0), (r1, h1) = readings(spec, CHOSEN_DEG, FAST["poses"]), readings(spec, SHIPPED, FAST["poses"])
+    same = (h0 == h1) & (~h0 | (r0 == r1))
+    assert same.mean() >= 0.98, same.mean()
+    assert not np.any(h1 & ~h0)
+    assert np.all(r1[h1] >= r0[h1] - 1e-9)
 
 
 @pytest.mark.parametrize("spec", ["sensors/sonar_ring24.yaml", "sensors/sonar_pioneer16.yaml"])
@@ -87,4 +108,5 @@ def test_a_coarser_spacing_misses_the_criterion(spec):
                                   "sensors/sonar_polaroid.yaml"])
 def test_the_chosen_spacing_meets_the_criterion_against_a_denser_reference_on_more_poses(spec):
     assert study.meets(stats(spec, CHOSEN_DEG, **SLOW))
+    assert study.meets(stats(spec, SHIPPED, **SLOW))
     assert not study.meets(stats(spec, TOO_COARSE_DEG, **SLOW))

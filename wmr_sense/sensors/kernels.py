@@ -268,6 +268,93 @@ def scan_rays(cos_yaw, sin_yaw, xy, dirs, lever, k: int):
     return o, d
 
 
+@numba.njit(cache=True, error_model="numpy")
+def refine_rows(sonar, cell, dist, d, normal, material, origin, specular, rho, delta, w_max, best_r,
+                threshold: float, hi: float, rx_sonar, rx_origin, rx_axis, edge: float, nb_ptr, nb):
+    """Coarse rays (rows; each transducer's rows contiguous and in cell order, ``cell`` the
+    row's cell) whose cells may hold an echo earlier than the transducers' first so far
+    (``best_r``), from bounds on how much a cell can differ from its coarse ray: within a cell
+    of angular radius delta the hit point moves by at most t delta / cos(psi) on a surface met at
+    incidence psi (cos psi floored at 0.1), the range by t tan(psi) delta, the cosine of
+    incidence by 2 delta (the ray's turn and the surface's), and the weight is at most the
+    cell's largest.  A row is kept when the direct echo could be audible (energy >= threshold)
+    and earlier, or heard by another receiver of the slot earlier than that receiver's first
+    (the hit point inside its lobe of half angle ``edge``), or when it hits a specular surface
+    that could be earlier with the cell's largest weight w times rho over the range squared
+    reaching the threshold (every echo through that surface, direct, bounced or around a
+    corner, has at most that energy), or when a kept neighbour across a range jump (an edge)
+    makes it a candidate: a neighbour that misses, or whose range differs by more than both
+    cells' movement."""
+    m = dist.shape[0]
+    keep = np.zeros(m, np.bool_)
+    move = np.full(m, np.inf)
+    nrx = rx_sonar.shape[0]
+    for j in range(m):
+        t = dist[j]
+        if not np.isfinite(t):
+            continue
+        c = -(d[j, 0] * normal[j, 0] + d[j, 1] * normal[j, 1] + d[j, 2] * normal[j, 2])
+        c = min(max(c, 0.0), 1.0)
+        cf = max(c, 0.1)
+        dl = delta[cell[j]]
+        mv = t * dl / cf
+        move[j] = mv
+        lb = t * (1.0 - min(np.sqrt(max(1.0 - cf * cf, 0.0)) / cf * dl, 1.0))
+        s = sonar[j]
+        if lb < best_r[s] and lb <= hi:
+            mat = material[j]
+            if specular[mat]:
+                lm = max(lb, 1e-9)
+                if w_max[cell[j]] * rho[mat] / (lm * lm) >= threshold:
+                    keep[j] = True
+            else:
+                cu = min(1.0, c + 2.0 * dl)
+                w = w_max[cell[j]]
+                lm = max(lb, 1e-9)
+                if w * w * rho[mat] * cu * cu / (lm * lm) >= threshold:
+                    keep[j] = True
+        if keep[j] or nrx < 2:
+            continue
+        px = origin[j, 0] + t * d[j, 0]
+        py = origin[j, 1] + t * d[j, 1]
+        pz = origin[j, 2] + t * d[j, 2]
+        for r in range(nrx):
+            if rx_sonar[r] == s:
+                continue
+            vx, vy, vz = px - rx_origin[r, 0], py - rx_origin[r, 1], pz - rx_origin[r, 2]
+            lr = max(np.sqrt(vx * vx + vy * vy + vz * vz), 1e-9)
+            cr = (vx * rx_axis[r, 0] + vy * rx_axis[r, 1] + vz * rx_axis[r, 2]) / lr
+            off = np.arccos(min(max(cr, -1.0), 1.0)) - mv / lr
+            if off <= edge and 0.5 * (t + lr) - mv < best_r[rx_sonar[r]]:
+                keep[j] = True
+                break
+    out = keep.copy()
+    for j in range(m):
+        if not keep[j]:
+            continue
+        base = j - cell[j]
+        for q in range(nb_ptr[cell[j]], nb_ptr[cell[j] + 1]):
+            k = base + nb[q]
+            if not keep[k] and (not np.isfinite(dist[k]) or abs(dist[k] - dist[j]) > move[j] + move[k]):
+                out[k] = True
+    return out
+
+
+@numba.njit(cache=True)
+def gather_cells(ptr, members, cells):
+    """The fine rays of ``cells`` (CSR ``ptr``/``members``), cell after cell."""
+    n = 0
+    for c in cells:
+        n += ptr[c + 1] - ptr[c]
+    out = np.empty(n, np.int64)
+    k = 0
+    for c in cells:
+        for q in range(ptr[c], ptr[c + 1]):
+            out[k] = members[q]
+            k += 1
+    return out
+
+
 def warm_up() -> None:
     """Load every loop of this module (from Numba's cache, or compile it) with the array types
     the sensors pass, so that a process which forks study workers pays Numba's start-up once."""
@@ -282,3 +369,5 @@ def warm_up() -> None:
     mixed_pixels(np.zeros((1, 3)), np.zeros((1, 3), np.bool_), np.zeros((1, 3)), 0.05)
     scan_rays(f, f, np.zeros((2, 3))[:, :2], v, np.zeros((4, 4))[:3, 3], 3)   # strided: poses[:, :2], mount_tf[:3, 3]
     surface_returns(v, f, v, i4, f)
+    refine_rows(i8, i8, f, v, v, i4, v, b, f, f, f, f, 1.0, 1.0, i8, v, v, 1.0, np.zeros(2, np.int64), i8)
+    gather_cells(np.zeros(2, np.int64), i8, i8)

@@ -108,6 +108,7 @@ class SonarSpec(RangeSpec):
     transducer_radius_m: Optional[PositiveFloat] = None
     sampling: Literal["cone", "fan"] = "cone"
     ray_spacing_deg: float = Field(0.5, ge=0.1, le=10.0)   # within the range noise (docs/sensors.md); >= 0.1 deg: at most ~2.5e6 rays
+    coarse_spacing_deg: Optional[float] = Field(None, gt=0.0, le=10.0)   # two-level sampling (docs/sensors.md)
     side_lobes: bool = False
     detection_range_m: PositiveFloat = 10.0
     max_bounces: int = Field(2, ge=0, le=4)
@@ -121,6 +122,11 @@ class SonarSpec(RangeSpec):
             raise ValueError("frequency_hz only shapes the beam with transducer_radius_m; drop it with beam_width_deg")
         if self.transducer_radius_m is not None and self.mu_a() <= X_HALF_POWER:
             raise ValueError("transducer_radius_m is too small for the wavelength: the beam has no 3 dB edge")
+        if self.coarse_spacing_deg is not None:
+            if self.sampling != "cone":
+                raise ValueError("coarse_spacing_deg refines a cone: it needs sampling: cone")
+            if self.coarse_spacing_deg < 2.0 * self.ray_spacing_deg:
+                raise ValueError("coarse_spacing_deg must be at least twice ray_spacing_deg")
         return self
 
     @property
@@ -134,6 +140,46 @@ class SonarSpec(RangeSpec):
 
 
 @dataclass(frozen=True)
+class Refinement:
+    """Two-level sampling of a cone: coarse rays (a subset of the fine rays) cast first, and each
+    one's cell, the fine rays nearer to it than to any other coarse ray, cast only where the
+    coarse pass says a cell may hold an echo earlier than the first one heard (see
+    :func:`refine_rows`).  Indices are into the beam's fine rays."""
+
+    coarse: np.ndarray       # (C,) fine index of each coarse ray
+    cell_ptr: np.ndarray     # (C + 1,) cell c holds cell_rays[cell_ptr[c]:cell_ptr[c + 1]]
+    cell_rays: np.ndarray    # the other fine rays of each cell
+    delta: np.ndarray        # (C,) largest angle (rad) from a coarse ray to a ray of its cell
+    w_max: np.ndarray        # (C,) largest weight P(theta) in the cell
+    nb_ptr: np.ndarray       # (C + 1,) neighbouring cells of c: nb[nb_ptr[c]:nb_ptr[c + 1]]
+    nb: np.ndarray
+
+    @classmethod
+    def of(cls, directions: np.ndarray, off_axis: np.ndarray, weight: np.ndarray, extent: float,
+           spacing: float, coarse_spacing: float) -> "Refinement":
+        target, _ = cone_directions(extent, coarse_spacing, "cone")
+        coarse = np.unique(np.argmax(directions @ target.T, axis=0))
+        cell = np.argmax(directions @ directions[coarse].T, axis=1)
+        cell[coarse] = np.arange(len(coarse))
+        order = np.argsort(cell, kind="stable")
+        counts = np.bincount(cell, minlength=len(coarse))
+        cos_to_coarse = np.einsum("ij,ij->i", directions, directions[coarse][cell])
+        angle = np.arccos(np.clip(cos_to_coarse, -1.0, 1.0))
+        delta = np.zeros(len(coarse))
+        np.maximum.at(delta, cell, angle)
+        w_max = np.zeros(len(coarse))
+        np.maximum.at(w_max, cell, weight)
+        members = order[~np.isin(order, coarse)]
+        ptr = np.concatenate([[0], np.cumsum(counts - 1)])
+        c_dirs = directions[coarse]
+        gap = np.arccos(np.clip(c_dirs @ c_dirs.T, -1.0, 1.0))
+        near = (gap <= delta[:, None] + delta[None, :] + 1.5 * spacing) & ~np.eye(len(coarse), dtype=bool)
+        nb_ptr = np.concatenate([[0], np.cumsum(near.sum(1))])
+        return cls(coarse, ptr.astype(np.int64), members.astype(np.int64), delta, w_max, nb_ptr.astype(np.int64),
+                   np.nonzero(near)[1].astype(np.int64))
+
+
+@dataclass(frozen=True)
 class SonarBeam:
     """The sampled beam of one transducer (sensor frame, axis +x)."""
 
@@ -144,6 +190,7 @@ class SonarBeam:
     directions: np.ndarray   # (R, 3)
     off_axis: np.ndarray     # (R,)
     weight: np.ndarray       # (R,) one-way intensity P(theta)
+    refinement: Optional[Refinement] = None
 
     @classmethod
     def from_spec(cls, spec: SonarSpec) -> "SonarBeam":
@@ -151,7 +198,18 @@ class SonarBeam:
         extent = _lobe_edge(mu_a, X_SECOND_NULL if spec.side_lobes else X_FIRST_NULL)
         spacing = deg(spec.ray_spacing_deg)
         dirs, off = cone_directions(extent, spacing, spec.sampling)
-        return cls(mu_a, math.asin(X_HALF_POWER / mu_a), extent, spacing, dirs, off, piston_pattern(off, mu_a))
+        weight = piston_pattern(off, mu_a)
+        refinement = None
+        if spec.coarse_spacing_deg is not None:
+            refinement = Refinement.of(dirs, off, weight, extent, spacing, deg(spec.coarse_spacing_deg))
+        return cls(mu_a, math.asin(X_HALF_POWER / mu_a), extent, spacing, dirs, off, weight, refinement)
+
+    @property
+    def primary(self) -> np.ndarray:
+        """Fine indices of the rays cast first: the coarse rays, or every ray."""
+        if self.refinement is None:
+            return np.arange(len(self.weight))
+        return self.refinement.coarse
 
     def receive_weight(self, cos_off_axis: np.ndarray) -> np.ndarray:
         """P(theta) for arrivals at angle theta from the axis; 0 outside the sampled lobes."""
@@ -229,17 +287,81 @@ class SonarCore:
         self.noise = RangeNoise(spec, n_sonars)
         self.threshold = 1.0 / spec.detection_range_m ** 2
 
-    def rays(self, sensor_tfs: list[np.ndarray]):
-        """Primary rays of the transducers whose frames are ``sensor_tfs``: origins, directions,
-        transducer index, axis and weight per ray."""
-        dirs, k, n = self.beam.directions, len(self.beam.weight), len(sensor_tfs)
-        d = np.empty((n * k, 3))
-        for i, tf in enumerate(sensor_tfs):            # each transducer's cone rotated into the world
-            np.matmul(dirs, tf[:3, :3].T, out=d[i * k:(i + 1) * k])
-        origins = np.array([tf[:3, 3] for tf in sensor_tfs])
+    def rays(self, sensor_tfs: list[np.ndarray], fine: Optional[list[np.ndarray]] = None) -> dict:
+        """Rays of the transducers whose frames are ``sensor_tfs`` (world): the beam's ``fine``
+        rays of each (default: its primary rays), as origins, directions, transducer row,
+        transducer axis, weight and fine index per ray, and the frames' origins and rotations."""
+        beam = self.beam
+        fine = fine if fine is not None else [beam.primary] * len(sensor_tfs)
+        counts = [len(f) for f in fine]
+        d = np.empty((sum(counts), 3))
+        at = 0
+        for tf, f in zip(sensor_tfs, fine):            # each transducer's cone rotated into the world
+            np.matmul(beam.directions[f], tf[:3, :3].T, out=d[at:at + len(f)])
+            at += len(f)
+        tx = np.array([tf[:3, 3] for tf in sensor_tfs])
         axes = np.array([tf[:3, 0] for tf in sensor_tfs])
-        return (np.repeat(origins, k, axis=0), d, np.repeat(np.arange(n), k), np.repeat(axes, k, axis=0),
-                np.tile(self.beam.weight, n))
+        local = np.repeat(np.arange(len(sensor_tfs)), counts)
+        idx = np.concatenate(fine) if fine else np.zeros(0, np.int64)
+        return {"origins": tx[local], "directions": d, "local": local, "axis": axes[local],
+                "weight": beam.weight[idx], "fine": idx, "tfs": sensor_tfs}
+
+    def fold(self, world, rays: dict, sonar: np.ndarray, hits, first: "FirstEchoes", heard_by=None) -> None:
+        """Fold the echoes of cast ``rays`` (``sonar``: each ray's transducer index, ``hits``
+        their first hits) into ``first``: bounces and corner paths, then ``heard_by(rays,
+        sonar, hits, first)`` (crosstalk) if given.  With two-level sampling, the cells that may
+        hold an earlier echo (:func:`kernels.refine_rows`) are cast next, in one cast, and folded
+        the same way."""
+        self._fold_pass(world, rays, sonar, hits, first, heard_by)
+        ref = self.beam.refinement
+        if ref is None or len(hits) == 0:
+            return
+        more = self.refined_rays(world, rays, sonar, hits, first, heard_by)
+        if more is None:
+            return
+        rays2, sonar2 = more
+        self._fold_pass(world, rays2, sonar2, world.cast(rays2["origins"], rays2["directions"]), first, heard_by)
+
+    def _fold_pass(self, world, rays, sonar, hits, first, heard_by) -> None:
+        trace_echoes(world, self.beam, sonar, rays["origins"], rays["axis"], rays["directions"], rays["weight"],
+                     hits, self.max_path_m(world), self.spec.max_bounces, first)
+        if heard_by is not None:
+            heard_by(rays, sonar, hits, first)
+
+    def refined_rays(self, world, rays, sonar, hits, first, heard_by):
+        """The fine rays of the cells the coarse pass cannot rule out, and their transducer
+        indices; None when there are none."""
+        ref, tfs = self.beam.refinement, rays["tfs"]
+        specular, _, rho = sonar_surface_table(world)
+        n_cells = len(ref.coarse)
+        cell = np.tile(np.arange(n_cells), len(tfs))
+        if heard_by is not None:
+            group = np.unique(sonar)
+            rx_origin = np.array([tf[:3, 3] for tf in tfs])
+            rx_axis = np.array([tf[:3, 0] for tf in tfs])
+            rx_sonar = sonar[::n_cells]
+        else:
+            rx_sonar, rx_origin, rx_axis = np.zeros(0, np.int64), np.zeros((0, 3)), np.zeros((0, 3))
+        keep = kernels.refine_rows(sonar, cell, hits.distance, rays["directions"], hits.normal, hits.material_id,
+                                   rays["origins"], specular, rho, ref.delta, ref.w_max, first.range_m,
+                                   first.threshold, first.hi_m, rx_sonar, rx_origin, rx_axis, self.beam.half_extent,
+                                   ref.nb_ptr, ref.nb)
+        rows = np.flatnonzero(keep)
+        if len(rows) == 0:
+            return None
+        local = rows // n_cells
+        fine, frames, owners = [], [], []
+        for row in np.unique(local):
+            cells = rows[local == row] - row * n_cells
+            f = kernels.gather_cells(ref.cell_ptr, ref.cell_rays, cells)
+            if len(f):
+                fine.append(f)
+                frames.append(tfs[row])
+                owners.append(sonar[row * n_cells])
+        if not fine:
+            return None
+        rays2 = self.rays(frames, fine)
+        return rays2, np.asarray(owners)[rays2["local"]]
 
     def speed_ratio(self, world) -> float:
         """v_assumed / v_true: the factor from true range to reading."""
@@ -292,14 +414,18 @@ class Sonar(RaySensor):
         self.core.noise.reset(rng)
 
     def ray_request(self, truth, rng):
-        o, d, idx, axis, w = self.core.rays([self.sensor_tf(truth)])
-        return RayRequest(o, d, np.inf, {"sonar": idx, "axis": axis, "weight": w})
+        rays = self.core.rays([self.sensor_tf(truth)])
+        return RayRequest(rays["origins"], rays["directions"], np.inf, {"rays": rays})
+
+    def echoes(self, request, hits, world) -> FirstEchoes:
+        """The first audible echo of a cast request (before noise)."""
+        rays = request.data["rays"]
+        first = self.core.first_echoes(1, world)
+        self.core.fold(world, rays, rays["local"], hits, first)
+        return first
 
     def from_hits(self, request, hits, truth, world, rng):
-        q = request.data
-        first = self.core.first_echoes(1, world)
-        trace_echoes(world, self.core.beam, q["sonar"], request.origins, q["axis"], request.directions,
-                     q["weight"], hits, self.core.max_path_m(world), self.spec.max_bounces, first)
+        first = self.echoes(request, hits, world)
         value, valid, true_r, entity, kind = self.core.readings(first, world, rng)
         extra = describe_echo(world, entity[0], kind[0], true_r[0], speed_of_sound(world.temperature_K))
         return float(value[0]), bool(valid[0]), extra

@@ -26,7 +26,7 @@ from .range_model import BeamRangeModel, ExpectedRange
 from .ranging import SURFACE_OFFSET_M, visible
 from . import kernels
 from .sonar import (KIND_CROSSTALK, KIND_NAMES, FirstEchoes, SonarBeam, SonarCore, SonarSpec, sonar_surface_table,
-                    speed_of_sound, trace_echoes)
+                    speed_of_sound)
 
 
 class Ring(StrictModel):
@@ -129,20 +129,29 @@ class SonarArray(RaySensor):
         group = self.group_at(truth.t)
         base = self.sensor_tf(truth)
         tfs = [base @ self.transducer_tfs[i] for i in group]
-        o, d, local, axis, w = self.core.rays(tfs)
-        return RayRequest(o, d, np.inf, {"group": group, "sonar": np.asarray(group)[local], "axis": axis,
-                                         "weight": w, "rx_origin": np.array([tf[:3, 3] for tf in tfs]),
-                                         "rx_axis": np.array([tf[:3, 0] for tf in tfs])})
+        rays = self.core.rays(tfs)
+        return RayRequest(rays["origins"], rays["directions"], np.inf, {"group": group, "rays": rays})
+
+    def echoes(self, request, hits, world) -> FirstEchoes:
+        """Each transducer's first audible echo of a cast request (before noise): its own
+        echoes and, with crosstalk, those of the other pings of its slot."""
+        core, rays = self.core, request.data["rays"]
+        group = np.asarray(request.data["group"])
+        first = core.first_echoes(self.n, world)
+        heard_by = None
+        if self.spec.crosstalk and len(group) > 1:
+            rx_origin = np.array([tf[:3, 3] for tf in rays["tfs"]])
+            rx_axis = np.array([tf[:3, 0] for tf in rays["tfs"]])
+
+            def heard_by(r, sonar, h, f):
+                crosstalk_echoes(world, core.beam, sonar, r["origins"], r["weight"], h, group, rx_origin, rx_axis, f)
+        core.fold(world, rays, group[rays["local"]], hits, first, heard_by)
+        return first
 
     def from_hits(self, request, hits, truth, world, rng):
         q = request.data
         core = self.core
-        first = core.first_echoes(self.n, world)
-        trace_echoes(world, core.beam, q["sonar"], request.origins, q["axis"], request.directions, q["weight"],
-                     hits, core.max_path_m(world), self.spec.max_bounces, first)
-        if self.spec.crosstalk and len(q["group"]) > 1:
-            crosstalk_echoes(world, core.beam, q["sonar"], request.origins, q["weight"], hits, q["group"],
-                             q["rx_origin"], q["rx_axis"], first)
+        first = self.echoes(request, hits, world)
         value, valid, true_r, entity, kind = core.readings(first, world, rng)
         fired = np.zeros(self.n, dtype=bool)
         fired[q["group"]] = True
