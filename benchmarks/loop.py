@@ -6,12 +6,16 @@ every moment of the loop; the unaccounted share (wall time not charged to any st
 printed.  Each figure is the median of ``--repeats`` runs, with the steal share and load.
 
     .venv/bin/python benchmarks/loop.py [SCENARIO] [--duration S] [--repeats N] [--startup [--against TREE]]
+        [--versus-set PATH=VALUE ...]
 
 ``--startup`` times fresh processes from outside: start to the end of the first tick, and a whole
 ``wmr-sense run --no-plots`` of a 0.01 s scenario (start-up, outputs and exit), against a bare
 ``import numpy`` process; ``--against TREE`` times another checkout's processes in the same
 rounds (interleaved), e.g. the code before a change.  This tree is put first on the path (an
-editable install may point elsewhere).
+editable install may point elsewhere).  ``--versus-set PATH=VALUE`` (repeatable; VALUE is YAML)
+also runs the scenario with those fields changed, in the same rounds, and prints its CPU time
+and real-time factor against the scenario as shipped (e.g. ``sensors.sonar_ring.overrides=
+{coarse_spacing_deg: null}`` for the uniform sonar cone).
 """
 from __future__ import annotations
 
@@ -25,6 +29,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+import yaml
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))        # this tree's wmr_sense, whatever an editable install points at
@@ -94,13 +99,19 @@ def main() -> None:
     ap.add_argument("--startup", action="store_true", help="also time process start to first tick")
     ap.add_argument("--against", default=None, help="with --startup: another checkout to time in the same rounds")
     ap.add_argument("--startup-only", action="store_true", help="time the start-up only (no loop runs)")
+    ap.add_argument("--versus-set", action="append", default=[], metavar="PATH=VALUE",
+                    help="also time the scenario with this field changed (VALUE is YAML), in the same rounds")
     args = ap.parse_args()
+    versus = {}
+    for item in args.versus_set:
+        path, _, value = item.partition("=")
+        versus[path] = yaml.safe_load(value)
     if args.startup or args.startup_only:
         startup(args.scenario, args.repeats, args.against)
     if args.startup_only:
         return
     run_loop(load_scenario(args.scenario, {"duration_s": 1.0}))     # warm caches (world, kernels)
-    runs, bares, cpus = [], [], []
+    runs, bares, cpus, versus_cpus = [], [], [], []
     with Watch() as watch:
         for _ in range(args.repeats):
             sc = load_scenario(args.scenario, {"duration_s": args.duration})
@@ -109,6 +120,11 @@ def main() -> None:
             cpus.append(time.process_time() - cpu0)
             runs.append(res)
             bares.append(bare_plant(sc, res))
+            if versus:
+                other = load_scenario(args.scenario, dict(versus, duration_s=args.duration))
+                cpu0 = time.process_time()
+                run_loop(other)
+                versus_cpus.append(time.process_time() - cpu0)
     ticks = max(1, round(res.sim_time_s * 1e9 / sc.base_ns))
     wall = statistics.median(r.wall_time_s for r in runs)
     bare = statistics.median(bares)
@@ -125,6 +141,10 @@ def main() -> None:
     unaccounted = statistics.median(r.wall_time_s - sum(r.stage_time_s.values()) for r in runs)
     print(f"  {'unaccounted':10s} {1e6 * unaccounted / ticks:9.1f}  {100 * unaccounted / wall:5.1f} %")
     print(f"bare plant baseline: {1e6 * bare / ticks:.1f} us/tick; full loop / bare plant = {wall / bare:.1f}x")
+    if versus:
+        other = statistics.median(versus_cpus)
+        print(f"with {', '.join(args.versus_set)}: CPU time {other:.2f} s -> {res.sim_time_s / other:.1f} per busy core; "
+              f"the scenario as shipped takes {cpu / other:.2f}x its CPU time")
 
 
 if __name__ == "__main__":
