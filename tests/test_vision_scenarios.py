@@ -114,3 +114,23 @@ def test_landmark_stays_in_view_9_6(name):
     k = np.flatnonzero(seg)
     predicted = rho[k[0]] * np.exp(-(theta[k] - theta[k[0]]) / np.tan(edge))
     assert np.abs(predicted - rho[k]).max() < 0.05
+
+
+def test_leader_follower_law_behind_a_standing_leader_9_5_3():
+    """9.5.3 with N7's gains: l -> l_d = 0.5 m and varphi -> 0 without saturation (the commands
+    stay far below the Pioneer's limits), the pattern stays in view, and the leader's speed
+    estimate (9.66, sign as (9.63a) implies) stays near the true 0."""
+    sc, r = run("vision_leader_static.yaml")
+    assert r.completed
+    frames = r.log.measurements
+    assert all(m.valid for m in frames)
+    late = [m for m in frames if m.time_s > 8.0]
+    l = np.array([m.value[0] for m in late])
+    varphi = np.array([m.value[1] for m in late])
+    assert np.abs(l - 0.5).max() < 0.02 and np.abs(varphi).max() < 0.02
+    s = r.log.signals()
+    assert abs(np.hypot(s["true_x"][-1] + 3.0, s["true_y"][-1] + 4.0) - 0.5) < 0.02
+    ctl = sc.controller
+    assert abs(ctl.v0_hat) < 0.02
+    assert ctl.max_command[0] < 0.5 * 1.2 and ctl.max_command[1] < 1.0     # no saturation
+    assert frames[0].value[0] > 1.4                                          # it started 1.4 m away

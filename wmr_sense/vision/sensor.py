@@ -27,6 +27,10 @@ Readings (``value``, with ``valid`` False when the feature is not seen or the fr
 - ``line_conic``: [h3, h4, y_c, phi] (13.7.3): the normalised conic coefficients, the signed
   lateral position (m) of the viewpoint relative to the line and the heading relative to it
   (rad), for a line ``line_depth_m`` below the viewpoint;
+- ``leader_pattern``: [l, varphi, phi] (9.59)-(9.61) of four marks of a square of side ``side_m``
+  (colours lower left, lower right, upper right, upper left as seen from the camera): the
+  distance (m) of the square's centre, its bearing (rad, tg varphi = x_0 / z_0 with x to the
+  image's right) and the square's relative orientation (rad);
 - ``floor_edge``: [d, beta] (9.5.2): the perpendicular distance (m) of a straight wall's base
   found by a Sobel gradient along the azimuths of ``sector_deg``, and the heading relative to
   the wall (rad), on a floor ``floor_depth_m`` below the viewpoint.
@@ -58,7 +62,8 @@ class ViewSpec(StrictModel):
 
 
 class FeatureSpec(StrictModel):
-    kind: Literal["blobs", "bearings", "ground_line", "square_corners", "line_conic", "floor_edge"]
+    kind: Literal["blobs", "bearings", "ground_line", "square_corners", "line_conic", "floor_edge",
+                  "leader_pattern"]
     colors: list[Color] = Field(default_factory=list)
     color_tolerance: float = Field(0.06, gt=0.0, le=1.0)
     min_pixels: int = Field(3, ge=1)
@@ -70,15 +75,18 @@ class FeatureSpec(StrictModel):
     sector_deg: tuple[Finite, Finite] = (-130.0, -50.0)   # floor_edge: azimuths searched (sensor frame)
     sector_step_deg: float = Field(2.0, gt=0.0, le=30.0)
     edge_threshold: PositiveFloat = 40.0         # floor_edge: Sobel magnitude (grey levels / px)
+    side_m: Optional[PositiveFloat] = None       # leader_pattern: the square's side L
 
     @model_validator(mode="after")
     def _fits_kind(self):
-        need = {"ground_line": 1, "line_conic": 1, "square_corners": 4, "floor_edge": 0}
+        need = {"ground_line": 1, "line_conic": 1, "square_corners": 4, "floor_edge": 0, "leader_pattern": 4}
         n = need.get(self.kind)
         if n is not None and len(self.colors) != n:
             raise ValueError(f"features of kind {self.kind} take {n} colour(s), not {len(self.colors)}")
         if n is None and not self.colors:
             raise ValueError(f"features of kind {self.kind} need 'colors'")
+        if self.kind == "leader_pattern" and self.side_m is None:
+            raise ValueError("leader_pattern needs side_m (the side of the marks' square)")
         if self.kind == "floor_edge" and self.floor_depth_m is None:
             raise ValueError("floor_edge needs floor_depth_m (the floor's depth below the viewpoint)")
         if self.kind == "square_corners" and self.view is None:
@@ -89,7 +97,7 @@ class FeatureSpec(StrictModel):
 
 
 OMNI_ONLY = ("square_corners", "line_conic", "floor_edge")
-PINHOLE_ONLY = ("ground_line",)
+PINHOLE_ONLY = ("ground_line", "leader_pattern")
 
 
 class FeatureFields(StrictModel):
@@ -193,6 +201,15 @@ class FeatureReading:
                                  fs.color_tolerance, fs.min_pixels, self._jitter(rng))
             value = np.array([line.rho, line.theta]) if line else np.full(2, np.nan)
             ok = line is not None
+        elif kind == "leader_pattern":
+            uv = noise.perturb(F.blob_centroids(res.image, fs.colors, res.valid, fs.color_tolerance, fs.min_pixels), rng)
+            ok = bool(np.isfinite(uv).all())
+            value = np.full(3, np.nan)
+            if ok:
+                cam = self.camera
+                pose = F.leader_pattern(np.stack([(uv[:, 0] - cam.cx) / cam.fx, (uv[:, 1] - cam.cy) / cam.fy], axis=1),
+                                        fs.side_m)
+                value = np.array([pose.l, pose.varphi, pose.phi])
         elif kind == "floor_edge":
             az = np.radians(np.arange(fs.sector_deg[0], fs.sector_deg[1] + 1e-9, fs.sector_step_deg))
             uv = noise.perturb(F.floor_edge_pixels(res.image, self.camera, az, fs.edge_threshold), rng)

@@ -25,6 +25,9 @@ MARKS = {  # name: colour; order: (-s, -s), (+s, -s), (+s, +s), (-s, +s) in (ima
     "mark_magenta": (0.85, 0.1, 0.85),
 }
 
+LEADER_CENTRE = (-3.0, -4.0, 0.45)   # a leader's pattern: a board in the plane y = -4, facing +y
+LEADER_SIDE_M = 0.30
+LEADER_MARK_M = 0.05
 LANDMARK = {"name": "lm_orange", "position": [2.5, 2.5, 0.3], "radius_m": 0.05, "color": [1.0, 0.5, 0.0]}
 
 HEADER = """\
@@ -36,6 +39,10 @@ HEADER = """\
 # - marks: four coloured squares of 0.03 m on the panel's face, centred on the corners of a square
 #   of side 0.12 m about (-3.0, 4.0, 0.45): seen from the front (looking +y), red lower left,
 #   green lower right, yellow upper right, magenta upper left.
+# - leader board: a white board in the plane y = -4.0 m (facing +y), x from -3.4 to -2.6 m, z from 0
+#   to 0.9 m, with the same four colours on the corners of a square of side 0.30 m about
+#   (-3.0, -4.0, 0.45) (marks of 0.05 m; seen from the front, looking -y: red lower left, green lower
+#   right, yellow upper right, magenta upper left): the pattern of a leader robot (book 9.5.3).
 # - landmark lm_orange: an orange sphere of radius 0.05 m at (2.5, 2.5, 0.3), free all around
 #   (the point landmark of book 9.6).
 """
@@ -63,6 +70,17 @@ def build() -> None:
     for (name, _), (sx, sz) in zip(MARKS.items(), [(-1, -1), (1, -1), (1, 1), (-1, 1)]):
         entries.append({"name": name, "file": "mark.ply",
                         "pose": {"xyz": [round(cx + sx * h, 6), cy - 0.001, round(cz + sz * h, 6)]},
+                        "material": name, "obstacle": False})
+    lx, ly, lz = LEADER_CENTRE
+    meshes["leader_board"] = box(0.8, 0.02, 0.9)
+    entries.append({"name": "leader_board", "file": "leader_board.ply", "pose": {"xyz": [lx, ly - 0.01, 0.45]},
+                    "material": "panel"})
+    meshes["leader_mark"] = box(LEADER_MARK_M, 0.002, LEADER_MARK_M)
+    h = LEADER_SIDE_M / 2.0
+    # seen from the front (looking -y), image right is -x
+    for (name, _), (sx, sz) in zip(MARKS.items(), [(-1, -1), (1, -1), (1, 1), (-1, 1)]):
+        entries.append({"name": f"leader_{name}", "file": "leader_mark.ply",
+                        "pose": {"xyz": [round(lx - sx * h, 6), ly + 0.001, round(lz + sz * h, 6)]},
                         "material": name, "obstacle": False})
     for name, mesh in meshes.items():
         mesh.export(HERE / f"{name}.ply")

@@ -6,6 +6,10 @@
 # - marks: four coloured squares of 0.03 m on the panel's face, centred on the corners of a square
 #   of side 0.12 m about (-3.0, 4.0, 0.45): seen from the front (looking +y), red lower left,
 #   green lower right, yellow upper right, magenta upper left.
+# - leader board: a white board in the plane y = -4.0 m (facing +y), x from -3.4 to -2.6 m, z from 0
+#   to 0.9 m, with the same four colours on the corners of a square of side 0.30 m about
+#   (-3.0, -4.0, 0.45) (marks of 0.05 m; seen from the front, looking -y: red lower left, green lower
+#   right, yellow upper right, magenta upper left): the pattern of a leader robot (book 9.5.3).
 # - landmark lm_orange: an orange sphere of radius 0.05 m at (2.5, 2.5, 0.3), free all around
 #   (the point landmark of book 9.6).
 
@@ -68,6 +72,35 @@ meshes:
   file: mark.ply
   pose:
     xyz: [-3.06, 3.999, 0.51]
+  material: mark_magenta
+  obstacle: false
+- name: leader_board
+  file: leader_board.ply
+  pose:
+    xyz: [-3.0, -4.01, 0.45]
+  material: panel
+- name: leader_mark_red
+  file: leader_mark.ply
+  pose:
+    xyz: [-2.85, -3.999, 0.3]
+  material: mark_red
+  obstacle: false
+- name: leader_mark_green
+  file: leader_mark.ply
+  pose:
+    xyz: [-3.15, -3.999, 0.3]
+  material: mark_green
+  obstacle: false
+- name: leader_mark_yellow
+  file: leader_mark.ply
+  pose:
+    xyz: [-3.15, -3.999, 0.6]
+  material: mark_yellow
+  obstacle: false
+- name: leader_mark_magenta
+  file: leader_mark.ply
+  pose:
+    xyz: [-2.85, -3.999, 0.6]
   material: mark_magenta
   obstacle: false
 landmarks:
