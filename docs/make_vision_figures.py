@@ -2,7 +2,8 @@
 """Redraw the figures of the "Vision-based control" section of docs/controllers.md: one per
 law, from a run of its shipped scenario (the robot path and the image-feature trajectories).
 
-    python docs/make_vision_figures.py [line_following omni_servo omni_line wall_following landmark_fov]
+    python docs/make_vision_figures.py [line_following omni_servo omni_line wall_following landmark_fov
+                                        leader_static]
                                                   # writes docs/img/vision_*.png
 """
 from __future__ import annotations
@@ -167,7 +168,29 @@ def landmark_fov() -> None:
     fig.savefig(IMG / "vision_landmark_fov.png", dpi=110)
 
 
+def leader_static() -> None:
+    sc, s, t, f = run("vision_leader_static")
+    fig, ax = plt.subplots(1, 2, figsize=(11, 3.8))
+    path_panel(ax[0], s, "9.5.3: follower behind a standing leader, path")
+    ax[0].plot([-3.15, -2.85], [-4.0, -4.0], "s", color="crimson", label="leader's pattern (seen from above)")
+    a = np.linspace(0, np.pi, 100)
+    ax[0].plot(-3.0 + 0.5 * np.cos(a), -4.0 + 0.5 * np.sin(a), ":", color="k", lw=0.8, label="l_d = 0.5 m")
+    ax[0].legend(fontsize=8, loc="upper left")
+    ax[1].plot(t, f[:, 0], label="l (m)")
+    ax[1].plot(t, f[:, 1], label="varphi, bearing (rad)")
+    ax[1].plot(t, f[:, 2], label="phi, relative orientation (rad)")
+    ax[1].axhline(0.5, color="k", ls=":", lw=0.8, label="l_d")
+    ax[1].set_xlabel("time (s)")
+    ax[1].set_ylabel("pattern feature")
+    ax[1].set_title(f"four-mark pattern (9.59-9.61); final v0_hat = {sc.controller.v0_hat:.3f} m/s")
+    ax[1].legend(fontsize=8)
+    ax[1].grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(IMG / "vision_leader_static.png", dpi=110)
+
+
 if __name__ == "__main__":
-    names = sys.argv[1:] or ["line_following", "omni_servo", "omni_line", "wall_following", "landmark_fov"]
+    names = sys.argv[1:] or ["line_following", "omni_servo", "omni_line", "wall_following", "landmark_fov",
+                             "leader_static"]
     for name in names:
         globals()[name]()
