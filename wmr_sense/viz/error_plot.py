@@ -5,8 +5,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
-
 from ..sim.metrics import robot_frame_errors
 from . import style
 from .labels import input_label
