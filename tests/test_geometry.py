@@ -6,7 +6,7 @@ parts, planar composition checked by its SE(3) counterpart.
 import numpy as np
 import pytest
 
-from wmr_sense.geometry import (planar_pose_to_se3, rot2, rot_rpy, rot_z, se2_compose, se2_relative, se3,
+from wmr_sense.geometry import (planar_pose_to_se3, rot2, rot_rpy, rot_z, rpy_of, se2_compose, se2_relative, se3,
                                 transform_dirs, transform_points, wrap_angle)
 
 Q = np.pi / 2
@@ -70,3 +70,20 @@ def test_planar_composition_matches_se3_and_relative_inverts_it():
 def test_wrap_angle_range_is_minus_pi_inclusive_to_pi_exclusive(a, wrapped):
     assert wrap_angle(a) == pytest.approx(wrapped, abs=1e-15)
     assert -np.pi <= wrap_angle(a) < np.pi
+
+
+def test_rpy_of_inverts_rot_rpy_including_gimbal_lock():
+    """rpy_of(R) gives the angles back for |pitch| < pi/2, and at pitch = +-pi/2 (where only one
+    combination of roll and yaw is defined, roll taken 0) angles that rebuild the same R."""
+    rng = np.random.default_rng(11)
+    for _ in range(30):
+        r, y = rng.uniform(-np.pi, np.pi, 2)
+        p = rng.uniform(-Q, Q) * 0.999
+        assert rpy_of(rot_rpy(r, p, y)) == pytest.approx((r, p, y), abs=1e-9)
+    for p in (Q, -Q, Q - 1e-7):
+        R = rot_rpy(0.4, p, -1.1)
+        back = rpy_of(R)
+        assert rot_rpy(*back) == pytest.approx(R, abs=1e-6)     # arcsin near 1: ~1e-8 lost at Q - 1e-7
+        assert back[1] == pytest.approx(p, abs=1e-6)
+        if abs(p) == Q:
+            assert back[0] == 0.0
