@@ -16,7 +16,6 @@ are all >= 0 and ``"t"`` otherwise.
 """
 from __future__ import annotations
 
-import itertools
 import math
 from dataclasses import dataclass
 
@@ -46,7 +45,7 @@ def bootstrap_means(x: np.ndarray) -> np.ndarray:
     """The means of the bootstrap resamples of ``x`` (all n^n of them when that is small)."""
     n = x.size
     if n ** n <= EXACT_LIMIT:
-        idx = np.array(list(itertools.product(range(n), repeat=n)))
+        idx = np.indices((n,) * n).reshape(n, -1).T          # every resample, each once
     else:
         idx = np.random.default_rng(SEED).integers(0, n, size=(RESAMPLES, n))
     return x[idx].mean(axis=1)
