@@ -87,3 +87,13 @@ def test_rpy_of_inverts_rot_rpy_including_gimbal_lock():
         assert back[1] == pytest.approx(p, abs=1e-6)
         if abs(p) == Q:
             assert back[0] == 0.0
+
+
+def test_rpy_of_survives_round_off_past_one():
+    """A rotation matrix off by round-off can hold |R[2,0]| = 1 + 2 ulp: the pitch is still +-pi/2
+    (clipped), not NaN. Kills: the clip bounds of rpy_of's arcsin dropped or widened."""
+    for sign in (1.0, -1.0):
+        R = rot_rpy(0.0, -sign * Q, 0.3)
+        R[2, 0] = sign * np.nextafter(np.nextafter(1.0, 2.0), 2.0)
+        roll, pitch, yaw = rpy_of(R)
+        assert pitch == -sign * Q and roll == 0.0 and np.isfinite(yaw)
