@@ -63,7 +63,11 @@ class Sensor(Protocol):
 
 @runtime_checkable
 class Estimator(Protocol):
-    """A filter: predicts with the input, updates with measurements, never steps the robot."""
+    """A filter: predicts with the input, updates with measurements, never steps the robot.
+    ``uses_truth`` is True only for the truth pass-through of comparison runs (the simulator then
+    hands it a ``truth_source``)."""
+
+    uses_truth: bool
 
     def reset(self, rng: np.random.Generator) -> None:
         """Start of a run: the estimator's own random stream (particle filters draw from it)."""

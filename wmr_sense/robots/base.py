@@ -108,6 +108,8 @@ class RobotModel:
     steered: bool = False
     #: a dynamic plant (torque or voltage inputs): kinematic limits do not apply, kinematic laws cannot drive it
     dynamic: bool = False
+    #: True when ``step`` takes the time (``step(state, u, dt, t=t)``: time-windowed disturbances)
+    step_takes_time: bool = False
     #: the pydantic schema of the YAML ``geometry`` section; ``from_geometry`` builds the model
     Geometry: type | None = None
     #: named frames on the body from the robot file's ``mounts`` (name -> NamedMount: xyz m, rpy_deg)

@@ -77,8 +77,8 @@ class Simulation:
                           for n, p in scenario.sensor_ticks.items()]
         # wall time by stage; "checks": collision, finiteness, progress, and the start's checks
         self.stage_time = dict.fromkeys(STAGES, 0.0)
-        self._step_takes_time = getattr(scenario.robot, "step_takes_time", False)
-        if getattr(scenario.estimator, "uses_truth", False):
+        self._step_takes_time = scenario.robot.step_takes_time
+        if scenario.estimator.uses_truth:
             scenario.estimator.truth_source = lambda: self._truth
         for name, sensor in scenario.sensors.items():
             sensor.reset(self.rngs.get(f"sensor/{name}"))

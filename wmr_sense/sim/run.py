@@ -44,7 +44,7 @@ def summarize(sc: Scenario, result: RunResult) -> dict:
         c["rejected"] = c.get("rejected", 0) + int(not rep.accepted)
     rtf = result.sim_time_s / result.wall_time_s if result.wall_time_s > 0 else float("inf")
     estimation = estimation_summary(sc.estimator, signals, result.log.updates)
-    metrics = run_metrics(signals, getattr(sc.estimator, "uses_truth", False))
+    metrics = run_metrics(signals, sc.estimator.uses_truth)
     for key in HEADLINE_ESTIMATION:
         if key in estimation:
             metrics[key] = estimation[key]
@@ -99,7 +99,7 @@ def write_plots(folder: Path, sc: Scenario, result: RunResult, summary: dict, fm
     seed = sc.spec.seed
     plot_trajectory(folder / "trajectory.png", sc.world, signals, result.log.events,
                     title(f"{sc.robot.name}, {sc.controller.type_name}, {sc.estimator.type_name}", sc.spec.name, seed),
-                    show_estimate=not getattr(sc.estimator, "uses_truth", False), fmt=fmt)
+                    show_estimate=not sc.estimator.uses_truth, fmt=fmt)
     plot_errors(signals, folder / "errors.png", title("tracking errors (robot frame) and commands", sc.spec.name, seed),
                 fmt=fmt)
     if summary["estimation"]:
