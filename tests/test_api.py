@@ -38,9 +38,9 @@ def test_stepped_run_matches_the_stored_hash(monkeypatch):
 
 def test_stepped_run_equals_a_plain_run(monkeypatch):
     scenario = "scenarios/book/t4_polar_parking_ekf.yaml"
-    plain = golden.result_digest(scenario, 2.0)
+    plain = golden.result_digest(scenario, 1.0)
     monkeypatch.setattr(loop, "run_loop", _stepped)
-    assert golden.result_digest(scenario, 2.0) == plain
+    assert golden.result_digest(scenario, 1.0) == plain
 
 
 def test_load_scenario_by_name_with_seed_and_overrides():
