@@ -120,3 +120,14 @@ def test_the_document_check_finds_what_it_looks_for():
     assert PLANNING.search("## Sonar (issue 3)") and PLANNING.search("see #12") and PLANNING.search("Issue #4")
     assert OUTSIDE.search("in /work/shared/book/estimation.md") and OUTSIDE.search("`shared/book/vision.md`")
     assert not PLANNING.search("eq. (5.57), section 12.5, color #fff") and not OUTSIDE.search("docs/python.md")
+
+
+def test_worlds_with_none_found_is_an_error(tmp_path, monkeypatch, capsys):
+    import wmr_sense.world.world as world_module
+    from wmr_sense.cli import main
+
+    assert main(["worlds"]) == 0 and "office" in capsys.readouterr().out
+    monkeypatch.setattr(world_module, "WORLDS_DIR", tmp_path / "empty")
+    assert main(["worlds"]) == 2
+    cap = capsys.readouterr()
+    assert cap.out == "" and cap.err.startswith("error: no worlds found in ") and cap.err.count("\n") == 1
