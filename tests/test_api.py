@@ -116,3 +116,13 @@ def test_import_is_light_and_lists_its_names():
     assert r.stdout.strip() == "[] []"
     with pytest.raises(AttributeError):
         wmr_sense.no_such_name  # noqa: B018
+
+
+def test_the_public_surface_has_docstrings():
+    import inspect
+
+    missing = [n for n in wmr_sense.__all__ if n != "__version__" and not inspect.getdoc(getattr(wmr_sense, n))]
+    for cls in (wmr_sense.Simulation, wmr_sense.RunResult):
+        missing += [f"{cls.__name__}.{n}" for n, v in vars(cls).items()
+                    if not n.startswith("_") and (callable(v) or isinstance(v, property)) and not inspect.getdoc(v)]
+    assert not missing
