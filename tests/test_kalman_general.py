@@ -73,8 +73,11 @@ def test_filter_inputs_scalars_and_column_vectors():
     step = kf.innovation([1.0, 1.0], np.eye(2), 0.25)
     assert step.S == pytest.approx(np.array([[1.05, 0.0], [0.0, 0.75]]))
     assert step.K.shape == (2, 2) and not step.K.any()          # no gain before the update
-    step = kf.update([1.0, 1.0], np.eye(2), 0.25)
-    assert kf.P == pytest.approx(np.diag([0.8 * 0.25 / 1.05, 0.5 * 0.25 / 0.75]), rel=1e-12)
+    post = np.diag([0.8 * 0.25 / 1.05, 0.5 * 0.25 / 0.75])
+    for form, joseph in (("12.6", False), ("12.6", True), ("12.10", False)):   # R scalar in every form
+        other = LinearKalmanFilter(kf.x, kf.P.copy(), form, joseph=joseph)
+        other.update([1.0, 1.0], np.eye(2), 0.25)
+        assert other.P == pytest.approx(post, rel=1e-12), (form, joseph)
 
 
 def test_information_form_12_10_is_the_one_used_when_asked():
@@ -103,7 +106,8 @@ def test_bad_inputs_are_named():
         kf.update([0.0], [[1.0, 0.0]], 0.0)                   # measured perfectly: singular posterior
     with pytest.raises(NumericalError, match="full column rank"):
         batch_least_squares([[1.0, 2.0], [2.0, 4.0]], [1.0, 2.0])
-    assert batch_least_squares([[1.0, 0.0], [0.0, 1.0], [1.0, 1.0]], [[1.0], [2.0], [3.0]]) == pytest.approx([1.0, 2.0])
+    xi = batch_least_squares([[1.0, 0.0], [0.0, 1.0], [1.0, 1.0]], [[1.0], [2.0], [3.0]])   # y as a column
+    assert xi.shape == (2,) and xi == pytest.approx([1.0, 2.0])
 
 
 def test_default_covariance_update_is_the_books_12_7():
