@@ -61,7 +61,7 @@ def test_ekf_in_the_loop_is_consistent_and_tracks():
 @pytest.mark.slow
 def test_ekf_with_r_ten_times_too_small_is_flagged():
     est = load_yaml(PROJECT_ROOT / "estimators" / "ekf_odometry_gyro_compass_beacons.yaml")
-    est["updates"] = [{"sensor": "compass", "r_scale": 3.0}, {"sensor": "beacons", "r_scale": 0.1}]
+    est["updates"] = [{"sensor": "compass", "r_scale": 0.1}, {"sensor": "beacons", "r_scale": 0.1}]
     _, _, m = _run("default.yaml", {"duration_s": 40, "sensors": OFFICE_EKF_SENSORS, "estimator": est})
     assert not m["consistent"] and m["nees_mean"] > 9.35
 

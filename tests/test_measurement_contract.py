@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from sensor_helpers import sensor, truth
-from wmr_sense.sensors.base import MeasurementModel, MountSpec, PlanarMount, RangeBearingModel, StackedModel
+from wmr_sense.sensors.base import Measurement, MeasurementModel, MountSpec, PlanarMount, RangeBearingModel, StackedModel
 from wmr_sense.sensors.beacons import BeaconBearingModel, BeaconRangeModel
 from wmr_sense.sensors.compass import HeadingModel
 from wmr_sense.sensors.gps import GpsPositionModel
@@ -114,3 +114,20 @@ def test_documented_user_defined_sensor_feeds_the_ekf(monkeypatch, capsys):
     assert err < 0.1
     assert est.gate.counts()["uwb"]["accepted"] >= 190
     assert "error (m):" in capsys.readouterr().out
+
+
+def test_compass_model_predicts_its_hard_iron_deflection():
+    """On a world, the compass model is the sensor's own noise-free chain: it equals a noise-free
+    reading at every heading (hard iron 0.36 uT deflects it up to ~1 deg), so its R is the noise."""
+    from wmr_sense.world import World
+    office = World.load("office")
+    c = sensor({"type": "compass", "hard_iron_uT": [0.3, -0.2]}, mount=MountSpec(xyz=(0.1, 0, 0.25)))
+    model = c.observe(Measurement("c", 0.0, 0.0, True, "rad"), office).model
+    bare = c.measurement_model()                                  # without the world: the bare heading
+    worst = 0.0
+    for phi in np.linspace(-3.1, 3.1, 25):
+        z = c.measure(truth(pose=(3.0, 3.0, phi)), office, np.random.default_rng(0)).value
+        assert model.h(np.array([3.0, 3.0, phi]))[0] == pytest.approx(z, abs=1e-12)
+        worst = max(worst, abs(float(bare.residual(np.array([z]), bare.h(np.array([3.0, 3.0, phi])))[0])))
+        np.testing.assert_allclose(model.H(np.array([3.0, 3.0, phi])), fd(model, np.array([3.0, 3.0, phi])), atol=1e-6)
+    assert math.radians(0.5) < worst < math.radians(1.5)

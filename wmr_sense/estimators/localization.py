@@ -161,6 +161,7 @@ class PoseFilter(Estimator):
         self._gyro_rate_var_value: Optional[float] = None
         self._ticks = TickOdometry()
         self._initialized = spec.initialize_from is None
+        self.slips_detected = 0
 
     # ---------------------------------------------------------------- configuration
     def make_core(self, x0, P0):
@@ -196,6 +197,7 @@ class PoseFilter(Estimator):
         """One prediction with the body increment ``inc`` (heading from the gyro if it has spoken)."""
         inc = np.asarray(inc, dtype=float).copy()
         gyro_var = None
+        odometry_dphi = inc[2]
         if self._gyro_used:
             inc[2], gyro_var = self._gyro_dphi, self._gyro_var
             self._gyro_dphi, self._gyro_var, self._gyro_used = 0.0, 0.0, False
@@ -204,10 +206,25 @@ class PoseFilter(Estimator):
         if gyro_var is not None:
             gyro_var += noise.gyro_sigma_rad_per_sqrt_s ** 2 * dt
         Q_u = noise.increment_cov(inc, gyro_var)
+        if gyro_var is not None and noise.slip_detection_sigma is not None:
+            extra = noise.slip_variance(odometry_dphi, inc, gyro_var, self._slip_lever())
+            if extra > 0.0:
+                Q_u[0, 0] += extra
+                self.slips_detected += 1
         if dt > 0:
             self._twist = inc / dt
         self._t_last_increment = float(t)
         self._guarded(t, "prediction", lambda: self.core.predict(self.motion, inc, Q_u, noise.time_cov(dt)))
+
+    def _slip_lever(self) -> float:
+        """The half track a one-wheel slip turns the odometry about (``slip_lever_m`` or the robot's)."""
+        lever = self.spec.process_noise.slip_lever_m
+        if lever is None:
+            lever = getattr(self.robot, "half_track", None)
+            if lever is None:
+                raise ConfigError(self.file, self.where("process_noise.slip_lever_m"),
+                                  "slip detection needs the half track of a differential drive: give slip_lever_m")
+        return float(lever)
 
     def _encoder_increment(self, m) -> Optional[np.ndarray]:
         """The body increment since the previous encoder reading (None for the first one)."""
@@ -378,5 +395,7 @@ class PoseFilter(Estimator):
         state = self.template.copy()
         state[:3] = self.core.x[:3]
         fill_velocity_states(state, getattr(self.robot, "state_names", ()), self._twist)
-        return Belief(float(t), state, self.core.P[:3, :3].copy(), self._twist.copy(),
-                      {"diverged": self.diverged, "gate": self.gate.counts()})
+        extra = {"diverged": self.diverged, "gate": self.gate.counts()}
+        if self.spec.process_noise.slip_detection_sigma is not None:
+            extra["slips_detected"] = self.slips_detected
+        return Belief(float(t), state, self.core.P[:3, :3].copy(), self._twist.copy(), extra)

@@ -7,7 +7,9 @@
 - the share of time the true position lies inside the estimate's 2-sigma ellipse (Mahalanobis
   distance <= 2; a consistent Gaussian filter gives chi2_2.cdf(4) = 86.5%);
 - divergence: a non-finite covariance, or the NEES above ``divergence_nees`` for longer than
-  ``divergence_hold_s`` -> an event dict (never an exception).
+  ``divergence_hold_s`` -> an event dict (never an exception);
+- ``series``: the NEES at every logged time and each update's (time, NIS, dimension), what a study
+  averages over its Monte-Carlo trials (:mod:`wmr_sense.studies.consistency`).
 """
 from __future__ import annotations
 
@@ -139,7 +141,19 @@ def consistency_metrics(t, truth, est, covs, updates=(), probability: float = 0.
         "nis": nis_by_sensor(updates, probability),
         "converged": convergence(t, truth, e),
         "divergence": events,
+        "series": {"time_s": t.tolist(), "nees": [float(a) if np.isfinite(a) else None for a in v],
+                   "nis": nis_series(updates)},
     }
+
+
+def nis_series(updates) -> dict[str, list]:
+    """Per sensor, [time_s, NIS, dimension] of every update that has a NIS (accepted or not)."""
+    out: dict[str, list] = {}
+    for item in updates:
+        t, rep = item if isinstance(item, tuple) else (None, item)
+        if rep.nis is not None and np.isfinite(rep.nis) and rep.dim > 0 and t is not None:
+            out.setdefault(rep.sensor, []).append([float(t), float(rep.nis), int(rep.dim)])
+    return out
 
 
 COV_NAMES = ("xx", "xy", "xphi", "yy", "yphi", "phiphi")

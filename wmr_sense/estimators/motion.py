@@ -11,9 +11,11 @@ so ``F = df/dx`` and ``G = df/du`` below are exact Jacobians (tested against fin
 """
 from __future__ import annotations
 
+from typing import Optional
+
 import numpy as np
 
-from ..config import NonNegFloat, StrictModel
+from ..config import NonNegFloat, PositiveFloat, StrictModel
 from ..geometry import wrap_angle
 
 
@@ -52,9 +54,17 @@ class OdometryNoise(StrictModel):
     on phi (in world coordinates), where ``d = hypot(dx, dy)``.  With a gyro driving the heading,
     var(dphi) is the gyro's instead (rate variance times dt^2 per sample plus
     gyro_sigma_rad_per_sqrt_s^2 dt for its unmodelled bias).
+
+    Slip detection (``slip_detection_sigma`` k, with a gyro): a wheel that spins or skids by s
+    turns the odometry's heading increment by s / (2a) (a the half track) while the gyro does not
+    see it.  When the disagreement d = dphi_odometry - dphi_gyro exceeds k standard deviations of
+    its no-slip spread (turn and drift terms plus the gyro's variance), the increment is taken as
+    slipped: var(dx) grows by (a d)^2, the distance error of a one-wheel slip s = 2 a d.
     """
 
     slip_sigma_m_per_sqrt_m: NonNegFloat = 0.02
+    slip_detection_sigma: Optional[PositiveFloat] = None      # k; None: no slip detection
+    slip_lever_m: Optional[PositiveFloat] = None              # a; default: the robot's half track
     lateral_sigma_m_per_sqrt_m: NonNegFloat = 0.005
     turn_sigma_rad_per_sqrt_rad: NonNegFloat = 0.03
     drift_sigma_rad_per_sqrt_m: NonNegFloat = 0.01
@@ -68,6 +78,13 @@ class OdometryNoise(StrictModel):
         var_phi = (self.turn_sigma_rad_per_sqrt_rad ** 2 * abs(float(u[2]))
                    + self.drift_sigma_rad_per_sqrt_m ** 2 * d) if gyro_var is None else gyro_var
         return np.diag([self.slip_sigma_m_per_sqrt_m ** 2 * d, self.lateral_sigma_m_per_sqrt_m ** 2 * d, var_phi])
+
+    def slip_variance(self, odometry_dphi: float, inc, gyro_var: float, lever_m: float) -> float:
+        """The extra var(dx) of a detected slip (0 when the odometry and the gyro agree)."""
+        d = float(odometry_dphi) - float(inc[2])
+        spread = (self.turn_sigma_rad_per_sqrt_rad ** 2 * abs(float(odometry_dphi))
+                  + self.drift_sigma_rad_per_sqrt_m ** 2 * float(np.hypot(inc[0], inc[1])) + gyro_var)
+        return (lever_m * d) ** 2 if d * d > self.slip_detection_sigma ** 2 * spread else 0.0
 
     def time_cov(self, dt: float) -> np.ndarray:
         """Additive pose covariance over ``dt`` seconds."""

@@ -9,6 +9,11 @@ hard iron b (uT); the magnetic angle theta = atan2(m_y, m_x) + white noise is qu
 ``resolution_deg`` (8 directions = 45 deg: the analog compass) and reported as the yaw
 wrap(pi/2 - declination_correction - theta).  ``declination_correction_deg`` is what the device
 believes the declination is; omitted, it uses the world's (no declination error).
+
+The measurement model (:class:`HeadingModel`) is this same chain without the noise, the
+quantization and the local disturbance zones (which no filter knows): on a world it predicts the
+hard- and soft-iron deflection and a declination error, so its R is the compass's own noise,
+sigma^2 + resolution^2/12.  Without a world it is the bare heading phi + mount yaw.
 """
 from __future__ import annotations
 
@@ -43,19 +48,28 @@ def disturbance_deflection(world, xy) -> float:
 
 
 class HeadingModel(MeasurementModel):
-    """z = wrap(phi + mount_yaw) + v; H = [0, 0, 1]; R = sigma^2 + resolution^2/12."""
+    """z = reading(phi + mount_yaw) + v, R = sigma^2 + resolution^2/12.  ``reading`` maps the
+    sensor's yaw to the noise-free compass output (default: itself, H = [0, 0, 1]); H is its
+    central difference otherwise."""
 
     angular = (True,)
 
-    def __init__(self, mount_yaw: float, variance: float):
-        self.mount_yaw, self.variance = mount_yaw, variance
+    def __init__(self, mount_yaw: float, variance: float, reading=None):
+        self.mount_yaw, self.variance, self.reading = mount_yaw, variance, reading
+
+    def _z(self, yaw_s: float) -> float:
+        return float(wrap_angle(yaw_s if self.reading is None else self.reading(yaw_s)))
 
     def h(self, x):
-        return np.array([float(wrap_angle(np.asarray(x, dtype=float)[2] + self.mount_yaw))])
+        return np.array([self._z(np.asarray(x, dtype=float)[2] + self.mount_yaw)])
 
     def H(self, x):
         row = np.zeros((1, np.asarray(x).size))
-        row[0, 2] = 1.0
+        if self.reading is None:
+            row[0, 2] = 1.0
+        else:
+            yaw_s, eps = float(np.asarray(x, dtype=float)[2]) + self.mount_yaw, 1e-6
+            row[0, 2] = float(wrap_angle(self._z(yaw_s + eps) - self._z(yaw_s - eps))) / (2 * eps)
         return row
 
     def R(self, x=None):
@@ -78,14 +92,18 @@ class Compass(Sensor):
         m = np.asarray(self.spec.soft_iron, dtype=float) @ m + np.asarray(self.spec.hard_iron_uT, dtype=float)
         return math.atan2(m[1], m[0])
 
-    def _measure(self, truth, world, rng):
+    def _field(self, world):
+        """(declination, the device's declination correction, horizontal field strength)."""
         mag = world.spec.magnetic_field
         declination = deg(mag.declination_deg)
         correction = declination if self.spec.declination_correction_deg is None \
             else deg(self.spec.declination_correction_deg)
+        return declination, correction, mag.strength_uT * math.cos(deg(mag.inclination_deg))
+
+    def _measure(self, truth, world, rng):
+        declination, correction, horizontal = self._field(world)
         xy = (truth.body_tf() @ self.mount_tf)[:2, 3]
         north = math.pi / 2 - declination + disturbance_deflection(world, xy)
-        horizontal = mag.strength_uT * math.cos(deg(mag.inclination_deg))
         theta = self.magnetic_angle(truth.state[2] + self.mount_yaw, north, horizontal)
         theta += deg(self.spec.noise_sigma_deg) * rng.standard_normal()
         if self.spec.resolution_deg is not None:
@@ -96,7 +114,14 @@ class Compass(Sensor):
     def measurement_model(self, world=None):
         s = self.spec
         var = deg(s.noise_sigma_deg) ** 2 + (deg(s.resolution_deg) ** 2 / 12.0 if s.resolution_deg else 0.0)
-        return HeadingModel(self.mount_yaw, var)
+        if world is None:
+            return HeadingModel(self.mount_yaw, var)
+        declination, correction, horizontal = self._field(world)
+        north = math.pi / 2 - declination
+
+        def reading(yaw_s: float) -> float:
+            return math.pi / 2 - correction - self.magnetic_angle(yaw_s, north, horizontal)
+        return HeadingModel(self.mount_yaw, var, reading)
 
 
 __all__ = ["CompassSpec", "Compass", "HeadingModel", "disturbance_deflection"]

@@ -457,11 +457,14 @@ def write_report(out_dir: str | Path, fmt: str = "png", progress=None, runs: boo
                 done.add(folder)
                 (out / "runs").mkdir(exist_ok=True)
                 files += files_in(rerun(out, meta, t, folder, progress))
+    from .consistency import report_section    # Monte-Carlo ANEES / ANIS per point, with its plots
+    consistency_md, consistency_files = report_section(out, trials, pstats, name, fmt)
+    files += consistency_files
     with progress.phase("writing report.md and report.html"):
-        _atomic_write(out / "report.md", report_markdown(meta, trials, pstats, plots).encode())
+        _atomic_write(out / "report.md", (report_markdown(meta, trials, pstats, plots) + consistency_md).encode())
         from .report_html import report_html
 
-        _atomic_write(out / "report.html", report_html(out, meta, trials, pstats, plots, fmt).encode())
+        _atomic_write(out / "report.html", report_html(out, meta, trials, pstats, plots, fmt, consistency_md).encode())
         files += [out / "report.md", out / "report.html"]
     return {"trials": len(trials), "failed": sum(t["status"] == "failed" for t in trials),
             "points": len(pstats), "plots": sum(len(v) for v in plots.values()), "files": files}
