@@ -57,7 +57,7 @@ GROUPS: dict[str, tuple[list[str], list[str]]] = {
     "sensor-base": ([S + "base.py", S + "loader.py"],
                     [T + "test_sensor_files.py", T + "test_sensor_frames.py", T + "test_sensors_in_loop.py"]),
     "kalman": ([E + f for f in ("kalman.py", "ekf.py", "ukf.py", "gating.py")],
-               [T + f for f in ("test_kalman.py", "test_kalman_general.py", "test_ekf_ukf.py", "test_filter_numerics.py", "test_boundaries.py",
+               [T + f for f in ("test_kalman.py", "test_kalman_general.py", "test_ukf_core.py", "test_ekf_ukf.py", "test_filter_numerics.py", "test_boundaries.py",
                                 "test_example_12_5.py")]),
     "localization": ([E + f for f in ("localization.py", "fusion.py", "models.py", "motion.py")],
                      [T + f for f in ("test_ekf_ukf.py", "test_fusion.py", "test_filter_numerics.py",
