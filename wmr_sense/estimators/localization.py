@@ -26,7 +26,7 @@ from .base import Estimator, EstimatorSpec, UpdateReport, fill_velocity_states, 
 from .gating import NISGate
 from .kalman import is_spd, symmetrize
 from .trilateration import initial_pose_from_bearings, initial_pose_from_ranges
-from ..sensors.base import StackedModel, usable_rows
+from ..sensors.base import StackedModel, SubsetModel, usable_rows
 from ..sensors.beacons import BeaconModel
 from .models import ScaledNoiseModel
 from .motion import OdometryMotion, OdometryNoise
@@ -104,6 +104,7 @@ class UpdateEntry(StrictModel):
     sensor: str
     r_scale: PositiveFloat = 1.0
     assumed: dict[str, Any] = Field(default_factory=dict)
+    gate: Literal["reading", "rows"] = "reading"    # rows: each row's own innovation gated, 1 dof
 
 
 class PoseFilterSpec(EstimatorSpec):
@@ -291,7 +292,28 @@ class PoseFilter(Estimator):
         model, z = self.prepare(model, z)
         if z.size == 0:
             return None
+        if entry.gate == "rows":
+            return self.apply_row_gated(m.sensor, z, scaled(model, entry), m.time_s)
         return self.apply_update(m.sensor, z, scaled(model, entry), m.time_s)
+
+    def apply_row_gated(self, sensor: str, z, model, t: float) -> UpdateReport:
+        """Row-wise gating (``gate: rows``): every row of the reading (a beam of a scan) is tested on
+        its own innovation, nu_i^2 / S_ii against chi-square(1), at the current state; the rows that
+        pass are applied in one update.  So a few beams behind an obstacle edge the estimate has
+        slightly wrong do not veto the whole scan.  Rows are counted one by one in the gate."""
+        try:
+            inn = self.core.innovation(z, model)
+            row_nis = inn.nu ** 2 / np.diag(inn.S)
+        except (np.linalg.LinAlgError, ValueError):
+            return self.apply_update(sensor, z, model, t)
+        keep = np.array([self.gate.check(sensor, float(v), 1) for v in row_nis], dtype=bool)
+        if not keep.any():
+            return UpdateReport(sensor, inn.nu.copy(), float(inn.nu @ np.linalg.solve(inn.S, inn.nu)), False,
+                                int(inn.nu.size))
+        if keep.all():
+            return self.apply_update(sensor, z, model, t, gated=False, pre=(inn, None))
+        rows = np.flatnonzero(keep)
+        return self.apply_update(sensor, z[rows], SubsetModel(model, rows), t, gated=False)
 
     def _initialize_from_fix(self, m) -> None:
         """Book Sec 12.6.2-12.6.3 as a filter initialiser: trilaterate (ranges) or triangulate

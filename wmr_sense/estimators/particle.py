@@ -278,6 +278,10 @@ class ParticleLocalizer(PoseFilter):
             return model, np.atleast_1d(np.asarray(z, dtype=float))
         return super().prepare(model, z)
 
+    def apply_row_gated(self, sensor: str, z, model, t: float) -> UpdateReport:
+        """No NIS gate in a particle filter: the whole reading weighs the particles."""
+        return self.apply_update(sensor, z, model, t)
+
     def apply_rows(self, sensor: str, obs, t: float) -> UpdateReport:
         """Landmark observations: one joint likelihood (no NIS gate in a particle filter)."""
         return self.apply_update(sensor, np.concatenate([z for z, _ in obs]), StackedModel([md for _, md in obs]), t)

@@ -101,6 +101,7 @@ class BeamRangeModel(MeasurementModel):
         self.dim = expected.n_beams
         self.angular = (False,) * self.dim
         self._last: tuple = (None, None)       # (pose bytes, ranges) of the last h: R(x) at that x casts nothing
+        self._last_jac: tuple = (None, None)   # (pose bytes, Jacobian) of the last H
 
     def h(self, x) -> np.ndarray:
         pose = np.asarray(x, dtype=float)[:3]
@@ -115,8 +116,11 @@ class BeamRangeModel(MeasurementModel):
 
     def H(self, x) -> np.ndarray:
         x = np.asarray(x, dtype=float)
+        key = x[:3].tobytes()
+        if self._last_jac[0] != key:
+            self._last_jac = (key, self.expected.jacobian(x[None, :3])[0])
         jac = np.zeros((self.dim, x.size))
-        jac[:, :3] = self.expected.jacobian(x[None, :3])[0]
+        jac[:, :3] = self._last_jac[1]
         return jac
 
     def R(self, x: Optional[np.ndarray] = None) -> np.ndarray:
