@@ -99,3 +99,32 @@ def test_heading_update_across_pi_is_rewrapped(core_type, prior, z):
     assert core.x[2] == pytest.approx(expected, abs=1e-9)
     assert core.x[:2] == pytest.approx([1.0, 2.0], abs=1e-12)
     assert core.P[2, 2] == pytest.approx(0.04 * 0.01 / 0.05, rel=1e-9)
+
+
+class RangeDependentModel(LinearModel):
+    """z = x[0] with a noise variance that grows with the state: R(x) = 0.01 + 0.1 x0^2
+    (R() without a state: the worst case 1.0)."""
+
+    def R(self, x=None):
+        return np.array([[1.0 if x is None else 0.01 + 0.1 * float(x[0]) ** 2]])
+
+
+@pytest.mark.parametrize("core_type", [EKFCore, UKFCore])
+def test_innovation_covariance_uses_r_at_the_estimate(core_type):
+    """S = H P H^T + R(x) at the current estimate (3 m: R = 0.91), not the state-free R().
+    Kills: ``model.R(self.x)`` -> ``model.R(None)`` in EKFCore / UKFCore.innovation."""
+    core = core_type(np.array([3.0, 0.0, 0.0]), np.diag([0.04, 0.04, 0.01]), (False, False, True))
+    inn = core.innovation(np.array([3.2]), RangeDependentModel([[1.0, 0.0, 0.0]], [[0.0]]))
+    assert inn.S[0, 0] == pytest.approx(0.04 + 0.91, rel=1e-9)
+
+
+def test_ekf_state_that_grows_keeps_working():
+    """A SLAM state grows with its landmarks: after set() with a longer state the update still
+    works (the identity of the Joseph form grows with it). Kills: the size test in EKFCore.set inverted."""
+    core = EKFCore(np.zeros(3), np.eye(3), (False, False, True))
+    core.set(np.zeros(5), np.eye(5))
+    core.angular = np.array([False, False, True, False, False])
+    model = LinearModel([[0.0, 0.0, 0.0, 1.0, 0.0]], [[1.0]])
+    z = np.array([2.0])
+    core.correct(z, model, core.innovation(z, model))
+    assert core.x == pytest.approx([0.0, 0.0, 0.0, 1.0, 0.0]) and core.P[3, 3] == pytest.approx(0.5)
