@@ -139,3 +139,20 @@ def test_nis_is_the_quadratic_form_of_the_inverse_covariance():
     nu = np.array([0.4, -0.7])
     assert nis(nu, S) == pytest.approx(float(nu @ np.linalg.inv(S) @ nu), rel=1e-12)
     assert nis(0.5, 0.25) == pytest.approx(1.0, rel=1e-15)
+
+
+def test_gate_defaults_and_counts_of_a_sensor_never_accepted():
+    """The default gate is at 0.99; a sensor with only rejections counts 0 accepted (and the
+    reverse). Kills: the default probability and the zero defaults of NISGate.counts changed."""
+    gate = NISGate()
+    assert gate.threshold(2) == pytest.approx(-2.0 * math.log(0.01), rel=1e-12)
+    gate.check("never", 1e9, 2)
+    gate.check("always", 0.0, 2)
+    assert gate.counts() == {"always": {"accepted": 1, "rejected": 0}, "never": {"accepted": 0, "rejected": 1}}
+
+
+def test_is_spd_refuses_non_finite_and_indefinite_matrices():
+    from wmr_sense.estimators.kalman import is_spd
+
+    assert is_spd(np.eye(2)) and not is_spd(np.array([[1.0, 2.0], [2.0, 1.0]]))
+    assert not is_spd(np.array([[np.nan, 0.0], [0.0, 1.0]])) and not is_spd(np.diag([np.inf, 1.0]))

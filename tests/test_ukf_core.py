@@ -53,3 +53,13 @@ def test_prediction_across_pi_is_rewrapped():
     assert -np.pi <= core.x[2] < np.pi
     assert core.x[2] == pytest.approx(-np.pi + 0.01, abs=1e-9)
     assert core.P[2, 2] == pytest.approx(1e-4 + 1e-6, rel=1e-9)
+
+
+@pytest.mark.parametrize("kind", ["ekf", "ukf"])
+def test_pose_filters_wrap_the_heading_only(kind):
+    """The pose filters' cores know the heading (and only it) is an angle.
+    Kills: the angle mask (False, False, True) of EKFLocalizer / UKFLocalizer.make_core changed."""
+    sensors = {"enc": StubEncoders(), "gps": StubSensor(PositionModel(1.0))}
+    spec = {"type": kind, "prediction": {"source": "encoders", "sensor": "enc"}, "updates": ["gps"]}
+    est = make_estimator(spec, None, sensors, None, Belief(0.0, np.zeros(3)), "<test>")
+    assert est.core.angular.tolist() == [False, False, True]
