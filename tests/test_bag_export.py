@@ -177,6 +177,16 @@ def test_run_bag_and_export_bag_agree_with_the_logs(run_dir, tmp_path):
     _check_bag(out, run_dir)
 
 
+def test_export_bag_shows_its_phase_and_lists_the_bag(run_dir, tmp_path, capsys):
+    out = tmp_path / "p.mcap"
+    capsys.readouterr()
+    assert main(["export-bag", str(run_dir), "--out", str(out)]) == 0
+    cap = capsys.readouterr()
+    assert cap.err.startswith("export-bag: reading ") and cap.out.rstrip().endswith(f"  {out.resolve()}")
+    assert main(["export-bag", str(run_dir), "--out", str(out), "--quiet"]) == 0
+    assert capsys.readouterr().err == ""
+
+
 def test_measurement_table_is_complete(run_dir):
     table = pq.read_table(run_dir / "measurements.parquet")
     assert {"extra", "cov", "value_shape"} <= set(table.column_names)

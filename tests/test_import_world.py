@@ -105,6 +105,16 @@ def test_unsupported_elements_are_listed_once_each(room, tmp_path, capsys, monke
     for what in ("<capsule> x1", "<light> x1", "<plugin> x1", "<joint> x1", "<sensor> x1", "<physics> x1"):
         assert sum(what in ln for ln in listed) == 1, what
     assert sum("not static" in ln for ln in listed) == 1
+    assert "  " + str(tmp_path / "w" / "world.yaml") in lines          # every file written is listed
+
+
+def test_import_world_shows_its_phase_unless_quiet(tmp_path, capsys, monkeypatch):
+    monkeypatch.setenv("GAZEBO_MODEL_PATH", str(ASSETS / "models"))
+    src = str(ASSETS / "worlds" / "test_room.world")
+    assert main(["import-world", src, "--out", str(tmp_path / "w")]) == 0
+    assert capsys.readouterr().err.startswith("import-world: importing test_room.world ")
+    assert main(["import-world", src, "--out", str(tmp_path / "w"), "--quiet"]) == 0
+    assert capsys.readouterr().err == ""
 
 
 @pytest.mark.parametrize("version", ["1.4", "1.5", "1.6", "1.7", "1.8", "1.9"])

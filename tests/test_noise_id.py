@@ -179,8 +179,15 @@ def test_noise_id_gyro_writes_its_outputs(capsys, tmp_path):
     summary = json.loads((tmp_path / "out" / "summary.json").read_text())
     assert summary["terms"]["N"]["value"] == pytest.approx(truth["arw_rad_per_sqrt_s"], rel=0.05)
     assert "N = " in res.stdout and "wrote" in res.stdout
+    listed = [ln.strip() for ln in res.stdout.splitlines() if ln.startswith("  ")]
+    assert sorted(Path(f).name for f in listed) == sorted(p.name for p in (tmp_path / "out").iterdir()
+                                                          if not p.name.startswith("."))
+    phases = [ln.split(" ")[1] for ln in res.stderr.splitlines()]   # piped: one line per phase
+    assert phases == ["reading", "writing"], res.stderr
     from wmr_sense.sensors.loader import load_sensor_file
     assert load_sensor_file(tmp_path / "out" / "gyro.yaml").spec.rate_hz == pytest.approx(10.0)
+    quiet = run_cli(capsys, "noise-id", tmp_path / "g.csv", "--sensor", "gyro", "--out", tmp_path / "out", "--quiet")
+    assert quiet.returncode == 0 and quiet.stderr == "" and "wrote" in quiet.stdout
 
 
 @pytest.mark.slow

@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..errors import ConfigError
+from ..progress import Progress, add_arguments, files_in
 
 CLI = "<command line>"
 MCAP_MARK = b"software: wmr-sense"
@@ -16,6 +17,7 @@ def register(sub) -> None:
     p.add_argument("--out", required=True, help="the bag: a .mcap file, or a folder with --format rosbag2")
     p.add_argument("--format", choices=("mcap", "rosbag2"), default="mcap",
                    help="mcap: one .mcap file (default); rosbag2: a rosbag2 folder with sqlite3 storage")
+    add_arguments(p, plots=False)
     p.set_defaults(func=run)
 
 
@@ -85,5 +87,11 @@ def print_report(report: dict) -> None:
 def run(args) -> int:
     if not Path(args.run_dir).is_dir():
         raise ConfigError(args.run_dir, "RUN_DIR", "no such folder (give a folder 'wmr-sense run' wrote)")
-    print_report(export(args.run_dir, args.out, args.format))
+    progress = Progress("export-bag", args.quiet)
+    with progress.phase(f"reading {args.run_dir} and writing the bag"):
+        report = export(args.run_dir, args.out, args.format)
+    print_report(report)
+    path = Path(report["path"])
+    progress.wrote(files_in(path) if path.is_dir() else [path])
+    progress.list_files()
     return 0

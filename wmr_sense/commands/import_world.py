@@ -9,6 +9,7 @@ from pathlib import Path
 import yaml
 
 from ..errors import ConfigError
+from ..progress import Progress, add_arguments, files_in
 
 CLI = "<command line>"
 
@@ -22,6 +23,7 @@ def register(sub) -> None:
                    help="SDF: import the links' visuals (what cameras and lidars see, default) or collisions")
     p.add_argument("--wall-height", type=float, default=2.5, metavar="M",
                    help="occupancy maps: height of the walls extruded from occupied cells (m, default 2.5)")
+    add_arguments(p, plots=False)
     p.set_defaults(func=run)
 
 
@@ -73,15 +75,30 @@ def _from_map(src: Path, args):
 
 
 def run(args) -> int:
-    from ..outputs import check_folder, replacing_folder
-    from ..world import World
+    from ..outputs import check_folder
 
     src = Path(args.src)
     if not src.exists():
         raise ConfigError(args.src, "SRC", "no such file or folder")
     out = check_folder(args.out)
     is_map = src.is_file() and src.suffix.lower() in (".yaml", ".yml")
-    data, copies, lines, walls = (_from_map if is_map else _from_sdf)(src, args)
+    progress = Progress("import-world", args.quiet)
+    with progress.phase(f"importing {src.name}"):      # every bad input stops in here
+        data, copies, lines, walls = (_from_map if is_map else _from_sdf)(src, args)
+        _write(src, out, data, copies, lines, walls, args)
+    print(f"imported {len(data['meshes'])} pieces and {len(data['materials'])} materials into {out / 'world.yaml'}")
+    for line in lines:
+        print(line)
+    progress.wrote(files_in(out))
+    progress.list_files()
+    return 0
+
+
+def _write(src: Path, out: Path, data, copies, lines, walls, args) -> None:
+    """The world folder, swapped in only once its world.yaml loads."""
+    from ..outputs import replacing_folder
+    from ..world import World
+
     with replacing_folder(out, "import-world") as tmp:
         if copies or walls is not None:
             (tmp / "meshes").mkdir()
@@ -98,7 +115,3 @@ def run(args) -> int:
             World.load(world_file)                 # what was written loads (or nothing is swapped in)
         except ConfigError as exc:
             raise ConfigError(args.src, exc.field, f"the imported world does not load: {exc.message}") from None
-    print(f"imported {len(data['meshes'])} pieces and {len(data['materials'])} materials into {out / 'world.yaml'}")
-    for line in lines:
-        print(line)
-    return 0

@@ -11,6 +11,7 @@ import math
 from pathlib import Path
 
 from ..errors import ConfigError
+from ..progress import Progress, add_arguments, files_in
 from ._args import CLI
 
 SENSORS = ("gyro", "compass", "encoders", "laser", "sonar", "ir")
@@ -37,6 +38,7 @@ def register(sub) -> None:
     p.add_argument("--base", default=None, help="range sensors: the sensor file whose noise fields are replaced "
                                                 "(default: the shipped laser_sick_lms200, sonar_polaroid or ir_phase)")
     p.add_argument("--out", required=True, help="output folder")
+    add_arguments(p, plots=False)
     p.set_defaults(func=run)
 
 
@@ -248,19 +250,23 @@ def run(args) -> int:
         raise ConfigError(CLI, "--tau-max", "must be a positive number of seconds")
     if args.sensor != "gyro" and args.base is not None and not Path(args.base).is_file():
         raise ConfigError(CLI, "--base", f"{args.base}: no such sensor file")
-    log = read_log(args.log, args.topic)
-    result = {"gyro": _gyro, "compass": _compass, "encoders": _encoders}.get(args.sensor, _ranges)(args, log)
-    summary = {"command": "noise-id", "version": __version__, "log": str(Path(args.log).resolve()),
-               "log_sha256": _digest(Path(args.log)), "notes": log.notes, **result["summary"]}
-    with replacing_folder(out, "noise-id") as tmp:
-        for name, text in result["files"].items():
-            (tmp / name).write_text(text)
-        for name, data in result["pngs"].items():
-            (tmp / name).write_bytes(data)
-        (tmp / "summary.json").write_text(json.dumps(summary, indent=2, default=_json) + "\n")
+    progress = Progress("noise-id", args.quiet)
+    with progress.phase(f"reading and identifying {Path(args.log).name}"):   # every bad input stops in here
+        log = read_log(args.log, args.topic)
+        result = {"gyro": _gyro, "compass": _compass, "encoders": _encoders}.get(args.sensor, _ranges)(args, log)
+        summary = {"command": "noise-id", "version": __version__, "log": str(Path(args.log).resolve()),
+                   "log_sha256": _digest(Path(args.log)), "notes": log.notes, **result["summary"]}
+    with progress.phase("writing"):
+        with replacing_folder(out, "noise-id") as tmp:
+            for name, text in result["files"].items():
+                (tmp / name).write_text(text)
+            for name, data in result["pngs"].items():
+                (tmp / name).write_bytes(data)
+            (tmp / "summary.json").write_text(json.dumps(summary, indent=2, default=_json) + "\n")
     for line in result["lines"]:
         print(line)
-    print(f"wrote {out}")
+    progress.wrote(files_in(out))
+    progress.list_files()
     return 0
 
 
