@@ -155,7 +155,7 @@ class Refinement:
     nb: np.ndarray
 
     @classmethod
-    def of(cls, directions: np.ndarray, off_axis: np.ndarray, weight: np.ndarray, extent: float,
+    def of(cls, directions: np.ndarray, weight: np.ndarray, extent: float,
            spacing: float, coarse_spacing: float) -> "Refinement":
         target, _ = cone_directions(extent, coarse_spacing, "cone")
         coarse = np.unique(np.argmax(directions @ target.T, axis=0))
@@ -201,7 +201,7 @@ class SonarBeam:
         weight = piston_pattern(off, mu_a)
         refinement = None
         if spec.coarse_spacing_deg is not None:
-            refinement = Refinement.of(dirs, off, weight, extent, spacing, deg(spec.coarse_spacing_deg))
+            refinement = Refinement.of(dirs, weight, extent, spacing, deg(spec.coarse_spacing_deg))
         return cls(mu_a, math.asin(X_HALF_POWER / mu_a), extent, spacing, dirs, off, weight, refinement)
 
     @property
@@ -336,7 +336,6 @@ class SonarCore:
         n_cells = len(ref.coarse)
         cell = np.tile(np.arange(n_cells), len(tfs))
         if heard_by is not None:
-            group = np.unique(sonar)
             rx_origin = np.array([tf[:3, 3] for tf in tfs])
             rx_axis = np.array([tf[:3, 0] for tf in tfs])
             rx_sonar = sonar[::n_cells]
