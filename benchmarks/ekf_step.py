@@ -85,7 +85,7 @@ def wmr_sense_ekf(steps: int) -> float:
     from wmr_sense.estimators.base import make_estimator
     from wmr_sense.sensors.base import Measurement, Observation
     from wmr_sense.sensors.landmarks import RangeBearingModel
-    from wmr_sense.sim.belief import Belief
+    from wmr_sense.belief import Belief
 
     class Encoders:
         def odometry_increment(self, m):
@@ -103,7 +103,7 @@ def wmr_sense_ekf(steps: int) -> float:
     inc = np.array([0.05, 0.0, 0.01])
     msgs = []
     x = np.zeros(3)
-    from wmr_sense.estimators.motion import odometry_step
+    from wmr_sense.kinematics import odometry_step
     for k in range(steps):
         x = odometry_step(x, inc)
         z = model.h(x) + rng.normal(size=2) * [0.1, 0.017]

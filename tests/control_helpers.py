@@ -9,7 +9,7 @@ import numpy as np
 from wmr_sense.control.base import make_controller
 from wmr_sense.control.references import make_reference
 from wmr_sense.robots import Footprint, Limits
-from wmr_sense.sim.belief import Belief
+from wmr_sense.belief import Belief
 
 FOOT = Footprint("circle", 0.3, radius_m=0.2)
 

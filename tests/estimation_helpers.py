@@ -3,9 +3,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from wmr_sense.estimators.motion import OdometryNoise, odometry_step
+from wmr_sense.estimators.motion import OdometryNoise
+from wmr_sense.kinematics import odometry_step
 from wmr_sense.sensors.base import Measurement, MeasurementModel, Observation
-from wmr_sense.sim.belief import Belief
+from wmr_sense.belief import Belief
 
 
 class PositionModel(MeasurementModel):

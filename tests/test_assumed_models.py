@@ -19,7 +19,7 @@ from wmr_sense.estimators.localization import AssumedOdometry, TickOdometry
 from wmr_sense.robots.loader import load_robot
 from wmr_sense.sensors.base import Measurement, MeasurementModel, MountSpec, Sensor, SensorSpec, Truth
 from wmr_sense.sensors.loader import sensor_from_dict
-from wmr_sense.sim.belief import Belief
+from wmr_sense.belief import Belief
 
 COMPASS = {"type": "compass", "noise_sigma_deg": 0.5}
 

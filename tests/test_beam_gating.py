@@ -10,7 +10,7 @@ from wmr_sense.config import load_yaml
 from wmr_sense.estimators.base import make_estimator
 from wmr_sense.sensors.base import Measurement, MountSpec
 from wmr_sense.sensors.loader import sensor_from_dict
-from wmr_sense.sim.belief import Belief
+from wmr_sense.belief import Belief
 
 TRUTH = np.array([0.3, 0.2, 0.4])
 

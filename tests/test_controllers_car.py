@@ -38,7 +38,7 @@ def test_c5_direction_rule_and_gain_warning():
     rob = rear_car()
     with pytest.warns(GainConditionWarning, match="5.89"):
         ctl, ref = build({"type": "car_parking", "K2": 0.4, "q1": 1.0}, rob, GOAL)
-    from wmr_sense.sim.belief import Belief
+    from wmr_sense.belief import Belief
     # robot at (2, 0.4) facing away from the goal (phi = 0): cos(eps - phi) > 0 -> reverse
     assert ctl.command(Belief(0, np.array([2.0, 0.4, 0.0, 0.0])), ref, 0.0)[0] < 0
     ctl.reset()

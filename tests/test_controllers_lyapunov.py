@@ -45,7 +45,7 @@ def test_c1_drives_a_car_through_twist_to_input():
 
 def _general_run(printed: bool):
     """Remark 2 law with mu = 1.5; ``printed`` uses the book's u2 = omega - omega_d definition."""
-    from wmr_sense.sim.belief import Belief
+    from wmr_sense.belief import Belief
 
     Kp, Kq, mu = 1.0, 2.0, 1.5
     ctl, ref = build({"type": "lyapunov_tracking_general", "K_p": Kp, "K_q": Kq, "mu": mu},

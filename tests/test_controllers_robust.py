@@ -150,7 +150,7 @@ def robust_run(K, rho, push):
 
 
 def _b(x, t):
-    from wmr_sense.sim.belief import Belief
+    from wmr_sense.belief import Belief
     return Belief(t, x)
 
 
@@ -179,7 +179,7 @@ def test_c17_mrac_lyapunov_function_non_increasing():
     spec = {"type": "mrac", "mass0_kg": 3.0, "inertia0_kg_m2": 1.5, "K_a0": 4.0, "K_b0": 2.0,
             "beta_rv": 10.0, "beta_romega": 10.0}
     ctl, ref = build(spec, rob, CIRCLE)
-    from wmr_sense.sim.belief import Belief
+    from wmr_sense.belief import Belief
     x, dt, V = np.array([0.0, 0.0, 0.0, 0.0, 0.0]), 0.0005, []
     for k in range(4000):
         t = k * dt
@@ -199,7 +199,7 @@ def test_7_77_printed_feedforward_breaks_V0():
     """(7.77) with the book's v_d', omega_d' instead of v_m', omega_m': V0 is no longer monotone
     (shown with K4 = K5 = 1; a high K4 only shrinks the violation)."""
     from wmr_sense.control.lyapunov import c1_law, robot_frame_error
-    from wmr_sense.sim.belief import Belief
+    from wmr_sense.belief import Belief
     rob = dynamic_diff_drive(mass_kg=20.0, inertia_kg_m2=10.0, wheel_radius_m=0.1, half_track_m=0.25)
     out = {}
     for printed in (False, True):
@@ -241,7 +241,7 @@ def test_7_87c_polar_angle_needs_atan2():
 def test_c19_surface_energy_decreases_outside_the_boundary_layer():
     run, ref = sliding_run("sliding_mode", 0.05, push=-3.0, mismatch=1.2, T=2.0)
     from wmr_sense.control.sliding_mode import CartesianSliding, CartesianSlidingSpec
-    from wmr_sense.sim.belief import Belief
+    from wmr_sense.belief import Belief
     ctl = CartesianSliding(CartesianSlidingSpec(type="sliding_mode"), dynamic_diff_drive())
     s = np.array([ctl.surfaces(Belief(t, x), ref, t)[0] for t, x in zip(run.t, run.x)])
     E = 0.5 * np.sum(s**2, axis=1)

@@ -6,7 +6,7 @@ import pytest
 from control_helpers import build, diff_drive, dynamic_diff_drive, simulate
 from wmr_sense.control.lyapunov import c1_law, robot_frame_error
 from wmr_sense.control.point_linearization import point_ahead, point_velocity
-from wmr_sense.sim.belief import Belief
+from wmr_sense.belief import Belief
 
 CIRCLE = {"type": "circle", "center": [0.0, 0.0], "radius_m": 1.0, "speed_m_s": 0.5}
 EIGHT = {"type": "figure_eight", "center": [0.0, 0.0], "half_length_m": 2.0, "half_width_m": 1.0, "period_s": 30}

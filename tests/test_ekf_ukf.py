@@ -8,10 +8,11 @@ from wmr_sense.estimators.base import make_estimator
 from wmr_sense.estimators.ekf import EKFCore
 from wmr_sense.estimators.kalman import LinearKalmanFilter, is_spd
 from wmr_sense.estimators.models import LinearMeasurementModel
-from wmr_sense.estimators.motion import LinearMotion, odometry_jacobians, odometry_step
+from wmr_sense.estimators.motion import LinearMotion
+from wmr_sense.kinematics import odometry_jacobians, odometry_step
 from wmr_sense.estimators.ukf import UKFCore
 from wmr_sense.sensors.base import Measurement, Observation
-from wmr_sense.sim.belief import Belief
+from wmr_sense.belief import Belief
 
 
 def test_linear_gaussian_kf_ekf_ukf_agree():

@@ -9,7 +9,7 @@ import pytest
 from wmr_sense.config import PROJECT_ROOT, load_yaml
 from wmr_sense.estimators.base import make_estimator
 from wmr_sense.estimators.metrics import metrics_from_signals
-from wmr_sense.sim.belief import Belief
+from wmr_sense.belief import Belief
 
 SETUPS = sorted((PROJECT_ROOT / "estimators").glob("*.yaml"))
 

@@ -17,11 +17,9 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 PKG = ROOT / "wmr_sense"
 
-# (importer, imported): the shared core state both sides need lives in the upper one for now
-KNOWN_UPWARD = {
-    ("wmr_sense.sensors", "wmr_sense.estimators"): "sensors/odometry.py uses estimators/motion.py's odometry_step",
-    ("wmr_sense.estimators", "wmr_sense.sim"): "estimators build sim/belief.py's Belief",
-}
+# (importer, imported): upward edges set aside while a shared piece waits to move below both
+# sides; empty - every subpackage edge points down
+KNOWN_UPWARD: dict[tuple[str, str], str] = {}
 
 
 def module_name(path: Path) -> str:

@@ -10,7 +10,7 @@ import pytest
 from wmr_sense.errors import ConfigError
 from wmr_sense.estimators.base import Estimator, EstimatorSpec, register_estimator
 from wmr_sense.sensors.base import Sensor, SensorSpec, register_sensor
-from wmr_sense.sim.belief import Belief
+from wmr_sense.belief import Belief
 from wmr_sense.sim.collision import footprint_probes
 from wmr_sense.sim.loop import run_loop
 from wmr_sense.sim.scenario import load_scenario

@@ -62,7 +62,7 @@ def test_remark2_law_gives_the_promised_lyapunov_rate():
     V = K_p P^mu + K_q (1 - cos phi~) equals -2 mu^2 K_p^2 F P^(mu-1) x~^2 - K_q^2 G sin^2 phi~.
     Kills mutants of the gains, powers and signs in LyapunovTrackingGeneral.command."""
     from control_helpers import build, diff_drive
-    from wmr_sense.sim.belief import Belief
+    from wmr_sense.belief import Belief
 
     Kp, Kq, mu, F, G = (GENERAL[k] for k in ("K_p", "K_q", "mu", "F_gain", "G_gain"))
     ctl, ref = build(GENERAL, diff_drive(), CIRCLE)
@@ -87,7 +87,7 @@ def test_remark2_law_hands_the_belief_state_to_a_steered_drive():
     """The same (v, omega) drives a car through its twist_to_input, which needs the steering angle
     from the belief's state. Kills: ``state=belief.state`` dropped in LyapunovTrackingGeneral.command."""
     from control_helpers import build, diff_drive, rear_car
-    from wmr_sense.sim.belief import Belief
+    from wmr_sense.belief import Belief
 
     car = rear_car()
     ctl_car, ref = build(GENERAL, car, CIRCLE)

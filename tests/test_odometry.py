@@ -11,7 +11,7 @@ from wmr_sense.robots.base import se2_exp_step
 from wmr_sense.robots.omni3 import Omni3
 from wmr_sense.sensors import odometry as odo
 from wmr_sense.sensors.encoders import diameter_factors
-from wmr_sense.sim.belief import Belief
+from wmr_sense.belief import Belief
 
 
 def test_diff_drive_straight_and_turn_relations():

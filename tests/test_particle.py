@@ -8,7 +8,7 @@ from wmr_sense.estimators.base import make_estimator
 from wmr_sense.estimators.particle import (RESAMPLERS, ParticleCore, effective_sample_size, resample_indexes)
 from wmr_sense.estimators.motion import OdometryMotion, OdometryNoise
 from wmr_sense.sensors.base import Measurement
-from wmr_sense.sim.belief import Belief
+from wmr_sense.belief import Belief
 
 
 def test_ess_bounds_and_reweight_normalizes():

@@ -7,12 +7,12 @@ import pytest
 
 from estimation_helpers import StubEncoders
 from wmr_sense.estimators.base import make_estimator
-from wmr_sense.estimators.motion import odometry_step
+from wmr_sense.kinematics import odometry_step
 from wmr_sense.estimators.slam import (anchor_jacobian, ex124_jacobians, ex124_motion,
                                        example_12_3_gain, inverse_range_bearing, is_observable, observability_matrix,
                                        range_bearing, range_bearing_jacobians, steady_state_covariance)
 from wmr_sense.sensors.base import Measurement, MountSpec, Observation, PlanarMount, RangeBearingModel
-from wmr_sense.sim.belief import Belief
+from wmr_sense.belief import Belief
 
 
 def fd(f, x, eps=1e-6, wrap=()):

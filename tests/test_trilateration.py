@@ -74,7 +74,7 @@ def test_filter_initialised_from_a_beacon_fix(kind):
     from wmr_sense.estimators.base import make_estimator
     from wmr_sense.sensors.base import Measurement, Observation
     from wmr_sense.sensors.beacons import BeaconBearingModel, BeaconRangeModel
-    from wmr_sense.sim.belief import Belief
+    from wmr_sense.belief import Belief
 
     beacons = np.array([[0.0, 0.0, 2.5], [10.0, 0.0, 2.5], [0.0, 10.0, 2.5], [10.0, 10.0, 2.5]])
     cls = BeaconRangeModel if kind == "ranges" else BeaconBearingModel

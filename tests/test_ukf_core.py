@@ -8,7 +8,7 @@ import pytest
 from estimation_helpers import PositionModel, StubEncoders, StubSensor
 from wmr_sense.estimators.base import make_estimator
 from wmr_sense.estimators.ukf import UKFCore
-from wmr_sense.sim.belief import Belief
+from wmr_sense.belief import Belief
 
 
 def merwe_w0(n, alpha, beta, kappa):

@@ -31,7 +31,7 @@ _EXPORTS = {
     "Scenario": "wmr_sense.sim.scenario",
     "Measurement": "wmr_sense.sensors.base",
     "Truth": "wmr_sense.sensors.base",
-    "Belief": "wmr_sense.sim.belief",
+    "Belief": "wmr_sense.belief",
     "ConfigError": "wmr_sense.errors",
     "WmrSenseError": "wmr_sense.errors",
 }
@@ -42,7 +42,7 @@ if TYPE_CHECKING:
     from .api import load_robot, load_scenario, load_sensor, load_world, sense
     from .errors import ConfigError, WmrSenseError
     from .sensors.base import Measurement, Truth
-    from .sim.belief import Belief
+    from .belief import Belief
     from .sim.loop import RunResult, Simulation
     from .sim.scenario import Scenario
 

@@ -20,7 +20,7 @@ if TYPE_CHECKING:
     from .control.references import RefSample
     from .estimators.base import UpdateReport
     from .sensors.base import Measurement, MountSpec, Observation, Truth
-    from .sim.belief import Belief
+    from .belief import Belief
     from .world.hits import Hits
 
 

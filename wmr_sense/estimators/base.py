@@ -1,7 +1,7 @@
 """The estimator contract: ``predict(u, dt)`` and ``update(measurement) -> UpdateReport``.
 
 Estimators never step the robot and never call sensors: the simulator hands them the
-commands and the measurements, and asks for the :class:`~wmr_sense.sim.Belief`.
+commands and the measurements, and asks for the :class:`~wmr_sense.belief.Belief`.
 """
 from __future__ import annotations
 
@@ -11,9 +11,9 @@ from typing import Any, ClassVar, Optional
 
 import numpy as np
 
+from ..belief import Belief
 from ..config import StrictModel, parse
 from ..registry import find_type, import_all
-from ..sim.belief import Belief
 
 
 @dataclass

@@ -13,13 +13,14 @@ from typing import Literal, Optional
 import numpy as np
 from pydantic import Field
 
+from ..belief import Belief
 from ..config import PositiveFloat
 from ..errors import ConfigError
+from ..kinematics import odometry_jacobians
 from ..sensors.encoders import WheelEncoders
 from ..sensors.odometry import body_increment, integrate, ticks_to_angle
-from ..sim.belief import Belief
 from .base import Estimator, EstimatorSpec, UpdateReport, fill_velocity_states, initial_twist, register_estimator
-from .motion import OdometryNoise, odometry_jacobians
+from .motion import OdometryNoise
 
 
 class OdometrySpec(EstimatorSpec):

@@ -21,7 +21,7 @@ from pydantic import Field, model_validator
 
 from ..config import Finite, NonNegFloat, PositiveFloat, StrictModel, deg
 from ..errors import ConfigError, WmrSenseError
-from ..sim.belief import Belief
+from ..belief import Belief
 from .base import Estimator, EstimatorSpec, UpdateReport, fill_velocity_states, initial_twist
 from .gating import NISGate
 from .kalman import is_spd, symmetrize

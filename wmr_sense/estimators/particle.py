@@ -23,12 +23,12 @@ from scipy.ndimage import distance_transform_edt
 from ..config import NonNegFloat, PositiveFloat, Probability, StrictModel
 from ..errors import WmrSenseError
 from ..geometry import wrap_angle
-from .base import UpdateReport, register_estimator
-from .localization import PoseFilter, PoseFilterSpec
+from ..kinematics import odometry_step_many
 from ..sensors.base import StackedModel
 from ..sensors.range_model import BeamRangeModel
+from .base import UpdateReport, register_estimator
+from .localization import PoseFilter, PoseFilterSpec
 from .models import ScaledNoiseModel
-from .motion import odometry_step_many
 
 
 

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 from typing import Literal
 
-from ..sim.belief import Belief
+from ..belief import Belief
 from .base import Estimator, EstimatorSpec, register_estimator
 
 

@@ -2,7 +2,7 @@
 
 Each ``*_increment`` turns wheel travel into a body-frame pose increment ``(dx, dy, dphi)``; the
 pose is then advanced at the midpoint heading by
-:func:`wmr_sense.estimators.motion.odometry_step` (L13456-13460), one copy of that update.
+:func:`wmr_sense.kinematics.odometry_step` (L13456-13460), one copy of that update.
 
 Wheel naming follows the book: ``dl_1`` is the left (inner in a CCW turn) and ``dl_2`` the right
 wheel, so ``dl_2 - dl_1 = 2 a dphi`` (12.18).
@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 
-from ..estimators.motion import odometry_step
+from ..kinematics import odometry_step
 
 
 def ticks_to_angle(dticks, counts_per_rev: int) -> np.ndarray:

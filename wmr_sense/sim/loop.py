@@ -16,11 +16,11 @@ from typing import TYPE_CHECKING, Any, Callable, Optional
 
 import numpy as np
 
+from ..belief import Belief
 from ..control.vision_base import MeasurementObserver
 from ..errors import NumericalError
 from ..rng import RngFactory
 from ..sensors.base import Measurement, RaySensor, Truth
-from .belief import Belief
 from .collision import CollisionCheck
 from .history import TruthHistory
 from .log import RunLog

@@ -18,9 +18,9 @@ from pydantic import Field, field_validator
 
 from ..config import (Finite, PositiveFloat, StrictModel, deg, did_you_mean, is_file, load_ref, load_yaml, parse,
                       resolve_path, resolve_shipped)
+from ..belief import Belief
 from ..errors import ConfigError
 from ..sensors.loader import MountEntry, mounted_sensor
-from .belief import Belief
 
 NS_PER_S = 1_000_000_000
 MAX_DURATION_S = 1.0e6          # about 11.6 days of simulated time
