@@ -10,6 +10,10 @@ field of view and the first thing a ray from the viewpoint toward it hits is tha
 ``blobs`` renders the image, segments each landmark's colour (chromaticity within a tolerance)
 with OpenCV connected components, takes the largest blob's centroid and lifts that pixel with
 the same lifting the renderer uses.
+
+Pixel noise (on the detected or projected pixel, before the lifting) reaches the filter through
+the lifting's Jacobian: R_i = J_i Sigma_px J_i^T + sigma_b^2 I at the pixel where the estimate
+images landmark i (:func:`lift_jacobian`, :class:`BearingModel`).
 """
 from __future__ import annotations
 
@@ -17,7 +21,7 @@ import cv2
 import numpy as np
 
 from ..base import MeasurementModel
-from ...geometry import transform_points
+from ...geometry import transform_points, wrap_angle
 
 
 def direction_bearings(d: np.ndarray) -> np.ndarray:
@@ -33,18 +37,48 @@ def pixel_bearings(camera, uv: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return direction_bearings(d), valid
 
 
+def lift_jacobian(camera, uv: np.ndarray, step_px: float = 0.25) -> np.ndarray:
+    """(N, 2, 2) d(azimuth, elevation) / d(u, v) (rad/px) of the lifting at pixels ``uv``, by
+    central differences of :func:`pixel_bearings` (NaN where a neighbour does not lift)."""
+    uv = np.asarray(uv, dtype=float).reshape(-1, 2)
+    steps = np.array([[step_px, 0.0], [-step_px, 0.0], [0.0, step_px], [0.0, -step_px]])
+    b, ok = pixel_bearings(camera, (uv[:, None, :] + steps[None]).reshape(-1, 2))
+    b[~ok] = np.nan
+    b = b.reshape(-1, 4, 2)
+    J = np.empty((len(uv), 2, 2))
+    for k in range(2):
+        d = b[:, 2 * k] - b[:, 2 * k + 1]
+        d[:, 0] = wrap_angle(d[:, 0])
+        J[:, :, k] = d / (2.0 * step_px)
+    return J
+
+
+def _landmark_view(camera, world, sensor_tf: np.ndarray, entity_ids: np.ndarray, centres: np.ndarray):
+    """Sensor-frame centres q, their pixels, and which are seen (in view and first hit)."""
+    inv = np.linalg.inv(sensor_tf)
+    q = transform_points(inv, centres)
+    uv, in_view = camera.project(q)
+    origin = sensor_tf[:3, 3]
+    hits = world.cast(origin, centres - origin)
+    return q, np.asarray(uv, dtype=float).reshape(-1, 2), in_view & (hits.mesh_id == entity_ids)
+
+
 def analytic_bearings(camera, world, sensor_tf: np.ndarray, entity_ids: np.ndarray,
                       centres: np.ndarray) -> np.ndarray:
     """(N, 2) bearings of landmark centres (world frame), NaN where out of view or occluded."""
-    inv = np.linalg.inv(sensor_tf)
-    q = transform_points(inv, centres)
-    _, in_view = camera.project(q)
-    origin = sensor_tf[:3, 3]
-    hits = world.cast(origin, centres - origin)
-    seen = in_view & (hits.mesh_id == entity_ids)
+    q, _, seen = _landmark_view(camera, world, sensor_tf, entity_ids, centres)
     out = direction_bearings(q)
     out[~seen] = np.nan
     return out
+
+
+def analytic_pixels(camera, world, sensor_tf: np.ndarray, entity_ids: np.ndarray,
+                    centres: np.ndarray) -> np.ndarray:
+    """(N, 2) pixels (u, v) where the landmark centres image, NaN where out of view or occluded."""
+    _, uv, seen = _landmark_view(camera, world, sensor_tf, entity_ids, centres)
+    uv = uv.copy()
+    uv[~seen] = np.nan
+    return uv
 
 
 def detect_blobs(image: np.ndarray, colors: np.ndarray, valid: np.ndarray | None = None,
@@ -73,22 +107,35 @@ def detect_blobs(image: np.ndarray, colors: np.ndarray, valid: np.ndarray | None
 
 class BearingModel(MeasurementModel):
     """z = [az_1, el_1, ..., az_N, el_N] of landmarks p_i (world) from a sensor mounted at
-    ``mount_tf`` on a robot at pose x = (x, y, phi, ...) on the floor; R = sigma^2 I.
-    The Jacobian is analytic (chain rule through q = R_m^T (R_z(phi)^T (p - b) - t_m))."""
+    ``mount_tf`` on a robot at pose x = (x, y, phi, ...) on the floor.
+    The Jacobian is analytic (chain rule through q = R_m^T (R_z(phi)^T (p - b) - t_m)).
 
-    def __init__(self, landmarks_m: np.ndarray, mount_tf: np.ndarray, sigma_rad: float):
+    R = sigma^2 I for white bearing noise; with pixel noise of variance ``pixel_var_px2`` per
+    coordinate (and the ``camera`` that lifts the pixels) each landmark's 2 x 2 block adds
+    J Sigma_px J^T, J = :func:`lift_jacobian` at the pixel where the state x images it.  Without x
+    the pixel part is its worst case over the image (the largest bearing change per pixel)."""
+
+    def __init__(self, landmarks_m: np.ndarray, mount_tf: np.ndarray, sigma_rad: float,
+                 camera=None, pixel_var_px2: float = 0.0):
         self.p = np.asarray(landmarks_m, dtype=float).reshape(-1, 3)
         self.Rm = np.asarray(mount_tf[:3, :3], dtype=float)
         self.tm = np.asarray(mount_tf[:3, 3], dtype=float)
         self.sigma = float(sigma_rad)
+        self.camera = camera
+        self.pixel_var = float(pixel_var_px2)
+        if self.pixel_var > 0.0 and camera is None:
+            raise ValueError("pixel noise in a bearing model needs the camera that lifts the pixels")
         self.dim = 2 * len(self.p)
         self.angular = (True,) * self.dim
+        self._worst = None
 
     def subset(self, indices) -> "BearingModel":
         """The model of the listed landmarks only (e.g. ``measurement.extra['visible']``)."""
         mount = np.eye(4)
         mount[:3, :3], mount[:3, 3] = self.Rm, self.tm
-        return BearingModel(self.p[np.asarray(indices, dtype=int)], mount, self.sigma)
+        out = BearingModel(self.p[np.asarray(indices, dtype=int)], mount, self.sigma, self.camera, self.pixel_var)
+        out._worst = self._worst
+        return out
 
     def _q(self, x):
         c, s = np.cos(x[2]), np.sin(x[2])
@@ -120,5 +167,33 @@ class BearingModel(MeasurementModel):
         out[1::2, :3] = np.einsum("nk,nkj->nj", delv, dq)
         return out
 
+    def pixel_blocks(self, x: np.ndarray) -> np.ndarray:
+        """(N, 2, 2) bearing covariance of each landmark's pixel noise, J Sigma_px J^T, at the
+        pixel where the state x images it (the worst case where x puts it outside the image)."""
+        q, _, _, _ = self._q(np.asarray(x, dtype=float))
+        uv, _ = self.camera.project(q)
+        J = lift_jacobian(self.camera, uv)
+        blocks = self.pixel_var * J @ J.transpose(0, 2, 1)
+        bad = ~np.isfinite(blocks).all(axis=(1, 2))
+        blocks[bad] = self.worst_pixel_block()
+        return blocks
+
+    def worst_pixel_block(self) -> np.ndarray:
+        """pixel_var x the largest squared bearing change per pixel over the image (I 2 x 2)."""
+        if self._worst is None:
+            cam = self.camera
+            u, v = np.meshgrid(np.arange(2.0, cam.width - 2.0, 4.0), np.arange(2.0, cam.height - 2.0, 4.0))
+            J = lift_jacobian(cam, np.stack([u.ravel(), v.ravel()], axis=1))
+            J = J[np.isfinite(J).all(axis=(1, 2))]
+            top = float(np.linalg.eigvalsh(J @ J.transpose(0, 2, 1))[:, -1].max()) if len(J) else 0.0
+            self._worst = top * np.eye(2)
+        return self.pixel_var * self._worst
+
     def R(self, x=None) -> np.ndarray:
-        return np.eye(self.dim) * self.sigma ** 2
+        R = np.eye(self.dim) * self.sigma ** 2
+        if self.pixel_var > 0.0 and self.dim:
+            blocks = self.pixel_blocks(x) if x is not None else np.broadcast_to(self.worst_pixel_block(),
+                                                                                  (self.dim // 2, 2, 2))
+            for i, blk in enumerate(blocks):
+                R[2 * i:2 * i + 2, 2 * i:2 * i + 2] += blk
+        return R

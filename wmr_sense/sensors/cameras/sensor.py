@@ -1,6 +1,12 @@
 """Camera sensors: ``pinhole_camera`` and ``omni_camera`` (mirror shape hyperbolic, parabolic,
 spherical or unified).  The measurement is the landmark bearings (N, 2) [azimuth, elevation]
-(rad, NaN where not seen); :meth:`CameraSensor.render` gives the image and depth."""
+(rad, NaN where not seen); :meth:`CameraSensor.render` gives the image and depth.
+
+A frame's errors, in the order they are drawn (each from the noise library, each drawn only
+when configured, so a camera without them draws exactly as before): the ``pixel_noise`` pieces
+on every landmark's pixel (u, v) before it is lifted (the draws do not depend on which landmarks
+are seen); missed detections, each seen landmark lost with ``missed_detection_prob``
+(:class:`~wmr_sense.sensors.noise.Dropout`); white bearing noise ``sigma_deg``."""
 from __future__ import annotations
 
 from typing import Annotated, Literal, Optional, Union
@@ -8,9 +14,10 @@ from typing import Annotated, Literal, Optional, Union
 import numpy as np
 from pydantic import Field, model_validator
 
-from ...config import Finite, NonNegFloat, PositiveFloat, StrictModel, Vec3, deg
-from ..base import Sensor, SensorSpec, register_sensor
-from .bearings import BearingModel, analytic_bearings, detect_blobs, pixel_bearings
+from ...config import Finite, NonNegFloat, PositiveFloat, Probability, StrictModel, Vec3, deg
+from ..base import Observation, Sensor, SensorSpec, register_sensor
+from ..noise import DropoutSpec, NoiseList, WhiteSpec, make_noise, make_piece
+from .bearings import BearingModel, analytic_bearings, analytic_pixels, detect_blobs, pixel_bearings
 from .design import design_hyperbolic
 from .hyperbolic import hyperbolic_camera
 from .omni import OmniCamera
@@ -25,12 +32,16 @@ PositiveInt = Annotated[int, Field(gt=0)]
 
 class BearingSpec(StrictModel):
     """How landmark bearings are obtained: ``analytic`` (project the centres) or ``blobs``
-    (detect the landmark colours in the rendered image); white noise ``sigma_deg``."""
+    (detect the landmark colours in the rendered image); white bearing noise ``sigma_deg``;
+    ``pixel_noise`` (noise pieces in px, e.g. ``[{type: white, sigma: 0.5}]``) on each landmark's
+    pixel before it is lifted; ``missed_detection_prob``: each seen landmark lost from a frame."""
 
     mode: Literal["analytic", "blobs"] = "analytic"
     sigma_deg: NonNegFloat = 0.5
     color_tolerance: float = Field(0.06, gt=0.0, le=1.0)
     min_blob_px: PositiveInt = 3
+    pixel_noise: NoiseList = Field(default_factory=list)
+    missed_detection_prob: Probability = 0.0
 
 
 class CameraSpec(SensorSpec):
@@ -218,6 +229,11 @@ class CameraSensor(Sensor):
         self.camera = self._build(spec)
         self.renderer = Renderer(self.camera, spec.shading, spec.supersample, spec.tile_rays)
         self._world = None
+        b = spec.bearings
+        self._pixel_noise = make_noise(b.pixel_noise)
+        self._missed = (make_piece(DropoutSpec(type="dropout", probability=b.missed_detection_prob))
+                        if b.missed_detection_prob > 0.0 else None)
+        self._bearing_noise = make_piece(WhiteSpec(type="white", sigma=deg(b.sigma_deg)))
 
     def _build(self, spec):
         raise NotImplementedError
@@ -233,28 +249,51 @@ class CameraSensor(Sensor):
         colors = np.array([lm.color for lm in lms], dtype=float).reshape(-1, 3)
         return centres, ids, colors
 
-    def bearings(self, truth, world) -> tuple[np.ndarray, dict]:
-        """Noise-free bearings (N, 2) of the world's landmarks (NaN where not seen)."""
+    def pixels(self, truth, world) -> np.ndarray:
+        """Noise-free pixels (N, 2) (u, v) of the world's landmarks, NaN where not seen: the
+        projected centres (``analytic``) or the detected blob centroids (``blobs``)."""
         centres, ids, colors = self._landmarks(world)
-        tf = self.sensor_tf(truth)
         b = self.spec.bearings
         if b.mode == "analytic":
-            return analytic_bearings(self.camera, world, tf, ids, centres), {}
+            return analytic_pixels(self.camera, world, self.sensor_tf(truth), ids, centres)
         res = self.render(truth, world)
-        uv = detect_blobs(res.image, colors, res.valid, b.color_tolerance, b.min_blob_px)
-        out = np.full((len(centres), 2), np.nan)
-        found = np.isfinite(uv[:, 0])
+        return detect_blobs(res.image, colors, res.valid, b.color_tolerance, b.min_blob_px)
+
+    def lift(self, uv: np.ndarray) -> np.ndarray:
+        """Bearings (N, 2) of pixels (N, 2), NaN where a pixel is NaN or does not lift."""
+        uv = np.asarray(uv, dtype=float).reshape(-1, 2)
+        out = np.full(uv.shape, np.nan)
+        found = np.isfinite(uv).all(axis=1)
         if found.any():
             bear, ok = pixel_bearings(self.camera, uv[found])
             bear[~ok] = np.nan
             out[found] = bear
-        return out, {"pixels": uv.tolist()}
+        return out
+
+    def bearings(self, truth, world) -> tuple[np.ndarray, dict]:
+        """Noise-free bearings (N, 2) of the world's landmarks (NaN where not seen)."""
+        if self.spec.bearings.mode == "analytic":
+            centres, ids, _ = self._landmarks(world)
+            return analytic_bearings(self.camera, world, self.sensor_tf(truth), ids, centres), {}
+        uv = self.pixels(truth, world)
+        return self.lift(uv), {"pixels": uv.tolist()}
+
+    def reset(self, rng) -> None:
+        self._pixel_noise.reset(rng)
 
     def _measure(self, truth, world, rng):
         self._world = world
-        value, extra = self.bearings(truth, world)
-        noise = rng.normal(0.0, 1.0, size=value.shape) * deg(self.spec.bearings.sigma_deg)
-        value = value + noise
+        dt = 1.0 / self.spec.rate_hz
+        if len(self._pixel_noise):
+            uv = self.pixels(truth, world)
+            value = self.lift(self._pixel_noise.apply(uv, dt, rng))
+            extra = {"pixels": uv.tolist()}
+        else:
+            value, extra = self.bearings(truth, world)
+        if self._missed is not None:
+            lost = np.isnan(self._missed.apply(np.ones(len(value)), dt, rng))
+            value[lost] = np.nan
+        value = self._bearing_noise.apply(value, dt, rng)
         visible = np.flatnonzero(np.isfinite(value[:, 0])) if len(value) else np.zeros(0, dtype=int)
         extra = {**extra, "visible": visible.tolist(),
                  "landmarks": [lm.name for lm in world.spec.landmarks]}
@@ -262,12 +301,27 @@ class CameraSensor(Sensor):
 
     def measurement_model(self, world=None) -> Optional[BearingModel]:
         """Bearings of all the world's landmarks (use ``.subset(extra['visible'])`` per reading);
-        needs the world (given here or seen by a previous measurement)."""
+        needs the world (given here or seen by a previous measurement).  R holds the white
+        bearing noise and the pixel noise carried through the lifting (:class:`BearingModel`)."""
         world = world or self._world
         if world is None:
             return None
         centres, _, _ = self._landmarks(world)
-        return BearingModel(centres, self.mount_tf, deg(self.spec.bearings.sigma_deg))
+        return BearingModel(centres, self.mount_tf, deg(self.spec.bearings.sigma_deg), self.camera,
+                            self._pixel_noise.variance())
+
+    def observe(self, m, world) -> Optional[Observation]:
+        """One part (azimuth, elevation) per seen landmark, each gated on its own (a wrong blob
+        does not veto the others); ``keys`` are the landmark indices."""
+        obs = super().observe(m, world)            # the model of all landmarks, built once per world
+        if obs is None:
+            return None
+        z, model = obs.parts[0]
+        z = z.reshape(-1, 2)
+        seen = np.flatnonzero(np.isfinite(z).all(axis=1))
+        if not seen.size:
+            return None
+        return Observation([(z[i], model.subset([i])) for i in seen], tuple(int(i) for i in seen), gate_parts=True)
 
 
 @register_sensor
