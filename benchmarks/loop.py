@@ -6,7 +6,12 @@ every moment of the loop; the unaccounted share (wall time not charged to any st
 printed.  Each figure is the median of ``--repeats`` runs, with the steal share and load.
 
     .venv/bin/python benchmarks/loop.py [SCENARIO] [--duration S] [--repeats N] [--startup [--against TREE]]
-        [--versus-set PATH=VALUE ...]
+        [--versus-set PATH=VALUE ...] [--floor]
+
+``--floor`` records every ``World.cast`` of one run and casts the same rays again with raw
+``RaycastingScene.cast_rays`` (ray buffers built beforehand, not timed): the casting floor, the
+real-time factor no loop with these sensors can beat on one core however little the rest costs,
+and each sensor's share of the sensors stage.
 
 ``--startup`` times fresh processes from outside: start to the end of the first tick, and a whole
 ``wmr-sense run --no-plots`` of a 0.01 s scenario (start-up, outputs and exit), against a bare
@@ -29,6 +34,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+import open3d as o3d
 import yaml
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -56,6 +62,77 @@ from wmr_sense.sim.loop import run_loop
 from wmr_sense.sim.scenario import load_scenario
 run_loop(load_scenario({scenario!r}, {{"duration_s": 0.01}}))
 """
+
+
+class CastRecorder:
+    """Wraps a world's ``cast``: keeps each call's rays as the float32 (N, 6) buffer Embree is given."""
+
+    def __init__(self, world):
+        self.world, self.buffers, self.inner, self.in_loop = world, [], world.cast, 0.0
+        world.cast = self
+
+    def __call__(self, origins, directions, max_range=np.inf):
+        d = np.asarray(directions, dtype=np.float64).reshape(-1, 3)
+        o = np.broadcast_to(np.asarray(origins, dtype=np.float64).reshape(-1, 3), d.shape)
+        self.buffers.append(np.ascontiguousarray(np.concatenate([o, d], axis=1), dtype=np.float32))
+        t0 = time.process_time()
+        try:
+            return self.inner(origins, directions, max_range)
+        finally:
+            self.in_loop += time.process_time() - t0
+
+    def replay_raw(self) -> float:
+        """CPU seconds of raw ``cast_rays`` on the recorded buffers, one thread."""
+        scene = self.world.scene
+        tensors = [o3d.core.Tensor.from_numpy(b) for b in self.buffers]
+        t0 = time.process_time()
+        for t in tensors:
+            scene.cast_rays(t, nthreads=1)
+        return time.process_time() - t0
+
+
+def sensor_cpu(sc) -> dict[str, float]:
+    """Charge each sensor's ray_request/finish/measure CPU time to its name (instance wrappers)."""
+    spent: dict[str, float] = {}
+    for name, sensor in sc.sensors.items():
+        for method in ("ray_request", "finish", "measure"):
+            inner = getattr(sensor, method, None)
+            if inner is None:
+                continue
+
+            def timed(*a, _inner=inner, _name=name, **k):
+                t0 = time.process_time()
+                try:
+                    return _inner(*a, **k)
+                finally:
+                    spent[_name] = spent.get(_name, 0.0) + time.process_time() - t0
+            setattr(sensor, method, timed)
+    return spent
+
+
+def floor(scenario: str, duration: float) -> None:
+    """The casting floor of one run (see the module docstring)."""
+    sc = load_scenario(scenario, {"duration_s": duration})
+    rec = CastRecorder(sc.world)
+    spent = sensor_cpu(sc)
+    with Watch() as watch:
+        cpu0 = time.process_time()
+        res = run_loop(sc)
+        cpu = time.process_time() - cpu0
+        raw = min(rec.replay_raw() for _ in range(3))
+    rays = sum(len(b) for b in rec.buffers)
+    sim = res.sim_time_s
+    print(f"casting floor ({watch}): {len(rec.buffers)} casts, {rays} rays in {sim:.0f} s simulated "
+          f"({rays / sim:.0f} rays/s); raw cast_rays of the same rays {raw:.2f} s CPU, the loop {cpu:.2f} s "
+          f"(loop / raw cast = {cpu / raw:.1f}x)")
+    print(f"  the same casts inside the loop (World.cast, caches shared with the rest of the tick): {rec.in_loop:.2f} s CPU "
+          f"({rec.in_loop / raw:.1f}x the replay)")
+    print(f"  real-time factor per core: the loop {sim / cpu:.1f}; casting alone at most {sim / raw:.1f} "
+          f"(replayed) or {sim / rec.in_loop:.1f} (as cast in the loop)")
+    total = sum(spent.values())
+    print(f"  sensors (ray requests, echo physics with its own casts, readings): {total:.2f} s CPU; by sensor:")
+    for name, secs in sorted(spent.items(), key=lambda kv: -kv[1]):
+        print(f"    {name:14s} {secs:6.2f} s  {100 * secs / total:5.1f} %")
 
 
 def startup(scenario: str, repeats: int, against: str | None) -> None:
@@ -99,6 +176,7 @@ def main() -> None:
     ap.add_argument("--startup", action="store_true", help="also time process start to first tick")
     ap.add_argument("--against", default=None, help="with --startup: another checkout to time in the same rounds")
     ap.add_argument("--startup-only", action="store_true", help="time the start-up only (no loop runs)")
+    ap.add_argument("--floor", action="store_true", help="the casting floor of one run and each sensor's share")
     ap.add_argument("--versus-set", action="append", default=[], metavar="PATH=VALUE",
                     help="also time the scenario with this field changed (VALUE is YAML), in the same rounds")
     args = ap.parse_args()
@@ -109,6 +187,10 @@ def main() -> None:
     if args.startup or args.startup_only:
         startup(args.scenario, args.repeats, args.against)
     if args.startup_only:
+        return
+    if args.floor:
+        run_loop(load_scenario(args.scenario, {"duration_s": 1.0}))     # warm caches (world, kernels)
+        floor(args.scenario, args.duration)
         return
     run_loop(load_scenario(args.scenario, {"duration_s": 1.0}))     # warm caches (world, kernels)
     runs, bares, cpus, versus_cpus = [], [], [], []
