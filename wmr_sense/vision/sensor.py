@@ -13,6 +13,12 @@ Sensor file::
     mirror: {...}
     features: {kind: square_corners, colors: [[0.9, 0.1, 0.1], ...], view: {...}}
     noise: {variance_px2: 2.0, round_to_pixel: false, missed_detection_prob: 0.0}
+    pan: {joint: psi, arm_m: 0.11}   # optional: the camera turns with a pan joint of the robot
+
+With ``pan`` the camera sits on a pan joint (book Fig. 9.4): its frame is the body frame moved to
+the mount's ``xyz`` (the pan axis, L1 ahead of Q), turned about the vertical by the robot state
+named ``joint`` (e.g. psi of ``diff_drive_pan``), moved ``arm_m`` (L2) along the turned x axis,
+then turned by the mount's ``rpy_deg``.
 
 Readings (``value``, with ``valid`` False when the feature is not seen or the frame is missed):
 
@@ -42,7 +48,9 @@ from typing import Literal, Optional
 import numpy as np
 from pydantic import Field, model_validator
 
-from ..config import Finite, PositiveFloat, Probability, StrictModel, deg
+from ..config import Finite, NonNegFloat, PositiveFloat, Probability, StrictModel, deg
+from ..errors import WmrSenseError
+from ..geometry import rot_z
 from ..sensors.base import register_sensor
 from ..sensors.cameras.render import Renderer
 from ..sensors.cameras.sensor import OmniCameraSensor, OmniSpec, PinholeCameraSensor, PinholeSpec
@@ -96,6 +104,14 @@ class FeatureSpec(StrictModel):
         return self
 
 
+class PanSpec(StrictModel):
+    """A camera on a pan joint: the robot state that holds the pan angle and the arm from the
+    pan axis to the camera's centre (book Fig. 9.4: L2)."""
+
+    joint: str = Field("psi", min_length=1)
+    arm_m: NonNegFloat = 0.0
+
+
 OMNI_ONLY = ("square_corners", "line_conic", "floor_edge")
 PINHOLE_ONLY = ("ground_line", "leader_pattern")
 
@@ -107,6 +123,7 @@ class FeatureFields(StrictModel):
     rate_hz: PositiveFloat = 30.0
     features: FeatureSpec
     noise: PixelNoise = PixelNoise()
+    pan: Optional[PanSpec] = None
 
     @model_validator(mode="after")
     def _fits(self):
@@ -156,6 +173,23 @@ class FeatureReading:
 
     def measurement_model(self, world=None):
         return None
+
+    def sensor_tf(self, truth) -> np.ndarray:
+        """The camera frame in the world; with ``pan``, turned by the robot's pan joint."""
+        pan = self.spec.pan
+        if pan is None:
+            return super().sensor_tf(truth)
+        names = getattr(truth.robot, "state_names", ())
+        if pan.joint not in names:
+            raise WmrSenseError(f"sensor {self.name}: pan joint '{pan.joint}' is not a state of the robot "
+                                f"(states: {', '.join(names) or 'unknown'})")
+        m = self.mount_tf
+        joint = np.eye(4)
+        joint[:3, :3] = rot_z(float(truth.state[names.index(pan.joint)]))
+        joint[:3, 3] = m[:3, 3] + joint[:3, 0] * pan.arm_m
+        rot = np.eye(4)
+        rot[:3, :3] = m[:3, :3]
+        return truth.body_tf() @ joint @ rot
 
     def _view_image(self, truth, world) -> np.ndarray:
         """The virtual view of this frame, from the whole omnidirectional image or (``window``)
