@@ -474,6 +474,11 @@ class RaySensor(Sensor):
         value, valid, extra = self.from_hits(request, hits, truth, world, rng)
         return self._stamp(truth, value, valid, extra)
 
+    def reading_points(self, measurement: Measurement, truth: Truth) -> Optional[np.ndarray]:
+        """The world points (N, 3) a reading puts on the map (range plots), or None for a sensor
+        whose reading is not a set of points (cameras)."""
+        return None
+
 
 SENSOR_TYPES: dict[str, type[Sensor]] = {}
 

@@ -80,8 +80,9 @@ def plot_range_sensing(path: str | Path, world, truth, sensors: dict, rngs: dict
             ax.add_collection(LineCollection(segs[::step][~hit[::step]], colors=col, linewidths=0.3, alpha=0.12,
                                              linestyles="dotted"))
             state = "valid" if m.valid else "invalid"
-            if hasattr(s, "reading_points"):
-                pts = np.asarray(s.reading_points(m, truth)).reshape(-1, 3)
+            pts = s.reading_points(m, truth)
+            if pts is not None:
+                pts = np.asarray(pts).reshape(-1, 3)
                 ax.plot(pts[:, 0], pts[:, 1], "o" if m.valid else "x", ms=4, color=col, mec="k", mew=0.3,
                         label=f"{name}: rays and reading ({state})")
             else:
