@@ -12,6 +12,7 @@ import numpy as np
 from ..config import PositiveFloat, StrictModel, parse
 from ..errors import ConfigError
 from ..registry import find_type, import_all
+from ..robots.base import RobotModel
 
 
 class ControllerSpec(StrictModel):
@@ -28,7 +29,7 @@ class Controller:
     type_name: ClassVar[str] = ""
     spec_model: ClassVar[type[ControllerSpec]] = ControllerSpec
     drives: ClassVar[tuple[str, ...]] = ()
-    #: with ``drives`` empty: also drives torque plants (robots with ``reduced_dynamics``)
+    #: with ``drives`` empty: also drives torque plants (robots with ``has_reduced_dynamics``)
     torque_capable: ClassVar[bool] = False
 
     def __init__(self, spec: ControllerSpec, robot: Any, file: str = "<inline>"):
@@ -68,24 +69,24 @@ def _import_controller_modules() -> None:
     import_all("wmr_sense.control", ("base", "references"))
 
 
-def make_controller(data: dict, robot: Any, file: str, field: str = "controller") -> Controller:
+def make_controller(data: dict, robot: RobotModel, file: str, field: str = "controller") -> Controller:
     """Build the controller a scenario names (``type``), checking that it fits the drive:
     a law with ``drives`` runs only on those robot models (e.g. ``omni_computed_torque`` on
     ``omni3_dynamic``, ``mrac`` on ``diff_drive_dynamic``); any other law runs on every kinematic
     drive, and on a torque plant (``dynamic``: ``diff_drive_dynamic``, ``omni3_dynamic``) only if
-    it is ``torque_capable`` and the plant has ``reduced_dynamics`` (``diff_drive_dynamic``)."""
+    it is ``torque_capable`` and the plant declares ``has_reduced_dynamics`` (``diff_drive_dynamic``)."""
     _import_controller_modules()
     cls = find_type(CONTROLLER_TYPES, data, file, field, "controller")
     kind = cls.type_name
-    name = getattr(robot, "name", "?")
+    name = robot.name
     if cls.drives and name not in cls.drives:
         raise ConfigError(file, f"{field}.type", f"controller '{kind}' drives {', '.join(cls.drives)}, not '{name}'")
-    if not cls.drives and getattr(robot, "dynamic", False):
+    if not cls.drives and robot.dynamic:
         if not cls.torque_capable:
             raise ConfigError(file, f"{field}.type",
                               f"controller '{kind}' is kinematic and robot '{name}' takes torques; use a "
                               "torque-level law (e.g. lyapunov_backstepping, point_linearization)")
-        if not hasattr(robot, "reduced_dynamics"):
+        if not robot.has_reduced_dynamics:
             raise ConfigError(file, f"{field}.type",
                               f"controller '{kind}' has a torque stage for the reduced dynamics (5.49) of "
                               f"diff_drive_dynamic only, not for '{name}'")

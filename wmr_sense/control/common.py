@@ -57,8 +57,8 @@ class TorqueModel:
     mismatch, as T1's m = 4, I = 2)."""
 
     def __init__(self, robot, mass_kg: float | None = None, inertia_kg_m2: float | None = None):
-        if not hasattr(robot, "reduced_dynamics"):
-            raise NumericalError(f"robot '{getattr(robot, 'name', '?')}' has no torque dynamics")
+        if not robot.has_reduced_dynamics:
+            raise NumericalError(f"robot '{robot.name}' has no torque dynamics")
         self.robot = robot
         self.m = robot.mass if mass_kg is None else mass_kg
         self.I = robot.inertia if inertia_kg_m2 is None else inertia_kg_m2

@@ -45,7 +45,7 @@ class DynamicLinearization(Controller):
 
     def __init__(self, spec, robot, file="<inline>"):
         super().__init__(spec, robot, file)
-        self.torque = hasattr(robot, "reduced_dynamics")
+        self.torque = robot.has_reduced_dynamics
         if self.torque and not spec.K2 * spec.K1 > spec.K0:
             raise ConfigError(file, "controller.K0", "(6.57) is not Hurwitz: needs K2 K1 > K0")
         self.model = TorqueModel(robot, spec.model_mass_kg, spec.model_inertia_kg_m2) if self.torque else None

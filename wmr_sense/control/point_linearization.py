@@ -60,7 +60,7 @@ class PointLinearization(Controller):
         if spec.c_m == 0.0:
             raise ConfigError(file, "controller.c_m", "point C must be off the axle (c != 0), else (5.61) is singular")
         self.model = (TorqueModel(robot, spec.model_mass_kg, spec.model_inertia_kg_m2)
-                      if hasattr(robot, "reduced_dynamics") else None)
+                      if robot.has_reduced_dynamics else None)
 
     def kinematic(self, belief, reference, t):
         """(5.65) command (v, omega) and, on a torque plant, its exact derivative and (v, omega)."""

@@ -108,6 +108,8 @@ class RobotModel:
     steered: bool = False
     #: a dynamic plant (torque or voltage inputs): kinematic limits do not apply, kinematic laws cannot drive it
     dynamic: bool = False
+    #: True when the plant provides :meth:`reduced_dynamics` (the torque-level laws invert it)
+    has_reduced_dynamics: bool = False
     #: True when ``step`` takes the time (``step(state, u, dt, t=t)``: time-windowed disturbances)
     step_takes_time: bool = False
     #: the pydantic schema of the YAML ``geometry`` section; ``from_geometry`` builds the model
@@ -139,6 +141,11 @@ class RobotModel:
         which to reach the wanted steering angle) are used by steered drives only.
         """
         raise NotImplementedError
+
+    def reduced_dynamics(self, state=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(D, C, E) of the reduced dynamics D v' + C v = E tau (5.66, 5.69) of a torque plant
+        whose twist is v = (v, omega); only models with ``has_reduced_dynamics`` provide it."""
+        raise NotImplementedError(f"robot '{self.name}' has no reduced dynamics (5.66)")
 
     def constraint_matrix(self, state) -> np.ndarray:
         """Non-holonomic constraint matrix M(q) with M(q) q' = 0; no rows for holonomic drives."""

@@ -75,6 +75,7 @@ class DynamicDiffDrive(DiffDrive):
 
     name = "diff_drive_dynamic"
     dynamic = True
+    has_reduced_dynamics = True
     state_names = ("x", "y", "phi", "v", "omega")
     Geometry = DynamicDiffDriveGeometry
     #: ``step`` takes the time ``t=`` (for a push in a time window): the simulator should pass it

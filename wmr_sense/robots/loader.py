@@ -130,7 +130,7 @@ def load_robot(source, file: str = "<inline>", prefix: str = "") -> RobotModel:
         raise ConfigError(file, _join(prefix, "model"), f"unknown robot model {shown(model)}; allowed: {allowed}")
     cls = ROBOT_TYPES[model]
     cfg = parse(file_schema(cls), data, file, prefix)
-    limits = cfg.limits.build() if hasattr(cfg, "limits") else Limits()
+    limits = Limits() if cls.dynamic else cfg.limits.build()     # file_schema: limits only when not dynamic
     robot = cls.from_geometry(cfg.geometry, cfg.footprint.build(), limits)
     if cfg.mounts:
         robot.mounts = dict(cfg.mounts)

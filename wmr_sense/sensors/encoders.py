@@ -119,7 +119,7 @@ class WheelEncoders(Sensor):
         ticks = np.floor(turns * self.spec.counts_per_rev + disk).astype(np.int64)
         extra = {"index": np.floor(turns + index).astype(np.int64).tolist(),
                  "counts_per_rev": self.spec.counts_per_rev, "wheel_names": list(robot.wheel_names)}
-        if getattr(robot, "steered", False) and len(truth.state) > 3:
+        if robot.steered and len(truth.state) > 3:
             res = deg(self.spec.steer_resolution_deg)
             extra["steer_angle_rad"] = float(np.round(truth.state[3] / res) * res)
         return ticks.tolist(), True, extra

@@ -10,6 +10,7 @@ from __future__ import annotations
 import logging
 import multiprocessing as mp
 import os
+import sys
 from concurrent.futures import Future, ProcessPoolExecutor, ThreadPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
 from typing import Iterable, Iterator
@@ -49,7 +50,11 @@ def _pool_worker_init(workers: int, study_pid: int) -> None:
 
 
 def default_workers() -> int:
-    return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1)
+    """The cores this process may run on: its CPU affinity on Linux (a container or ``taskset``
+    may allow fewer than the machine has), every core elsewhere (no affinity call there)."""
+    if sys.platform.startswith("linux"):
+        return max(1, len(os.sched_getaffinity(0)))
+    return max(1, os.cpu_count() or 1)
 
 
 def has_fork_server() -> bool:

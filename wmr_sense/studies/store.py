@@ -17,6 +17,8 @@ import time
 from pathlib import Path
 from typing import Optional
 
+import numpy as np
+
 from .. import __version__
 from ..errors import WmrSenseError
 
@@ -50,9 +52,10 @@ class StoreError(WmrSenseError):
 
 
 def _json_default(o):
-    if hasattr(o, "item"):
+    """numpy scalars as Python numbers, arrays as lists, anything else by its text."""
+    if isinstance(o, np.generic):
         return o.item()
-    if hasattr(o, "tolist"):
+    if isinstance(o, np.ndarray):
         return o.tolist()
     return str(o)
 

@@ -1,0 +1,60 @@
+"""The extension contracts are declared, not probed for.
+
+* no ``hasattr`` anywhere in the package: a capability is a declared attribute or a method of the
+  base class (``RobotModel.has_reduced_dynamics``, ``RaySensor.reading_points``, ...);
+* a robot model's ``has_reduced_dynamics`` says the truth: it is True exactly when the class
+  overrides :meth:`RobotModel.reduced_dynamics`, and a model without it refuses the call.
+"""
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from wmr_sense.registry import import_all
+from wmr_sense.robots.base import ROBOT_TYPES, RobotModel
+
+PKG = Path(__file__).resolve().parent.parent / "wmr_sense"
+
+
+def _calls(name: str):
+    for path in sorted(PKG.rglob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and node.func.id == name:
+                yield f"{path.relative_to(PKG.parent)}:{node.lineno}"
+
+
+def test_no_hasattr_probes_in_the_package():
+    assert list(_calls("hasattr")) == []
+
+
+def test_the_scan_finds_calls():
+    assert any(_calls("isinstance"))
+
+
+def test_reduced_dynamics_declaration_matches_the_models():
+    import_all("wmr_sense.robots", ("base", "loader"))
+    assert ROBOT_TYPES
+    declared = {name for name, cls in ROBOT_TYPES.items() if cls.has_reduced_dynamics}
+    provided = {name for name, cls in ROBOT_TYPES.items() if cls.reduced_dynamics is not RobotModel.reduced_dynamics}
+    assert declared == provided
+    assert "diff_drive_dynamic" in declared and "omni3_dynamic" not in declared and "diff_drive" not in declared
+
+
+def test_a_robot_without_reduced_dynamics_refuses_the_call():
+    from wmr_sense.robots import load_robot
+
+    robot = load_robot("robots/pioneer.yaml")
+    assert not robot.has_reduced_dynamics
+    with pytest.raises(NotImplementedError, match="no reduced dynamics"):
+        robot.reduced_dynamics()
+
+
+def test_study_store_json_of_numpy_values():
+    from wmr_sense.studies.store import dumps
+
+    data = {"f": np.float64(0.1), "i": np.int32(-3), "b": np.bool_(True), "a": np.arange(3), "m": np.eye(2),
+            "s": np.float32(0.5), "p": Path("x")}
+    assert dumps(data) == '{"a":[0,1,2],"b":true,"f":0.1,"i":-3,"m":[[1.0,0.0],[0.0,1.0]],"p":"x","s":0.5}'
