@@ -85,22 +85,32 @@ def detect_blobs(image: np.ndarray, colors: np.ndarray, valid: np.ndarray | None
                  tolerance: float = 0.06, min_area_px: int = 3, min_brightness: float = 0.08) -> np.ndarray:
     """Centroids (N, 2) (u, v) of the largest blob of each colour (linear RGB in [0, 1]), NaN
     when none.  A pixel belongs to colour c when its chromaticity rgb / sum(rgb) lies within
-    ``tolerance`` (max norm) of c's and it is not too dark."""
+    ``tolerance`` (max norm) of c's and it is not too dark.  A blob that touches the image border
+    or a pixel outside ``valid`` (the mirror rim, the camera's own reflection) is cut off there,
+    so its centroid is not the landmark's: that colour counts as not detected."""
     img = image.astype(np.float32) / 255.0
     s = img.sum(axis=2)
     chroma = img / np.maximum(s, 1e-6)[..., None]
     bright = s / 3.0 >= min_brightness
+    edge = np.zeros(s.shape, dtype=np.uint8)
+    edge[[0, -1], :] = 1
+    edge[:, [0, -1]] = 1
     if valid is not None:
         bright &= valid
+        edge |= cv2.dilate((~valid).astype(np.uint8), np.ones((3, 3), np.uint8))
+    edge = edge.astype(bool)
     out = np.full((len(colors), 2), np.nan)
     for i, c in enumerate(np.asarray(colors, dtype=np.float32).reshape(-1, 3)):
         target = c / max(float(c.sum()), 1e-6)
         mask = (np.abs(chroma - target).max(axis=2) <= tolerance) & bright
-        n, _, stats, cent = cv2.connectedComponentsWithStats(mask.astype(np.uint8), connectivity=8)
+        n, labels, stats, cent = cv2.connectedComponentsWithStats(mask.astype(np.uint8), connectivity=8)
         if n <= 1:
             continue
         k = 1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA]))
-        if stats[k, cv2.CC_STAT_AREA] >= min_area_px:
+        if stats[k, cv2.CC_STAT_AREA] < min_area_px:
+            continue
+        x0, y0, w, h = (stats[k, j] for j in (cv2.CC_STAT_LEFT, cv2.CC_STAT_TOP, cv2.CC_STAT_WIDTH, cv2.CC_STAT_HEIGHT))
+        if not (labels[y0:y0 + h, x0:x0 + w][edge[y0:y0 + h, x0:x0 + w]] == k).any():
             out[i] = cent[k]
     return out
 
@@ -127,7 +137,7 @@ class BearingModel(MeasurementModel):
             raise ValueError("pixel noise in a bearing model needs the camera that lifts the pixels")
         self.dim = 2 * len(self.p)
         self.angular = (True,) * self.dim
-        self._worst = None
+        self._worst: dict = {}                 # the worst-case block, shared with the subsets
 
     def subset(self, indices) -> "BearingModel":
         """The model of the listed landmarks only (e.g. ``measurement.extra['visible']``)."""
@@ -175,19 +185,20 @@ class BearingModel(MeasurementModel):
         J = lift_jacobian(self.camera, uv)
         blocks = self.pixel_var * J @ J.transpose(0, 2, 1)
         bad = ~np.isfinite(blocks).all(axis=(1, 2))
-        blocks[bad] = self.worst_pixel_block()
+        if bad.any():
+            blocks[bad] = self.worst_pixel_block()
         return blocks
 
     def worst_pixel_block(self) -> np.ndarray:
         """pixel_var x the largest squared bearing change per pixel over the image (I 2 x 2)."""
-        if self._worst is None:
+        if "block" not in self._worst:
             cam = self.camera
             u, v = np.meshgrid(np.arange(2.0, cam.width - 2.0, 4.0), np.arange(2.0, cam.height - 2.0, 4.0))
             J = lift_jacobian(cam, np.stack([u.ravel(), v.ravel()], axis=1))
             J = J[np.isfinite(J).all(axis=(1, 2))]
             top = float(np.linalg.eigvalsh(J @ J.transpose(0, 2, 1))[:, -1].max()) if len(J) else 0.0
-            self._worst = top * np.eye(2)
-        return self.pixel_var * self._worst
+            self._worst["block"] = top * np.eye(2)
+        return self.pixel_var * self._worst["block"]
 
     def R(self, x=None) -> np.ndarray:
         R = np.eye(self.dim) * self.sigma ** 2
