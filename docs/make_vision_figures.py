@@ -3,7 +3,7 @@
 law, from a run of its shipped scenario (the robot path and the image-feature trajectories).
 
     python docs/make_vision_figures.py [line_following omni_servo omni_line wall_following landmark_fov
-                                        leader_static]
+                                        leader_static pan_camera ceiling_camera]
                                                   # writes docs/img/vision_*.png
 """
 from __future__ import annotations
@@ -189,8 +189,67 @@ def leader_static() -> None:
     fig.savefig(IMG / "vision_leader_static.png", dpi=110)
 
 
+def pan_camera() -> None:
+    sc, s, t, f = run("vision_pan_camera")
+    ctl = sc.controller
+    fig, ax = plt.subplots(1, 2, figsize=(11, 3.8))
+    path_panel(ax[0], s, "9.5.1 / Ex. 9.1: pan camera, path to x_d = 0")
+    marks = np.array([ctl.spec.target_distance_m, 0.0]) + ctl.marks
+    ax[0].plot(marks[:, 0], marks[:, 1], "s", color="crimson", label="target points D, E, F")
+    ax[0].plot(0.0, 0.0, "x", color="k", ms=9, label="goal x_d = 0")
+    k = np.arange(0, len(s["time_s"]), 40)
+    ang = s["true_phi"][k] + s["true_psi"][k]
+    ax[0].quiver(s["true_x"][k], s["true_y"][k], np.cos(ang), np.sin(ang), width=0.004, scale=14,
+                 color="0.4", label="camera axis (phi + psi)")
+    ax[0].legend(fontsize=7, loc="upper right")
+    for i, name in enumerate("DEF"):
+        ax[1].plot(t, np.degrees(np.arctan(f[:, i])), ".", ms=2, label=f"bearing of {name} in the image (deg)")
+    ax[1].axhline(30.0, color="r", ls="--", lw=0.8, label="image edges +-30 deg")
+    ax[1].axhline(-30.0, color="r", ls="--", lw=0.8)
+    ax[1].plot(s["time_s"], 100.0 * np.hypot(s["true_x"], s["true_y"]), label="distance to x_d (cm)")
+    ax[1].plot(s["time_s"], np.degrees(s["true_psi"]), label="pan angle psi (deg)")
+    ax[1].set_xlabel("time (s)")
+    ax[1].set_ylabel("deg, or as labelled")
+    ax[1].set_title("features f = y / x (9.17) from the rendered images")
+    ax[1].legend(fontsize=7)
+    ax[1].grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(IMG / "vision_pan_camera.png", dpi=110)
+
+
+def ceiling_camera() -> None:
+    runs = {}
+    for robust in ("sat", "sgn"):
+        sc = load_scenario(ROOT / "scenarios" / "vision_ceiling_camera.yaml", {"controller.robust": robust})
+        runs[robust] = (sc, run_loop(sc).log.signals())
+    sc, s = runs["sat"]
+    fig, ax = plt.subplots(1, 3, figsize=(14, 3.8))
+    path_panel(ax[0], s, "Ex. 9.7: ceiling camera, path")
+    ax[0].plot(s["ref_x"], s["ref_y"], "--", label="desired (v_d = 1 m/s, omega_d = 0.5 rad/s)")
+    ax[0].legend(fontsize=7, loc="lower right")
+    for robust, (c, si) in runs.items():
+        e = np.hypot(si["true_x"] - si["ref_x"], si["true_y"] - si["ref_y"])
+        ax[1].semilogy(si["time_s"], np.maximum(e, 1e-6), label=f"position error (m), {robust}")
+    ax[1].set_xlabel("time (s)")
+    ax[1].set_ylabel("m")
+    ax[1].set_title(f"errors; final lambda^ = {sc.controller.lambda_hat:.3f}, "
+                    f"beta^ = ({sc.controller.beta_hat[0]:.2f}, {sc.controller.beta_hat[1]:.2f})")
+    ax[1].legend(fontsize=7)
+    ax[1].grid(alpha=0.3)
+    for robust, (c, si) in runs.items():
+        k = (si["time_s"] > 0.5) & (si["time_s"] < 3.0)
+        ax[2].plot(si["time_s"][k], si["u_tau_r"][k], lw=0.7, label=f"tau_r (N m), {robust}")
+    ax[2].set_xlabel("time (s)")
+    ax[2].set_ylabel("N m")
+    ax[2].set_title("right-wheel torque: sgn against the boundary layer")
+    ax[2].legend(fontsize=7)
+    ax[2].grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(IMG / "vision_ceiling_camera.png", dpi=110)
+
+
 if __name__ == "__main__":
     names = sys.argv[1:] or ["line_following", "omni_servo", "omni_line", "wall_following", "landmark_fov",
-                             "leader_static"]
+                             "leader_static", "pan_camera", "ceiling_camera"]
     for name in names:
         globals()[name]()
