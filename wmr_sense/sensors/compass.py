@@ -6,7 +6,8 @@ World frame x east, y north.  Magnetic north points at world angle psi_N = pi/2 
 sees the horizontal field m = B_h (cos(psi_N - yaw_s), sin(psi_N - yaw_s)) in its frame
 (yaw_s = phi + mount yaw; the device is taken as level), distorted to S m + b by soft iron S and
 hard iron b (uT); the magnetic angle theta = atan2(m_y, m_x) + white noise is quantized to
-``resolution_deg`` (8 directions = 45 deg: the analog compass) and reported as the yaw
+``resolution_deg`` (8 directions = 45 deg: the analog compass; both steps are the noise
+library's ``white`` and ``quantization`` pieces) and reported as the yaw
 wrap(pi/2 - declination_correction - theta).  ``declination_correction_deg`` is what the device
 believes the declination is; omitted, it uses the world's (no declination error).
 
@@ -25,6 +26,7 @@ import numpy as np
 from ..config import Finite, NonNegFloat, PositiveFloat, Vec2, deg
 from ..geometry import wrap_angle
 from .base import MeasurementModel, Sensor, SensorSpec, register_sensor
+from .noise import NoiseChain, QuantizationSpec, WhiteSpec, make_piece
 
 
 class CompassSpec(SensorSpec):
@@ -82,6 +84,14 @@ class Compass(Sensor):
     spec_model = CompassSpec
     unit = "rad"
 
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        s = self.spec
+        pieces = [make_piece(WhiteSpec(type="white", sigma=deg(s.noise_sigma_deg)))]
+        if s.resolution_deg is not None:
+            pieces.append(make_piece(QuantizationSpec(type="quantization", resolution=deg(s.resolution_deg))))
+        self.noise = NoiseChain(pieces)     # on the magnetic angle (rad)
+
     @property
     def mount_yaw(self) -> float:
         return self.planar_mount.yaw
@@ -105,15 +115,11 @@ class Compass(Sensor):
         xy = (truth.body_tf() @ self.mount_tf)[:2, 3]
         north = math.pi / 2 - declination + disturbance_deflection(world, xy)
         theta = self.magnetic_angle(truth.state[2] + self.mount_yaw, north, horizontal)
-        theta += deg(self.spec.noise_sigma_deg) * rng.standard_normal()
-        if self.spec.resolution_deg is not None:
-            res = deg(self.spec.resolution_deg)
-            theta = round(theta / res) * res
+        theta = self.noise.apply(theta, 1.0 / self.spec.rate_hz, rng)
         return float(wrap_angle(math.pi / 2 - correction - theta)), True, {}
 
     def measurement_model(self, world=None):
-        s = self.spec
-        var = deg(s.noise_sigma_deg) ** 2 + (deg(s.resolution_deg) ** 2 / 12.0 if s.resolution_deg else 0.0)
+        var = self.noise.variance()         # sigma^2 + resolution^2 / 12
         if world is None:
             return HeadingModel(self.mount_yaw, var)
         declination, correction, horizontal = self._field(world)

@@ -22,7 +22,7 @@ from ..config import Finite, NonNegFloat, PositiveFloat
 from ..geometry import rot2
 from .base import MeasurementModel, Observation, PlanarMount, Sensor, SensorSpec, register_sensor
 from .constellation import dop, elevation, local_to_geodetic, sky
-from .noise import GaussMarkovSpec, make_piece
+from .noise import GaussMarkovSpec, NoiseChain, WhiteSpec, make_piece
 
 NOMINAL_HDOP = 1.5      # R before the first fix
 RAY_START_M = 1e-3      # rays start this far along their direction (an antenna on a surface)
@@ -96,12 +96,17 @@ class Gps(Sensor):
     def __init__(self, *args, **kwargs):
         super().__init__(*args, **kwargs)
         s = self.spec
-        self._gm = make_piece(GaussMarkovSpec(type="gauss_markov", sigma=s.uere_gm_sigma_m, tau_s=s.uere_gm_tau_s), (2,))
-        self.uere_var = s.uere_sigma_m ** 2 + s.uere_gm_sigma_m ** 2
+        # the range error sigma_w z + g (m, before the DOP factor) and the velocity noise (m/s)
+        self._uere = NoiseChain([make_piece(WhiteSpec(type="white", sigma=s.uere_sigma_m), (2,)),
+                                 make_piece(GaussMarkovSpec(type="gauss_markov", sigma=s.uere_gm_sigma_m,
+                                                            tau_s=s.uere_gm_tau_s), (2,))])
+        self._velocity_noise = make_piece(WhiteSpec(type="white", sigma=s.velocity_sigma_m_s), (2,))
+        self.uere_var = self._uere.variance()
         self._last_t = None
 
     def reset(self, rng):
-        self._gm.reset(rng)
+        self._uere.reset(rng)
+        self._velocity_noise.reset(rng)
         self._last_t = None
 
     def antenna(self, truth) -> np.ndarray:
@@ -111,9 +116,8 @@ class Gps(Sensor):
         s = self.spec
         dt = 0.0 if self._last_t is None else max(truth.t - self._last_t, 0.0)
         self._last_t = truth.t
-        z = rng.standard_normal(2)
-        g = self._gm.apply(np.zeros(2), dt, rng)
-        vel = rot2(truth.state[2]) @ np.asarray(truth.twist[:2], dtype=float) + s.velocity_sigma_m_s * rng.standard_normal(2)
+        uere = self._uere.apply(np.zeros(2), dt, rng)
+        vel = self._velocity_noise.apply(rot2(truth.state[2]) @ np.asarray(truth.twist[:2], dtype=float), dt, rng)
         geo = world.spec.geodetic_origin
         nan2 = [math.nan, math.nan]
         ant = self.antenna(truth)
@@ -126,7 +130,7 @@ class Gps(Sensor):
             return nan2, False, {"satellites": n, "reason": "too few satellites"}
         d = dop(los[vis])
         q_en = d["Q"][:2, :2]
-        err = np.linalg.cholesky(q_en) @ (s.uere_sigma_m * z + g)
+        err = np.linalg.cholesky(q_en) @ uere
         pos = ant[:2] + err
         cov = self.uere_var * q_en
         lat, lon = local_to_geodetic(pos[0], pos[1], geo.lat_deg, geo.lon_deg)
