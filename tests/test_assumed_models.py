@@ -81,7 +81,9 @@ def test_beam_R_follows_each_beams_expected_range_and_the_ekf_uses_it():
     core = EKFCore(x, np.diag([0.01, 0.01, 0.001]), (False, False, True))
     inn = core.innovation(r, model)
     H = model.H(x)
-    np.testing.assert_allclose(inn.S - H @ core.P @ H.T, model.R(x), atol=1e-15)
+    # a scan takes the information form: S is not formed, its diagonal is (S = H P H^T + R(x))
+    np.testing.assert_allclose(inn.row_variances() - np.einsum("ij,jk,ik->i", H, core.P, H), np.diag(model.R(x)),
+                               atol=1e-15)
 
 
 # ------------------------------------------------------------------ optimism over Monte-Carlo runs

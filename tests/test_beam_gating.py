@@ -50,7 +50,7 @@ def test_a_few_bad_beams_no_longer_veto_the_scan():
     _, _, ref = _setup("reading")
     ref.gate.probability = None
     inn = ref.core.innovation(z, model)
-    keep = inn.nu ** 2 / np.diag(inn.S) <= 6.634896601021214
+    keep = inn.nu ** 2 / inn.row_variances() <= 6.634896601021214
     assert keep.sum() == rep.dim and not keep[bad].any()
     zz = z.copy()
     zz[~keep] = np.nan

@@ -53,6 +53,17 @@ class NISGate:
         book[sensor] = book.get(sensor, 0) + 1
         return ok
 
+    def check_rows(self, sensor: str, values) -> np.ndarray:
+        """Each of ``values`` (one row's NIS each) against chi-square(1); every row is counted."""
+        v = np.asarray(values, dtype=float)
+        ok = np.isfinite(v) & (v <= self.threshold(1))
+        n_ok = int(ok.sum())
+        if n_ok:
+            self.accepted[sensor] = self.accepted.get(sensor, 0) + n_ok
+        if n_ok < v.size:
+            self.rejected[sensor] = self.rejected.get(sensor, 0) + v.size - n_ok
+        return ok
+
     def counts(self) -> dict[str, dict[str, int]]:
         names = sorted(set(self.accepted) | set(self.rejected))
         return {n: {"accepted": self.accepted.get(n, 0), "rejected": self.rejected.get(n, 0)} for n in names}

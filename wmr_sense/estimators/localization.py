@@ -10,9 +10,17 @@ with the applied command, and ``update(m)`` with every delivered measurement.  W
 ``prediction.gyro`` replaces the heading increment by its integrated rate.  Every update gets
 its measurement vector and model from ``sensor.observe(measurement, world)`` (the
 :class:`~wmr_sense.sensors.base.MeasurementModel` contract), and nothing else of the sensor.
+
+Range scans (a :class:`~wmr_sense.sensors.range_model.BeamRangeModel`) take a path of their own
+(:meth:`PoseFilter.scan_update`): the valid beams, optionally those away from a range jump of the
+predicted scan (``edge_jump_m``), thinned to at most ``max_beams`` by :func:`subsample_rows`,
+each beam evaluated at the pose it was taken from (``beam_timing: per_beam``: the odometry since
+the beam's time, interpolated in :class:`OdometryTrack`), then gated as the entry says.
 """
 from __future__ import annotations
 
+import math
+from collections import deque
 from dataclasses import dataclass
 from typing import Any, Literal, Optional, Protocol, Union, runtime_checkable
 
@@ -28,7 +36,8 @@ from .kalman import is_spd, symmetrize
 from .trilateration import initial_pose_from_bearings, initial_pose_from_ranges
 from ..sensors.base import StackedModel, SubsetModel, usable_rows
 from ..sensors.beacons import BeaconModel
-from .models import ScaledNoiseModel
+from ..sensors.range_model import BeamRangeModel
+from .models import AddedNoiseModel, ScaledNoiseModel
 from .motion import OdometryMotion, OdometryNoise
 
 
@@ -37,8 +46,20 @@ class Innovation:
     """Innovation z~ (12.26/12.85), its covariance S (12.27) and whatever the core needs to correct."""
 
     nu: np.ndarray
-    S: np.ndarray
+    S: Optional[np.ndarray]
     context: Any = None
+    solve: Any = None       # v -> S^-1 v when the core has a cheaper way than a dense S (then S may be None)
+    S_diag: Optional[np.ndarray] = None   # the diagonal of S, when S is not formed
+
+    def row_variances(self) -> np.ndarray:
+        """The diagonal of S: each row's innovation variance."""
+        return self.S_diag if self.S_diag is not None else np.diag(self.S)
+
+    def nis(self) -> float:
+        """nu^T S^-1 nu."""
+        if self.solve is not None:
+            return float(self.nu @ self.solve(self.nu))
+        return float(self.nu @ np.linalg.solve(self.S, self.nu))
 
 
 @runtime_checkable
@@ -99,12 +120,77 @@ class PredictionSpec(StrictModel):
 
 class UpdateEntry(StrictModel):
     """One measurement source; ``r_scale`` multiplies the sensor's R (filter tuning); ``assumed``
-    replaces fields of the sensor's spec (and its ``mount``) in the filter's model only."""
+    replaces fields of the sensor's spec (and its ``mount``) in the filter's model only.  For range
+    scans: ``max_beams`` thins the valid beams (:func:`subsample_rows`), ``edge_jump_m`` drops the
+    beams next to a jump of the predicted scan, ``beam_timing`` says from which pose each beam is
+    evaluated (``per_beam``: the pose at the beam's own time; ``reading``: all at the state)."""
 
     sensor: str
     r_scale: PositiveFloat = 1.0
     assumed: dict[str, Any] = Field(default_factory=dict)
     gate: Literal["reading", "rows"] = "reading"    # rows: each row's own innovation gated, 1 dof
+    max_beams: Optional[int] = Field(None, ge=1, le=100_000)
+    edge_jump_m: Optional[PositiveFloat] = None
+    beam_timing: Literal["per_beam", "reading"] = "per_beam"
+
+
+def subsample_rows(rows: np.ndarray, max_rows: Optional[int]) -> np.ndarray:
+    """Every k-th of ``rows`` (in beam order, the first kept), k = ceil(n / max_rows): at most
+    ``max_rows`` rows, evenly spread over the scan, and more than max_rows / 2 whenever
+    n >= max_rows (all of them for n <= max_rows)."""
+    rows = np.asarray(rows, dtype=int)
+    if max_rows is None or rows.size <= max_rows:
+        return rows
+    return rows[::math.ceil(rows.size / max_rows)]
+
+
+def edge_free_rows(predicted: np.ndarray, rows: np.ndarray, jump_m: float) -> np.ndarray:
+    """The ``rows`` whose predicted range differs from both neighbours' (beam order, the scan's
+    ends have one) by at most ``jump_m``: beams away from the edge of an obstacle, where a small
+    pose error moves the hit to another surface and the linearization fails."""
+    r = np.asarray(predicted, dtype=float)
+    jump = np.abs(np.diff(r)) > jump_m
+    near_edge = np.zeros(r.size, dtype=bool)
+    near_edge[:-1] |= jump
+    near_edge[1:] |= jump
+    return rows[~near_edge[rows]]
+
+
+class OdometryTrack:
+    """The filter's odometry increments composed into a planar path over the last ``span_s``
+    seconds, to say how the body moved between two times (a rotating lidar's beam times)."""
+
+    def __init__(self, t0: float, span_s: float = 2.0):
+        self.span_s = float(span_s)
+        self.knots: deque = deque([(float(t0), 0.0, 0.0, 0.0)])
+
+    def add(self, t: float, inc) -> None:
+        """Append the pose after the body increment ``inc`` (dx, dy, dphi in the body frame)."""
+        _, x, y, phi = self.knots[-1]
+        c, s = math.cos(phi), math.sin(phi)
+        self.knots.append((float(t), x + c * inc[0] - s * inc[1], y + s * inc[0] + c * inc[1], phi + inc[2]))
+        while len(self.knots) > 2 and self.knots[1][0] < t - self.span_s:
+            self.knots.popleft()
+
+    def deltas(self, times, twist) -> np.ndarray:
+        """(n, 3) body poses at ``times`` relative to the newest knot (the filter's state), linearly
+        interpolated between knots; outside them extrapolated with the body ``twist``."""
+        k = np.asarray(self.knots, dtype=float)
+        t = np.asarray(times, dtype=float)
+        ts = k[:, 0]
+        tc = np.clip(t, ts[0], ts[-1])
+        xs = np.interp(tc, ts, k[:, 1])
+        ys = np.interp(tc, ts, k[:, 2])
+        ph = np.interp(tc, ts, k[:, 3])
+        dt = t - tc                                   # beyond the knots: the twist, in the body frame
+        c, s = np.cos(ph), np.sin(ph)
+        xs = xs + (c * twist[0] - s * twist[1]) * dt
+        ys = ys + (s * twist[0] + c * twist[1]) * dt
+        ph = ph + twist[2] * dt
+        x0, y0, p0 = k[-1, 1:]
+        c0, s0 = math.cos(p0), math.sin(p0)
+        dx, dy = xs - x0, ys - y0
+        return np.column_stack([c0 * dx + s0 * dy, -s0 * dx + c0 * dy, ph - p0])
 
 
 class PoseFilterSpec(EstimatorSpec):
@@ -163,6 +249,7 @@ class PoseFilter(Estimator):
         self._ticks = TickOdometry()
         self._initialized = spec.initialize_from is None
         self.slips_detected = 0
+        self.track = OdometryTrack(self.t)
 
     # ---------------------------------------------------------------- configuration
     def make_core(self, x0, P0):
@@ -215,6 +302,7 @@ class PoseFilter(Estimator):
         if dt > 0:
             self._twist = inc / dt
         self._t_last_increment = float(t)
+        self.track.add(t, inc)
         self._guarded(t, "prediction", lambda: self.core.predict(self.motion, inc, Q_u, noise.time_cov(dt)))
 
     def _slip_lever(self) -> float:
@@ -289,12 +377,50 @@ class PoseFilter(Estimator):
         if obs.gate_parts:
             return self.parts_update(m, obs, entry)
         z, model = obs.parts[0]
+        if isinstance(model, BeamRangeModel):
+            return self.scan_update(m, np.asarray(z, dtype=float), model, entry)
         model, z = self.prepare(model, z)
         if z.size == 0:
             return None
         if entry.gate == "rows":
             return self.apply_row_gated(m.sensor, z, scaled(model, entry), m.time_s)
         return self.apply_update(m.sensor, z, scaled(model, entry), m.time_s)
+
+    def scan_update(self, m, z: np.ndarray, model: BeamRangeModel, entry: UpdateEntry) -> Optional[UpdateReport]:
+        """A range scan: its usable beams (valid, away from predicted range jumps with
+        ``edge_jump_m``, thinned to ``max_beams``), each evaluated at the pose it was taken from
+        when the sensor sweeps (``beam_timing: per_beam``), gated per ``entry.gate``."""
+        rows = np.flatnonzero(np.asarray(model.valid(z), dtype=bool))
+        if entry.edge_jump_m is not None and rows.size:
+            rows = edge_free_rows(model.h(self.core.x), rows, entry.edge_jump_m)
+        rows = subsample_rows(rows, entry.max_beams)
+        if rows.size == 0:
+            return None
+        sub = model.subset(rows)
+        if entry.beam_timing == "per_beam" and sub.sweeps:
+            deltas = self.track.deltas(float(m.time_s) + sub.time_offsets, self._twist)
+            sub = sub.moved(deltas)
+            sub = AddedNoiseModel(sub, self._beam_pose_variance(sub, deltas))
+        z, sub = z[rows], scaled(sub, entry)
+        if entry.gate == "rows":
+            return self.apply_row_gated(m.sensor, z, sub, m.time_s)
+        return self.apply_update(m.sensor, z, sub, m.time_s)
+
+    def _beam_pose_variance(self, model: BeamRangeModel, deltas: np.ndarray) -> np.ndarray:
+        """Each beam's range variance from the odometry between its time and the state's: the
+        beam pose x (+) delta_k is known only to the odometry noise of delta_k (the process-noise
+        model's variances for that motion), mapped by dr_k/d(delta_k) at the estimate."""
+        x = self.core.x
+        H = model.H(x)[:, :3]
+        c, s = math.cos(x[2]), math.sin(x[2])
+        gx, gy = H[:, 0] * c + H[:, 1] * s, -H[:, 0] * s + H[:, 1] * c          # dr/d(delta_xy), body frame
+        vx, vy = c * deltas[:, 0] - s * deltas[:, 1], s * deltas[:, 0] + c * deltas[:, 1]
+        gphi = H[:, 2] - (H[:, 1] * vx - H[:, 0] * vy)                          # turning about the beam's pose
+        noise = self.spec.process_noise
+        d = np.hypot(deltas[:, 0], deltas[:, 1])
+        var_phi = noise.turn_sigma_rad_per_sqrt_rad ** 2 * np.abs(deltas[:, 2]) + noise.drift_sigma_rad_per_sqrt_m ** 2 * d
+        return (gx ** 2 * noise.slip_sigma_m_per_sqrt_m ** 2 * d + gy ** 2 * noise.lateral_sigma_m_per_sqrt_m ** 2 * d
+                + gphi ** 2 * var_phi)
 
     def apply_row_gated(self, sensor: str, z, model, t: float) -> UpdateReport:
         """Row-wise gating (``gate: rows``): every row of the reading (a beam of a scan) is tested on
@@ -303,13 +429,12 @@ class PoseFilter(Estimator):
         slightly wrong do not veto the whole scan.  Rows are counted one by one in the gate."""
         try:
             inn = self.core.innovation(z, model)
-            row_nis = inn.nu ** 2 / np.diag(inn.S)
+            row_nis = inn.nu ** 2 / inn.row_variances()
         except (np.linalg.LinAlgError, ValueError):
             return self.apply_update(sensor, z, model, t)
-        keep = np.array([self.gate.check(sensor, float(v), 1) for v in row_nis], dtype=bool)
+        keep = self.gate.check_rows(sensor, row_nis)
         if not keep.any():
-            return UpdateReport(sensor, inn.nu.copy(), float(inn.nu @ np.linalg.solve(inn.S, inn.nu)), False,
-                                int(inn.nu.size))
+            return UpdateReport(sensor, inn.nu.copy(), inn.nis(), False, int(inn.nu.size))
         if keep.all():
             return self.apply_update(sensor, z, model, t, gated=False, pre=(inn, None))
         rows = np.flatnonzero(keep)
@@ -359,7 +484,7 @@ class PoseFilter(Estimator):
         for z, model in obs:
             try:
                 inn = self.core.innovation(z, model)
-                value = float(inn.nu @ np.linalg.solve(inn.S, inn.nu))
+                value = inn.nis()
             except (np.linalg.LinAlgError, ValueError):
                 continue
             if self.gate.check(sensor, value, int(inn.nu.size)):
@@ -382,7 +507,7 @@ class PoseFilter(Estimator):
         try:
             inn, value = pre if pre is not None else (self.core.innovation(z, model), None)
             if value is None:
-                value = float(inn.nu @ np.linalg.solve(inn.S, inn.nu))
+                value = inn.nis()
         except (np.linalg.LinAlgError, ValueError) as exc:
             self._diverge(t, f"{sensor} innovation failed: {exc}")
             return UpdateReport(sensor, None, None, False, int(np.size(z)))

@@ -28,7 +28,7 @@ from ..sensors.base import StackedModel
 from ..sensors.range_model import BeamRangeModel
 from .base import UpdateReport, register_estimator
 from .localization import PoseFilter, PoseFilterSpec
-from .models import ScaledNoiseModel
+from .models import AddedNoiseModel, ScaledNoiseModel
 
 
 
@@ -229,9 +229,9 @@ def uniform_free_poses(world, n: int, clearance_m: float, rng: np.random.Generat
 
 
 def _range_model(model) -> Optional[BeamRangeModel]:
-    """The beam model of a range scan, under an ``r_scale`` wrapper too (range likelihoods use
-    ``sigma_hit_m``); None for any other model."""
-    if isinstance(model, ScaledNoiseModel):
+    """The beam model of a range scan, under noise wrappers too (``r_scale``, the beams' pose
+    variance: range likelihoods use ``sigma_hit_m``); None for any other model."""
+    while isinstance(model, (ScaledNoiseModel, AddedNoiseModel)):
         model = model.model
     return model if isinstance(model, BeamRangeModel) else None
 
@@ -247,7 +247,7 @@ class ParticleLocalizer(PoseFilter):
 
     def make_core(self, x0, P0):
         self._x0, self._P0 = x0, P0
-        self._fields: dict[str, tuple] = {}     # sensor -> (likelihood field, beam axes)
+        self._fields: dict[str, LikelihoodField] = {}     # sensor -> its likelihood field
         return None
 
     def reset(self, rng: np.random.Generator) -> None:
@@ -272,11 +272,6 @@ class ParticleLocalizer(PoseFilter):
     def _propagate(self, inc, t):
         self._need_core()
         super()._propagate(inc, t)
-
-    def prepare(self, model, z):
-        if isinstance(model, BeamRangeModel):   # range scans: invalid (NaN) beams skipped in the likelihood
-            return model, np.atleast_1d(np.asarray(z, dtype=float))
-        return super().prepare(model, z)
 
     def apply_row_gated(self, sensor: str, z, model, t: float) -> UpdateReport:
         """No NIS gate in a particle filter: the whole reading weighs the particles."""
@@ -355,11 +350,14 @@ class ParticleLocalizer(PoseFilter):
 
     def _field_distances(self, sensor, ex, beams, ranges, p) -> np.ndarray:
         """(M, K) distance from each particle's beam end points to the nearest wall; a beam that
-        is a bundle of rays (a sonar cone) ends along its mean ray."""
+        is a bundle of rays (a sonar cone) ends along its mean ray.  The beams' body-frame axes
+        come with the reading's model, so a sweeping sensor's beams start from the poses they
+        were taken from (the filter moved them by the odometry within the scan)."""
         if sensor not in self._fields:
-            self._fields[sensor] = (LikelihoodField(self.world, float(np.mean(ex.origins_b[:, 2])),
-                                                    self.spec.range_likelihood.field_resolution_m), beam_axes(ex))
-        lf, (o, d) = self._fields[sensor]
+            self._fields[sensor] = LikelihoodField(self.world, float(np.mean(ex.origins_b[:, 2])),
+                                                   self.spec.range_likelihood.field_resolution_m)
+        lf = self._fields[sensor]
+        o, d = beam_axes(ex)
         end = o[beams, :2] + ranges[:, None] * d[beams, :2]               # body-frame end points (K, 2)
         c, s = np.cos(p[:, 2])[:, None], np.sin(p[:, 2])[:, None]
         wx = p[:, 0:1] + c * end[None, :, 0] - s * end[None, :, 1]

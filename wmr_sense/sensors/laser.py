@@ -14,7 +14,8 @@ Rules (each has a test in tests/test_laser.py):
 - motion distortion: the mirror turns once per ``scan_period_s``; beam i is cast from the pose
   the robot had at t_i = t - (n - 1 - i) * scan_period_s * resolution / 360 deg (the scan ends at
   the measurement time t), from the truth history when there is one, else by the exact
-  constant-twist arc back from the current pose;
+  constant-twist arc back from the current pose; the measurement model carries these beam time
+  offsets, so a filter can evaluate each beam at the pose it was taken from;
 - noise: ``sigma_fraction`` then the ``noise:`` chain (white, quantization = range resolution).
 """
 from __future__ import annotations
@@ -159,7 +160,7 @@ class LaserScanner(RaySensor):
         dirs = planar_directions(self.bearings) @ self.mount_tf[:3, :3].T
         origins = np.broadcast_to(self.mount_tf[:3, 3], dirs.shape)
         expected = ExpectedRange(world, origins, dirs, np.arange(self.n_beams), self.n_beams, self.spec.max_range_m)
-        return BeamRangeModel(expected, self.noise.variance)
+        return BeamRangeModel(expected, self.noise.variance, self.beam_times(0.0))
 
 
 __all__ = ["LaserSpec", "LaserScanner", "poses_at"]

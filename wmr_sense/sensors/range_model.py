@@ -8,6 +8,12 @@ range.  Its Jacobian is analytic: a ray from origin O along D meeting a plane of
 r = n.(Q - O) / n.D, so dr/dx = -n_x / n.D, dr/dy = -n_y / n.D and
 dr/dphi = -(n.dO/dphi + r n.dD/dphi) / n.D, with dO/dphi, dD/dphi the lever arm and direction
 turned by 90 degrees (exact on triangle meshes, away from edges where the nearest hit jumps).
+
+A sweeping sensor takes its beams one after another: each beam has a time offset from the
+reading's time stamp, and :meth:`BeamRangeModel.moved` gives the model whose beams are cast from
+the poses x (+) delta_k (delta_k the body motion between the filter's time and beam k's, from the
+odometry): its rays are the body rays moved by delta_k, so the same h and analytic Jacobian hold
+(the lever arm of beam k is then the motion plus its mount lever).
 """
 from __future__ import annotations
 
@@ -16,11 +22,6 @@ from typing import Callable, Optional
 import numpy as np
 
 from .base import MeasurementModel
-
-
-def _turn(v: np.ndarray) -> np.ndarray:
-    """d/dphi of Rz(phi) v for world vectors v (..., 3): (-v_y, v_x, 0)."""
-    return np.stack([-v[..., 1], v[..., 0], np.zeros(v.shape[:-1])], axis=-1)
 
 
 class ExpectedRange:
@@ -41,6 +42,28 @@ class ExpectedRange:
         if np.any(order != np.arange(len(order))):
             raise ValueError("rays must be grouped by beam")
         self._starts = np.searchsorted(self.beam, np.arange(self.n_beams))
+
+    def subset(self, beams) -> "ExpectedRange":
+        """The same sensor restricted to the beams ``beams`` (increasing), renumbered 0..k-1."""
+        beams = np.asarray(beams, dtype=int)
+        if len(self.beam) == self.n_beams:         # one ray per beam: rays and beams coincide
+            return ExpectedRange(self.world, self.origins_b[beams], self.directions_b[beams], np.arange(beams.size),
+                                 beams.size, self.max_range_m)
+        keep = np.isin(self.beam, beams)
+        renumber = np.full(self.n_beams, -1)
+        renumber[beams] = np.arange(beams.size)
+        return ExpectedRange(self.world, self.origins_b[keep], self.directions_b[keep], renumber[self.beam[keep]],
+                             beams.size, self.max_range_m)
+
+    def moved(self, deltas) -> "ExpectedRange":
+        """The rays of beam k cast from the body pose ``deltas[k]`` = (dx, dy, dphi) relative to the
+        pose handed to h: origin d_xy + Rz(dphi) o, direction Rz(dphi) d."""
+        dl = np.asarray(deltas, dtype=float).reshape(self.n_beams, 3)[self.beam]
+        c, s = np.cos(dl[:, 2]), np.sin(dl[:, 2])
+        o, d = self.origins_b, self.directions_b
+        o2 = np.column_stack([dl[:, 0] + c * o[:, 0] - s * o[:, 1], dl[:, 1] + s * o[:, 0] + c * o[:, 1], o[:, 2]])
+        d2 = np.column_stack([c * d[:, 0] - s * d[:, 1], s * d[:, 0] + c * d[:, 1], d[:, 2]])
+        return ExpectedRange(self.world, o2, d2, self.beam, self.n_beams, self.max_range_m)
 
     def _world_rays(self, poses: np.ndarray):
         p = np.atleast_2d(np.asarray(poses, dtype=float))[:, :3]
@@ -68,24 +91,34 @@ class ExpectedRange:
 
     def jacobian(self, poses) -> np.ndarray:
         """(M, K, 3) derivatives of the expected ranges by (x, y, phi); zero for beams that see nothing."""
+        return self.ranges_and_jacobian(poses)[1]
+
+    def ranges_and_jacobian(self, poses) -> tuple[np.ndarray, np.ndarray]:
+        """(M, K) expected ranges and their (M, K, 3) Jacobian from one ray cast."""
         dist, hits, lever, direction = self._cast(poses)
         m, n = dist.shape
-        best = np.minimum.reduceat(dist, self._starts, axis=1)
-        lengths = np.diff(np.r_[self._starts, n])
-        first_min = np.where(dist == np.repeat(best, lengths, axis=1), np.arange(n), n)
-        ray_idx = np.minimum.reduceat(first_min, self._starts, axis=1)      # the ray giving each minimum
-        flat = (np.arange(m)[:, None] * n + ray_idx).ravel()
-        nrm = hits.normal[flat].reshape(m, self.n_beams, 3)
-        rows = np.arange(m)[:, None]
-        d = direction[rows, ray_idx]
-        lv = lever[rows, ray_idx]
-        nd = np.einsum("mkj,mkj->mk", nrm, d)
-        hit = np.isfinite(hits.distance[flat].reshape(m, self.n_beams)) & (nd < -1e-9)
+        if n == self.n_beams:                      # one ray per beam (a laser): the ray is the beam
+            best, nrm, d, lv = dist, hits.normal.reshape(m, n, 3), direction, lever
+            seen = np.isfinite(hits.distance.reshape(m, n))
+        else:                                      # a bundle per beam: the ray of the nearest hit
+            best = np.minimum.reduceat(dist, self._starts, axis=1)
+            lengths = np.diff(np.r_[self._starts, n])
+            first_min = np.where(dist == np.repeat(best, lengths, axis=1), np.arange(n), n)
+            ray_idx = np.minimum.reduceat(first_min, self._starts, axis=1)
+            flat = (np.arange(m)[:, None] * n + ray_idx).ravel()
+            nrm = hits.normal[flat].reshape(m, self.n_beams, 3)
+            rows = np.arange(m)[:, None]
+            d, lv = direction[rows, ray_idx], lever[rows, ray_idx]
+            seen = np.isfinite(hits.distance[flat].reshape(m, self.n_beams))
+        nx, ny = nrm[..., 0], nrm[..., 1]
+        nd = nx * d[..., 0] + ny * d[..., 1] + nrm[..., 2] * d[..., 2]
+        hit = seen & (nd < -1e-9)
         nd = np.where(hit, nd, -1.0)
-        jac = np.stack([-nrm[..., 0] / nd, -nrm[..., 1] / nd,
-                        -(np.einsum("mkj,mkj->mk", nrm, _turn(lv))
-                          + best * np.einsum("mkj,mkj->mk", nrm, _turn(d))) / nd], axis=-1)
-        return np.where(hit[..., None], jac, 0.0)
+        # n . turn(v) = n_y v_x - n_x v_y  (turn(v) = dRz/dphi v = (-v_y, v_x, 0))
+        n_turn_lever = ny * lv[..., 0] - nx * lv[..., 1]
+        n_turn_dir = ny * d[..., 0] - nx * d[..., 1]
+        jac = np.stack([-nx / nd, -ny / nd, -(n_turn_lever + best * n_turn_dir) / nd], axis=-1)
+        return best, np.where(hit[..., None], jac, 0.0)
 
 
 class BeamRangeModel(MeasurementModel):
@@ -93,22 +126,46 @@ class BeamRangeModel(MeasurementModel):
 
     ``variance(ranges)`` gives each reading's variance at the given true ranges; :meth:`R` takes an
     optional pose (variance at that pose's expected ranges; without one, at the maximum range,
-    the largest variance of a range-proportional noise)."""
+    the largest variance of a range-proportional noise).  ``time_offsets`` (K,) are the beams'
+    times relative to the reading's stamp (0 for a sensor that takes all beams at once)."""
 
-    def __init__(self, expected: ExpectedRange, variance: Callable[[np.ndarray], np.ndarray]):
+    def __init__(self, expected: ExpectedRange, variance: Callable[[np.ndarray], np.ndarray],
+                 time_offsets: Optional[np.ndarray] = None):
         self.expected = expected
         self.variance = variance
         self.dim = expected.n_beams
         self.angular = (False,) * self.dim
+        self.time_offsets = np.zeros(self.dim) if time_offsets is None else \
+            np.broadcast_to(np.asarray(time_offsets, dtype=float), (self.dim,)).copy()
         self._last: tuple = (None, None)       # (pose bytes, ranges) of the last h: R(x) at that x casts nothing
         self._last_jac: tuple = (None, None)   # (pose bytes, Jacobian) of the last H
+
+    @property
+    def sweeps(self) -> bool:
+        """True when the beams are taken at different times."""
+        return bool(np.any(self.time_offsets != self.time_offsets[0])) if self.dim else False
+
+    def subset(self, rows) -> "BeamRangeModel":
+        """The model of the beams ``rows`` only (casts just their rays)."""
+        rows = np.asarray(rows, dtype=int)
+        return BeamRangeModel(self.expected.subset(rows), self.variance, self.time_offsets[rows])
+
+    def moved(self, deltas) -> "BeamRangeModel":
+        """The model with beam k cast from x (+) ``deltas[k]`` (see :meth:`ExpectedRange.moved`)."""
+        return BeamRangeModel(self.expected.moved(deltas), self.variance, self.time_offsets)
 
     def h(self, x) -> np.ndarray:
         pose = np.asarray(x, dtype=float)[:3]
         key = pose.tobytes()
         if self._last[0] != key:
-            self._last = (key, self.expected(pose[None, :])[0])
+            self._cast_at(pose)
         return self._last[1].copy()
+
+    def _cast_at(self, pose: np.ndarray) -> None:
+        """One cast for the ranges and the Jacobian at ``pose`` (an EKF asks for h, H and R there)."""
+        key = pose.tobytes()
+        ranges, jac = self.expected.ranges_and_jacobian(pose[None, :])
+        self._last, self._last_jac = (key, ranges[0]), (key, jac[0])
 
     def h_many(self, poses) -> np.ndarray:
         """(M, K) expected readings of M poses (one ray cast): what a particle filter weighs."""
@@ -118,7 +175,7 @@ class BeamRangeModel(MeasurementModel):
         x = np.asarray(x, dtype=float)
         key = x[:3].tobytes()
         if self._last_jac[0] != key:
-            self._last_jac = (key, self.expected.jacobian(x[None, :3])[0])
+            self._cast_at(x[:3].copy())
         jac = np.zeros((self.dim, x.size))
         jac[:, :3] = self._last_jac[1]
         return jac

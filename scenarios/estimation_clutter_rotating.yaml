@@ -1,0 +1,25 @@
+# scenarios/estimation_clutter.yaml with the lidar's real rotating head: one turn per scan
+# (scan_period_s: 0.2), so beam k is taken 0.2 s (359 - k) / 360 before the scan's time stamp.
+# The EKF evaluates each beam from the pose it was taken at (odometry interpolated within the
+# scan, beam_timing: per_beam, the default); beam_timing: reading would cast them all from the
+# pose at the time stamp and bias the heading by a fraction of omega * 0.2 s.
+name: estimation_clutter_rotating
+description: EKF in the loop in a cluttered arena - a rotating 360-beam lidar (0.2 s per scan), each beam at its own pose
+world: clutter_arena
+robot:
+  model: diff_drive
+  geometry: {wheel_radius_m: 0.033, half_track_m: 0.08}
+  footprint: {shape: circle, radius_m: 0.105, height_m: 0.19, offset_x_m: -0.03}
+  limits: {wheel_speed_rad_s: 6.7, wheel_accel_rad_s2: 20}
+start_pose: [1.6, 0.0, 90.0]
+duration_s: 60
+seed: 1
+physics_rate_hz: 100
+log_rate_hz: 20
+feedback: estimate
+sensors:
+  encoders: {spec: sensors/encoders_pioneer.yaml, overrides: {lines_per_rev: 1024}}
+  lidar: {spec: sensors/lidar_lds01.yaml, mount: {xyz: [-0.03, 0, 0.17]}, overrides: {scan_period_s: 0.2}}
+estimator: estimators/ekf_odometry_lidar.yaml
+controller: {type: lyapunov_tracking, rate_hz: 20, K_x: 1.0, K_phi: 3.0}
+reference: {type: circle, center: [0.0, 0.0], radius_m: 1.6, speed_m_s: 0.15, phase_deg: 0.0}
