@@ -78,3 +78,47 @@ class CollisionCheck:
         c, s = np.cos(phi), np.sin(phi)
         p = self.probes
         return np.stack([x + c * p[:, 0] - s * p[:, 1], y + s * p[:, 0] + c * p[:, 1], p[:, 2]], axis=1)
+
+
+class MovingCollision:
+    """``touched(pose, body_poses)``: the first moving body the robot body at ``pose`` touches
+    (its index), or None.
+
+    Each body is queried in its own frame (probes moved by R_b^T (p - q_b)).  The skip of
+    :class:`CollisionCheck` holds per body with both motions: since the last query of body b, a
+    probe's point in b's frame has moved by at most the robot's bound hypot(dx, dy) + arm |dphi|
+    plus the body's |dq_b| + r |dphi_b|, r <= lever + (robot bound) + |dq_b| the probes' horizontal
+    distance from b's origin (lever: the largest at that query)."""
+
+    def __init__(self, static: CollisionCheck, bodies, skip: int | None = None):
+        self.static, self.skip = static, skip
+        self.bodies = [b if b.obstacle_scene is not None and j != skip else None for j, b in enumerate(bodies)]
+        self.queries = 0
+        self._anchor: list = [None] * len(bodies)
+
+    def touched(self, pose, body_poses) -> int | None:
+        x, y, phi = float(pose[0]), float(pose[1]), float(pose[2])
+        pts = None
+        hit = None
+        st = self.static
+        for j, body in enumerate(self.bodies):
+            if body is None:
+                continue
+            bx, by, bphi = (float(v) for v in body_poses[j][:3])
+            a = self._anchor[j]
+            if a is not None:
+                x0, y0, phi0, bx0, by0, bphi0, lever, clearance = a
+                ego = math.hypot(x - x0, y - y0) + st.arm * abs(math.remainder(phi - phi0, math.tau))
+                dq = math.hypot(bx - bx0, by - by0)
+                own = dq + (lever + ego + dq) * abs(math.remainder(bphi - bphi0, math.tau))
+                if ego + own + st.margin <= clearance:
+                    continue
+            if pts is None:
+                pts = st.points(pose)
+            dist = body.obstacle_distance(pts, (bx, by, bphi))
+            self.queries += 1
+            lever = float(np.hypot(pts[:, 0] - bx, pts[:, 1] - by).max())
+            self._anchor[j] = (x, y, phi, bx, by, bphi, lever, float(dist.min()) - st.radius)
+            if hit is None and np.any(dist < st.radius):
+                hit = j
+        return hit

@@ -21,7 +21,8 @@ from ..control.vision_base import MeasurementObserver
 from ..errors import NumericalError
 from ..rng import RngFactory
 from ..sensors.base import Measurement, RaySensor, Truth
-from .collision import CollisionCheck
+from ..world.moving import WorldView
+from .collision import CollisionCheck, MovingCollision
 from .history import TruthHistory
 from .log import RunLog
 from .scenario import NS_PER_S, Scenario
@@ -40,6 +41,7 @@ class RunResult:
     sim_time_s: float
     stage_time_s: dict[str, float] = field(default_factory=dict)
     completed: bool = True
+    others: dict[str, "RunResult"] = field(default_factory=dict)   # the other robots' results, by name
 
 
 def body_twist(state: np.ndarray, state_dot: np.ndarray) -> np.ndarray:
@@ -60,10 +62,12 @@ class Simulation:
     sensors, estimator and controller and seeds them from the scenario's seed, so two
     Simulations of one scenario built one after the other give the same run bit for bit."""
 
-    def __init__(self, scenario: Scenario, progress: Optional[Callable[[float], None]] = None):
+    def __init__(self, scenario: Scenario, progress: Optional[Callable[[float], None]] = None,
+                 stream_prefix: str = ""):
         self.sc = scenario
         self.progress = progress
         self.rngs = RngFactory(scenario.spec.seed)
+        rng_key = stream_prefix.__add__          # a robot of a multi-robot run: its streams are its own
         self.log = RunLog(tuple(scenario.robot.state_names), tuple(scenario.robot.input_names))
         self.history = TruthHistory()
         self.state = scenario.start_state.copy()
@@ -72,17 +76,30 @@ class Simulation:
         self._queue: list[tuple[int, int, Measurement]] = []
         self._seq = itertools.count()
         self.collision = CollisionCheck(scenario.world, scenario.robot.footprint)
+        self._view: Any = scenario.world      # the world the sensors see this tick (with its moving bodies)
+        self._own_body: Optional[int] = scenario.own_body   # this robot's index among the moving bodies
+        self.moving_collision = (MovingCollision(self.collision, scenario.bodies, self._own_body)
+                                 if scenario.bodies else None)
+        # the other robots of a multi-robot run, stepped in the same ticks (sensing first, all at t)
+        self.others = {name: Simulation(o, None, f"robots/{name}/") for name, o in scenario.others.items()}
+        self._in_group = bool(self.others)         # the group checks its robots against the moving bodies
+        for other in self.others.values():
+            other._in_group = True
+        self._group = [self, *self.others.values()]
+        self._poses: Optional[np.ndarray] = None    # every body's pose at the tick (several robots)
         # (period in ticks, sensor, its noise stream) in the scenario's sensor order
-        self._schedule = [(p, scenario.sensors[n], self.rngs.get(f"sensor/{n}"))
+        self._schedule = [(p, scenario.sensors[n], self.rngs.get(rng_key(f"sensor/{n}")))
                           for n, p in scenario.sensor_ticks.items()]
         # wall time by stage; "checks": collision, finiteness, progress, and the start's checks
         self.stage_time = dict.fromkeys(STAGES, 0.0)
+        if scenario.others:
+            self.stage_time["robots"] = 0.0     # the other robots' ticks and the group's checks
         self._step_takes_time = scenario.robot.step_takes_time
         if scenario.estimator.uses_truth:
             scenario.estimator.truth_source = lambda: self._truth
         for name, sensor in scenario.sensors.items():
-            sensor.reset(self.rngs.get(f"sensor/{name}"))
-        scenario.estimator.reset(self.rngs.get("estimator"))
+            sensor.reset(self.rngs.get(rng_key(f"sensor/{name}")))
+        scenario.estimator.reset(self.rngs.get(rng_key("estimator")))
         scenario.controller.reset()
         # a controller fed from images gets every delivered measurement (control/vision_base.py)
         self._observer = scenario.controller if isinstance(scenario.controller, MeasurementObserver) else None
@@ -118,7 +135,7 @@ class Simulation:
         due = [entry for entry in self._schedule if k % entry[0] == 0]
         if not due:
             return
-        truth, world = self._truth, self.sc.world
+        truth, world = self._truth, self._view
         rays = [(sensor, rng, sensor.ray_request(truth, rng)) for _, sensor, rng in due
                 if isinstance(sensor, RaySensor)]
         floor = any(sensor.reads_floor for _, sensor, _ in due)
@@ -166,22 +183,46 @@ class Simulation:
         belief: Belief = self.sc.estimator.belief(t)
         return belief
 
-    def _collides(self) -> bool:
-        return bool(self.collision.collides(self.state))
+    def _collides(self, t: float) -> Optional[str]:
+        """What the body at the current state touches at time ``t``: None, "" (a static
+        obstacle) or the name of a moving body."""
+        if self.collision.collides(self.state):
+            return ""
+        if self.moving_collision is not None and not self._in_group:
+            j = self.moving_collision.touched(self.state, self.body_poses(t))
+            if j is not None:
+                return str(self.sc.bodies[j].name)
+        return None
+
+    def body_poses(self, t: float) -> np.ndarray:
+        """(B, 3) planar poses of the scenario's moving bodies at time ``t``: scripted objects on
+        their references; robots where they are now."""
+        robots = {m._own_body: m.state for m in self._group if m._own_body is not None}
+        return np.array([ref.sample(t).pose if ref is not None else robots[j][:3]
+                         for j, ref in enumerate(self.sc.body_refs)])
+
+    def _collision_event(self, t: float, what: str, message: str) -> None:
+        info = {"body": what} if what else {}
+        if what:
+            message = message.replace("an obstacle", f"the moving body '{what}'")
+        self.log.event(t, "collision", message=message, pose=[float(v) for v in self.state[:3]], **info)
 
     # ------------------------------------------------------------------ stepping
     def _start(self) -> bool:
         """The checks before tick 0; False when the start pose already overlaps an obstacle."""
         wall0 = time.perf_counter()
         self._truth = self._make_truth(0.0)
-        overlaps = self._collides()
+        for other in self.others.values():
+            other._start()
+        overlaps = self._collides(0.0)
+        if overlaps is None and self.others:
+            overlaps = self._group_contacts(0.0, 0)
         self._last = time.perf_counter()
         self.stage_time["checks"] += self._last - wall0
         self._wall += self._last - wall0
         self._started = True
-        if overlaps:
-            self.log.event(0.0, "collision", message="the start pose overlaps an obstacle",
-                           pose=[float(v) for v in self.state[:3]])
+        if overlaps is not None:
+            self._collision_event(0.0, overlaps, "the start pose overlaps an obstacle")
             self._finish(0, False)
             return False
         return True
@@ -215,6 +256,50 @@ class Simulation:
             self._wall += time.perf_counter() - wall0
 
     def _tick(self, k: int) -> None:
+        """Tick ``k`` of this robot and, in a multi-robot run, of the others: every body's pose at
+        ``k * dt`` is taken before any robot senses or moves; the robots step in their order;
+        then each is checked against the moving bodies at ``(k + 1) * dt``."""
+        if not self.others:
+            return self._tick_one(k)
+        sc = self.sc
+        t, dt = k * sc.base_ns / NS_PER_S, sc.base_ns / NS_PER_S
+        poses = self.body_poses(t)
+        for member in self._group:
+            member._poses = poses
+        self._tick_one(k)
+        for other in self.others.values():
+            if not other._done:
+                other._last = time.perf_counter()
+                other._tick_one(k)
+                other._k = k + 1
+        if k < sc.n_ticks:
+            self._group_contacts(t + dt, k)
+        self._lap("robots")
+
+    def _group_contacts(self, t: float, k: int) -> Optional[str]:
+        """Every robot of the group still running against the moving bodies at ``t`` (an event
+        for each contact; those that stop on a collision finish at tick ``k``); what this robot
+        touched, or None."""
+        poses = self.body_poses(t)
+        mine = None
+        for member in self._group:
+            if member._done and member is not self:
+                continue
+            j = member.moving_collision.touched(member.state, poses)
+            if j is None:
+                continue
+            name = str(self.sc.bodies[j].name)
+            if member is self:
+                mine = name
+                if t == 0.0:
+                    continue            # the start's own event is logged by _start
+            member._collision_event(t, name, "the start pose overlaps an obstacle" if t == 0.0
+                                    else "the robot body touched an obstacle")
+            if member.sc.spec.stop_on_collision or t == 0.0:
+                member._finish(k, False)
+        return mine
+
+    def _tick_one(self, k: int) -> None:
         """Tick ``k``: truth, sensors, deliveries, control and logging at ``k * dt``; then (before
         the last tick) the plant and the estimator's prediction move to ``(k + 1) * dt``."""
         sc, robot, lap = self.sc, self.sc.robot, self._lap
@@ -223,6 +308,9 @@ class Simulation:
         t = t_ns / NS_PER_S
         self._truth = self._make_truth(t, self._motion)
         self.history.push(self._truth)
+        if self.moving_collision is not None:
+            poses = self.body_poses(t) if self._poses is None else self._poses
+            self._view = WorldView(sc.world, sc.bodies, poses, self._own_body, t)
         lap("truth")
         self._sense(k)
         lap("sensors")
@@ -258,9 +346,9 @@ class Simulation:
         if not np.isfinite(self.state).all():
             self.log.event(t + dt, "numerical", message="the true state became non-finite")
             return self._finish(k, False)
-        if self._collides():
-            self.log.event(t + dt, "collision", message="the robot body touched an obstacle",
-                           pose=[float(v) for v in self.state[:3]])
+        touched = self._collides(t + dt)
+        if touched is not None:
+            self._collision_event(t + dt, touched, "the robot body touched an obstacle")
             if sc.spec.stop_on_collision:
                 return self._finish(k, False)
         if self.progress is not None and k % 200 == 0:
@@ -289,7 +377,8 @@ class Simulation:
         """The log, the wall and simulated time so far, and whether the run ended normally."""
         k = self._end_k if self._done else self._k
         return RunResult(self.log, self._wall, k * self.sc.base_ns / NS_PER_S, self.stage_time,
-                         self._completed if self._done else True)
+                         self._completed if self._done else True,
+                         {name: other.result() for name, other in self.others.items()})
 
     @property
     def done(self) -> bool:

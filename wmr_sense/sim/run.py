@@ -51,7 +51,7 @@ def summarize(sc: Scenario, result: RunResult) -> dict:
     if estimation:
         metrics["gate_rejections"] = int(sum(c.get("rejected", 0) for c in estimation.get("gate", {}).values()))
     events = list(result.log.events) + [dict(e, kind="divergence") for e in estimation.get("divergence", [])]
-    return {
+    out = {
         "scenario": sc.spec.name,
         "scenario_file": sc.file,
         "config_hash": sc.config_hash,
@@ -72,6 +72,14 @@ def summarize(sc: Scenario, result: RunResult) -> dict:
         "metrics": metrics,
         "estimation": estimation,
     }
+    if sc.others:       # a multi-robot run: each other robot's part of the summary, by name
+        out["robots"] = {name: {k: v for k, v in summarize(other, result.others[name]).items() if k in ROBOT_KEYS}
+                         for name, other in sc.others.items()}
+    return out
+
+
+ROBOT_KEYS = ("robot", "estimator", "controller", "feedback", "completed", "sim_time_s", "events", "sensors",
+              "metrics", "estimation")
 
 
 def write_outputs(folder: Path, sc: Scenario, result: RunResult, summary: dict, plots: bool = True,
@@ -81,6 +89,9 @@ def write_outputs(folder: Path, sc: Scenario, result: RunResult, summary: dict, 
     progress = progress or Progress("run", quiet=True)
     with progress.phase("writing the logs"):
         result.log.write_parquet(folder, sc.sensors)
+        for name, other in sc.others.items():         # robots/<name>/: the same two tables per robot
+            (folder / "robots" / name).mkdir(parents=True)
+            result.others[name].log.write_parquet(folder / "robots" / name, other.sensors)
         (folder / "summary.json").write_text(json.dumps(summary, indent=2, default=_json_default) + "\n")
     if plots:
         with progress.phase("writing plots"):
@@ -102,6 +113,11 @@ def write_plots(folder: Path, sc: Scenario, result: RunResult, summary: dict, fm
                     show_estimate=not sc.estimator.uses_truth, fmt=fmt)
     plot_errors(signals, folder / "errors.png", title("tracking errors (robot frame) and commands", sc.spec.name, seed),
                 fmt=fmt)
+    for name, other in sc.others.items():
+        plot_trajectory(folder / "robots" / name / "trajectory.png", sc.world, result.others[name].log.signals(),
+                        result.others[name].log.events,
+                        title(f"{name}: {other.robot.name}, {other.controller.type_name}", sc.spec.name, seed),
+                        show_estimate=not other.estimator.uses_truth, fmt=fmt)
     if summary["estimation"]:
         write_estimation_plots(folder, signals, result.log.updates, sc.world,
                                title(sc.estimator.type_name, sc.spec.name, seed), fmt=fmt)

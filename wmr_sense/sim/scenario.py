@@ -9,9 +9,9 @@ import copy
 import functools
 import hashlib
 import json
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Literal, Optional, Union
+from typing import Annotated, Any, Literal, Optional, Union
 
 import numpy as np
 from pydantic import Field, field_validator
@@ -21,6 +21,7 @@ from ..config import (Finite, PositiveFloat, StrictModel, deg, did_you_mean, is_
 from ..belief import Belief
 from ..errors import ConfigError
 from ..sensors.loader import MountEntry, mounted_sensor
+from ..world.schema import MeshSpec, MovingObjectSpec
 
 NS_PER_S = 1_000_000_000
 MAX_DURATION_S = 1.0e6          # about 11.6 days of simulated time
@@ -47,6 +48,10 @@ class ScenarioSpec(StrictModel):
     estimator: Union[str, dict[str, Any]] = Field(default_factory=lambda: {"type": "truth"})
     controller: dict[str, Any]
     reference: dict[str, Any]
+    objects: list[MovingObjectSpec] = Field(default_factory=list)   # scripted moving objects
+    robots: dict[Annotated[str, Field(pattern=SAFE_NAME, max_length=60)], "RobotEntry"] = Field(default_factory=dict)
+    body: Optional[list[MeshSpec]] = None          # what other robots see of this one (its own frame)
+    body_material: Optional[str] = None            # ... or its footprint in this world material
 
     @field_validator("name")
     @classmethod
@@ -55,6 +60,26 @@ class ScenarioSpec(StrictModel):
         if v in (".", ".."):
             raise ValueError(f"'{v}' cannot name an output folder")
         return v
+
+
+class RobotEntry(StrictModel):
+    """One more robot of a multi-robot scenario: its own drive, start, sensors, estimator,
+    controller and reference; the run's world, rates, duration and seed are shared."""
+
+    robot: Union[str, dict[str, Any]]
+    start_pose: tuple[Finite, Finite, Finite]
+    start_velocity: Optional[tuple[Finite, Finite]] = None
+    feedback: Literal["estimate", "truth"] = "estimate"
+    stop_on_collision: bool = True
+    sensors: dict[str, MountEntry] = Field(default_factory=dict)
+    estimator: Union[str, dict[str, Any]] = Field(default_factory=lambda: {"type": "truth"})
+    controller: dict[str, Any]
+    reference: dict[str, Any]
+    body: Optional[list[MeshSpec]] = None
+    body_material: Optional[str] = None
+
+
+ScenarioSpec.model_rebuild()
 
 
 def set_dotted(data: dict, path: str, value: Any, file: str = "<overrides>") -> None:
@@ -108,6 +133,10 @@ class Scenario:
     sensor_ticks: dict
     controller_ticks: int
     log_ticks: int
+    bodies: list = field(default_factory=list)       # every moving body (world.moving, objects, robots)
+    body_refs: list = field(default_factory=list)    # per body: its reference (scripted) or None (a robot)
+    own_body: Optional[int] = None                   # this robot's index in ``bodies`` (several robots)
+    others: dict = field(default_factory=dict)       # the other robots' scenarios, by name
 
     @property
     def config_hash(self) -> str:
@@ -189,10 +218,6 @@ def load_world_cached(ref: str, base_file: str):
 def load_scenario(path: str | Path, overrides: Optional[dict[str, Any]] = None) -> Scenario:
     """Load and build a scenario; ``overrides`` maps dotted paths to values (studies, CLI).
     ``path`` is a file, or a shipped scenario's name (``default``), from any folder."""
-    from ..control.base import make_controller
-    from ..control.references import make_reference
-    from ..estimators.base import make_estimator, twist_of_state
-    from ..robots import load_robot
     path = resolve_shipped(path, "scenarios")
     file = str(path)
     data = copy.deepcopy(load_yaml(path))
@@ -200,15 +225,59 @@ def load_scenario(path: str | Path, overrides: Optional[dict[str, Any]] = None) 
         set_dotted(data, key, value, file)
     spec = parse(ScenarioSpec, data, file)
     world = load_world_cached(spec.world, file)
+    base_ns = int(round(NS_PER_S / spec.physics_rate_hz))
+    if abs(base_ns * spec.physics_rate_hz - NS_PER_S) > 1e-6 * NS_PER_S:
+        raise ConfigError(file, "physics_rate_hz", "must give a whole number of nanoseconds per tick")
+    if spec.duration_s * spec.physics_rate_hz > MAX_TICKS:
+        raise ConfigError(file, "duration_s", f"{spec.duration_s:g} s at {spec.physics_rate_hz:g} Hz is more than "
+                                              f"{MAX_TICKS:.0e} physics ticks (shorten the run or lower the rate)")
+    sc = _build(spec, file, data, world, base_ns, "")
+    bodies, body_refs = scripted_bodies(world, spec, file)
+    if spec.robots:
+        others = {name: _build(_robot_spec(spec, entry, name), file, data, world, base_ns, f"robots.{name}.")
+                  for name, entry in spec.robots.items()}
+        for name, member, entry in [("", sc, spec)] + [(n, others[n], spec.robots[n]) for n in spec.robots]:
+            member.own_body = len(bodies)
+            bodies.append(robot_body(world, member.robot, entry, name or spec.name, file,
+                                     f"robots.{name}." if name else ""))
+            body_refs.append(None)
+        sc.others = others
+        sc.inputs = tuple(dict.fromkeys(sc.inputs + tuple(p for o in others.values() for p in o.inputs)))
+        for member in others.values():
+            member.bodies, member.body_refs = bodies, body_refs
+    sc.bodies, sc.body_refs = bodies, body_refs
+    return sc
+
+
+def _robot_spec(spec: ScenarioSpec, entry: "RobotEntry", name: str) -> ScenarioSpec:
+    """The scenario of one more robot: the run's world, time and seed, the robot's own parts."""
+    fields = {k: getattr(entry, k) for k in RobotEntry.model_fields if k in ScenarioSpec.model_fields}
+    return spec.model_copy(update={**fields, "name": f"{spec.name}.{name}", "robots": {}, "objects": []})
+
+
+def _build(spec: ScenarioSpec, file: str, data: dict, world, base_ns: int, prefix: str) -> Scenario:
+    """One robot's parts (robot, sensors, estimator, controller, reference); errors in the
+    scenario file name the field under ``prefix`` (``robots.NAME.`` for more robots)."""
+    try:
+        return _build_parts(spec, file, data, world, base_ns)
+    except ConfigError as exc:
+        if not prefix or exc.file != file:
+            raise
+        raise ConfigError(file, prefix + exc.field, exc.message) from None
+
+
+def _build_parts(spec: ScenarioSpec, file: str, data: dict, world, base_ns: int) -> Scenario:
+    from ..control.base import make_controller
+    from ..control.references import make_reference
+    from ..estimators.base import make_estimator, twist_of_state
+    from ..robots import load_robot
+
     inputs = [world.file]
     if isinstance(spec.robot, str):
         robot = load_robot(spec.robot, file, "robot")
         inputs.append(str(resolve_path(spec.robot, file)))
     else:
         robot = load_robot(spec.robot, file, "robot")
-    base_ns = int(round(NS_PER_S / spec.physics_rate_hz))
-    if abs(base_ns * spec.physics_rate_hz - NS_PER_S) > 1e-6 * NS_PER_S:
-        raise ConfigError(file, "physics_rate_hz", "must give a whole number of nanoseconds per tick")
     sensors, sensor_ticks = {}, {}
     for name, entry in spec.sensors.items():
         s = mounted_sensor(name, named_mount(entry, robot, file, name), file)
@@ -217,9 +286,6 @@ def load_scenario(path: str | Path, overrides: Optional[dict[str, Any]] = None) 
         _check_mount(s, robot, file, name)
         sensors[name] = s
         sensor_ticks[name] = period_ticks(s.rate_hz, base_ns, file, f"sensors.{name}.rate_hz")
-    if spec.duration_s * spec.physics_rate_hz > MAX_TICKS:
-        raise ConfigError(file, "duration_s", f"{spec.duration_s:g} s at {spec.physics_rate_hz:g} Hz is more than "
-                                              f"{MAX_TICKS:.0e} physics ticks (shorten the run or lower the rate)")
     sx, sy, syaw = spec.start_pose if spec.start_pose is not None else world.spec.start_pose
     _check_start(world, sx, sy, file if spec.start_pose is not None else world.file, "start_pose")
     if spec.start_velocity is None:
@@ -242,3 +308,40 @@ def load_scenario(path: str | Path, overrides: Optional[dict[str, Any]] = None) 
     log_ticks = period_ticks(spec.log_rate_hz or spec.physics_rate_hz, base_ns, file, "log_rate_hz")
     return Scenario(spec, file, data, tuple(inputs), world, robot, sensors, estimator, controller, reference,
                     start_state, base_ns, sensor_ticks, controller_ticks, log_ticks)
+
+
+def robot_body(world, robot, entry, name: str, file: str, prefix: str):
+    """What the other robots see of a robot: its ``body`` parts, or its footprint (a box or a
+    cylinder of its height) in ``body_material``."""
+    from ..world.moving import body_from_parts
+    from ..world.schema import MeshSpec
+
+    parts = entry.body
+    if parts is None:
+        if entry.body_material is None:
+            raise ConfigError(file, f"{prefix}body_material", "in a scenario with several robots each robot needs "
+                                                              "'body' (parts) or 'body_material' (its footprint)")
+        fp = robot.footprint
+        h = float(fp.height_m)
+        shape = ({"cylinder": {"radius_m": float(fp.radius_m), "length_m": h}} if fp.shape == "circle"
+                 else {"box": {"size": [float(fp.length_m), float(fp.width_m), h]}})
+        x0 = float(getattr(fp, "offset_x_m", 0.0) or 0.0)
+        parts = [MeshSpec(name="footprint", **shape, pose={"xyz": (x0, 0.0, h / 2)}, material=entry.body_material)]
+        return body_from_parts(world, name, parts, file, f"{prefix}body_material", kind="robot")
+    return body_from_parts(world, name, parts, file, f"{prefix}body", kind="robot")
+
+
+def scripted_bodies(world, spec: ScenarioSpec, file: str) -> tuple[list, list]:
+    """The scripted objects of the world file (``moving``) and of the scenario (``objects``):
+    their bodies and references."""
+    from ..control.references import make_reference
+    from ..world.moving import body_from_parts
+
+    bodies, refs = [], []
+    for where, field_name, objects in ((world.file, "moving", world.spec.moving), (file, "objects", spec.objects)):
+        for i, ob in enumerate(objects):
+            if any(b.name == ob.name for b in bodies):
+                raise ConfigError(where, f"{field_name}[{i}].name", f"moving object name '{ob.name}' is used twice")
+            bodies.append(body_from_parts(world, ob.name, ob.parts, where, f"{field_name}[{i}].parts"))
+            refs.append(make_reference(ob.reference, where, f"{field_name}[{i}].reference"))
+    return bodies, refs

@@ -1,7 +1,7 @@
 """The world file (YAML) schema: meshes, materials, landmarks, beacons, magnetic zones, air, geodesy."""
 from __future__ import annotations
 
-from typing import Literal, Optional, Union
+from typing import Any, Literal, Optional, Union
 
 from pydantic import Field, field_validator, model_validator
 
@@ -162,6 +162,17 @@ class MagneticField(StrictModel):
     strength_uT: PositiveFloat = 48.0
 
 
+class MovingObjectSpec(StrictModel):
+    """A scripted moving object: rigid parts (meshes or primitives with their materials, posed in
+    the object's own frame: x forward, z up from the floor) carried along a reference trajectory
+    (any ``reference`` type of the scenarios: line, circle, figure_eight, spline, ...; the object
+    faces along its path)."""
+
+    name: str = Field(min_length=1)
+    parts: list[MeshSpec] = Field(min_length=1)
+    reference: dict[str, Any]
+
+
 class WorldSpec(StrictModel):
     name: str = Field(min_length=1)
     description: str = ""
@@ -174,6 +185,7 @@ class WorldSpec(StrictModel):
     landmarks: list[LandmarkSpec] = []
     beacons: list[BeaconSpec] = []
     magnetic_disturbances: list[MagneticDisturbance] = []
+    moving: list[MovingObjectSpec] = []
     start_pose: tuple[Finite, Finite, Finite] = (0.0, 0.0, 0.0)   # x, y, yaw_deg: a free place to start
 
     @field_validator("materials")

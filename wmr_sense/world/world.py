@@ -96,6 +96,19 @@ def _shape_mesh(m: MeshSpec, base: Path, file: str, field: str) -> trimesh.Trime
     return primitives.extrusion(m.extrusion.polygon, m.extrusion.height_m)
 
 
+def placed_mesh(m: MeshSpec, base: Path, file: str, field: str) -> trimesh.Trimesh:
+    """The entry's geometry moved to its pose and scaled (in the frame the pose is given in)."""
+    mesh = _shape_mesh(m, base, file, field)
+    scale = np.broadcast_to(np.asarray(m.scale, dtype=float), (3,))
+    tf = se3(m.pose.xyz, tuple(deg(a) for a in m.pose.rpy_deg))
+    tf[:3, :3] = tf[:3, :3] @ np.diag(scale)
+    mesh = mesh.copy()
+    with np.errstate(all="ignore"):
+        mesh.apply_transform(tf)
+    _check_extent(mesh, file, field, f"mesh '{m.name}' placed by its pose and scale")
+    return mesh
+
+
 _PREP_CHUNK = 1 << 18
 _PREP_WORKERS = min(4, os.cpu_count() or 1)   # os.cpu_count() costs ~10 us: once per process
 _pool: ThreadPoolExecutor | None = None
@@ -175,7 +188,7 @@ class World:
         self.material_names: list[str] = list(spec.materials)
         self.materials: list[Material] = [spec.materials[n] for n in self.material_names]
         self.entities: list[Entity] = []
-        base = Path(file).resolve().parent if is_file(Path(file)) else PROJECT_ROOT
+        self.base = base = Path(file).resolve().parent if is_file(Path(file)) else PROJECT_ROOT
         for i, m in enumerate(spec.meshes):
             field = f"meshes[{i}]"
             if m.material not in spec.materials:
@@ -183,14 +196,7 @@ class World:
                                   f"unknown material '{m.material}' (defined: {', '.join(self.material_names)})")
             if any(e.name == m.name for e in self.entities):
                 raise ConfigError(self.file, f"{field}.name", f"mesh name '{m.name}' is used twice")
-            mesh = _shape_mesh(m, base, self.file, field)
-            scale = np.broadcast_to(np.asarray(m.scale, dtype=float), (3,))
-            tf = se3(m.pose.xyz, tuple(deg(a) for a in m.pose.rpy_deg))
-            tf[:3, :3] = tf[:3, :3] @ np.diag(scale)
-            mesh = mesh.copy()
-            with np.errstate(all="ignore"):
-                mesh.apply_transform(tf)
-            _check_extent(mesh, self.file, field, f"mesh '{m.name}' placed by its pose and scale")
+            mesh = placed_mesh(m, base, self.file, field)
             self.entities.append(Entity(m.name, "mesh", self.material_names.index(m.material),
                                         mesh, obstacle=m.obstacle and not m.roof, roof=m.roof))
         for i, lm in enumerate(spec.landmarks):
@@ -284,6 +290,14 @@ class World:
         # primitive ids, points and normals are converted on first access (most readers use none)
         return _DeferredHits(t, material_id=material_id, mesh_id=mesh_id,
                              tail=_CastTail(ans, rays, t32, o_pt, miss if any_miss else None))
+
+    def cast_rays32(self, rays: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Open3D's raw cast of (N, 6) float32 rays (origin, unit direction): float32 ``t_hit``
+        (inf: miss), int32 geometry ids (index into :attr:`entities`, -1: miss) and triangle ids
+        (-1: miss), without :meth:`cast`'s float64 post-processing (renderers)."""
+        ans = self.scene.cast_rays(o3d.core.Tensor.from_numpy(rays), nthreads=cast_threads())
+        return (ans["t_hit"].numpy(), ans["geometry_ids"].numpy().view(np.int32),
+                ans["primitive_ids"].numpy().view(np.int32))
 
     def obstacle_distance(self, points) -> np.ndarray:
         """Unsigned distance (m) from each (N, 3) point to the nearest obstacle surface (inf: none)."""
