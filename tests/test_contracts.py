@@ -3,7 +3,9 @@
 * no ``hasattr`` anywhere in the package: a capability is a declared attribute or a method of the
   base class (``RobotModel.has_reduced_dynamics``, ``RaySensor.reading_points``, ...);
 * a robot model's ``has_reduced_dynamics`` says the truth: it is True exactly when the class
-  overrides :meth:`RobotModel.reduced_dynamics`, and a model without it refuses the call.
+  overrides :meth:`RobotModel.reduced_dynamics`, and a model without it refuses the call;
+* nothing outside ``wmr_sense.world`` reaches into a world's Open3D scene: renderers and sensors
+  go through the :class:`wmr_sense.protocols.RayCaster` casts.
 """
 from __future__ import annotations
 
@@ -32,6 +34,17 @@ def test_no_hasattr_probes_in_the_package():
 
 def test_the_scan_finds_calls():
     assert any(_calls("isinstance"))
+
+
+def test_no_module_outside_world_touches_the_open3d_scene():
+    found = []
+    for path in sorted(PKG.rglob("*.py")):
+        if path.parent.name == "world" and path.parent.parent == PKG:
+            continue
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.Attribute) and node.attr == "scene":
+                found.append(f"{path.relative_to(PKG.parent)}:{node.lineno}")
+    assert found == []
 
 
 def test_reduced_dynamics_declaration_matches_the_models():

@@ -1,21 +1,37 @@
-"""The package's import graph has no cycle.
+"""The package's import graph has no cycle, and its parts are layered.
 
-Two levels, both from the modules' top-level imports (an import inside a function runs later and
-is how a lower layer may reach a plug-in; ``if TYPE_CHECKING:`` blocks are not imports):
+From the modules' top-level imports (an import inside a function runs later and is how a lower
+layer may reach a plug-in; ``if TYPE_CHECKING:`` blocks are not imports):
 
 * modules: no module imports (through any chain) a module that imports it back (a submodule's
   import of its own package, which Python initialises first, is not a cycle);
-* subpackages (``wmr_sense.sensors``, ``wmr_sense.sim``, ...): acyclic once the upward edges
-  listed in ``KNOWN_UPWARD`` are set aside, each with the shared piece that causes it; a new
-  upward import, or a cycle through a new edge, fails.
+* subpackages and top-level modules (``wmr_sense.sensors``, ``wmr_sense.belief``, ...): acyclic
+  once the upward edges listed in ``KNOWN_UPWARD`` are set aside, each with the shared piece that
+  causes it; a new upward import, or a cycle through a new edge, fails;
+* layers: each part sits in one layer of ``LAYERS`` (bottom first) and imports only parts of its
+  own layer or below; a new part must be given a layer.  docs/extending.md shows the same table
+  (checked here too).
 """
 from __future__ import annotations
 
 import ast
+import re
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 PKG = ROOT / "wmr_sense"
+
+#: the parts of the package, bottom layer first (names relative to ``wmr_sense``)
+LAYERS: list[set[str]] = [
+    {"errors", "geometry", "rng", "protocols", "open3d_loader", "registry", "config", "outputs", "progress"},
+    {"world", "robots", "kinematics", "belief"},
+    {"sensors"},
+    {"estimators", "vision", "noise_id"},
+    {"control"},
+    {"sim"},
+    {"studies", "viz", "interop", "api", "sensing"},
+    {"commands", "cli"},
+]
 
 # (importer, imported): upward edges set aside while a shared piece waits to move below both
 # sides; empty - every subpackage edge points down
@@ -121,3 +137,39 @@ def test_known_upward_edges_still_exist():
 def test_the_cycle_finder_finds_cycles():
     assert cycles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]
     assert cycles({"a": {"b"}, "b": set()}) == []
+
+
+def _layer_of() -> dict[str, int]:
+    return {f"wmr_sense.{name}": i for i, layer in enumerate(LAYERS) for name in layer}
+
+
+def test_every_part_has_a_layer():
+    parts = {".".join(m.split(".")[:2]) for m in graph()} - {"wmr_sense"}
+    assert sorted(parts - set(_layer_of())) == []
+    assert sorted(set(_layer_of()) - parts) == []          # no stale names either
+
+
+def upward_imports(edges: dict[str, set[str]]) -> list[str]:
+    """The imports of ``edges`` that go to a higher layer than their importer's."""
+    layer = _layer_of()
+    part = lambda name: ".".join(name.split(".")[:2])      # noqa: E731
+    return sorted(f"{m} -> {t}" for m, ts in edges.items() for t in ts
+                  if m != "wmr_sense" and layer[part(t)] > layer[part(m)])
+
+
+def test_imports_go_down_the_layers():
+    assert upward_imports(graph()) == []
+
+
+def test_the_layer_check_sees_an_upward_import():
+    assert upward_imports({"wmr_sense.sensors.gps": {"wmr_sense.sim.loop", "wmr_sense.geometry"},
+                           "wmr_sense.sim.loop": {"wmr_sense.sensors.base"}}) == ["wmr_sense.sensors.gps -> wmr_sense.sim.loop"]
+
+
+def test_extending_md_lists_the_same_layers():
+    text = (ROOT / "docs" / "extending.md").read_text()
+    rows = re.findall(r"^\| (\d+) \| ((?:`[a-z_0-9]+`(?:, )?)+) \|", text, re.M)
+    assert rows, "the layer table of docs/extending.md was not found"
+    documented = [set(re.findall(r"`([a-z_0-9]+)`", names)) for _, names in sorted(rows, key=lambda r: int(r[0]))]
+    assert [int(n) for n, _ in rows] == list(range(1, len(rows) + 1))
+    assert documented == LAYERS

@@ -26,11 +26,21 @@ if TYPE_CHECKING:
 
 @runtime_checkable
 class RayCaster(Protocol):
-    """The world as the range sensors see it: first hits of a batch of rays."""
+    """The world as the sensors see it: first hits of a batch of rays.  ``World`` implements it
+    with Open3D's Embree scene; nothing outside ``wmr_sense.world`` touches that scene, so a view
+    with moving bodies (or another backend) that implements these two casts is seen by every
+    range sensor and camera."""
 
     def cast(self, origins: Any, directions: Any, max_range: float = np.inf) -> Hits:
         """Cast (N, 3) rays from (N, 3) or one origin; the first hit of each within ``max_range``
         metres: distance, point, normal, material and entity ids (``wmr_sense.world.hits.Hits``)."""
+        ...
+
+    def cast_rays32(self, rays: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The raw cast renderers take: (N, 6) float32 rays (origin, unit direction) -> float32
+        distances (inf: miss), int32 entity ids (index into ``entities``; -1: miss) and int32
+        triangle ids within that entity's mesh (-1: miss), with none of :meth:`cast`'s float64
+        post-processing."""
         ...
 
 

@@ -15,9 +15,14 @@ its ray, cast all rays through ``World.cast``, shade the hits.
   of each tile are cached across frames when the whole image needs at most ``cache_rays``.
 - Depth: per pixel the nearest hit distance (m) along the viewing rays from the viewpoint (from
   the mirror point for non-central mirrors); NaN where nothing is hit.
-- Speed: the rays go straight to the world's Open3D ``RaycastingScene`` (the scene
-  ``World.cast`` uses; geometry id = entity index), skipping ``World.cast``'s float64
-  post-processing, which costs as much as the cast itself.  Faces are flat, so with a
+- World: anything with the :class:`wmr_sense.protocols.RayCaster` casts (a ``World``, or a view
+  of it with moving bodies posed at the tick) and its ``entities`` (meshes in world coordinates
+  with their material ids; a hit's entity id indexes them) and ``materials`` (colours).  The face
+  tables are built once per world object; a new view of the same world (moving bodies posed at
+  the tick) recomputes only the entities it does not share with the last one.
+- Speed: the rays go through the caster's raw float32 cast (``cast_rays32``: distance, entity id,
+  triangle id), skipping ``cast``'s float64 post-processing, which costs as much as the cast
+  itself.  Faces are flat, so with a
   directional light and a central camera the shaded colour of every triangle is computed once
   per frame and each ray only looks its triangle up; textures, point lights, shadows and
   non-central mirrors shade per ray.  The per-ray passes (ray transform, face lookup, writing
@@ -32,8 +37,6 @@ import numpy as np
 
 from ...config import NonNegFloat, Probability, StrictModel, Vec3
 from ...errors import NumericalError
-from ...open3d_loader import o3d
-from ...world.world import cast_threads
 from . import kernels
 
 Color = tuple[Probability, Probability, Probability]
@@ -70,21 +73,17 @@ class _Texture:
     image: np.ndarray      # (h, w, 3) float32 in [0, 1]
 
 
-def _textures(world) -> dict[int, _Texture]:
-    """Entities whose mesh carries a texture image and uv coordinates."""
-    out = {}
-    for i, e in enumerate(world.entities):
-        vis = getattr(e.mesh, "visual", None)
-        uv = getattr(vis, "uv", None)
-        img = getattr(getattr(vis, "material", None), "image", None)
-        if img is None:
-            img = getattr(getattr(vis, "material", None), "baseColorTexture", None)
-        if uv is None or img is None:
-            continue
-        arr = np.asarray(img.convert("RGB"), dtype=np.float32) / 255.0
-        out[i] = _Texture(np.asarray(e.mesh.faces), np.asarray(e.mesh.vertices, dtype=float),
-                          np.asarray(uv, dtype=float), arr)
-    return out
+def _texture(e) -> Optional[_Texture]:
+    """The texture image and uv coordinates of an entity's mesh, or None."""
+    vis = getattr(e.mesh, "visual", None)
+    uv = getattr(vis, "uv", None)
+    img = getattr(getattr(vis, "material", None), "image", None)
+    if img is None:
+        img = getattr(getattr(vis, "material", None), "baseColorTexture", None)
+    if uv is None or img is None:
+        return None
+    arr = np.asarray(img.convert("RGB"), dtype=np.float32) / 255.0
+    return _Texture(np.asarray(e.mesh.faces), np.asarray(e.mesh.vertices, dtype=float), np.asarray(uv, dtype=float), arr)
 
 
 def _sample_texture(tex: _Texture, prim: np.ndarray, pts: np.ndarray) -> np.ndarray:
@@ -117,20 +116,38 @@ class _WorldTables:
     textures: dict
 
 
-def _world_tables(world, textures: bool) -> _WorldTables:
-    normals, anchor, base, offsets, n = [], [], [], [], 0
+@dataclass
+class _EntityFaces:
+    entity: object                # the entity these were computed from (the cache key's owner)
+    normals: np.ndarray           # (F, 3) unit face normals
+    anchor: np.ndarray            # (F, 3) one vertex per face
+    texture: Optional[_Texture]
+
+
+def _entity_faces(e, textures: bool) -> _EntityFaces:
+    tri = np.asarray(e.mesh.vertices, dtype=float)[np.asarray(e.mesh.faces)]
+    nrm = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    nrm /= np.maximum(np.linalg.norm(nrm, axis=1, keepdims=True), 1e-300)
+    return _EntityFaces(e, nrm, tri[:, 0], _texture(e) if textures else None)
+
+
+def _world_tables(world, textures: bool, cache: dict) -> _WorldTables:
+    """The face tables of ``world.entities``; ``cache`` (id -> _EntityFaces) keeps each entity's
+    faces between worlds that share entities (views of one world with moving bodies), and is
+    left holding the entities of this world only."""
+    faces = []
     for e in world.entities:
-        offsets.append(n)
-        tri = np.asarray(e.mesh.vertices, dtype=float)[np.asarray(e.mesh.faces)]
-        nrm = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
-        nrm /= np.maximum(np.linalg.norm(nrm, axis=1, keepdims=True), 1e-300)
-        normals.append(nrm)
-        anchor.append(tri[:, 0])
-        base.append(np.broadcast_to(np.asarray(world.materials[e.material_id].color, dtype=float), nrm.shape))
-        n += len(nrm)
-    offsets.append(n + 1)      # a miss gets the dummy face offsets[-1] - 1 = n
-    return _WorldTables(np.asarray(offsets, dtype=np.int64), np.concatenate(normals), np.concatenate(anchor),
-                        np.concatenate(base), _textures(world) if textures else {})
+        f = cache.get(id(e))
+        faces.append(f if f is not None and f.entity is e else _entity_faces(e, textures))
+    cache.clear()
+    cache.update((id(f.entity), f) for f in faces)
+    offsets = np.cumsum([0] + [len(f.normals) for f in faces])
+    offsets[-1] += 1               # a miss gets the dummy face offsets[-1] - 1 = the face count
+    base = [np.broadcast_to(np.asarray(world.materials[e.material_id].color, dtype=float), f.normals.shape)
+            for e, f in zip(world.entities, faces)]
+    return _WorldTables(offsets.astype(np.int64), np.concatenate([f.normals for f in faces]),
+                        np.concatenate([f.anchor for f in faces]), np.concatenate(base),
+                        {i: f.texture for i, f in enumerate(faces) if f.texture is not None})
 
 
 def _to_u8(col: np.ndarray) -> np.ndarray:
@@ -158,6 +175,7 @@ class Renderer:
         self._sides: Optional[tuple] = None
         self._world_key = None
         self._tables: Optional[_WorldTables] = None
+        self._faces: dict = {}
         off = (np.arange(self.ss) + 0.5) / self.ss - 0.5
         self._sub_u, self._sub_v = (a.ravel() for a in np.meshgrid(off, off))
 
@@ -185,7 +203,7 @@ class Renderer:
 
     def _prepare_world(self, world) -> _WorldTables:
         if self._world_key is not world:
-            self._tables = _world_tables(world, self.shading.textures)
+            self._tables = _world_tables(world, self.shading.textures, self._faces)
             self._world_key = world
         return self._tables
 
@@ -213,10 +231,8 @@ class Renderer:
             tile = self._tile_rays(r0, r1)
             _, _, idx, n, reach = tile
             rays = self._world_rays(r0, tile, sensor_tf)
-            ans = world.scene.cast_rays(o3d.core.Tensor.from_numpy(rays), nthreads=cast_threads())
-            dist = ans["t_hit"].numpy()                                 # inf for a miss
-            mid = ans["geometry_ids"].numpy().view(np.int32)            # INVALID_ID -> -1
-            face = kernels.hit_faces(mid, ans["primitive_ids"].numpy().view(np.int32), tab.offsets)
+            dist, mid, prim = world.cast_rays32(rays)      # inf, -1, -1 for a miss
+            face = kernels.hit_faces(mid, prim, tab.offsets)
             # faces whose plane passes among the ray origins are seen from both sides: per ray
             redo = None
             if table is not None and reach > 0.0:
@@ -300,7 +316,7 @@ class Renderer:
         srays = np.empty((lit.size, 6), dtype=np.float32)
         srays[:, :3] = p[lit] + 1e-4 * (n[lit] + L[lit])
         srays[:, 3:] = L[lit]
-        t = world.scene.cast_rays(o3d.core.Tensor.from_numpy(srays), nthreads=cast_threads())["t_hit"].numpy()
+        t = world.cast_rays32(srays)[0]
         blocked = t < reach[lit] - 2e-4
         k = lit[blocked]
         return hits[k], sh.ambient / (sh.ambient + sh.light_intensity * ndl[k])
