@@ -11,6 +11,8 @@ measured in the same rounds, is ``World.cast`` of the same 360 rays alone.
     python benchmarks/scan_update.py [--updates N] [--repeats N]
 
 Rounds alternate baseline and cases ``--repeats`` times; medians, with the steal share and load.
+The CPU time of this process is printed beside the wall time: on a loaded host the wall time
+includes the waits for a core, the CPU time does not (the ray caster's threads add theirs).
 """
 from __future__ import annotations
 
@@ -49,24 +51,25 @@ def setup(max_beams, scan_period_s: float):
     return sc, m, (req.origins, req.directions, req.max_range)
 
 
-def time_updates(sc, m, n: int) -> float:
+def time_updates(sc, m, n: int) -> tuple[float, float]:
+    """(wall, CPU) seconds per update."""
     est = sc.estimator
     x0, P0 = est.core.x.copy(), est.core.P.copy()
     est.update(m)                                   # warm: the model is built once per world
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     for _ in range(n):
         est.core.set(x0, P0)
         est.update(m)
-    return (time.perf_counter() - t0) / n
+    return (time.perf_counter() - t0) / n, (time.process_time() - c0) / n
 
 
-def time_cast(world, rays, n: int) -> float:
+def time_cast(world, rays, n: int) -> tuple[float, float]:
     o, d, r = rays
     world.cast(o, d, r)
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     for _ in range(n):
         world.cast(o, d, r)
-    return (time.perf_counter() - t0) / n
+    return (time.perf_counter() - t0) / n, (time.process_time() - c0) / n
 
 
 def main() -> None:
@@ -83,13 +86,16 @@ def main() -> None:
             base.append(time_cast(world, rays, a.updates))
             for k, (sc, m, _) in cases.items():
                 times[k].append(time_updates(sc, m, a.updates))
-    b = statistics.median(base)
+    b = statistics.median(w for w, _ in base)
+    bc = statistics.median(c for _, c in base)
     print(f"median of {a.repeats} alternating rounds of {a.updates} updates; {watch}")
-    print(f"World.cast of the scan's {len(rays[0])} rays   {b * 1e3:7.3f} ms   1.00x")
+    print("                                          wall        ratio   CPU of this process")
+    print(f"World.cast of the scan's {len(rays[0])} rays          {b * 1e3:7.3f} ms   1.00x   {bc * 1e3:7.3f} ms")
     for k, (sc, m, _) in cases.items():
-        t = statistics.median(times[k])
+        t = statistics.median(w for w, _ in times[k])
+        c = statistics.median(c for _, c in times[k])
         used = int(np.isfinite(sc.sensors["lidar"].reading_vector(m)).sum())
-        print(f"EKF scan update, {k:26s} {t * 1e3:7.3f} ms   {t / b:5.2f}x   ({used} valid beams)")
+        print(f"EKF update, {k:27s} {t * 1e3:7.3f} ms  {t / b:5.2f}x   {c * 1e3:7.3f} ms   ({used} valid beams)")
 
 
 if __name__ == "__main__":

@@ -19,6 +19,8 @@ the beam's time, interpolated in :class:`OdometryTrack`), then gated as the entr
 """
 from __future__ import annotations
 
+import bisect
+import itertools
 import math
 from collections import deque
 from dataclasses import dataclass
@@ -37,7 +39,7 @@ from .trilateration import initial_pose_from_bearings, initial_pose_from_ranges
 from ..sensors.base import StackedModel, SubsetModel, usable_rows
 from ..sensors.beacons import BeaconModel
 from ..sensors.range_model import BeamRangeModel
-from .models import AddedNoiseModel, ScaledNoiseModel
+from .models import ScaledNoiseModel
 from .motion import OdometryMotion, OdometryNoise
 
 
@@ -162,6 +164,7 @@ class OdometryTrack:
 
     def __init__(self, t0: float, span_s: float = 2.0):
         self.span_s = float(span_s)
+        self.times: deque = deque([float(t0)])
         self.knots: deque = deque([(float(t0), 0.0, 0.0, 0.0)])
 
     def add(self, t: float, inc) -> None:
@@ -169,14 +172,17 @@ class OdometryTrack:
         _, x, y, phi = self.knots[-1]
         c, s = math.cos(phi), math.sin(phi)
         self.knots.append((float(t), x + c * inc[0] - s * inc[1], y + s * inc[0] + c * inc[1], phi + inc[2]))
-        while len(self.knots) > 2 and self.knots[1][0] < t - self.span_s:
+        self.times.append(float(t))
+        while len(self.knots) > 2 and self.times[1] < t - self.span_s:
             self.knots.popleft()
+            self.times.popleft()
 
     def deltas(self, times, twist) -> np.ndarray:
         """(n, 3) body poses at ``times`` relative to the newest knot (the filter's state), linearly
         interpolated between knots; outside them extrapolated with the body ``twist``."""
-        k = np.asarray(self.knots, dtype=float)
         t = np.asarray(times, dtype=float)
+        first = max(bisect.bisect_right(self.times, float(t.min())) - 1, 0)    # the knots the times need
+        k = np.array(list(itertools.islice(self.knots, first, None)), dtype=float)
         ts = k[:, 0]
         tc = np.clip(t, ts[0], ts[-1])
         xs = np.interp(tc, ts, k[:, 1])
@@ -400,11 +406,12 @@ class PoseFilter(Estimator):
         if entry.beam_timing == "per_beam" and sub.sweeps:
             deltas = self.track.deltas(float(m.time_s) + sub.time_offsets, self._twist)
             sub = sub.moved(deltas)
-            sub = AddedNoiseModel(sub, self._beam_pose_variance(sub, deltas))
-        z, sub = z[rows], scaled(sub, entry)
-        if entry.gate == "rows":
-            return self.apply_row_gated(m.sensor, z, sub, m.time_s)
-        return self.apply_update(m.sensor, z, sub, m.time_s)
+            sub = sub.with_pose_variance(self._beam_pose_variance(sub, deltas))
+        z = z[rows]
+        if entry.gate == "rows":    # a subset keeps the cast made at the estimate: one cast per scan
+            return self.apply_row_gated(m.sensor, z, scaled(sub, entry), m.time_s,
+                                        restrict=lambda keep: scaled(sub.subset(keep), entry))
+        return self.apply_update(m.sensor, z, scaled(sub, entry), m.time_s)
 
     def _beam_pose_variance(self, model: BeamRangeModel, deltas: np.ndarray) -> np.ndarray:
         """Each beam's range variance from the odometry between its time and the state's: the
@@ -422,11 +429,12 @@ class PoseFilter(Estimator):
         return (gx ** 2 * noise.slip_sigma_m_per_sqrt_m ** 2 * d + gy ** 2 * noise.lateral_sigma_m_per_sqrt_m ** 2 * d
                 + gphi ** 2 * var_phi)
 
-    def apply_row_gated(self, sensor: str, z, model, t: float) -> UpdateReport:
+    def apply_row_gated(self, sensor: str, z, model, t: float, restrict=None) -> UpdateReport:
         """Row-wise gating (``gate: rows``): every row of the reading (a beam of a scan) is tested on
         its own innovation, nu_i^2 / S_ii against chi-square(1), at the current state; the rows that
         pass are applied in one update.  So a few beams behind an obstacle edge the estimate has
-        slightly wrong do not veto the whole scan.  Rows are counted one by one in the gate."""
+        slightly wrong do not veto the whole scan.  Rows are counted one by one in the gate.
+        ``restrict(rows)`` gives the model of some rows (default: a :class:`SubsetModel`)."""
         try:
             inn = self.core.innovation(z, model)
             row_nis = inn.nu ** 2 / inn.row_variances()
@@ -438,7 +446,8 @@ class PoseFilter(Estimator):
         if keep.all():
             return self.apply_update(sensor, z, model, t, gated=False, pre=(inn, None))
         rows = np.flatnonzero(keep)
-        return self.apply_update(sensor, z[rows], SubsetModel(model, rows), t, gated=False)
+        part = SubsetModel(model, rows) if restrict is None else restrict(rows)
+        return self.apply_update(sensor, z[rows], part, t, gated=False)
 
     def _initialize_from_fix(self, m) -> None:
         """Book Sec 12.6.2-12.6.3 as a filter initialiser: trilaterate (ranges) or triangulate

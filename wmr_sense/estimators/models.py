@@ -54,30 +54,3 @@ class ScaledNoiseModel(MeasurementModel):
     def valid(self, z):
         return self.model.valid(z)
 
-
-class AddedNoiseModel(MeasurementModel):
-    """Another model with per-row variances ``extra`` added to its R: what a row's own error
-    sources beyond the sensor add (the odometry between a beam's time and the filter's)."""
-
-    def __init__(self, model: MeasurementModel, extra):
-        self.model = model
-        self.extra = np.asarray(extra, dtype=float)
-        self.dim = model.dim
-        self.angular = model.angular
-
-    def h(self, x):
-        return self.model.h(x)
-
-    def H(self, x):
-        return self.model.H(x)
-
-    def R(self, x=None):
-        R = np.array(np.atleast_2d(self.model.R(x)), dtype=float)
-        R[np.diag_indices(self.dim)] += self.extra
-        return R
-
-    def residual(self, z, zhat):
-        return self.model.residual(z, zhat)
-
-    def valid(self, z):
-        return self.model.valid(z)

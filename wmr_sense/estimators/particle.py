@@ -28,7 +28,7 @@ from ..sensors.base import StackedModel
 from ..sensors.range_model import BeamRangeModel
 from .base import UpdateReport, register_estimator
 from .localization import PoseFilter, PoseFilterSpec
-from .models import AddedNoiseModel, ScaledNoiseModel
+from .models import ScaledNoiseModel
 
 
 
@@ -229,9 +229,9 @@ def uniform_free_poses(world, n: int, clearance_m: float, rng: np.random.Generat
 
 
 def _range_model(model) -> Optional[BeamRangeModel]:
-    """The beam model of a range scan, under noise wrappers too (``r_scale``, the beams' pose
-    variance: range likelihoods use ``sigma_hit_m``); None for any other model."""
-    while isinstance(model, (ScaledNoiseModel, AddedNoiseModel)):
+    """The beam model of a range scan, under an ``r_scale`` wrapper too (range likelihoods use
+    ``sigma_hit_m``); None for any other model."""
+    if isinstance(model, ScaledNoiseModel):
         model = model.model
     return model if isinstance(model, BeamRangeModel) else None
 

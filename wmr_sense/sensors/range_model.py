@@ -43,12 +43,21 @@ class ExpectedRange:
             raise ValueError("rays must be grouped by beam")
         self._starts = np.searchsorted(self.beam, np.arange(self.n_beams))
 
+    def _like(self, origins_b, directions_b, beam=None, n_beams=None) -> "ExpectedRange":
+        """Another ExpectedRange from rays already unit and grouped by beam (no checks)."""
+        out = object.__new__(ExpectedRange)
+        out.world, out.max_range_m = self.world, self.max_range_m
+        out.origins_b, out.directions_b = origins_b, directions_b
+        out.beam = self.beam if beam is None else beam
+        out.n_beams = self.n_beams if n_beams is None else int(n_beams)
+        out._starts = self._starts if beam is None else np.searchsorted(out.beam, np.arange(out.n_beams))
+        return out
+
     def subset(self, beams) -> "ExpectedRange":
         """The same sensor restricted to the beams ``beams`` (increasing), renumbered 0..k-1."""
         beams = np.asarray(beams, dtype=int)
         if len(self.beam) == self.n_beams:         # one ray per beam: rays and beams coincide
-            return ExpectedRange(self.world, self.origins_b[beams], self.directions_b[beams], np.arange(beams.size),
-                                 beams.size, self.max_range_m)
+            return self._like(self.origins_b[beams], self.directions_b[beams], np.arange(beams.size), beams.size)
         keep = np.isin(self.beam, beams)
         renumber = np.full(self.n_beams, -1)
         renumber[beams] = np.arange(beams.size)
@@ -63,7 +72,7 @@ class ExpectedRange:
         o, d = self.origins_b, self.directions_b
         o2 = np.column_stack([dl[:, 0] + c * o[:, 0] - s * o[:, 1], dl[:, 1] + s * o[:, 0] + c * o[:, 1], o[:, 2]])
         d2 = np.column_stack([c * d[:, 0] - s * d[:, 1], s * d[:, 0] + c * d[:, 1], d[:, 2]])
-        return ExpectedRange(self.world, o2, d2, self.beam, self.n_beams, self.max_range_m)
+        return self._like(o2, d2)
 
     def _world_rays(self, poses: np.ndarray):
         p = np.atleast_2d(np.asarray(poses, dtype=float))[:, :3]
@@ -127,16 +136,20 @@ class BeamRangeModel(MeasurementModel):
     ``variance(ranges)`` gives each reading's variance at the given true ranges; :meth:`R` takes an
     optional pose (variance at that pose's expected ranges; without one, at the maximum range,
     the largest variance of a range-proportional noise).  ``time_offsets`` (K,) are the beams'
-    times relative to the reading's stamp (0 for a sensor that takes all beams at once)."""
+    times relative to the reading's stamp (0 for a sensor that takes all beams at once);
+    ``pose_variance`` (K,) is added to each beam's variance: the uncertainty of the pose a beam
+    is cast from, beyond the state's (a moved beam's odometry)."""
 
     def __init__(self, expected: ExpectedRange, variance: Callable[[np.ndarray], np.ndarray],
-                 time_offsets: Optional[np.ndarray] = None):
+                 time_offsets: Optional[np.ndarray] = None, pose_variance: Optional[np.ndarray] = None):
         self.expected = expected
         self.variance = variance
         self.dim = expected.n_beams
         self.angular = (False,) * self.dim
         self.time_offsets = np.zeros(self.dim) if time_offsets is None else \
             np.broadcast_to(np.asarray(time_offsets, dtype=float), (self.dim,)).copy()
+        self.pose_variance = None if pose_variance is None else \
+            np.broadcast_to(np.asarray(pose_variance, dtype=float), (self.dim,)).copy()
         self._last: tuple = (None, None)       # (pose bytes, ranges) of the last h: R(x) at that x casts nothing
         self._last_jac: tuple = (None, None)   # (pose bytes, Jacobian) of the last H
 
@@ -146,13 +159,29 @@ class BeamRangeModel(MeasurementModel):
         return bool(np.any(self.time_offsets != self.time_offsets[0])) if self.dim else False
 
     def subset(self, rows) -> "BeamRangeModel":
-        """The model of the beams ``rows`` only (casts just their rays)."""
+        """The model of the beams ``rows`` only (casts just their rays; the last cast's ranges and
+        Jacobian carry over, so asking again at the same pose casts nothing)."""
         rows = np.asarray(rows, dtype=int)
-        return BeamRangeModel(self.expected.subset(rows), self.variance, self.time_offsets[rows])
+        part = BeamRangeModel(self.expected.subset(rows), self.variance, self.time_offsets[rows],
+                              None if self.pose_variance is None else self.pose_variance[rows])
+        if self._last[0] is not None and self._last[0] == self._last_jac[0]:
+            part._last = (self._last[0], self._last[1][rows])
+            part._last_jac = (self._last[0], self._last_jac[1][rows])
+        return part
+
+    def residual(self, z, zhat) -> np.ndarray:
+        """z - zhat (ranges do not wrap)."""
+        return np.asarray(z, dtype=float) - np.asarray(zhat, dtype=float)
 
     def moved(self, deltas) -> "BeamRangeModel":
         """The model with beam k cast from x (+) ``deltas[k]`` (see :meth:`ExpectedRange.moved`)."""
         return BeamRangeModel(self.expected.moved(deltas), self.variance, self.time_offsets)
+
+    def with_pose_variance(self, pose_variance) -> "BeamRangeModel":
+        """The same beams (and their last cast) with ``pose_variance`` added to their variances."""
+        out = BeamRangeModel(self.expected, self.variance, self.time_offsets, pose_variance)
+        out._last, out._last_jac = self._last, self._last_jac
+        return out
 
     def h(self, x) -> np.ndarray:
         pose = np.asarray(x, dtype=float)[:3]
@@ -184,7 +213,8 @@ class BeamRangeModel(MeasurementModel):
         """Each beam's variance at its expected range from ``x`` (where the noise is a fraction
         of the range, a near wall gives a small R); at the maximum range without ``x``."""
         r = self.h(x) if x is not None else np.full(self.dim, self.expected.max_range_m)
-        return np.diag(np.broadcast_to(self.variance(r), (self.dim,)).astype(float))
+        var = np.broadcast_to(self.variance(r), (self.dim,)).astype(float)
+        return np.diag(var if self.pose_variance is None else var + self.pose_variance)
 
 
 __all__ = ["ExpectedRange", "BeamRangeModel"]
