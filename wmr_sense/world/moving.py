@@ -28,7 +28,7 @@ from ..config import is_file
 from ..errors import ConfigError
 from ..open3d_loader import o3d
 from .hits import NO_ID, Hits, _DeferredHits
-from .kernels import pack_rays
+from .moving_kernels import pack_body_rays, world_normals
 from .world import Entity, cast_threads, placed_mesh
 
 
@@ -110,16 +110,16 @@ class MovingBody:
         return self.obstacle_scene.compute_distance(o3d.core.Tensor(q)).numpy().astype(np.float64)
 
     def cast_local(self, origins: np.ndarray, unit_dirs: np.ndarray, pose, nthreads: int = 0):
-        """Rays (world frame, unit directions) cast into the body at ``pose``: float32 distances
-        (inf: miss), part index (-1: miss), triangle index, and the body-frame normals."""
-        R, p = planar_tf(pose)
+        """Rays (world frame: one origin or one per ray, unit directions) cast into the body at
+        ``pose``: float32 distances (inf: miss), part index (-1: miss), triangle index, and the
+        body-frame float32 normals."""
         rays = np.empty((len(unit_dirs), 6), dtype=np.float32)
-        o_b = (origins - p) @ R
-        d_b = unit_dirs @ R
-        pack_rays(rays, o_b, d_b, 0, len(rays))
+        pack_body_rays(rays, np.ascontiguousarray(origins, dtype=np.float64),
+                       np.ascontiguousarray(unit_dirs, dtype=np.float64), float(pose[0]), float(pose[1]),
+                       math.cos(float(pose[2])), math.sin(float(pose[2])))
         ans = self.scene.cast_rays(o3d.core.Tensor.from_numpy(rays), nthreads=nthreads)
         return (ans["t_hit"].numpy(), ans["geometry_ids"].numpy().view(np.int32),
-                ans["primitive_ids"].numpy().view(np.int32), ans["primitive_normals"].numpy(), R)
+                ans["primitive_ids"].numpy().view(np.int32), ans["primitive_normals"].numpy())
 
 
 class _MergedTail:
@@ -199,7 +199,7 @@ class WorldView:
             if cand.size == 0:
                 continue
             oc = o if o.shape[0] == 1 else o[cand]
-            t32, part, tri, n_b, R = body.cast_local(oc, unit[cand], self.poses[j], nthreads=_threads())
+            t32, part, tri, n_b = body.cast_local(oc, unit[cand], self.poses[j], nthreads=_threads())
             t = t32.astype(np.float64)
             nearer = (part >= 0) & (t < reach[cand])
             if not nearer.any():
@@ -212,8 +212,8 @@ class WorldView:
             dist[k] = reach[k] = t
             mesh[k] = self.offsets[j] + part
             material[k] = body.material_lut[part]
-            n = n_b[sel].astype(np.float64) @ R.T
-            n[np.einsum("ij,ij->i", n, unit[k]) > 0.0] *= -1.0       # turned to face the ray
+            phi = float(self.poses[j][2])
+            n = world_normals(n_b[sel], np.ascontiguousarray(unit[k]), math.cos(phi), math.sin(phi))
             wins.append((k, tri[sel], n, (o if o.shape[0] == 1 else o[k]) + unit[k] * t[:, None]))
         if dist is None:
             return static
@@ -224,12 +224,16 @@ class WorldView:
         miss), int32 geometry ids (entity index as in :attr:`entities`, -1: miss) and triangle ids."""
         t, gid, prim = self.world.cast_rays32(rays)
         t, gid, prim = t.copy(), gid.copy(), prim.copy()
-        o, d = rays[:, :3].astype(np.float64), rays[:, 3:].astype(np.float64)
+        o32 = rays[:, :3]
+        one = len(rays) > 0 and bool((o32 == o32[0]).all())           # a central camera: one viewpoint
+        o = (o32[:1] if one else o32).astype(np.float64)
+        d = rays[:, 3:].astype(np.float64)
         for j in self.active():
             cand = self.bodies[j].candidates(o, d, self.poses[j], t.astype(np.float64))
             if cand.size == 0:
                 continue
-            tb, part, tri, _, _ = self.bodies[j].cast_local(o[cand], d[cand], self.poses[j], nthreads=_threads())
+            tb, part, tri, _ = self.bodies[j].cast_local(o if one else o[cand], d[cand], self.poses[j],
+                                                         nthreads=_threads())
             nearer = (part >= 0) & (tb < t[cand])
             k = cand[nearer]
             t[k], gid[k], prim[k] = tb[nearer], self.offsets[j] + part[nearer], tri[nearer]
