@@ -34,6 +34,8 @@ from dataclasses import dataclass
 from typing import Optional
 
 import numpy as np
+from trimesh.visual.material import PBRMaterial, SimpleMaterial
+from trimesh.visual.texture import TextureVisuals
 
 from ...config import NonNegFloat, Probability, StrictModel, Vec3
 from ...errors import NumericalError
@@ -74,16 +76,17 @@ class _Texture:
 
 
 def _texture(e) -> Optional[_Texture]:
-    """The texture image and uv coordinates of an entity's mesh, or None."""
-    vis = getattr(e.mesh, "visual", None)
-    uv = getattr(vis, "uv", None)
-    img = getattr(getattr(vis, "material", None), "image", None)
+    """The texture image and uv coordinates of an entity's mesh (trimesh ``TextureVisuals`` with
+    a simple material's ``image`` or a PBR material's ``baseColorTexture``), or None."""
+    vis = e.mesh.visual
+    if not isinstance(vis, TextureVisuals) or vis.uv is None:
+        return None
+    mat = vis.material
+    img = mat.image if isinstance(mat, SimpleMaterial) else mat.baseColorTexture if isinstance(mat, PBRMaterial) else None
     if img is None:
-        img = getattr(getattr(vis, "material", None), "baseColorTexture", None)
-    if uv is None or img is None:
         return None
     arr = np.asarray(img.convert("RGB"), dtype=np.float32) / 255.0
-    return _Texture(np.asarray(e.mesh.faces), np.asarray(e.mesh.vertices, dtype=float), np.asarray(uv, dtype=float), arr)
+    return _Texture(np.asarray(e.mesh.faces), np.asarray(e.mesh.vertices, dtype=float), np.asarray(vis.uv, dtype=float), arr)
 
 
 def _sample_texture(tex: _Texture, prim: np.ndarray, pts: np.ndarray) -> np.ndarray:
