@@ -12,6 +12,7 @@ import numpy as np
 from matplotlib.collections import LineCollection
 
 from ..sensors.base import RaySensor
+from ..sensors.ranging import RangeSpec
 from . import style
 from .style import SeriesColours, plt
 from .trajectory import draw_world
@@ -28,7 +29,8 @@ def sense_rays(sensor: RaySensor, truth, world, rng):
     m = sensor.finish(req, hits, truth, world, rng)
     o = np.broadcast_to(req.origins, req.directions.shape)
     d = req.directions / np.linalg.norm(req.directions, axis=1, keepdims=True)
-    limit = min(float(req.max_range), float(getattr(sensor.spec, "max_range_m", np.inf)), _scene_size(world))
+    spec_max = sensor.spec.max_range_m if isinstance(sensor.spec, RangeSpec) else np.inf
+    limit = min(float(req.max_range), float(spec_max), _scene_size(world))
     seen = hits.hit & (hits.distance <= limit)
     end = o + d * np.where(seen, hits.distance, limit)[:, None]
     return np.stack([o[:, :2], end[:, :2]], axis=1), seen, m
