@@ -3,15 +3,19 @@
 # must find them (tests/test_noise_id_presets.py; docs/noise_id.md).
 #
 # Gyros (IEEE Std 952 Allan-deviation terms): N angle random walk, B bias instability (flat
-# minimum of the Allan deviation / 0.664).
+# minimum of the Allan deviation / 0.664, flat over flat_tau_s), K rate random walk.
 gyro_mems:
-  source: consumer MEMS gyro datasheet (MPU-6050 class), as in sensors/gyro_mems.yaml
+  source: consumer MEMS gyro datasheet (MPU-6050 class; B and K typical of the class), as in sensors/gyro_mems.yaml
   arw_deg_per_s_per_sqrt_hz: 0.005          # noise density; = deg/sqrt(s)
   bias_instability_deg_per_h: 10.0
+  flat_tau_s: [10, 3000]
+  rrw_deg_per_h_per_sqrt_h: 10.0
 gyro_fog:
   source: fibre-optic gyro datasheet (KVH DSP-1750 class), as in sensors/gyro_fog.yaml
   arw_deg_per_sqrt_h: 0.012
   bias_instability_deg_per_h: 0.05
+  flat_tau_s: [100, 100000]
+  rrw_deg_per_h_per_sqrt_h: 0.0             # not stated by the datasheet
 # Range sensors: standard deviation of a reading against the true distance d,
 # sigma(d) = sqrt(white_m^2 + (fraction d)^2 + resolution_m^2 / 12).
 laser_indoor:

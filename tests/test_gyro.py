@@ -39,10 +39,10 @@ def test_turn_on_bias_is_constant_in_a_run_and_drawn_per_run():
     assert np.std(b, ddof=1) == pytest.approx(0.02, rel=0.12)
 
 
-def test_bias_instability_is_gauss_markov():
-    """Readings tau apart at rest correlate by exp(-1); stationary std is the instability."""
+def test_gauss_markov_bias():
+    """Readings tau apart at rest correlate by exp(-1); stationary std is the Gauss-Markov sigma."""
     tau = 5.0
-    pairs = np.array([readings({"bias_instability_rad_s": 0.01, "bias_tau_s": tau}, [0.0, 0.0], seed=s, dt=tau)
+    pairs = np.array([readings({"gauss_markov_sigma_rad_s": 0.01, "gauss_markov_tau_s": tau}, [0.0, 0.0], seed=s, dt=tau)
                       for s in range(1500)])
     assert np.corrcoef(pairs.T)[0, 1] == pytest.approx(math.exp(-1.0), abs=0.09)   # ~4 sigma
     assert np.std(pairs[:, 0]) == pytest.approx(0.01, rel=0.09)
@@ -67,9 +67,38 @@ def test_integrated_heading_is_the_rectangle_rule_of_measured_rates():
 
 
 def test_measurement_model():
-    gy = sensor({**G, "arw_rad_per_sqrt_s": 0.01, "bias_instability_rad_s": 0.002})
+    gy = sensor({**G, "arw_rad_per_sqrt_s": 0.01, "gauss_markov_sigma_rad_s": 0.002})
     m = gy.measurement_model()
     x = np.array([1.0, 2.0, 0.3, 0.7])
     assert m.h(x) == pytest.approx([0.7])
     assert m.H(x) == pytest.approx(np.array([[0, 0, 0, 1.0]]))
     assert m.R()[0, 0] == pytest.approx(0.01 ** 2 * 10 + 0.002 ** 2)
+    flick = sensor({**G, "arw_rad_per_sqrt_s": 0.01, "bias_instability_rad_s": 0.002, "bias_instability_tau_s": [1, 100]})
+    from wmr_sense.sensors.noise import flicker_components
+    sig, _ = flicker_components(0.002, 1.0, 100.0)
+    assert flick.measurement_model().R()[0, 0] == pytest.approx(0.01 ** 2 * 10 + np.sum(sig ** 2))
+
+
+def test_every_rate_noise_term_is_a_noise_library_piece():
+    """The gyro's chain holds one piece per declared term, in the order of the module docstring."""
+    gy = sensor({**G, "scale_factor": 0.01, "bias_rad_s": 0.1, "gauss_markov_sigma_rad_s": 1e-3,
+                 "bias_instability_rad_s": 1e-4, "bias_instability_tau_s": [1, 100], "rrw_rad_s_per_sqrt_s": 1e-5,
+                 "arw_rad_per_sqrt_s": 1e-3, "resolution_rad_s": 1e-4, "range_rad_s": 3.0})
+    assert [p.spec.type for p in gy.noise.pieces] == ["scale_factor", "bias", "gauss_markov", "bias_instability",
+                                                       "random_walk", "white_density", "quantization", "saturation"]
+    assert [p.spec.type for p in sensor(G).noise.pieces] == []
+
+
+def test_rate_random_walk_heading_variance():
+    """A rate random walk of density K: the rate's variance after t is K^2 t (Brownian motion)."""
+    k = 0.02
+    ends = [readings({"rrw_rad_s_per_sqrt_s": k}, [0.0] * 101, seed=s)[-1] for s in range(600)]
+    assert np.var(ends, ddof=1) == pytest.approx(k * k * 101 * 0.1, rel=0.2)     # chi2(599): ~4 sigma
+
+
+def test_bias_instability_needs_its_flat_range():
+    from wmr_sense.errors import ConfigError
+    with pytest.raises(ConfigError, match="bias_instability_tau_s"):
+        sensor({**G, "bias_instability_rad_s": 1e-4})
+    with pytest.raises(ConfigError, match="max greater than min"):
+        sensor({**G, "bias_instability_rad_s": 1e-4, "bias_instability_tau_s": [100, 10]})

@@ -174,3 +174,85 @@ def test_bad_noise_specs_name_file_and_field(spec, field):
         make_noise([spec], file="s.yaml")
     assert err.value.file == "s.yaml"
     assert err.value.field == field
+
+
+# ------------------------------------------------------------ rate pieces and their Allan variance
+def _oavar(x, m):
+    """Overlapping Allan variance of rate samples x (axis 0) at m samples, dt = 1 (IEEE Std 952 (C.1))."""
+    c = np.concatenate([np.zeros((1,) + x.shape[1:]), np.cumsum(x, axis=0)])
+    means = (c[m:] - c[:-m]) / m
+    return 0.5 * np.mean((means[m:] - means[:-m]) ** 2, axis=0)
+
+
+def test_bias_instability_closed_form_is_flat_at_0664_B_over_its_range():
+    """The weights derived from the Gauss-Markov closed form make the summed Allan deviation
+    sqrt(2 ln 2 / pi) B = 0.664 B on the stated range, for ranges of one to five decades."""
+    from wmr_sense.sensors.noise import FLAT_FACTOR, gauss_markov_avar, make_piece, BiasInstabilitySpec
+
+    assert FLAT_FACTOR == pytest.approx(0.6643, abs=1e-4)
+    for lo, hi in ((1.0, 10.0), (10.0, 3000.0), (100.0, 1e5), (0.5, 5e4)):
+        piece = make_piece(BiasInstabilitySpec(type="bias_instability", instability=2e-3, tau_min_s=lo, tau_max_s=hi))
+        tau = np.geomspace(lo, hi, 300)
+        closed = sum(gauss_markov_avar(tau, s, t) for s, t in zip(piece.sigmas, piece.tau_c))
+        assert np.allclose(np.sqrt(closed), 0.664 * 2e-3, rtol=4e-3)
+        assert np.allclose(piece.allan_variance(tau), closed)
+        assert piece.variance() == pytest.approx(np.sum(piece.sigmas ** 2))
+        # past the range the flicker rolls off: far above it like a Gauss-Markov process, 1/tau
+        far = piece.allan_variance(np.array([1e3 * hi, 1e4 * hi]))
+        assert far[0] / far[1] == pytest.approx(10.0, rel=0.01)
+
+
+def test_bias_instability_draws_have_the_closed_form_allan_variance():
+    """40 independent channels of the piece, 20000 steps of 1 s: the overlapping Allan variance
+    averaged over the channels matches the closed form (a second method: the definition) over the
+    flat range.  (Far below the range, at tau ~ the step, point samples of the fastest component
+    differ from the closed form's averages; a gyro's white noise hides that region.)"""
+    from wmr_sense.sensors.noise import BiasInstabilitySpec, make_piece
+
+    ch, n = 40, 20000
+    piece = make_piece(BiasInstabilitySpec(type="bias_instability", instability=1e-3, tau_min_s=20.0, tau_max_s=2000.0),
+                       shape=(ch,))
+    g = rng(21)
+    x = np.array([piece.apply(np.zeros(ch), 1.0, g) for _ in range(n)])
+    for m in (20, 50, 200, 600, 2000):
+        est = np.mean(_oavar(x, m))
+        closed = float(piece.allan_variance(float(m)))
+        # edf of one channel ~ n / m (white-like) down to ~ n / (2 m) here: 40 channels, >= 4 sigma
+        assert est == pytest.approx(closed, rel=4.5 * np.sqrt(2.0 * m / (n * ch)) + 0.02), (m, est, closed)
+
+
+def test_white_density_and_random_walk_allan_variances():
+    """White rate of density N: per-sample std N / sqrt(dt) at any step and Allan variance N^2 / tau;
+    a random walk of density K: K^2 tau / 3."""
+    from wmr_sense.sensors.noise import RandomWalkSpec, WhiteDensitySpec, make_piece
+
+    for dt in (0.01, 0.5):
+        out = make_noise([{"type": "white_density", "sigma_per_sqrt_s": 0.02}], shape=(N,)).apply(np.zeros(N), dt, rng(3))
+        assert_variance(out, 0.02 ** 2 / dt)
+    ch, n = 200, 3000
+    white = make_piece(WhiteDensitySpec(type="white_density", sigma_per_sqrt_s=0.02), shape=(ch,))
+    walk = make_piece(RandomWalkSpec(type="random_walk", sigma_per_sqrt_s=0.01), shape=(ch,))
+    g = rng(4)
+    xw = np.array([white.apply(np.zeros(ch), 1.0, g) for _ in range(n)])
+    xr = np.array([walk.apply(np.zeros(ch), 1.0, g) for _ in range(n)])
+    for m in (1, 10, 100):
+        assert np.mean(_oavar(xw, m)) == pytest.approx(float(white.allan_variance(m)), rel=0.05)
+    for m in (10, 100):     # point samples of a walk: K^2 (2 m^2 + 1) / (6 m) -> K^2 tau / 3 (0.5 % at m = 10)
+        assert np.mean(_oavar(xr, m)) == pytest.approx(float(walk.allan_variance(m)), rel=0.1 + 0.03 * np.sqrt(m))
+
+
+def test_bias_instability_range_is_validated():
+    with pytest.raises(ConfigError, match="tau_max_s must be greater"):
+        make_noise([{"type": "bias_instability", "instability": 1e-3, "tau_min_s": 10, "tau_max_s": 5}], "f.yaml")
+
+
+def test_gauss_markov_allan_variance_far_below_tau_c_is_its_series():
+    """For tau << tau_c the closed form's bracket cancels; the series (2/3) sigma^2 tau / tau_c
+    (a rate random walk of K^2 = 2 sigma^2 / tau_c) takes over, continuous at the switch."""
+    from wmr_sense.sensors.noise import gauss_markov_avar
+
+    r = np.array([1e-9, 1e-6, 1e-3])
+    assert np.allclose(gauss_markov_avar(r, 2.0, 1.0), 4.0 * (2.0 * r / 3.0 - r * r / 2.0), rtol=1e-6)
+    below, above = gauss_markov_avar(np.array([1e-2 * (1 - 1e-12), 1e-2]), 1.0, 1.0)
+    assert below == pytest.approx(above, rel=1e-9)
+    assert np.all(gauss_markov_avar(np.geomspace(1e-12, 1e6, 400), 1.0, 1.0) > 0)

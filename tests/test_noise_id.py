@@ -11,7 +11,8 @@ import pytest
 from scipy.integrate import quad
 
 from wmr_sense.errors import ConfigError
-from wmr_sense.noise_id.allan import allan_curve, gm_avar, identify
+from wmr_sense.noise_id.allan import allan_curve, identify
+from wmr_sense.sensors.noise import gauss_markov_avar as gm_avar
 from wmr_sense.noise_id.ranges import fit_ranges, grid_step
 from wmr_sense.noise_id.readers import read_log, sample_times
 from wmr_sense.sensors.loader import sensor_from_dict
@@ -134,8 +135,8 @@ def _write_csv(path: Path, header, rows):
 
 
 def _gyro_log(seconds=600.0, rate=10.0, seed=7):
-    data = {"type": "gyro", "rate_hz": rate, "arw_rad_per_sqrt_s": 2e-4, "bias_instability_rad_s": 1e-4,
-            "bias_tau_s": 10.0}
+    data = {"type": "gyro", "rate_hz": rate, "arw_rad_per_sqrt_s": 2e-4, "gauss_markov_sigma_rad_s": 1e-4,
+            "gauss_markov_tau_s": 10.0}
     return static_rate_log(sensor_from_dict("g", data, "g.yaml", ""), seconds, seed), data
 
 
@@ -203,12 +204,56 @@ def test_noise_id_gyro_writes_plot_table_and_a_spec_that_reproduces_the_log(caps
     assert summary["terms"]["N"]["value"] == pytest.approx(truth["arw_rad_per_sqrt_s"], rel=0.03)
     from wmr_sense.sensors.loader import load_sensor_file
     spec = load_sensor_file(out / "gyro.yaml")
-    assert spec.spec.bias_instability_rad_s == pytest.approx(truth["bias_instability_rad_s"], rel=0.15)
-    assert spec.spec.bias_tau_s == pytest.approx(truth["bias_tau_s"], rel=0.3)
+    assert summary["spec_form"] == "gauss_markov"             # one correlation time: the Gauss-Markov form fits best
+    assert spec.spec.gauss_markov_sigma_rad_s == pytest.approx(truth["gauss_markov_sigma_rad_s"], rel=0.15)
+    assert spec.spec.gauss_markov_tau_s == pytest.approx(truth["gauss_markov_tau_s"], rel=0.3)
     (t2, x2) = static_rate_log(spec, 1800.0, 8)                 # the written spec, through the gyro model
     again = identify(x2, 10.0)
     assert again.terms["N"].value == pytest.approx(summary["terms"]["N"]["value"], rel=0.03)
-    assert again.fit.gm_sigma == pytest.approx(spec.spec.bias_instability_rad_s, rel=0.15)
+    assert again.fit.gm_sigma == pytest.approx(spec.spec.gauss_markov_sigma_rad_s, rel=0.15)
+
+
+_FLICKER_GYRO = {"type": "gyro", "rate_hz": 10.0, "arw_rad_per_sqrt_s": 2e-4, "bias_instability_rad_s": 2e-4,
+                 "bias_instability_tau_s": [3.0, 3000.0]}
+_FLICKER_CACHE: dict = {}
+
+
+def _flicker_identification():
+    """A 30 min log of white + bias instability (N, B flat over [3, 3000] s) through the gyro
+    model, identified; its spec as the spec writer writes it."""
+    from wmr_sense.noise_id.spec_writer import gyro_spec
+
+    if not _FLICKER_CACHE:
+        _t, x = static_rate_log(sensor_from_dict("g", _FLICKER_GYRO, "g.yaml", ""), 1800.0, 3)
+        idn = identify(x, 10.0)
+        _FLICKER_CACHE["idn"] = idn
+        _FLICKER_CACHE["spec"] = gyro_spec(idn, 10.0, None, "g.csv")
+    return _FLICKER_CACHE["idn"], _FLICKER_CACHE["spec"]
+
+
+def test_a_bias_instability_log_is_identified_and_written_in_the_datasheet_form():
+    """The whole-curve fit finds N and B and the spec writer picks the bias-instability form.
+    (Over seeds 0-3 the fit read N within 0.7 % and B within 8 %; the -1/2 line's N reads 3-5 %
+    high here, the flat floor lifting it at tau = 1 s.)"""
+    n, b = _FLICKER_GYRO["arw_rad_per_sqrt_s"], _FLICKER_GYRO["bias_instability_rad_s"]
+    idn, (data, text) = _flicker_identification()
+    assert idn.form == "flicker"
+    assert idn.flicker.arw == pytest.approx(n, rel=0.02)
+    assert idn.flicker.instability == pytest.approx(b, rel=0.10)
+    assert idn.terms["B"].visible and idn.terms["B"].value == pytest.approx(b, rel=0.15)
+    assert "bias_instability_tau_s" in text and "gauss_markov_sigma_rad_s" not in data
+    assert data["bias_instability_rad_s"] == pytest.approx(idn.flicker.instability, rel=1e-3)
+
+
+@pytest.mark.slow
+def test_a_bias_instability_log_round_trips_through_the_spec_writer():
+    """A log simulated from the written spec is identified with the same figures."""
+    b = _FLICKER_GYRO["bias_instability_rad_s"]
+    idn, (data, _text) = _flicker_identification()
+    again = identify(static_rate_log(sensor_from_dict("w", data, "w.yaml", ""), 1800.0, 4)[1], 10.0)
+    assert again.form == "flicker"
+    assert again.flicker.arw == pytest.approx(idn.flicker.arw, rel=0.02)
+    assert again.flicker.instability == pytest.approx(b, rel=0.10)
 
 
 def test_noise_id_range_writes_a_spec(capsys, tmp_path):
@@ -287,15 +332,17 @@ def test_a_folder_not_written_by_wmr_sense_is_not_replaced(capsys, tmp_path):
 @pytest.mark.slow
 def test_heading_error_of_gyro_only_integration_grows_as_the_closed_forms():
     """The gyro model at rest, its rate integrated: the spread of the heading error over 150 runs
-    follows N sqrt(t) (white), and N^2 t + 2 s^2 tc^2 (t/tc - 1 + e^(-t/tc)) + (s0 t)^2 with a
-    Gauss-Markov and a turn-on bias, inside the 99 % chi-squared band of the spread."""
+    follows N sqrt(t) (white), N^2 t + 2 s^2 tc^2 (t/tc - 1 + e^(-t/tc)) + (s0 t)^2 with a
+    Gauss-Markov and a turn-on bias, and the sum over the bias instability's components plus
+    K^2 t^3 / 3 with a rate random walk, inside the 99 % chi-squared band of the spread."""
     from scipy.stats import chi2
 
     from wmr_sense.noise_id.heading_growth import PointRuns, heading_variance, var_white
     from wmr_sense.rng import component_rng
 
     base = {"type": "gyro", "rate_hz": 10.0, "arw_rad_per_sqrt_s": 1e-3}
-    for extra in ({}, {"bias_instability_rad_s": 2e-3, "bias_tau_s": 5.0, "turn_on_bias_sigma_rad_s": 5e-4}):
+    for extra in ({}, {"gauss_markov_sigma_rad_s": 2e-3, "gauss_markov_tau_s": 5.0, "turn_on_bias_sigma_rad_s": 5e-4},
+                  {"bias_instability_rad_s": 2e-3, "bias_instability_tau_s": [0.5, 50.0], "rrw_rad_s_per_sqrt_s": 3e-4}):
         g = sensor_from_dict("g", {**base, **extra}, "g.yaml", "")
         runs = []
         for seed in range(150):

@@ -1,7 +1,8 @@
 """Every gyro and range preset reproduces its datasheet: a long static log simulated with the
 project's own sensor code, identified by noise-id, against the declared figures in
 tests/datasheet_figures.yaml (slow: about 5 minutes on a loaded 2-core machine, half of it the MEMS
-gyro's 2 h at 100 Hz through the gyro model)."""
+gyro's 2 h at 100 Hz through the gyro model).  The gyros' figures are also in docs/sensors.md
+(scripts/gyro_allan_plots.py)."""
 from __future__ import annotations
 
 import math
@@ -25,15 +26,18 @@ from range_helpers import calibration, rng, sensor, truth  # noqa: E402
 pytestmark = pytest.mark.slow
 FIGURES = load_yaml(ROOT / "tests" / "datasheet_figures.yaml")
 #: gyro preset -> (simulated rate Hz or None for its own, hours).  The MEMS log is 2 h at its 100 Hz.
-#: The FOG's bias shows only at taus of hours, so its log is 60 h at 1 Hz: white rate noise of
-#: density N and the exact Gauss-Markov step give the same Allan curve at tau >= 1 s at any rate.
+#: The FOG's flat minimum shows only at taus of hours (its white line N / sqrt(tau) meets 0.664 B at
+#: tau = 470 s), beyond the tau_max = 720 s of a 2 h log, so its log is 60 h at 1 Hz: white rate
+#: noise of density N and the exact Gauss-Markov steps give the same Allan curve at tau >= 1 s at
+#: any rate.
 GYRO_LOGS = {"gyro_mems": (None, 2.0), "gyro_fog": (1.0, 60.0)}
 
 
 def _datasheet_gyro(name):
+    """(N, B, K) of the datasheet in rad/sqrt(s), rad/s, rad/s/sqrt(s)."""
     f = FIGURES[name]
     n = f["arw_deg_per_s_per_sqrt_hz"] * DEG if "arw_deg_per_s_per_sqrt_hz" in f else f["arw_deg_per_sqrt_h"] * DEG / 60.0
-    return n, f["bias_instability_deg_per_h"] * DEG / 3600.0
+    return n, f["bias_instability_deg_per_h"] * DEG / 3600.0, f["rrw_deg_per_h_per_sqrt_h"] * DEG / 3600.0 / 60.0
 
 
 def _gyro_identification(name):
@@ -56,34 +60,43 @@ def _gyro(name):
 
 
 @pytest.mark.parametrize("name", list(GYRO_LOGS))
-def test_gyro_preset_angle_random_walk_is_its_datasheet_N(name):
-    s, idn = _gyro(name)
-    n_sheet, _ = _datasheet_gyro(name)
+def test_gyro_preset_declares_its_datasheet_terms(name):
+    s = sensor_from_dict(name, load_yaml(ROOT / "sensors" / f"{name}.yaml"), f"{name}.yaml", "")
+    n_sheet, b_sheet, k_sheet = _datasheet_gyro(name)
     assert s.spec.arw_rad_per_sqrt_s == pytest.approx(n_sheet, rel=0.01)       # the file converts the sheet
+    assert s.spec.bias_instability_rad_s == pytest.approx(b_sheet, rel=0.01)
+    assert list(s.spec.bias_instability_tau_s) == FIGURES[name]["flat_tau_s"]
+    assert s.spec.rrw_rad_s_per_sqrt_s == pytest.approx(k_sheet, rel=0.01, abs=1e-15)
+
+
+@pytest.mark.parametrize("name", list(GYRO_LOGS))
+def test_gyro_preset_angle_random_walk_is_its_datasheet_N(name):
+    _s, idn = _gyro(name)
+    n_sheet, _, _ = _datasheet_gyro(name)
     assert idn.terms["N"].value == pytest.approx(n_sheet, rel=0.10)
     assert idn.terms["N"].value == pytest.approx(n_sheet, rel=0.02)             # in fact much closer
 
 
 @pytest.mark.parametrize("name", list(GYRO_LOGS))
-def test_gyro_preset_gauss_markov_bias_is_its_declared_instability(name):
-    """The white + Gauss-Markov fit finds the file's Gauss-Markov sigma (= the datasheet's B).  A log
-    of T = 72 tau_c (MEMS) or 720 tau_c (FOG) holds few independent bias values: the sigma of a
-    finite realization scatters by about sqrt(tau_c / T) (12 % and 4 %); 4 h of the MEMS at 20 Hz
-    gave -12 %, 2 h at 100 Hz (this log) -1.5 %."""
-    s, idn = _gyro(name)
-    _, b_sheet = _datasheet_gyro(name)
-    assert s.spec.bias_instability_rad_s == pytest.approx(b_sheet, rel=0.01)
-    assert idn.fit.gm_sigma == pytest.approx(b_sheet, rel=0.10)
-    assert idn.fit.gm_tau_s == pytest.approx(s.spec.bias_tau_s, rel=0.25)
-
-
-@pytest.mark.xfail(strict=True, reason="a Gauss-Markov bias of sigma = B has no flat Allan floor at 0.664 B: "
-                                       "the MEMS preset's flat minimum reads 0.75 B, the FOG's curve has no flat part")
-@pytest.mark.parametrize("name", list(GYRO_LOGS))
 def test_gyro_preset_flat_minimum_reads_its_datasheet_B(name):
+    """The datasheet reading, flat minimum / 0.664, finds B.  The minimum of one realization
+    scatters: over 8 seeds of the MEMS 2 h log it read 0.87-1.11 B (sd 7 %); the MEMS's white and
+    random-walk lines add 4 % at its minimum (tau = sqrt(3) N / K = 190 s)."""
     _s, idn = _gyro(name)
-    _, b_sheet = _datasheet_gyro(name)
+    _, b_sheet, _ = _datasheet_gyro(name)
     assert idn.terms["B"].visible and idn.terms["B"].value == pytest.approx(b_sheet, rel=0.10)
+
+
+@pytest.mark.parametrize("name", list(GYRO_LOGS))
+def test_gyro_preset_fit_of_the_whole_curve_finds_N_and_B(name):
+    """The least-squares fit of white + bias instability + random walk to the whole curve weighs
+    every tau by its degrees of freedom: N and B within 5 %, and it is the form the spec writer
+    picks (a smaller misfit than white + one Gauss-Markov bias)."""
+    _s, idn = _gyro(name)
+    n_sheet, b_sheet, _ = _datasheet_gyro(name)
+    assert idn.flicker.arw == pytest.approx(n_sheet, rel=0.05)
+    assert idn.flicker.instability == pytest.approx(b_sheet, rel=0.05)
+    assert idn.form == "flicker" and idn.flicker.rms_log < 0.5 * idn.fit.rms_log
 
 
 # ------------------------------------------------------------------------------ range sensors

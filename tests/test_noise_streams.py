@@ -16,7 +16,7 @@ from wmr_sense.sim.loop import run_loop
 from wmr_sense.sim.scenario import load_scenario
 
 GYRO = {"type": "gyro", "rate_hz": 50.0, "turn_on_bias_sigma_rad_s": 1e-3, "arw_rad_per_sqrt_s": 1e-3,
-        "bias_instability_rad_s": 1e-4, "bias_tau_s": 10.0, "scale_factor_sigma": 0.01}
+        "gauss_markov_sigma_rad_s": 1e-4, "gauss_markov_tau_s": 10.0, "scale_factor_sigma": 0.01}
 
 
 def _readings(base, write_scenario, names, file):

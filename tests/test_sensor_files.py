@@ -29,7 +29,7 @@ def test_the_presets_of_issue_3_exist():
 @pytest.mark.parametrize("base, change, field", [
     ("gyro_mems", {"arw_rad_per_sqrt_s": -1e-4}, "arw_rad_per_sqrt_s"),
     ("gyro_mems", {"rate_hz": -10}, "rate_hz"),
-    ("gyro_mems", {"bias_tau_s": 0}, "bias_tau_s"),
+    ("gyro_mems", {"bias_instability_tau_s": [0, 100]}, "bias_instability_tau_s[0]"),
     ("gyro_mems", {"resolution_rad_s": 0}, "resolution_rad_s"),
     ("compass_digital", {"noise_sigma_deg": -1}, "noise_sigma_deg"),
     ("compass_digital", {"resolution_deg": 0}, "resolution_deg"),

@@ -102,6 +102,14 @@ def _gyro(args, log) -> dict:
                          ("fit GM tau_c", "gm_tau_s", f.gm_tau_s, "s"), ("fit K", "rrw", f.rrw, "rad/s/sqrt(s)")):
         lo, hi = f.ci.get(key, (math.nan, math.nan))
         rows.append([k, f"{v:.6g}", f"{lo:.6g}", f"{hi:.6g}", u, "", "whole curve"])
+    fl = idn.flicker
+    for k, key, v, u in (("flicker fit N", "arw", fl.arw, "rad/sqrt(s)"),
+                         ("flicker fit B", "instability", fl.instability, "rad/s"),
+                         ("flicker fit tau_min", "tau_min_s", fl.tau_min_s, "s"),
+                         ("flicker fit tau_max", "tau_max_s", fl.tau_max_s, "s"),
+                         ("flicker fit K", "rrw", fl.rrw, "rad/s/sqrt(s)")):
+        lo, hi = fl.ci.get(key, (math.nan, math.nan))
+        rows.append([k, f"{v:.6g}", f"{lo:.6g}", f"{hi:.6g}", u, "", "whole curve"])
     files["terms.csv"] = _csv_text(["term", "value", "lo68", "hi68", "unit", "read_at_tau_s", "slope_region_s"], rows)
     from ..outputs import figure_png
     title = (f"{Path(log.file).name} [{name}], {rate:g} Hz, {c.duration_s / 3600:.3g} h")
@@ -115,11 +123,19 @@ def _gyro(args, log) -> dict:
                "headline": headline, "terms": terms,
                "fit": {"arw_rad_per_sqrt_s": f.arw, "gm_sigma_rad_s": f.gm_sigma, "gm_tau_s": f.gm_tau_s,
                        "rrw_rad_s_per_sqrt_s": f.rrw, "ci68": f.ci, "rms_log": f.rms_log},
+               "flicker_fit": {"arw_rad_per_sqrt_s": fl.arw, "bias_instability_rad_s": fl.instability,
+                               "bias_instability_tau_s": [fl.tau_min_s, fl.tau_max_s],
+                               "rrw_rad_s_per_sqrt_s": fl.rrw, "ci68": fl.ci, "rms_log": fl.rms_log},
+               "spec_form": idn.form,
                "resolution_rad_s": res, "spec": spec}
     lines = [f"{k}: not visible" if v is None else f"{k} = {v['value']:.4g} {units[k]} (68 % CI {v['ci68'][0]:.4g}-"
              f"{v['ci68'][1]:.4g}, read at tau = {v['tau_s']:.3g} s)" for k, v in terms.items()]
+    lines.append(f"fit: N = {fl.arw:.4g} rad/sqrt(s), bias instability B = {fl.instability:.4g} rad/s flat from "
+                 f"{fl.tau_min_s:.4g} s to {fl.tau_max_s:.4g} s, K = {fl.rrw:.3g} rad/s/sqrt(s) "
+                 f"(rms log misfit {fl.rms_log:.3g})")
     lines.append(f"fit: N = {f.arw:.4g} rad/sqrt(s), Gauss-Markov sigma = {f.gm_sigma:.4g} rad/s, "
-                 f"tau_c = {f.gm_tau_s:.4g} s, K = {f.rrw:.3g} rad/s/sqrt(s)")
+                 f"tau_c = {f.gm_tau_s:.4g} s, K = {f.rrw:.3g} rad/s/sqrt(s) (rms log misfit {f.rms_log:.3g})")
+    lines.append(f"gyro.yaml: the {'bias-instability' if idn.form == 'flicker' else 'Gauss-Markov'} form")
     return {"files": files, "pngs": pngs, "summary": summary, "lines": lines}
 
 

@@ -19,9 +19,11 @@ reading tau, with the degrees of freedom of Stein's approximation (``allantools.
 for white frequency noise, carried to the term.
 
 The same curve is also fitted by weighted least squares (in log space) with the closed-form
-Allan variance of the noise library's pieces - white N, Gauss-Markov (sigma, tau_c) and random
-walk K - whose sum :func:`model_avar` gives: those are the values a gyro spec needs to reproduce
-the log.
+Allan variances of the noise library's pieces, in two forms: white N + bias instability B (flat
+from tau_min to tau_max, :func:`flicker_avar`) + random walk K (:func:`fit_flicker`), the
+datasheet's form; and white N + one Gauss-Markov bias (sigma, tau_c) + random walk K
+(:func:`fit_model`, :func:`model_avar`), for a drift with one correlation time.  The form with the
+smaller misfit is what a gyro spec needs to reproduce the log.
 """
 from __future__ import annotations
 
@@ -31,12 +33,12 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import ConfigError
+from ..sensors.noise import FLAT_FACTOR, flicker_components, gauss_markov_avar
 
 SLOPE_TOL = 0.15
 MIN_POINTS = 3
 PER_DECADE = 10
 CI = 0.682689492137086          # one sigma
-FLAT_FACTOR = math.sqrt(2.0 * math.log(2.0) / math.pi)       # 0.664
 
 
 @dataclass
@@ -81,10 +83,29 @@ class ModelFit:
 
 
 @dataclass
+class FlickerFit:
+    """Least-squares fit of white + bias instability (flat over [tau_min, tau_max]) + random walk."""
+
+    arw: float                 # N (unit sqrt(s) of the rate)
+    instability: float         # B (rate unit): the flat part is 0.664 B
+    tau_min_s: float           # the flat part's range
+    tau_max_s: float
+    rrw: float                 # K (rate unit / sqrt(s))
+    ci: dict[str, tuple[float, float]] = field(default_factory=dict)
+    rms_log: float = 0.0
+
+
+@dataclass
 class Identification:
     curve: AllanCurve
     terms: dict[str, Term]
     fit: ModelFit
+    flicker: FlickerFit
+
+    @property
+    def form(self) -> str:
+        """``flicker`` or ``gauss_markov``: the fitted form with the smaller misfit."""
+        return "flicker" if self.flicker.rms_log <= self.fit.rms_log else "gauss_markov"
 
 
 def tau_grid(rate_hz: float, n: int, tau_max_s: float) -> np.ndarray:
@@ -157,18 +178,18 @@ def _flat_term(curve: AllanCurve, slopes: np.ndarray, unit: str) -> Term:
     return term
 
 
-def gm_avar(tau, sigma: float, tau_c: float):
-    """Allan variance of a first-order Gauss-Markov rate of stationary std ``sigma`` and correlation
-    time ``tau_c``: (2 sigma^2 tau_c / tau) [1 - tau_c/(2 tau) (3 - 4 e^(-tau/tau_c) + e^(-2 tau/tau_c))]."""
+def flicker_avar(tau, instability: float, tau_min_s: float, tau_max_s: float):
+    """Allan variance of the noise library's bias instability: the sum of its Gauss-Markov
+    components' closed forms, (0.664 B)^2 over [tau_min_s, tau_max_s]."""
     tau = np.asarray(tau, dtype=float)
-    r = tau / tau_c
-    return 2.0 * sigma ** 2 * tau_c / tau * (1.0 - (3.0 - 4.0 * np.exp(-r) + np.exp(-2.0 * r)) / (2.0 * r))
+    sig, tc = flicker_components(instability, tau_min_s, tau_max_s)
+    return sum(gauss_markov_avar(tau, a, b) for a, b in zip(sig, tc))
 
 
 def model_avar(tau, arw: float, gm_sigma: float, gm_tau_s: float, rrw: float):
     """Allan variance of white rate noise (N^2/tau) + Gauss-Markov + random walk (K^2 tau/3)."""
     tau = np.asarray(tau, dtype=float)
-    return arw ** 2 / tau + gm_avar(tau, gm_sigma, gm_tau_s) + rrw ** 2 * tau / 3.0
+    return arw ** 2 / tau + gauss_markov_avar(tau, gm_sigma, gm_tau_s) + rrw ** 2 * tau / 3.0
 
 
 def fit_model(curve: AllanCurve, arw0: float, with_rrw: bool = True) -> ModelFit:
@@ -197,15 +218,69 @@ def fit_model(curve: AllanCurve, arw0: float, with_rrw: bool = True) -> ModelFit
                 best = sol
     n, s, tc, k = (float(v) for v in np.exp(best.x))
     k = k if with_rrw else 0.0
+    ci = _intervals(best, lo, hi, ["arw", "gm_sigma", "gm_tau_s", "rrw"], np.array([True, True, True, with_rrw]))
+    rms = float(np.sqrt(np.mean((best.fun / w) ** 2)))
+    return ModelFit(n, s, tc, k, ci, rms)
+
+
+def _intervals(best, lo, hi, names, free_mask) -> dict:
+    """68 % intervals exp(p -+ sd) of the free log parameters (none at a bound) from the Jacobian."""
     ci = {}
-    free = (best.x > lo + 1e-6) & (best.x < hi - 1e-6) & np.array([True, True, True, with_rrw])   # none at a bound
+    free = (best.x > lo + 1e-6) & (best.x < hi - 1e-6) & free_mask
     if np.any(free):
         j = best.jac[:, free]
         sd = np.sqrt(np.clip(np.diag(np.linalg.pinv(j.T @ j)), 0.0, None))
-        for name, p, e in zip(np.array(["arw", "gm_sigma", "gm_tau_s", "rrw"])[free], best.x[free], sd):
+        for name, p, e in zip(np.array(names)[free], best.x[free], sd):
             ci[str(name)] = (float(math.exp(p - e)), float(math.exp(min(p + e, 700.0))))
-    rms = float(np.sqrt(np.mean((best.fun / w) ** 2)))
-    return ModelFit(n, s, tc, k, ci, rms)
+    return ci
+
+
+#: Grid of the flat part's ends in :func:`fit_flicker`: steps of a fifth of a decade.
+FLAT_GRID_PER_DECADE = 5
+
+
+def fit_flicker(curve: AllanCurve, with_rrw: bool = True) -> FlickerFit:
+    """Least squares of sigma(tau) against white + bias instability + random walk.
+
+    For each pair of flat-part ends (tau_min, tau_max) on a grid of a fifth of a decade (tau_min
+    from a tenth of the first tau to the last, tau_max / tau_min from 10^0.2 to 10^5 times the
+    curve's span) the model N^2/tau + B^2 f(tau) + K^2 tau/3 is linear in N^2, B^2, K^2: their
+    non-negative least squares on the relative variance misfit, weighted by the degrees of freedom
+    (the log misfit to first order), is solved exactly; the pair of smallest misfit wins.  Ends
+    hidden under the white or random-walk slopes are not determined by the curve: any of the
+    equally good pairs is returned.  Intervals: the 68 % spread of N, B, K from the Jacobian of the
+    log misfit at the solution."""
+    from scipy.optimize import nnls
+
+    tau, obs, w = curve.tau_s, curve.adev ** 2, np.sqrt(2.0 * curve.edf)
+    step = 1.0 / FLAT_GRID_PER_DECADE
+    lows = 10.0 ** np.arange(math.log10(tau[0] / 10.0), math.log10(tau[-1]) + 1e-9, step)
+    span = math.log10(tau[-1] / tau[0])
+    ratios = 10.0 ** np.arange(step, span + 5.0 + 1e-9, step)
+    rows = (w / obs)[:, None]
+    white, walk = 1.0 / tau, tau / 3.0 if with_rrw else np.zeros_like(tau)
+    best = None
+    for ratio in ratios:
+        for lo in lows:
+            flat = flicker_avar(tau, 1.0, lo, lo * ratio)
+            a = rows * np.column_stack([white, flat, walk])
+            coef, _ = nnls(a, w)
+            cost = float(np.sum((a @ coef - w) ** 2))
+            if best is None or cost < best[0]:
+                best = (cost, coef, lo, lo * ratio, flat)
+    _, (n2, b2, k2), lo, hi, flat = best
+    terms = np.column_stack([n2 * white, b2 * flat, k2 * walk])
+    model = terms.sum(axis=1)
+    jac = -w[:, None] * terms / model[:, None]                  # d(w log sigma_model)/d(log N, log B, log K)
+    values = np.sqrt([n2, b2, k2])
+    ci = {}
+    free = values > 0
+    if np.any(free):
+        sd = np.sqrt(np.clip(np.diag(np.linalg.pinv(jac[:, free].T @ jac[:, free])), 0.0, None))
+        for name, v, e in zip(np.array(["arw", "instability", "rrw"])[free], values[free], sd):
+            ci[str(name)] = (float(v * math.exp(-e)), float(v * math.exp(min(e, 700.0))))
+    rms = float(np.sqrt(np.mean((0.5 * np.log(obs / np.maximum(model, 1e-300 * obs))) ** 2)))
+    return FlickerFit(float(values[0]), float(values[1]), float(lo), float(hi), float(values[2]), ci, rms)
 
 
 def identify(x: np.ndarray, rate_hz: float, unit: str = "rad/s", tau_max_s: float | None = None,
@@ -237,8 +312,9 @@ def identify(x: np.ndarray, rate_hz: float, unit: str = "rad/s", tau_max_s: floa
         "K": _slope_term(curve, s, "K", f"{unit}/sqrt(s)", 0.5, 3.0, 1.0),
     }
     arw0 = terms["N"].value if terms["N"].visible else float(curve.adev[0] * math.sqrt(curve.tau_s[0]))
-    return Identification(curve, terms, fit_model(curve, arw0, terms["K"].visible))
+    k = terms["K"].visible
+    return Identification(curve, terms, fit_model(curve, arw0, k), fit_flicker(curve, k))
 
 
-__all__ = ["Term", "AllanCurve", "ModelFit", "Identification", "identify", "allan_curve", "model_avar",
-           "gm_avar", "tau_grid", "FLAT_FACTOR"]
+__all__ = ["Term", "AllanCurve", "ModelFit", "FlickerFit", "Identification", "identify", "allan_curve", "model_avar",
+           "flicker_avar", "fit_model", "fit_flicker", "tau_grid", "FLAT_FACTOR"]

@@ -6,6 +6,7 @@ each noise piece of the gyro (docs/sensors.md, Gyro):
 - white rate noise of angle random walk N: var psi = N^2 t (the random walk of angle);
 - stationary Gauss-Markov bias (sigma, tau_c): var psi = 2 sigma^2 tau_c^2 (t/tau_c - 1 + e^(-t/tau_c)),
   N^2-like growth 2 sigma^2 tau_c t for t >> tau_c, (sigma t)^2 for t << tau_c;
+- bias instability B: the sum of its Gauss-Markov components' variances (it is their sum);
 - turn-on bias of std s0 (constant in a run): var psi = s0^2 t^2;
 - rate random walk K: var psi = K^2 t^3 / 3.
 
@@ -41,8 +42,14 @@ def var_random_walk(t, rrw):
 
 def heading_variance(t, spec) -> np.ndarray:
     """Closed-form var psi(t) of a gyro spec (``GyroSpec``) at rest or on a known path."""
-    return (var_white(t, spec.arw_rad_per_sqrt_s) + var_gauss_markov(t, spec.bias_instability_rad_s, spec.bias_tau_s)
-            + var_turn_on(t, spec.turn_on_bias_sigma_rad_s))
+    from ..sensors.noise import flicker_components
+
+    var = (var_white(t, spec.arw_rad_per_sqrt_s) + var_gauss_markov(t, spec.gauss_markov_sigma_rad_s, spec.gauss_markov_tau_s)
+           + var_turn_on(t, spec.turn_on_bias_sigma_rad_s) + var_random_walk(t, spec.rrw_rad_s_per_sqrt_s))
+    if spec.bias_instability_rad_s > 0:
+        for s, tc in zip(*flicker_components(spec.bias_instability_rad_s, *spec.bias_instability_tau_s)):
+            var = var + var_gauss_markov(t, s, tc)
+    return var
 
 
 @dataclass

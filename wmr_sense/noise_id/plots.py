@@ -5,7 +5,7 @@ import math
 
 import numpy as np
 
-from .allan import FLAT_FACTOR, Identification, model_avar
+from .allan import FLAT_FACTOR, Identification, flicker_avar, model_avar
 from .units import fmt_term
 
 
@@ -34,9 +34,15 @@ def allan_figure(idn: Identification, title: str, unit: str = "rad/s"):
     if t["K"].visible:
         ax.loglog(tau, t["K"].value * np.sqrt(tau / 3.0), "--", color="C3", label=f"slope +1/2: {fmt_term(t['K'], unit)}")
         ax.plot([3.0], [t["K"].value], "s", color="C3", ms=6)
-    f = idn.fit
-    ax.loglog(tau, np.sqrt(model_avar(tau, f.arw, f.gm_sigma, f.gm_tau_s, f.rrw)), "-", color="k", lw=1.2,
-              label=f"fit: white + Gauss-Markov (tau_c {f.gm_tau_s:.3g} s)" + (" + random walk" if f.rrw > 0 else ""))
+    f, fl = idn.fit, idn.flicker
+    best = {"flicker": " (spec)", "gauss_markov": ""}[idn.form]
+    ax.loglog(tau, np.sqrt(fl.arw ** 2 / tau + flicker_avar(tau, fl.instability, fl.tau_min_s, fl.tau_max_s)
+                           + fl.rrw ** 2 * tau / 3.0), "-", color="k", lw=1.4,
+              label=f"fit: white + bias instability (flat {fl.tau_min_s:.3g}-{fl.tau_max_s:.3g} s)"
+                    + (" + random walk" if fl.rrw > 0 else "") + best)
+    ax.loglog(tau, np.sqrt(model_avar(tau, f.arw, f.gm_sigma, f.gm_tau_s, f.rrw)), "-.", color="0.45", lw=1.1,
+              label=f"fit: white + Gauss-Markov (tau_c {f.gm_tau_s:.3g} s)" + (" + random walk" if f.rrw > 0 else "")
+                    + ("" if best else " (spec)"))
     lo, hi = float(np.min(c.lo)), float(np.max(c.hi))
     ax.set_ylim(lo / 2.0, hi * 2.0)
     ax.set_xlabel("averaging time tau (s)")

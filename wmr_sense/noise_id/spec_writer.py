@@ -1,9 +1,10 @@
 """Sensor files that reproduce an identified log, checked by the project's own sensor loader.
 
-Gyro: ``type: gyro`` with the white (``arw_rad_per_sqrt_s``) and Gauss-Markov
-(``bias_instability_rad_s``, ``bias_tau_s``) pieces of the least-squares fit and the rate
-resolution where the samples lie on a grid.  A rate random walk is reported in the header
-comment: the gyro file has no field for it (its noise chain is fixed).  Range sensors: a base
+Gyro: ``type: gyro`` with the pieces of the fitted form with the smaller misfit - white
+(``arw_rad_per_sqrt_s``), bias instability (``bias_instability_rad_s`` flat over
+``bias_instability_tau_s``) and rate random walk (``rrw_rad_s_per_sqrt_s``), the datasheet's form;
+or white, Gauss-Markov (``gauss_markov_sigma_rad_s``, ``gauss_markov_tau_s``) and random walk -
+and the rate resolution where the samples lie on a grid.  Range sensors: a base
 sensor file (the shipped preset of the kind, or the user's) with ``sigma_fraction`` and
 ``noise: [white, quantization]`` replaced by the fitted pieces.
 """
@@ -28,24 +29,42 @@ def _dump(header: list[str], data: dict) -> str:
     return lines + yaml.safe_dump(data, sort_keys=False, default_flow_style=None)
 
 
+def _g(v: float, digits: int = 4) -> float:
+    return float(f"{v:.{digits}g}")
+
+
 def gyro_spec(idn, rate_hz: float, resolution: float | None, source: str) -> tuple[dict, str]:
     """(spec dict, YAML text) of a gyro file reproducing ``idn``; loaded once as a check."""
-    f = idn.fit
     t = idn.terms
-    data = {"type": "gyro", "description": f"identified from {Path(source).name}", "rate_hz": float(rate_hz),
-            "arw_rad_per_sqrt_s": float(f"{f.arw:.4g}"),
-            "bias_instability_rad_s": float(f"{f.gm_sigma:.4g}"),
-            "bias_tau_s": float(f"{f.gm_tau_s:.4g}")}
+    data = {"type": "gyro", "description": f"identified from {Path(source).name}", "rate_hz": float(rate_hz)}
+    header = [f"Gyro identified from {Path(source).name} by wmr-sense noise-id (overlapping Allan deviation)."]
+    fl, gm = idn.flicker, idn.fit
+    flicker_line = (f"Fit of white + bias instability + random walk: N = {fl.arw:.4g} rad/sqrt(s), B = "
+                    f"{fl.instability:.4g} rad/s flat from {fl.tau_min_s:.4g} s to {fl.tau_max_s:.4g} s, "
+                    f"K = {fl.rrw:.3g} rad/s/sqrt(s) (rms log misfit {fl.rms_log:.3g}).")
+    gm_line = (f"Fit of white + Gauss-Markov + random walk: N = {gm.arw:.4g} rad/sqrt(s), GM sigma = "
+               f"{gm.gm_sigma:.4g} rad/s, tau_c = {gm.gm_tau_s:.4g} s, K = {gm.rrw:.3g} rad/s/sqrt(s) "
+               f"(rms log misfit {gm.rms_log:.3g}).")
+    if idn.form == "flicker":
+        data["arw_rad_per_sqrt_s"] = _g(fl.arw)
+        data["bias_instability_rad_s"] = _g(fl.instability)
+        data["bias_instability_tau_s"] = [_g(fl.tau_min_s), _g(fl.tau_max_s)]
+        k = fl.rrw
+        header += [flicker_line + "  <- this file", gm_line]
+    else:
+        data["arw_rad_per_sqrt_s"] = _g(gm.arw)
+        data["gauss_markov_sigma_rad_s"] = _g(gm.gm_sigma)
+        data["gauss_markov_tau_s"] = _g(gm.gm_tau_s)
+        k = gm.rrw
+        header += [gm_line + "  <- this file", flicker_line]
+    if k > 0:
+        data["rrw_rad_s_per_sqrt_s"] = _g(k)
     if resolution:
         data["resolution_rad_s"] = float(f"{resolution:.6g}")
-    header = [f"Gyro identified from {Path(source).name} by wmr-sense noise-id (overlapping Allan deviation).",
-              f"Fit of white + Gauss-Markov + random walk: N = {f.arw:.4g} rad/sqrt(s), "
-              f"GM sigma = {f.gm_sigma:.4g} rad/s, tau_c = {f.gm_tau_s:.4g} s, K = {f.rrw:.3g} rad/s/sqrt(s)."]
-    for k in ("N", "B", "K", "Q"):
-        if t[k].visible:
-            header.append(f"Read off the curve: {k} = {t[k].value:.4g} {t[k].unit} (68 % CI {t[k].lo:.4g} - {t[k].hi:.4g})")
-    if f.rrw > 0 and t["K"].visible:
-        header.append("The rate random walk K has no field in a gyro file and is not reproduced.")
+    for key in ("N", "B", "K", "Q"):
+        if t[key].visible:
+            header.append(f"Read off the curve: {key} = {t[key].value:.4g} {t[key].unit} "
+                          f"(68 % CI {t[key].lo:.4g} - {t[key].hi:.4g})")
     header.append("A static log cannot show a turn-on bias, scale factor or range: add them from the datasheet.")
     sensor_from_dict("identified", data, "<identified gyro>", "")
     return data, _dump(header, data)

@@ -1,14 +1,16 @@
 """The noise library: composable error pieces applied as ``value -> piece.apply(value, dt, rng)``.
 
 Each piece draws only from the generator it is handed.  Stateful pieces (per-run bias, scale
-factor, Gauss-Markov bias, random walk, latency) keep their state between calls and draw their
+factor, Gauss-Markov bias, bias instability, random walk, latency) keep their state between calls and draw their
 per-run constants in :meth:`NoisePiece.reset` (called lazily on the first ``apply`` if the sensor
 did not call it).  Amplitudes (``sigma``, ``bias``, ``resolution``, ``min``/``max``) are in the
 unit of the value the piece is applied to (the sensor's unit, documented per sensor in
 docs/sensors.md); times carry ``_s`` (``tau_s``, ``delay_s``) and densities ``_per_sqrt_s``.
 Models follow Gazebo's GaussianNoiseModel (bias with random sign, Gauss-Markov dynamic bias with
 exact discretization, quantization) and Webots' lookup tables (noise as a fraction of the
-output, linear interpolation, clamped ends); see design/peers.md.
+output, linear interpolation, clamped ends).  The rate pieces of a gyro (``white_density``,
+``gauss_markov``, ``bias_instability``, ``random_walk``) also give their closed-form Allan variance
+(``allan_variance(tau)``, IEEE Std 952 Annex C), which the noise identification fits.
 
 A noise list in YAML, e.g. ``noise: [{type: white, sigma: 0.01}, {type: gauss_markov, sigma: 0.02,
 tau_s: 30}, {type: quantization, resolution: 0.001}]``, is validated by :data:`NoiseList` inside a
@@ -17,7 +19,10 @@ sensor spec, or by :func:`make_noise` from raw dicts.
 from __future__ import annotations
 
 from collections import deque
+from functools import lru_cache
 from typing import Annotated, Any, ClassVar, Literal, Optional, Sequence, Union
+
+import math
 
 import numpy as np
 from pydantic import Discriminator, Field, Tag, TypeAdapter, ValidationError, field_validator, model_validator
@@ -48,6 +53,29 @@ class GaussMarkovSpec(StrictModel):
     type: Literal["gauss_markov"]
     sigma: NonNegFloat
     tau_s: PositiveFloat
+
+
+class WhiteDensitySpec(StrictModel):
+    """White noise of a rate averaged over each step (dt > 0): density ``sigma_per_sqrt_s`` (value
+    unit times sqrt(s)), std ``sigma_per_sqrt_s / sqrt(dt)`` per sample - a gyro's angle random walk N,
+    Allan deviation N / sqrt(tau) whatever the sample rate."""
+    type: Literal["white_density"]
+    sigma_per_sqrt_s: NonNegFloat
+
+
+class BiasInstabilitySpec(StrictModel):
+    """Bias instability (flicker, 1/f) of ``instability`` B: a sum of first-order Gauss-Markov
+    processes whose Allan deviation is flat at 0.664 B from ``tau_min_s`` to ``tau_max_s``."""
+    type: Literal["bias_instability"]
+    instability: NonNegFloat
+    tau_min_s: PositiveFloat
+    tau_max_s: PositiveFloat
+
+    @model_validator(mode="after")
+    def _ordered(self):
+        if self.tau_max_s <= self.tau_min_s:
+            raise ValueError("tau_max_s must be greater than tau_min_s")
+        return self
 
 
 class RandomWalkSpec(StrictModel):
@@ -115,7 +143,7 @@ class LatencySpec(StrictModel):
     delay_s: NonNegFloat
 
 
-_SPECS = (WhiteSpec, BiasSpec, GaussMarkovSpec, RandomWalkSpec, ScaleFactorSpec, QuantizationSpec, SaturationSpec,
+_SPECS = (WhiteSpec, WhiteDensitySpec, BiasSpec, GaussMarkovSpec, BiasInstabilitySpec, RandomWalkSpec, ScaleFactorSpec, QuantizationSpec, SaturationSpec,
           DropoutSpec, OutlierSpec, LookupTableSpec, LatencySpec)
 _TYPE_NAMES = sorted(m.model_fields["type"].annotation.__args__[0] for m in _SPECS)
 
@@ -172,6 +200,15 @@ class White(NoisePiece):
         return self.spec.sigma ** 2
 
 
+class WhiteDensity(NoisePiece):
+    def _apply(self, value, dt, rng):
+        return value + self.spec.sigma_per_sqrt_s / math.sqrt(dt) * rng.standard_normal(value.shape)
+
+    def allan_variance(self, tau):
+        """N^2 / tau (IEEE Std 952, Annex C)."""
+        return self.spec.sigma_per_sqrt_s ** 2 / np.asarray(tau, dtype=float)
+
+
 class Bias(NoisePiece):
     stateful = True
 
@@ -210,6 +247,87 @@ class GaussMarkov(NoisePiece):
     def variance(self):
         return self.spec.sigma ** 2
 
+    def allan_variance(self, tau):
+        return gauss_markov_avar(tau, self.spec.sigma, self.spec.tau_s)
+
+
+def gauss_markov_avar(tau, sigma: float, tau_c: float):
+    """Allan variance of a first-order Gauss-Markov rate of stationary std ``sigma`` and correlation
+    time ``tau_c`` (autocorrelation sigma^2 e^(-|t|/tau_c)):
+    (2 sigma^2 tau_c / tau) [1 - tau_c/(2 tau) (3 - 4 e^(-tau/tau_c) + e^(-2 tau/tau_c))]."""
+    tau = np.asarray(tau, dtype=float)
+    r = tau / tau_c
+    with np.errstate(divide="ignore", invalid="ignore"):
+        exact = 2.0 * sigma ** 2 * tau_c / tau * (1.0 - (3.0 - 4.0 * np.exp(-r) + np.exp(-2.0 * r)) / (2.0 * r))
+    # tau << tau_c: the bracket cancels; its series sigma^2 (2r/3 - r^2/2 + 7r^3/30) (a rate random walk)
+    return np.where(r < 1e-2, sigma ** 2 * r * (2.0 / 3.0 - r / 2.0 + 7.0 * r * r / 30.0), exact)
+
+
+#: Allan deviation of bias instability B on its flat part: sqrt(2 ln 2 / pi) B (IEEE Std 952, Annex C).
+FLAT_FACTOR = math.sqrt(2.0 * math.log(2.0) / math.pi)
+#: A Gauss-Markov process's Allan variance peaks at tau = 1.89 tau_c.
+_GM_PEAK = 1.89
+#: Components: two a decade, correlation times from (tau_min / 1.89) / 2 to 2 tau_max / 1.89, so the
+#: ends of the flat part are not the ends of the sum (its deviation is within 0.2 % of 0.664 B).
+_PER_DECADE, _EXTEND = 2.0, 2.0
+
+
+def flicker_components(instability: float, tau_min_s: float, tau_max_s: float) -> tuple[np.ndarray, np.ndarray]:
+    """(sigmas, tau_cs) of the Gauss-Markov processes whose summed Allan variance
+    sum_k gauss_markov_avar(tau, sigma_k, tau_k) is (0.664 B)^2 over [tau_min_s, tau_max_s]: the
+    squared sigmas are the non-negative least-squares weights of the closed form on 200 log-spaced
+    taus of the range.  The shape depends on tau_max / tau_min alone (the closed form is a function
+    of tau / tau_c), so the weights are solved once per ratio and scaled."""
+    unit_var, tau_c = _unit_flicker(round(math.log(tau_max_s / tau_min_s), 12))
+    return instability * FLAT_FACTOR * np.sqrt(unit_var), tau_c * tau_min_s
+
+
+@lru_cache(maxsize=64)
+def _unit_flicker(log_ratio: float) -> tuple[np.ndarray, np.ndarray]:
+    """Weights (variances for B = 1 / 0.664) and correlation times for the range [1, e^log_ratio]."""
+    from scipy.optimize import nnls
+
+    hi = math.exp(log_ratio)
+    lo_c, hi_c = 1.0 / _GM_PEAK / _EXTEND, hi / _GM_PEAK * _EXTEND
+    n = max(2, int(math.ceil(_PER_DECADE * math.log10(hi_c / lo_c))) + 1)
+    tau_c = np.geomspace(lo_c, hi_c, n)
+    grid = np.geomspace(1.0, hi, 200)
+    design = np.stack([gauss_markov_avar(grid, 1.0, t) for t in tau_c], axis=1)
+    w, _ = nnls(design, np.ones(grid.size))
+    keep = w > 0
+    return w[keep], tau_c[keep]
+
+
+class BiasInstability(NoisePiece):
+    """Flicker bias: the Gauss-Markov processes of :func:`flicker_components`, each stepped exactly
+    as :class:`GaussMarkov` (stationary start), all in one vector update per call."""
+
+    stateful = True
+
+    def __init__(self, spec, shape=()):
+        super().__init__(spec, shape)
+        self.sigmas, self.tau_c = flicker_components(spec.instability, spec.tau_min_s, spec.tau_max_s)
+
+    def reset(self, rng):
+        self.state = self.sigmas * rng.standard_normal(self.shape + self.sigmas.shape)
+        self._step = (None, 0.0, 0.0)
+        super().reset(rng)
+
+    def _apply(self, value, dt, rng):
+        if dt != self._step[0]:
+            self._step = (dt, np.exp(-dt / self.tau_c), self.sigmas * np.sqrt(-np.expm1(-2.0 * dt / self.tau_c)))
+        _, phi, drive = self._step
+        self.state = phi * self.state + drive * rng.standard_normal(self.state.shape)
+        return value + self.state.sum(axis=-1)
+
+    def variance(self):
+        return float(np.sum(self.sigmas ** 2))
+
+    def allan_variance(self, tau):
+        """The sum of its components' closed forms."""
+        tau = np.asarray(tau, dtype=float)
+        return sum(gauss_markov_avar(tau, s, t) for s, t in zip(self.sigmas, self.tau_c))
+
 
 class RandomWalk(NoisePiece):
     stateful = True
@@ -221,6 +339,10 @@ class RandomWalk(NoisePiece):
     def _apply(self, value, dt, rng):
         self.value = self.value + self.spec.sigma_per_sqrt_s * np.sqrt(dt) * rng.standard_normal(self.shape)
         return value + self.value
+
+    def allan_variance(self, tau):
+        """K^2 tau / 3 for a rate random walk of density K (IEEE Std 952, Annex C)."""
+        return self.spec.sigma_per_sqrt_s ** 2 * np.asarray(tau, dtype=float) / 3.0
 
 
 class ScaleFactor(NoisePiece):
@@ -303,7 +425,8 @@ class Latency(NoisePiece):
 
 
 PIECES: dict[str, type[NoisePiece]] = {
-    "white": White, "bias": Bias, "gauss_markov": GaussMarkov, "random_walk": RandomWalk,
+    "white": White, "white_density": WhiteDensity, "bias": Bias, "gauss_markov": GaussMarkov,
+    "bias_instability": BiasInstability, "random_walk": RandomWalk,
     "scale_factor": ScaleFactor, "quantization": Quantization, "saturation": Saturation,
     "dropout": Dropout, "outlier": Outlier, "lookup_table": LookupTable, "latency": Latency,
 }
@@ -360,5 +483,5 @@ def make_noise(specs: Optional[Sequence[Any]], file: str = "<noise>", field: str
 
 
 __all__ = ["NoiseSpec", "NoiseList", "NoisePiece", "NoiseChain", "make_noise", "make_piece", "PIECES",
-           "White", "Bias", "GaussMarkov", "RandomWalk", "ScaleFactor", "Quantization", "Saturation",
-           "Dropout", "Outlier", "LookupTable", "Latency"]
+           "White", "WhiteDensity", "Bias", "GaussMarkov", "BiasInstability", "RandomWalk", "ScaleFactor", "Quantization", "Saturation",
+           "Dropout", "Outlier", "LookupTable", "Latency", "gauss_markov_avar", "flicker_components", "FLAT_FACTOR"]
