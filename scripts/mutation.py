@@ -10,7 +10,8 @@ left, so a new one stands out.
 
     python scripts/mutation.py                     # every group (hours: see docs/testing.md)
     python scripts/mutation.py geometry rng        # some groups
-    python scripts/mutation.py --again kalman      # after new tests: rerun only the survivors
+    python scripts/mutation.py --again kalman      # after new tests: rerun only the survivors (and
+                                                   # what an interrupted run left unchecked)
     python scripts/mutation.py --list              # the groups and their files
 
 mutmut cannot mutate decorated functions (the Numba kernels, properties, class methods): those
@@ -150,7 +151,7 @@ def run_group(name: str, work: Path, tree: bool, equivalents: dict[str, str], ag
         raise SystemExit(f"error: {dest} exists and was not made by this script; choose another --work")
     names: list[str] = []
     if again and (dest / "mutants").is_dir():
-        names = [m for m, s in results(dest).items() if s in ("survived", "no tests")]
+        names = [m for m, s in results(dest).items() if s in ("survived", "no tests", "not checked", "skipped")]
         kept = refresh_tests(dest, tree, sources, tests)
     else:
         if dest.exists():
@@ -185,7 +186,8 @@ def main(argv=None) -> int:
                     help="scratch folder for the copies (default: %(default)s)")
     ap.add_argument("--tree", action="store_true", help="mutate the working tree's files, not the last commit")
     ap.add_argument("--again", action="store_true",
-                    help="reuse a group's earlier copy: refresh its tests and rerun only its survivors")
+                    help="reuse a group's earlier copy: refresh its tests and rerun only its survivors "
+                         "(and the mutants an interrupted run left unchecked)")
     ap.add_argument("--list", action="store_true", help="print the groups and exit")
     args = ap.parse_args(argv)
     if args.list:
