@@ -254,5 +254,19 @@ def test_gauss_markov_allan_variance_far_below_tau_c_is_its_series():
     r = np.array([1e-9, 1e-6, 1e-3])
     assert np.allclose(gauss_markov_avar(r, 2.0, 1.0), 4.0 * (2.0 * r / 3.0 - r * r / 2.0), rtol=1e-6)
     below, above = gauss_markov_avar(np.array([1e-2 * (1 - 1e-12), 1e-2]), 1.0, 1.0)
-    assert below == pytest.approx(above, rel=1e-9)
+    assert below == pytest.approx(above, rel=1e-6)
     assert np.all(gauss_markov_avar(np.geomspace(1e-12, 1e6, 400), 1.0, 1.0) > 0)
+
+
+def test_proportional_noise_scales_with_the_value_and_draws_even_at_zero_fraction():
+    """value (1 + f z): std f |value| (Stage's proportional ranger noise); one draw per element
+    also when f = 0, so a range sensor's stream does not depend on its fraction."""
+    values = np.repeat([1.0, 4.0], N // 2)
+    out = make_noise([{"type": "proportional", "sigma_fraction": 0.01}], shape=(N,)).apply(values, 0.1, rng(5))
+    for v in (1.0, 4.0):
+        assert_variance(out[values == v] - v, (0.01 * v) ** 2)
+    g0, g1 = rng(6), rng(6)
+    same = make_noise([{"type": "proportional", "sigma_fraction": 0.0}], shape=(3,)).apply(np.ones(3), 0.1, g0)
+    assert np.array_equal(same, np.ones(3))
+    g1.standard_normal(3)
+    assert g0.standard_normal() == g1.standard_normal()

@@ -123,6 +123,13 @@ class OutlierSpec(StrictModel):
     sigma: NonNegFloat
 
 
+class ProportionalSpec(StrictModel):
+    """White noise proportional to the value: value * (1 + ``sigma_fraction`` z), z ~ N(0, 1)
+    per sample (Stage's proportional ranger noise)."""
+    type: Literal["proportional"]
+    sigma_fraction: NonNegFloat
+
+
 class LookupTableSpec(StrictModel):
     """Webots lookup table: rows [input, output, noise fraction]; inputs strictly increasing."""
     type: Literal["lookup_table"]
@@ -143,8 +150,8 @@ class LatencySpec(StrictModel):
     delay_s: NonNegFloat
 
 
-_SPECS = (WhiteSpec, WhiteDensitySpec, BiasSpec, GaussMarkovSpec, BiasInstabilitySpec, RandomWalkSpec, ScaleFactorSpec, QuantizationSpec, SaturationSpec,
-          DropoutSpec, OutlierSpec, LookupTableSpec, LatencySpec)
+_SPECS = (WhiteSpec, WhiteDensitySpec, BiasSpec, GaussMarkovSpec, BiasInstabilitySpec, RandomWalkSpec, ScaleFactorSpec,
+          QuantizationSpec, SaturationSpec, DropoutSpec, OutlierSpec, LookupTableSpec, LatencySpec, ProportionalSpec)
 _TYPE_NAMES = sorted(m.model_fields["type"].annotation.__args__[0] for m in _SPECS)
 
 
@@ -383,6 +390,13 @@ class Outlier(NoisePiece):
         return np.where(hit, value + size, value)
 
 
+class Proportional(NoisePiece):
+    """value * (1 + sigma_fraction z): one draw per element, made even when the fraction is 0."""
+
+    def _apply(self, value, dt, rng):
+        return value * (1.0 + self.spec.sigma_fraction * rng.standard_normal(value.shape))
+
+
 class LookupTable(NoisePiece):
     """Webots: output = interp(input), plus Gaussian noise of std |fraction * output|; inputs
     outside the table are clamped to its end rows."""
@@ -429,6 +443,7 @@ PIECES: dict[str, type[NoisePiece]] = {
     "bias_instability": BiasInstability, "random_walk": RandomWalk,
     "scale_factor": ScaleFactor, "quantization": Quantization, "saturation": Saturation,
     "dropout": Dropout, "outlier": Outlier, "lookup_table": LookupTable, "latency": Latency,
+    "proportional": Proportional,
 }
 
 
@@ -483,5 +498,6 @@ def make_noise(specs: Optional[Sequence[Any]], file: str = "<noise>", field: str
 
 
 __all__ = ["NoiseSpec", "NoiseList", "NoisePiece", "NoiseChain", "make_noise", "make_piece", "PIECES",
-           "White", "WhiteDensity", "Bias", "GaussMarkov", "BiasInstability", "RandomWalk", "ScaleFactor", "Quantization", "Saturation",
-           "Dropout", "Outlier", "LookupTable", "Latency", "gauss_markov_avar", "flicker_components", "FLAT_FACTOR"]
+           "White", "WhiteDensity", "Bias", "GaussMarkov", "BiasInstability", "RandomWalk", "ScaleFactor", "Quantization",
+           "Saturation", "Dropout", "Outlier", "LookupTable", "Latency", "Proportional", "gauss_markov_avar",
+           "flicker_components", "FLAT_FACTOR"]
