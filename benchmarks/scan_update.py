@@ -4,8 +4,8 @@ The problem: scenarios/estimation_clutter.yaml (a 360-beam, 1 deg lidar in the c
 one reading taken from the start pose; the EKF state is reset before each update, so every
 update does the same work: the valid beams' expected ranges and analytic Jacobian from one ray
 cast, per-beam gating, the information-form correction.  Cases: all valid beams per update, the
-shipped thinning (``max_beams`` of the scenario's estimator), and all valid beams with the head
-rotating (``scan_period_s: 0.2``, each beam moved to the pose it was taken from).  The baseline,
+shipped setup (edge rule and ``max_beams`` of the scenario's estimator), and all valid beams with
+the head rotating (``scan_period_s: 0.2``, each beam moved to the pose it was taken from).  The baseline,
 measured in the same rounds, is ``World.cast`` of the same 360 rays alone.
 
     python benchmarks/scan_update.py [--updates N] [--repeats N]
@@ -30,15 +30,17 @@ sys.path.insert(0, str(ROOT))   # this tree's wmr_sense
 from machine import Watch  # noqa: E402
 
 
-def setup(max_beams, scan_period_s: float):
-    """(estimator, reading, rays) of the clutter scenario at its start pose."""
+def setup(shipped: bool, scan_period_s: float):
+    """(scenario, reading, rays) of the clutter scenario at its start pose; its estimator as
+    shipped, or with every valid beam in one row-gated update (no edge rule, no thinning)."""
     import yaml
 
     from wmr_sense.sensors.base import Truth
     from wmr_sense.sim.scenario import load_scenario
 
     est = yaml.safe_load((ROOT / "estimators" / "ekf_odometry_lidar.yaml").read_text())
-    est["updates"] = [dict(est["updates"][0], max_beams=max_beams)]
+    if not shipped:
+        est["updates"] = [{"sensor": "lidar", "gate": "rows"}]
     sc = load_scenario(ROOT / "scenarios" / "estimation_clutter.yaml",
                        {"estimator": est, "sensors.lidar.scan_period_s": scan_period_s})
     lidar = sc.sensors["lidar"]
@@ -77,8 +79,8 @@ def main() -> None:
     ap.add_argument("--updates", type=int, default=300)
     ap.add_argument("--repeats", type=int, default=5)
     a = ap.parse_args()
-    cases = {"all valid beams": setup(None, 0.0), "max_beams 90": setup(90, 0.0),
-             "all valid, rotating head": setup(None, 0.2)}
+    cases = {"all valid beams": setup(False, 0.0), "shipped (edges, max 90)": setup(True, 0.0),
+             "all valid, rotating head": setup(False, 0.2)}
     world, rays = cases["all valid beams"][0].world, cases["all valid beams"][2]
     base, times = [], {k: [] for k in cases}
     with Watch() as watch:

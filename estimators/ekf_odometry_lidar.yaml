@@ -1,7 +1,8 @@
 # EKF localization against the mesh map with a full 360-beam lidar scan: encoder odometry
 # prediction, the scan as one update of per-beam ranges (h(x) ray-cast on the world, H analytic).
 # In clutter a few beams always fall on the wrong side of an edge the estimate has slightly wrong,
-# so each beam is gated on its own (gate: rows, chi-square 1 dof); at most 90 beams per update
+# so each beam is gated on its own (gate: rows, chi-square 1 dof), and the beams beside a jump of
+# more than 0.1 m in the predicted scan are not used (edge_jump_m); at most 90 beams per update
 # (every k-th valid beam, max_beams), each evaluated at the pose it was taken from when the lidar
 # head rotates (scan_period_s > 0), by interpolating the odometry within the scan (that beam's R
 # grows by the odometry noise between its time and the filter's).  drift_sigma matches the
@@ -9,7 +10,7 @@
 type: ekf
 prediction: {source: encoders, sensor: encoders}
 updates:
-  - {sensor: lidar, gate: rows, max_beams: 90}
+  - {sensor: lidar, gate: rows, max_beams: 90, edge_jump_m: 0.1}
 gate_probability: 0.99
 initial_sigma_xy_m: 0.05
 initial_sigma_phi_deg: 2.0

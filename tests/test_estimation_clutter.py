@@ -142,9 +142,9 @@ def test_odometry_track_interpolates_the_exact_arc():
     np.testing.assert_allclose(ahead[0], [0.004, 0.0, 0.01], atol=1e-6)
 
 
-def _rotating_update(timing: str):
-    """One scan taken while turning at 0.5 rad/s (head period 0.2 s), the EKF at the true pose
-    with the odometry of that motion: the heading after the update."""
+def _rotating_update(timing: str, kind: str = "ekf"):
+    """One scan taken while turning at 0.5 rad/s (head period 0.2 s), the filter at the true pose
+    with the odometry of that motion: the report and the heading error after the update."""
     sensor = lidar(0.2)
     twist = np.array([0.1, 0.0, 0.5])
     t = 1.0
@@ -152,14 +152,20 @@ def _rotating_update(timing: str):
     rng = np.random.default_rng(3)
     sensor.reset(rng)
     m = sensor.measure(truth, arena(), rng)
-    est = make_estimator({"type": "ekf", "updates": [{"sensor": "lidar", "gate": "rows", "beam_timing": timing}],
-                          "initial_sigma_xy_m": 0.02, "initial_sigma_phi_deg": 1.0},
-                         None, {"lidar": sensor}, arena(), Belief(0.0, arc_poses(POSE, twist, np.array([-t]))[0]), "<t>")
+    spec = {"type": kind, "updates": [{"sensor": "lidar", "gate": "rows", "beam_timing": timing}],
+            "initial_sigma_xy_m": 0.02, "initial_sigma_phi_deg": 1.0}
+    if kind == "pf":
+        spec.update(particles=2000, range_likelihood={"sigma_hit_m": 0.05, "max_beams": 120})
+    est = make_estimator(spec, None, {"lidar": sensor}, arena(), Belief(0.0, arc_poses(POSE, twist, np.array([-t]))[0]),
+                         "<t>")
+    if kind == "pf":
+        est.reset(np.random.default_rng(5))
     dt = 0.02
     start = arc_poses(POSE, twist, np.array([-t]))[0]
     for k in range(1, 51):                 # the filter's odometry: the exact increments, no noise
         est._propagate(arc_poses(np.zeros(3), twist, np.array([dt]))[0], k * dt)
-        est.core.set(arc_poses(start, twist, np.array([k * dt]))[0], est.core.P)
+        if kind != "pf":
+            est.core.set(arc_poses(start, twist, np.array([k * dt]))[0], est.core.P)
     rep = est.update(m)
     return rep, float(est.core.x[2] - POSE[2])
 
@@ -174,6 +180,17 @@ def test_per_beam_timing_removes_the_heading_bias_of_a_rotating_head():
     # each beam at its own pose: no bias, and the scan's NIS is what its dimension says
     assert abs(err_beam) < math.radians(0.1)
     assert rep_beam.accepted and rep_beam.nis < 1.3 * rep_beam.dim
+
+
+def test_the_ukf_and_the_particle_filter_take_the_same_per_beam_path():
+    rep, err = _rotating_update("per_beam", "ukf")
+    assert rep.accepted and abs(err) < math.radians(0.1)
+    _, err_read = _rotating_update("reading", "ukf")
+    assert err_read < -math.radians(0.5)
+    # the particle filter (prediction noise on, no state reset): the likelihood field weighs each
+    # beam's end point from the pose it was taken at, so the weighted mean heading is unbiased
+    errs = {t: _rotating_update(t, "pf")[1] for t in ("per_beam", "reading")}
+    assert abs(errs["per_beam"]) < math.radians(0.5) and errs["reading"] < errs["per_beam"] - math.radians(0.5)
 
 
 def _run(period: float, duration: float, seed: int = 1, timing: str | None = None):

@@ -273,7 +273,7 @@ class ParticleLocalizer(PoseFilter):
         self._need_core()
         super()._propagate(inc, t)
 
-    def apply_row_gated(self, sensor: str, z, model, t: float) -> UpdateReport:
+    def apply_row_gated(self, sensor: str, z, model, t: float, restrict=None) -> UpdateReport:
         """No NIS gate in a particle filter: the whole reading weighs the particles."""
         return self.apply_update(sensor, z, model, t)
 
