@@ -45,12 +45,11 @@ estimator:
   gate_probability: 0.99
   initial_sigma_xy_m: 0.05
   initial_sigma_phi_deg: 2.0
-  process_noise:                       # the encoders' own slip, 2 mm/sqrt(m) per wheel (sensors/encoders_pioneer.yaml):
-    slip_sigma_m_per_sqrt_m: 0.0015    #   along the track 2 mm / sqrt(2)
-    lateral_sigma_m_per_sqrt_m: 0.0005
-    turn_sigma_rad_per_sqrt_rad: 0.005
-    drift_sigma_rad_per_sqrt_m: 0.009  #   heading 2 mm / (sqrt(2) x 0.165 m half track)
-    pose_sigma_m_per_sqrt_s: 0.0005
-    heading_sigma_rad_per_sqrt_s: 0.0005
+  process_noise:                       # with ~6 landmarks a frame the camera dominates; the default time floors
+    slip_sigma_m_per_sqrt_m: 0.003     # (2 mm/sqrt(s), 1 mrad/sqrt(s)) keep the filter from averaging over the
+                                       # blob centroids' slowly varying error: at 0.5 mm/sqrt(s) its NEES was ~4.6
+    lateral_sigma_m_per_sqrt_m: 0.001
+    turn_sigma_rad_per_sqrt_rad: 0.01
+    drift_sigma_rad_per_sqrt_m: 0.003
 controller: {type: lyapunov_tracking, rate_hz: 20, K_x: 1.0, K_phi: 3.0}
 reference: {type: figure_eight, center: [13.25, 3.75], half_length_m: 2.5, half_width_m: 1.5, period_s: 60}
