@@ -394,7 +394,9 @@ class Proportional(NoisePiece):
     """value * (1 + sigma_fraction z): one draw per element, made even when the fraction is 0."""
 
     def _apply(self, value, dt, rng):
-        return value * (1.0 + self.spec.sigma_fraction * rng.standard_normal(value.shape))
+        z = rng.standard_normal(value.shape)
+        f = self.spec.sigma_fraction
+        return value * (1.0 + f * z) if f else value      # value * (1 + 0 z) is value, bit for bit
 
 
 class LookupTable(NoisePiece):

@@ -3,9 +3,9 @@
 A range sensor reports one range per beam.  A beam without a detectable return reads the
 maximum range with ``valid = false`` (REP-117 would say +inf; the book says "no obstacle is
 detected within the corresponding distance", so the device's maximum is what it outputs).
-Noise: ``sigma_fraction`` adds white noise proportional to the range (Stage's proportional
-ranger noise; the book's 98-99.1 % sonar accuracy), then the ``noise:`` chain of the noise
-library is applied in its order (e.g. white, quantization).
+Noise: ``sigma_fraction`` adds white noise proportional to the range (the noise library's
+``proportional`` piece: Stage's proportional ranger noise; the book's 98-99.1 % sonar accuracy),
+then the ``noise:`` chain of the noise library is applied in its order (e.g. white, quantization).
 """
 from __future__ import annotations
 
@@ -16,7 +16,7 @@ from pydantic import model_validator
 
 from ..config import NonNegFloat, PositiveFloat
 from .base import SensorSpec
-from .noise import NoiseChain, NoiseList, make_noise
+from .noise import NoiseChain, NoiseList, ProportionalSpec, make_noise, make_piece
 
 #: Secondary rays start this far off the surface (m) so they do not hit it again.
 SURFACE_OFFSET_M = 1e-5
@@ -42,20 +42,20 @@ class RangeNoise:
 
     def __init__(self, spec: RangeSpec, n_beams: int):
         self.spec = spec
+        self.proportional = make_piece(ProportionalSpec(type="proportional", sigma_fraction=spec.sigma_fraction),
+                                       (n_beams,))
         self.chain: NoiseChain = make_noise(spec.noise, shape=(n_beams,))
         self.dt = 1.0 / spec.rate_hz
 
     def reset(self, rng: np.random.Generator) -> None:
+        self.proportional.reset(rng)
         self.chain.reset(rng)
 
     def apply(self, ranges: np.ndarray, detected: np.ndarray, rng: np.random.Generator):
         """(readings, valid): noise is drawn for every beam (valid or not) so the stream of
         random numbers does not depend on what the beams hit."""
         r = np.asarray(ranges, dtype=float)
-        z = rng.standard_normal(r.shape)
-        base = np.where(detected, r, self.spec.max_range_m)
-        if self.spec.sigma_fraction:                   # base * (1 + 0 z) is base, bit for bit
-            base = base * (1.0 + self.spec.sigma_fraction * z)
+        base = self.proportional.apply(np.where(detected, r, self.spec.max_range_m), self.dt, rng)
         noisy = np.asarray(self.chain.apply(base, self.dt, rng), dtype=float).reshape(r.shape)
         valid = detected & np.isfinite(noisy)
         noisy = np.where(valid, noisy.clip(self.spec.min_range_m, self.spec.max_range_m), self.spec.max_range_m)
