@@ -237,7 +237,7 @@ def ceiling_camera() -> None:
     ax[1].legend(fontsize=7)
     ax[1].grid(alpha=0.3)
     for robust, (c, si) in runs.items():
-        k = (si["time_s"] > 0.5) & (si["time_s"] < 3.0)
+        k = (si["time_s"] > 3.0) & (si["time_s"] < 4.0)
         ax[2].plot(si["time_s"][k], si["u_tau_r"][k], lw=0.7, label=f"tau_r (N m), {robust}")
     ax[2].set_xlabel("time (s)")
     ax[2].set_ylabel("N m")
