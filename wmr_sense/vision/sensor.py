@@ -179,7 +179,7 @@ class FeatureReading:
         pan = self.spec.pan
         if pan is None:
             return super().sensor_tf(truth)
-        names = getattr(truth.robot, "state_names", ())
+        names = () if truth.robot is None else truth.robot.state_names
         if pan.joint not in names:
             raise WmrSenseError(f"sensor {self.name}: pan joint '{pan.joint}' is not a state of the robot "
                                 f"(states: {', '.join(names) or 'unknown'})")
