@@ -207,3 +207,32 @@ def test_bad_moving_objects_are_one_line_errors(tmp_path, capsys):
         assert main(["validate", str(p)]) == 2
         out = capsys.readouterr().err.strip().splitlines()
         assert len(out) == 1 and out[0].startswith("error: ")
+
+
+def test_world_file_moving_objects_are_seen_and_checked(tmp_path):
+    """``moving:`` in world.yaml: the same object as the scenario's, its errors named in the world file."""
+    src = ROOT / "worlds/calibration"
+    world = yaml.safe_load((src / "world.yaml").read_text())
+    for m in world["meshes"]:
+        if "file" in m:
+            m["file"] = str(src / m["file"])
+    world["moving"] = copy.deepcopy(SCENARIO["objects"])
+    (tmp_path / "w").mkdir()
+    (tmp_path / "w/world.yaml").write_text(yaml.safe_dump(world))
+    data = copy.deepcopy(SCENARIO)
+    data.pop("objects")
+    data["world"] = str(tmp_path / "w")
+    sc = _scenario(tmp_path, data)
+    assert [b.name for b in sc.bodies] == ["cart"]
+    ref = copy.deepcopy(SCENARIO)
+    a = Simulation(sc).run().log.measurements
+    b = Simulation(_scenario(tmp_path, ref, "ref.yaml")).run().log.measurements
+    assert all(np.array_equal(x.value, y.value) for x, y in zip(a, b)) and len(a) == len(b) == 21
+    world["moving"][0]["reference"]["type"] = "zigzag"
+    (tmp_path / "w/world.yaml").write_text(yaml.safe_dump(world))
+    from wmr_sense.sim.scenario import _world_cached
+
+    _world_cached.cache_clear()
+    with pytest.raises(ConfigError) as err:
+        _scenario(tmp_path, data)
+    assert err.value.file.endswith("world.yaml") and err.value.field.startswith("moving[0].reference")
