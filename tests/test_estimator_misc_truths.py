@@ -174,3 +174,66 @@ def test_truth_pass_through_reports_a_copy_of_the_truth():
     assert b.state.tolist() == [1.0, 2.0, 0.3] and b.twist.tolist() == [0.5, 0.0, 0.1]
     truth.state[0], truth.twist[0] = 9.0, 9.0                  # the belief is a snapshot
     assert b.state[0] == 1.0 and b.twist[0] == 0.5
+
+
+# ----------------------------------------------------------------------------- dead reckoning
+def _encoders(name="enc", lines=200000):
+    from sensor_helpers import sensor
+    return sensor({"type": "wheel_encoders", "lines_per_rev": lines}, name=name)
+
+
+def _odometry(rob, sensors, spec=None, initial=None, file="<t>"):
+    from wmr_sense.config import parse
+    from wmr_sense.estimators.dead_reckoning import Odometry, OdometrySpec
+    return Odometry(parse(OdometrySpec, {"type": "odometry", **(spec or {})}, file), rob, sensors, None,
+                    initial or Belief(0.0, np.zeros(len(rob.state_names))), file)
+
+
+def test_odometry_names_its_encoders():
+    from sensor_helpers import robot
+    from wmr_sense.errors import ConfigError
+    rob = robot("pioneer")
+    two = {"a": _encoders("a"), "b": _encoders("b")}
+    with pytest.raises(ConfigError, match=r"^run\.yaml:estimator\.encoders: name the wheel_encoders sensor"):
+        _odometry(rob, two, file="run.yaml")
+    with pytest.raises(ConfigError, match=r"^run\.yaml:estimator\.encoders: no wheel_encoders sensor named 'c'"):
+        _odometry(rob, two, {"encoders": "c"}, file="run.yaml")
+    with pytest.raises(ConfigError, match="found none"):
+        _odometry(rob, {})
+    assert _odometry(rob, two, {"encoders": "b"}).encoder_name == "b"
+
+
+def test_odometry_twist_time_floor_and_readings_it_ignores():
+    """A dynamic diff drive (state x, y, phi, v, omega) turning on the spot and driving straight:
+    the estimated v and omega are r (th_r + th_l)' / 2 and r (th_r - th_l)' / 2a (book Sec 12.5); the
+    covariance starts at the initial belief's and grows by sigma^2 dt per predict (the time floor);
+    an invalid reading is a rejected update, another sensor's reading is not the odometry's."""
+    from sensor_helpers import truth
+    from wmr_sense.robots.loader import load_robot
+    from wmr_sense.sensors.base import Measurement
+    rob = load_robot({"model": "diff_drive_dynamic", "footprint": {"shape": "circle", "radius_m": 0.55, "height_m": 0.3},
+                      "geometry": {"wheel_radius_m": 0.1, "half_track_m": 0.5, "mass_kg": 10.0, "inertia_kg_m2": 5.0}})
+    assert rob.state_names == ("x", "y", "phi", "v", "omega")
+    enc = _encoders()
+    g = np.random.default_rng(0)
+    enc.reset(g)
+    P0 = np.diag([0.01, 0.02, 0.003])
+    est = _odometry(rob, {"enc": enc}, {"noise": {"pose_sigma_m_per_sqrt_s": 0.1, "heading_sigma_rad_per_sqrt_s": 0.05}},
+                    Belief(0.0, np.zeros(5), P0))
+    np.testing.assert_allclose(est.belief(0.0).cov, P0)
+    est.predict(None, 2.0, 2.0)
+    np.testing.assert_allclose(est.belief(2.0).cov, P0 + np.diag([0.02, 0.02, 0.005]), atol=1e-15)
+    r, a, dt = rob.wheel_radius, rob.half_track, 0.1
+    for rate, v, w in (((2.0, -2.0), 0.0, 2.0 * r / a), ((3.0, 3.0), 3.0 * r, 0.0)):
+        angles = np.zeros(2)
+        est.update(enc.measure(truth(t=0.0, wheel_angles=angles, rob=rob, state=np.zeros(5)), None, g))
+        for k in range(1, 4):
+            angles = angles + np.array(rate) * dt
+            rep = est.update(enc.measure(truth(t=k * dt, wheel_angles=angles, rob=rob, state=np.zeros(5)), None, g))
+        assert rep.accepted and rep.dim == 0
+        b = est.belief(0.3)
+        np.testing.assert_allclose(b.state[3:], [v, w], atol=1e-4)
+        np.testing.assert_allclose(b.twist, [v, 0.0, w], atol=1e-4)
+    bad = est.update(Measurement("enc", 0.4, np.zeros(2, dtype=np.int64), False, "ticks"))
+    assert bad.accepted is False and bad.dim == 0
+    assert est.update(Measurement("gps", 0.4, np.zeros(2), True, "m")) is None
