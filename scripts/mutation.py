@@ -52,9 +52,12 @@ GROUPS: dict[str, tuple[list[str], list[str]]] = {
               [T + f for f in ("test_sonar.py", "test_sonar_kernels.py", "test_sonar_sampling.py", "test_range_models.py",
                                "test_range_kernels.py", "test_laser.py", "test_ir.py", "test_beacons.py",
                                "test_landmarks.py", "test_boundaries.py")]),
-    "cameras": ([S + "cameras/*"],
-                [T + f for f in ("test_cameras_models.py", "test_cameras_render.py", "test_cameras_sensor.py",
-                                 "test_cameras_unwarp.py", "test_vision_jacobians.py", "test_boundaries.py")]),
+    # the camera models; sensor.py, bearings.py and render.py (the camera as a sensor) are left to
+    # the scenario tests, kernels.py is Numba (not mutated)
+    "cameras": ([S + "cameras/" + f for f in ("pinhole.py", "hyperbolic.py", "parabolic.py", "unified.py", "spherical.py",
+                                              "frames.py", "design.py", "mirror_trace.py", "unwarp.py", "omni.py")],
+                [T + f for f in ("test_cameras_models.py", "test_cameras_unwarp.py", "test_vision_jacobians.py",
+                                 "test_boundaries.py")]),
     "sensor-base": ([S + "base.py", S + "loader.py"],
                     [T + "test_sensor_files.py", T + "test_sensor_frames.py", T + "test_sensors_in_loop.py"]),
     "kalman": ([E + f for f in ("kalman.py", "ekf.py", "ukf.py", "gating.py")],
