@@ -122,7 +122,7 @@ def run(args) -> int:
     state[:3] = (x, y, np.radians(yaw))
     truth = Truth(0.0, state, np.zeros(3), np.zeros(0), np.zeros(0), sc.robot)
     with progress.phase(f"rendering {name}"):
-        res = sensor.render(truth, sc.world)
+        res = sensor.render(truth, sc.world_at(0.0))     # moving bodies at t = 0
     images = {"--out": res.image}
     if args.depth_out:
         images["--depth-out"] = np.where(np.isfinite(res.depth_m), np.clip(res.depth_m * 1000.0, 0, 65535),

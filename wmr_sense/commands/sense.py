@@ -46,7 +46,8 @@ def readings(scenario, pose, only=None, seed=None) -> dict:
     if seed < 0:
         raise ConfigError(CLI, "--seed", "must be a non-negative integer")
     truth = standing_truth(scenario, *pose)
-    return {name: reading_at(scenario.sensors[name], scenario.world, truth, seed) for name in names}
+    world = scenario.world_at(0.0)        # moving bodies at t = 0, other robots at their starts
+    return {name: reading_at(scenario.sensors[name], world, truth, seed) for name in names}
 
 
 def _short(value) -> str:

@@ -83,6 +83,8 @@ class Simulation:
         # the other robots of a multi-robot run, stepped in the same ticks (sensing first, all at t)
         self.others = {name: Simulation(o, None, f"robots/{name}/") for name, o in scenario.others.items()}
         self._in_group = bool(self.others)         # the group checks its robots against the moving bodies
+        if not self.others:
+            self._tick = self._tick_one              # one robot: no group step in between
         for other in self.others.values():
             other._in_group = True
         self._group = [self, *self.others.values()]

@@ -148,6 +148,18 @@ class Scenario:
             h.update(Path(path).read_bytes())
         return h.hexdigest()[:16]
 
+    def world_at(self, t: float = 0.0):
+        """The world as this robot's sensors see it at time ``t`` with the robots at their start
+        poses (``sense`` and ``render`` of one pose): the World itself without moving bodies."""
+        if not self.bodies:
+            return self.world
+        from ..world.moving import WorldView
+
+        starts = {self.own_body: self.start_state, **{o.own_body: o.start_state for o in self.others.values()}}
+        poses = np.array([ref.sample(t).pose if ref is not None else starts[j][:3]
+                          for j, ref in enumerate(self.body_refs)])
+        return WorldView(self.world, self.bodies, poses, self.own_body, t)
+
     @property
     def n_ticks(self) -> int:
         return int(round(self.spec.duration_s * NS_PER_S / self.base_ns))
