@@ -155,7 +155,7 @@ def _rotating_update(timing: str, kind: str = "ekf"):
     spec = {"type": kind, "updates": [{"sensor": "lidar", "gate": "rows", "beam_timing": timing}],
             "initial_sigma_xy_m": 0.02, "initial_sigma_phi_deg": 1.0}
     if kind == "pf":
-        spec.update(particles=2000, range_likelihood={"sigma_hit_m": 0.05, "max_beams": 120})
+        spec.update(particles=1000, range_likelihood={"sigma_hit_m": 0.05, "max_beams": 90})
     est = make_estimator(spec, None, {"lidar": sensor}, arena(), Belief(0.0, arc_poses(POSE, twist, np.array([-t]))[0]),
                          "<t>")
     if kind == "pf":

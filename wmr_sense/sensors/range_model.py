@@ -78,9 +78,10 @@ class ExpectedRange:
         p = np.atleast_2d(np.asarray(poses, dtype=float))[:, :3]
         c, s = np.cos(p[:, 2])[:, None], np.sin(p[:, 2])[:, None]
 
+        ones = np.ones((len(p), 1))
+
         def rot(v):
-            return np.stack([c * v[:, 0] - s * v[:, 1], s * v[:, 0] + c * v[:, 1],
-                             np.broadcast_to(v[:, 2], c.shape[:1] + v[:, 2].shape)], axis=-1)
+            return np.stack([c * v[:, 0] - s * v[:, 1], s * v[:, 0] + c * v[:, 1], ones * v[:, 2]], axis=-1)
 
         lever = rot(self.origins_b)                       # (M, N, 3)
         origin = lever + np.stack([p[:, 0], p[:, 1], np.zeros(len(p))], axis=-1)[:, None, :]
@@ -146,10 +147,8 @@ class BeamRangeModel(MeasurementModel):
         self.variance = variance
         self.dim = expected.n_beams
         self.angular = (False,) * self.dim
-        self.time_offsets = np.zeros(self.dim) if time_offsets is None else \
-            np.broadcast_to(np.asarray(time_offsets, dtype=float), (self.dim,)).copy()
-        self.pose_variance = None if pose_variance is None else \
-            np.broadcast_to(np.asarray(pose_variance, dtype=float), (self.dim,)).copy()
+        self.time_offsets = np.zeros(self.dim) if time_offsets is None else np.zeros(self.dim) + time_offsets
+        self.pose_variance = None if pose_variance is None else np.zeros(self.dim) + pose_variance
         self._last: tuple = (None, None)       # (pose bytes, ranges) of the last h: R(x) at that x casts nothing
         self._last_jac: tuple = (None, None)   # (pose bytes, Jacobian) of the last H
 
@@ -213,7 +212,7 @@ class BeamRangeModel(MeasurementModel):
         """Each beam's variance at its expected range from ``x`` (where the noise is a fraction
         of the range, a near wall gives a small R); at the maximum range without ``x``."""
         r = self.h(x) if x is not None else np.full(self.dim, self.expected.max_range_m)
-        var = np.broadcast_to(self.variance(r), (self.dim,)).astype(float)
+        var = np.zeros(self.dim) + self.variance(r)
         return np.diag(var if self.pose_variance is None else var + self.pose_variance)
 
 
