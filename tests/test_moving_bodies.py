@@ -236,3 +236,26 @@ def test_world_file_moving_objects_are_seen_and_checked(tmp_path):
     with pytest.raises(ConfigError) as err:
         _scenario(tmp_path, data)
     assert err.value.file.endswith("world.yaml") and err.value.field.startswith("moving[0].reference")
+
+
+def test_a_robot_body_in_a_one_robot_run_is_seen_only_from_outside(tmp_path):
+    """``body:`` on a single robot: its own sensors do not see it; a view with the own body (a
+    sensor fixed in the world) does, at the robot's pose of the tick."""
+    data = copy.deepcopy(SCENARIO)
+    data.pop("objects")
+    data["body_material"] = "wood"
+    data["reference"] = {"type": "line", "start": [0, 0], "speed_m_s": 0.3}
+    sc = _scenario(tmp_path, data)
+    assert sc.own_body == 0 and [b.kind for b in sc.bodies] == ["robot"]
+    sim = Simulation(sc)
+    alone = copy.deepcopy(data)
+    alone.pop("body_material")
+    a = sim.run().log.measurements
+    b = Simulation(_scenario(tmp_path, alone, "alone.yaml")).run().log.measurements
+    assert all(np.array_equal(x.value, y.value) for x, y in zip(a, b)) and len(a) == len(b)
+    view = sim._view
+    assert view.with_own_body().skip is None and view.world.with_own_body() is view.world
+    x = float(sim.state[0])
+    down = view.with_own_body().cast([[x, 0.0, 2.0]], [[0.0, 0.0, -1.0]])
+    assert abs(down.distance[0] - (2.0 - 0.15)) < 1e-5          # the footprint cylinder's top, 0.15 m high
+    assert view.cast([[x, 0.0, 2.0]], [[0.0, 0.0, -1.0]]).distance[0] > 1.99   # its own view: the floor

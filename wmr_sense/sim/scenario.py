@@ -245,7 +245,7 @@ def load_scenario(path: str | Path, overrides: Optional[dict[str, Any]] = None) 
                                               f"{MAX_TICKS:.0e} physics ticks (shorten the run or lower the rate)")
     sc = _build(spec, file, data, world, base_ns, "")
     bodies, body_refs = scripted_bodies(world, spec, file)
-    if spec.robots:
+    if spec.robots or spec.body is not None or spec.body_material is not None:    # robots as moving bodies
         others = {name: _build(_robot_spec(spec, entry, name), file, data, world, base_ns, f"robots.{name}.")
                   for name, entry in spec.robots.items()}
         for name, member, entry in [("", sc, spec)] + [(n, others[n], spec.robots[n]) for n in spec.robots]:

@@ -174,6 +174,11 @@ class WorldView:
     def __getattr__(self, name):            # everything static: the world's own
         return getattr(self.world, name)
 
+    def with_own_body(self) -> "WorldView":
+        """This tick's view with the viewer's own body included (for a sensor fixed in the world,
+        such as a ceiling camera watching the robot that carries its reading)."""
+        return self if self.skip is None else WorldView(self.world, self.bodies, self.poses, None, self.t)
+
     def active(self) -> list[int]:
         return [j for j in range(len(self.bodies)) if j != self.skip]
 

@@ -299,6 +299,11 @@ class World:
         return (ans["t_hit"].numpy(), ans["geometry_ids"].numpy().view(np.int32),
                 ans["primitive_ids"].numpy().view(np.int32))
 
+    def with_own_body(self) -> "World":
+        """The world as a sensor fixed in it sees it, the carrying robot's own body included:
+        the static world itself (see ``WorldView.with_own_body``)."""
+        return self
+
     def obstacle_distance(self, points) -> np.ndarray:
         """Unsigned distance (m) from each (N, 3) point to the nearest obstacle surface (inf: none)."""
         q = np.ascontiguousarray(np.asarray(points, dtype=np.float32).reshape(-1, 3))
