@@ -227,6 +227,8 @@ class PoseFilter(Estimator):
     """Base of the Gaussian pose filters; subclasses provide :meth:`make_core`."""
 
     spec_model = PoseFilterSpec
+    #: Whether a moved beam's R grows by its pose's odometry variance (filters that weigh by R).
+    adds_beam_pose_variance = True
 
     def __init__(self, spec, robot, sensors, world, initial: Belief, file="<inline>", field="estimator"):
         super().__init__(spec, robot, sensors, world, initial, file, field)
@@ -406,7 +408,8 @@ class PoseFilter(Estimator):
         if entry.beam_timing == "per_beam" and sub.sweeps:
             deltas = self.track.deltas(float(m.time_s) + sub.time_offsets, self._twist)
             sub = sub.moved(deltas)
-            sub = sub.with_pose_variance(self._beam_pose_variance(sub, deltas))
+            if self.adds_beam_pose_variance:
+                sub = sub.with_pose_variance(self._beam_pose_variance(sub, deltas))
         z = z[rows]
         if entry.gate == "rows":    # a subset keeps the cast made at the estimate: one cast per scan
             return self.apply_row_gated(m.sensor, z, scaled(sub, entry), m.time_s,

@@ -244,6 +244,7 @@ class ParticleLocalizer(PoseFilter):
 
     type_name = "pf"
     spec_model = PFSpec
+    adds_beam_pose_variance = False      # range likelihoods use sigma_hit_m, not the beams' R
 
     def make_core(self, x0, P0):
         self._x0, self._P0 = x0, P0

@@ -99,12 +99,9 @@ class ExpectedRange:
         dist = self._cast(poses)[0]
         return np.minimum.reduceat(dist, self._starts, axis=1)
 
-    def jacobian(self, poses) -> np.ndarray:
-        """(M, K, 3) derivatives of the expected ranges by (x, y, phi); zero for beams that see nothing."""
-        return self.ranges_and_jacobian(poses)[1]
-
     def ranges_and_jacobian(self, poses) -> tuple[np.ndarray, np.ndarray]:
-        """(M, K) expected ranges and their (M, K, 3) Jacobian from one ray cast."""
+        """(M, K) expected ranges and their (M, K, 3) derivatives by (x, y, phi) from one ray cast;
+        the derivatives are zero for beams that see nothing."""
         dist, hits, lever, direction = self._cast(poses)
         m, n = dist.shape
         if n == self.n_beams:                      # one ray per beam (a laser): the ray is the beam
