@@ -108,12 +108,16 @@ def test_per_body_casting_equals_a_rebuilt_scene_of_the_posed_bodies():
     d[:, 2] *= 0.3
     o = np.array([[0.0, 0.0, 0.4]])
     hits = view.cast(o, d, max_range=4.5)
-    # the second method: one Open3D scene of every entity posed (view.scene), cast raw
+    # the second method: one Open3D scene of every entity posed at the tick (view.entities), cast raw
     from wmr_sense.open3d_loader import o3d
 
+    scene = o3d.t.geometry.RaycastingScene()
+    for e in view.entities:
+        scene.add_triangles(o3d.core.Tensor(np.asarray(e.mesh.vertices, dtype=np.float32)),
+                            o3d.core.Tensor(np.asarray(e.mesh.faces, dtype=np.uint32)))
     unit = d / np.linalg.norm(d, axis=1, keepdims=True)
     rays = np.hstack([np.broadcast_to(o, d.shape), unit]).astype(np.float32)
-    ans = view.scene.cast_rays(o3d.core.Tensor(rays))
+    ans = scene.cast_rays(o3d.core.Tensor(rays))
     t = ans["t_hit"].numpy().astype(float)
     gid = ans["geometry_ids"].numpy().view(np.int32).copy()
     gid[t > 4.5] = -1

@@ -167,9 +167,6 @@ class WorldView:
             first += len(b.parts)
         self.offsets = offsets
         self._entities: Optional[list] = None
-        self._scene = None
-        self._lut = np.concatenate([world.entity_material] + [b.material_lut[:-1] for b in bodies]
-                                   + [np.array([NO_ID], dtype=np.int32)])
 
     def __getattr__(self, name):            # everything static: the world's own
         return getattr(self.world, name)
@@ -256,32 +253,6 @@ class WorldView:
                                        obstacle=part.obstacle))
             self._entities = ents
         return self._entities
-
-    @property
-    def entity_material(self) -> np.ndarray:
-        return self._lut[:-1]
-
-    @property
-    def scene(self):
-        """One Open3D scene of the static world and the bodies (not the skipped one) posed at
-        this tick (geometry id = index into :attr:`entities`); built on first use."""
-        if self._scene is None:
-            ents = self.entities
-            hidden = set()
-            if self.skip is not None:
-                a = self.offsets[self.skip]
-                hidden = set(range(a, a + len(self.bodies[self.skip].parts)))
-            scene = o3d.t.geometry.RaycastingScene()
-            for i, e in enumerate(ents):
-                m = e.mesh
-                if i in hidden:     # keep the ids: a degenerate stand-in far below everything
-                    v = np.full((3, 3), -1.0e6, dtype=np.float32)
-                    f = np.array([[0, 1, 2]], dtype=np.uint32)
-                else:
-                    v, f = np.ascontiguousarray(m.vertices, np.float32), np.ascontiguousarray(m.faces, np.uint32)
-                scene.add_triangles(o3d.core.Tensor(v), o3d.core.Tensor(f))
-            self._scene = scene
-        return self._scene
 
 
 def _threads() -> int:
