@@ -21,7 +21,6 @@ from ..config import (Finite, PositiveFloat, StrictModel, deg, did_you_mean, is_
 from ..belief import Belief
 from ..errors import ConfigError
 from ..sensors.loader import MountEntry, mounted_sensor
-from ..world.schema import MeshSpec, MovingObjectSpec
 
 NS_PER_S = 1_000_000_000
 MAX_DURATION_S = 1.0e6          # about 11.6 days of simulated time
@@ -48,9 +47,10 @@ class ScenarioSpec(StrictModel):
     estimator: Union[str, dict[str, Any]] = Field(default_factory=lambda: {"type": "truth"})
     controller: dict[str, Any]
     reference: dict[str, Any]
-    objects: list[MovingObjectSpec] = Field(default_factory=list)   # scripted moving objects
+    # checked against the world schema when built (the world package needs Open3D at import)
+    objects: list[dict[str, Any]] = Field(default_factory=list)     # scripted moving objects
     robots: dict[Annotated[str, Field(pattern=SAFE_NAME, max_length=60)], "RobotEntry"] = Field(default_factory=dict)
-    body: Optional[list[MeshSpec]] = None          # what other robots see of this one (its own frame)
+    body: Optional[list[dict[str, Any]]] = None    # what other robots see of this one: mesh entries, its frame
     body_material: Optional[str] = None            # ... or its footprint in this world material
 
     @field_validator("name")
@@ -75,7 +75,7 @@ class RobotEntry(StrictModel):
     estimator: Union[str, dict[str, Any]] = Field(default_factory=lambda: {"type": "truth"})
     controller: dict[str, Any]
     reference: dict[str, Any]
-    body: Optional[list[MeshSpec]] = None
+    body: Optional[list[dict[str, Any]]] = None
     body_material: Optional[str] = None
 
 
@@ -328,7 +328,8 @@ def robot_body(world, robot, entry, name: str, file: str, prefix: str):
     from ..world.moving import body_from_parts
     from ..world.schema import MeshSpec
 
-    parts = entry.body
+    parts = None if entry.body is None else [parse(MeshSpec, p, file, prefix=f"{prefix}body[{i}]")
+                                             for i, p in enumerate(entry.body)]
     if parts is None:
         if entry.body_material is None:
             raise ConfigError(file, f"{prefix}body_material", "in a scenario with several robots each robot needs "
@@ -348,9 +349,11 @@ def scripted_bodies(world, spec: ScenarioSpec, file: str) -> tuple[list, list]:
     their bodies and references."""
     from ..control.references import make_reference
     from ..world.moving import body_from_parts
+    from ..world.schema import MovingObjectSpec
 
     bodies, refs = [], []
-    for where, field_name, objects in ((world.file, "moving", world.spec.moving), (file, "objects", spec.objects)):
+    mine = [parse(MovingObjectSpec, ob, file, prefix=f"objects[{i}]") for i, ob in enumerate(spec.objects)]
+    for where, field_name, objects in ((world.file, "moving", world.spec.moving), (file, "objects", mine)):
         for i, ob in enumerate(objects):
             if any(b.name == ob.name for b in bodies):
                 raise ConfigError(where, f"{field_name}[{i}].name", f"moving object name '{ob.name}' is used twice")
