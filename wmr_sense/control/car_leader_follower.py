@@ -100,8 +100,6 @@ class CarLeaderFollower(Controller):
         v, psi = x[3], x[4]
         psi_dot = dpsi_fd + s.K2 * (psi_fd - psi)
         u_s = rb.T / rb.K * (psi_dot + psi / rb.T)
-        tp, c2 = math.tan(psi), math.cos(psi) ** 2
-        mbj = rb.m * rb.b ** 2 + rb.J
-        a = c2 * (rb.m * rb.D ** 2 + mbj * tp * tp)
-        F_d = (a * (dv_fd + s.K1 * (v_fd - v)) + mbj * tp * psi_dot * v) / (rb.D ** 2 * c2)
+        mbj, a, gain = rb.speed_coefficients(psi)
+        F_d = (a * (dv_fd + s.K1 * (v_fd - v)) + mbj * math.tan(psi) * psi_dot * v) / gain
         return np.array([rb.r * F_d, u_s])

@@ -66,13 +66,17 @@ class BicycleDynamic(RobotModel):
         """(3.60d)."""
         return -state[4] / self.T + self.K / self.T * float(u[1])
 
+    def speed_coefficients(self, psi: float) -> tuple[float, float, float]:
+        """(m b^2 + J, a of (3.63b), D^2 cos^2 psi): v' = [-(m b^2 + J) tan(psi) psi' v + D^2 cos^2(psi) F_d] / a."""
+        tp, c2 = math.tan(psi), math.cos(psi) ** 2
+        mbj = self.m * self.b ** 2 + self.J
+        return mbj, c2 * (self.m * self.D ** 2 + mbj * tp * tp), self.D ** 2 * c2
+
     def accel(self, state, u, psi_dot: float) -> float:
         """v' of (3.64), the psi' term's sign corrected."""
         v, psi = state[3], state[4]
-        tp, c2 = math.tan(psi), math.cos(psi) ** 2
-        mbj = self.m * self.b ** 2 + self.J
-        a = c2 * (self.m * self.D ** 2 + mbj * tp * tp)
-        return (-mbj * tp * psi_dot * v + self.D ** 2 * c2 * float(u[0]) / self.r) / a
+        mbj, a, gain = self.speed_coefficients(psi)
+        return (-mbj * math.tan(psi) * psi_dot * v + gain * float(u[0]) / self.r) / a
 
     def input_to_twist(self, u, state=None) -> np.ndarray:
         if state is None:
@@ -104,11 +108,8 @@ class BicycleDynamic(RobotModel):
     def applied_input(self, state, u, prev_u=None, dt=None) -> np.ndarray:
         return self.saturate(u)
 
-    def step(self, state, u, dt: float, prev_u=None) -> np.ndarray:
-        if dt < 0:
-            raise ValueError("dt must be >= 0")
-        u = self.applied_input(state, u)
-        out = rk4(lambda s: self.state_derivative(s, u), np.asarray(state, dtype=float), dt)
-        out[2] = float(wrap_angle(out[2]))
+    def _integrate(self, state: np.ndarray, u: np.ndarray, dt: float) -> np.ndarray:
+        """RK4 (the base class's ``step`` applies the input, integrates with this, wraps phi)."""
+        out = rk4(lambda s: self.state_derivative(s, u), state, dt)
         out[4] = float(np.clip(out[4], -self.max_steer, self.max_steer))
         return out
