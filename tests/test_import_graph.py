@@ -5,9 +5,8 @@ layer may reach a plug-in; ``if TYPE_CHECKING:`` blocks are not imports):
 
 * modules: no module imports (through any chain) a module that imports it back (a submodule's
   import of its own package, which Python initialises first, is not a cycle);
-* subpackages and top-level modules (``wmr_sense.sensors``, ``wmr_sense.belief``, ...): acyclic
-  once the upward edges listed in ``KNOWN_UPWARD`` are set aside, each with the shared piece that
-  causes it; a new upward import, or a cycle through a new edge, fails;
+* parts - subpackages and top-level modules (``wmr_sense.sensors``, ``wmr_sense.belief``, ...):
+  no cycle among them either (two parts of one layer may not import each other);
 * layers: each part sits in one layer of ``LAYERS`` (bottom first) and imports only parts of its
   own layer or below; a new part must be given a layer.  docs/extending.md shows the same table
   (checked here too).
@@ -32,11 +31,6 @@ LAYERS: list[set[str]] = [
     {"studies", "viz", "interop", "api", "sensing"},
     {"commands", "cli"},
 ]
-
-# (importer, imported): upward edges set aside while a shared piece waits to move below both
-# sides; empty - every subpackage edge points down
-KNOWN_UPWARD: dict[tuple[str, str], str] = {}
-
 
 def module_name(path: Path) -> str:
     parts = list(path.relative_to(ROOT).with_suffix("").parts)
@@ -116,22 +110,15 @@ def test_no_module_import_cycle():
     assert cycles(graph()) == []
 
 
-def test_subpackages_are_layered():
+def test_no_cycle_among_the_parts():
     packages: dict[str, set[str]] = {}
     for mod, targets in graph().items():
         a = ".".join(mod.split(".")[:2])
         for t in targets:
             b = ".".join(t.split(".")[:2])
-            if a != b and (a, b) not in KNOWN_UPWARD:
+            if a != b:
                 packages.setdefault(a, set()).add(b)
     assert cycles(packages) == []
-
-
-def test_known_upward_edges_still_exist():
-    """An entry of KNOWN_UPWARD that no longer happens is removed from the list (so it cannot
-    come back unnoticed)."""
-    seen = {(".".join(m.split(".")[:2]), ".".join(t.split(".")[:2])) for m, ts in graph().items() for t in ts}
-    assert set(KNOWN_UPWARD) <= seen
 
 
 def test_the_cycle_finder_finds_cycles():
