@@ -12,8 +12,8 @@ The reading is f = [x_Q,im, y_Q,im, phi] (9.137b): the image of the robot's refe
 its heading (the book measures phi in the image, f_3 = phi).  The camera does not move with the
 robot: the ``mount`` of a scenario's sensor entry is not used.
 
-The robot's body is not in the world's geometry (there are no moving bodies in the scene), so the
-image point is projected with (9.135a) instead of found in a rendered image; pixel noise
+The image point is projected with (9.135a), not found in a rendered image (a robot body of one
+colour would give the position but not the heading f_3 = phi that the law reads); pixel noise
 (``noise_std``, image units, and ``heading_noise_deg``) and the field of view (``half_size``,
 image units about c_im: outside it the reading is invalid) model the vision system.
 """
