@@ -5,7 +5,8 @@
 * a robot model's ``has_reduced_dynamics`` says the truth: it is True exactly when the class
   overrides :meth:`RobotModel.reduced_dynamics`, and a model without it refuses the call;
 * nothing outside ``wmr_sense.world`` reaches into a world's Open3D scene: renderers and sensors
-  go through the :class:`wmr_sense.protocols.RayCaster` casts.
+  go through the :class:`wmr_sense.protocols.RayCaster` casts, which a world and a view of it with
+  a moving body both provide, the raw float32 cast agreeing with ``cast`` ray for ray.
 """
 from __future__ import annotations
 
@@ -14,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import trimesh
 
 from wmr_sense.registry import import_all
 from wmr_sense.robots.base import ROBOT_TYPES, RobotModel
@@ -71,3 +73,31 @@ def test_study_store_json_of_numpy_values():
     data = {"f": np.float64(0.1), "i": np.int32(-3), "b": np.bool_(True), "a": np.arange(3), "m": np.eye(2),
             "s": np.float32(0.5), "p": Path("x")}
     assert dumps(data) == '{"a":[0,1,2],"b":true,"f":0.1,"i":-3,"m":[[1.0,0.0],[0.0,1.0]],"p":"x","s":0.5}'
+
+
+def test_world_and_its_views_are_ray_casters_whose_two_casts_agree():
+    from wmr_sense.protocols import RayCaster
+    from wmr_sense.world import World
+    from wmr_sense.world.moving import MovingBody, MovingPart, WorldView
+
+    world = World.load("office")
+    x0, y0, _ = world.spec.start_pose
+    box = trimesh.creation.box(extents=(1.0, 1.0, 1.0))
+    box.apply_translation((0.0, 0.0, 0.5))
+    view = WorldView(world, [MovingBody("crate", [MovingPart("box", 0, box)])], np.array([[x0 + 1.5, y0, 0.3]]))
+    rng = np.random.default_rng(4)
+    d = rng.normal(size=(500, 3))
+    d /= np.linalg.norm(d, axis=1, keepdims=True)
+    o = np.tile([x0, y0, 0.5], (500, 1))
+    rays = np.hstack([o, d]).astype(np.float32)
+    for caster in (world, view):
+        assert isinstance(caster, RayCaster)
+        hits = caster.cast(o, d)
+        t32, entity, triangle = caster.cast_rays32(rays)
+        assert t32.dtype == np.float32 and entity.dtype == np.int32 and triangle.dtype == np.int32
+        np.testing.assert_array_equal(np.isfinite(t32), hits.hit)
+        np.testing.assert_array_equal(entity, hits.mesh_id)
+        np.testing.assert_array_equal(triangle, hits.primitive_id)
+        np.testing.assert_allclose(t32[hits.hit], hits.distance[hits.hit], rtol=1e-5)
+    assert hits.hit.mean() > 0.9                  # indoors: nearly every ray meets a wall, floor or ceiling
+    assert np.any(hits.mesh_id == len(world.entities))     # some rays meet the crate in the view
