@@ -188,6 +188,13 @@ def test_robot_stops_on_touching_a_moving_object(tmp_path):
     assert not res.completed
     # skipped queries change nothing: the same first contact with a check that queries every tick
     assert sim.moving_collision.queries < 0.5 * 260
+    from wmr_sense.sim.collision import CollisionCheck, MovingCollision
+
+    sc = _scenario(tmp_path, data, "every.yaml")
+    every = Simulation(sc)
+    every.moving_collision = MovingCollision(CollisionCheck(sc.world, sc.robot.footprint, margin_m=np.inf), sc.bodies)
+    assert every.run().log.events == res.log.events
+    assert every.moving_collision.queries == 1 + round(ev["time_s"] * 100)     # t = 0 and every step to it
 
 
 def test_bad_moving_objects_are_one_line_errors(tmp_path, capsys):
