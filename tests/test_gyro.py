@@ -98,7 +98,10 @@ def test_rate_random_walk_heading_variance():
 
 def test_bias_instability_needs_its_flat_range():
     from wmr_sense.errors import ConfigError
-    with pytest.raises(ConfigError, match="bias_instability_tau_s"):
+    with pytest.raises(ConfigError, match="flat Allan deviation") as err:
         sensor({**G, "bias_instability_rad_s": 1e-4})
-    with pytest.raises(ConfigError, match="max greater than min"):
+    assert err.value.field == "bias_instability_tau_s"
+    with pytest.raises(ConfigError, match="max greater than min") as err:
         sensor({**G, "bias_instability_rad_s": 1e-4, "bias_instability_tau_s": [100, 10]})
+    assert err.value.field == "bias_instability_tau_s"
+    assert sensor({**G, "bias_instability_tau_s": [1, 10]}).noise.pieces == []      # no B: the range is unused

@@ -23,7 +23,7 @@ from __future__ import annotations
 from typing import Literal, Optional
 
 import numpy as np
-from pydantic import model_validator
+from pydantic import Field, ValidationInfo, field_validator
 
 from ..config import Finite, NonNegFloat, PositiveFloat
 from .base import MeasurementModel, Sensor, SensorSpec, register_sensor
@@ -38,7 +38,7 @@ class GyroSpec(SensorSpec):
     turn_on_bias_sigma_rad_s: NonNegFloat = 0.0
     arw_rad_per_sqrt_s: NonNegFloat = 0.0
     bias_instability_rad_s: NonNegFloat = 0.0
-    bias_instability_tau_s: Optional[tuple[PositiveFloat, PositiveFloat]] = None
+    bias_instability_tau_s: Optional[tuple[PositiveFloat, PositiveFloat]] = Field(default=None, validate_default=True)
     rrw_rad_s_per_sqrt_s: NonNegFloat = 0.0
     gauss_markov_sigma_rad_s: NonNegFloat = 0.0
     gauss_markov_tau_s: PositiveFloat = 100.0
@@ -48,15 +48,15 @@ class GyroSpec(SensorSpec):
     range_rad_s: Optional[PositiveFloat] = None
     output: Literal["rate", "rate_and_heading"] = "rate"
 
-    @model_validator(mode="after")
-    def _flat_range(self):
-        r = self.bias_instability_tau_s
-        if self.bias_instability_rad_s > 0 and r is None:
-            raise ValueError("bias_instability_tau_s: a bias instability needs the [min, max] tau (s) of its flat "
-                             "Allan deviation (the datasheet's Allan plot)")
+    @field_validator("bias_instability_tau_s")
+    @classmethod
+    def _flat_range(cls, r, info: ValidationInfo):
+        if r is None and info.data.get("bias_instability_rad_s", 0.0) > 0:
+            raise ValueError("a bias instability needs the [min, max] tau (s) of its flat Allan deviation "
+                             "(the datasheet's Allan plot)")
         if r is not None and r[1] <= r[0]:
-            raise ValueError("bias_instability_tau_s: [min, max] with max greater than min")
-        return self
+            raise ValueError("[min, max] with max greater than min")
+        return r
 
     def rate_noise_specs(self) -> list:
         """The noise-library pieces of the rate noise that are present, in the order applied:
