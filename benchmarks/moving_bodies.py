@@ -7,7 +7,8 @@ A tick's rays in the office hall (a 1081-beam laser and a 24-sonar ring's cone r
 from the hall centre); B bodies (B = 1, 2, 4, 8), each a 0.45 m box with a 0.30 m board of four
 marks (a robot with a leader pattern: 60 triangles), placed around the robot and moved every tick.
 CPU time per tick (median of interleaved rounds, one cast thread, as in a study worker); prints
-each method's time and its ratio to the static cast.
+each method's time and its ratio to the static cast.  Then one camera frame with a moving body in
+view against the same frame without it.
 
     python benchmarks/moving_bodies.py [--rays 3000] [--rounds 9] [--calls 200]
 """
@@ -113,5 +114,34 @@ def main() -> None:
               f"per-body / rebuilt = {pb / rb:.2f}")
 
 
+def camera(rounds: int) -> None:
+    """One 480 x 400 frame of the moving-leader scenario's camera with the leader's body in view,
+    against the same frame of the world without it (CPU time, best of ``rounds``)."""
+    from pathlib import Path
+
+    from wmr_sense.sensors.cameras.render import Renderer
+    from wmr_sense.sim.scenario import load_scenario
+
+    sc = load_scenario(Path(__file__).resolve().parent.parent / "scenarios" / "vision_leader_moving.yaml")
+    ren = Renderer(sc.sensors["cam"].camera)
+    tf = np.eye(4)
+    tf[:3, 3] = [-3.2, -2.1, 0.45]
+    poses = np.array([[-3.2, -2.1, 0.0], [-2.0, -2.0, 0.0]])
+    makers = {"static world": lambda: sc.world, "with the leader": lambda: WorldView(sc.world, sc.bodies, poses, 0)}
+    best = {}
+    for name, make in makers.items():
+        ren.render(make(), tf)
+        times = []
+        for _ in range(rounds):
+            t0 = time.process_time()
+            ren.render(make(), tf)
+            times.append(time.process_time() - t0)
+        best[name] = min(times)
+    a, b = best["static world"], best["with the leader"]
+    print(f"camera frame 480 x 400 (vision_lab): static {a * 1e3:.1f} ms, with the moving leader in view "
+          f"{b * 1e3:.1f} ms ({b / a:.2f}x)")
+
+
 if __name__ == "__main__":
     main()
+    camera(5)
