@@ -42,7 +42,7 @@ def test_a_few_bad_beams_no_longer_veto_the_scan():
     after = est.belief(0.0).state
     assert np.linalg.norm((after - TRUTH)[:2]) < 0.3 * np.linalg.norm((prior - TRUTH)[:2])
 
-    _, _, whole = _setup(None)                               # the whole-scan gate refuses it
+    _, _, whole = _setup("reading")                          # the whole-scan gate refuses it
     assert not whole.update(m).accepted
 
     # a second method: pick the rows by hand (nu_i^2 / S_ii <= chi2_1(0.99) = 6.635 at the prior)

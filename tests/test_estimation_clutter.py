@@ -152,7 +152,7 @@ def _rotating_update(timing: str, kind: str = "ekf"):
     rng = np.random.default_rng(3)
     sensor.reset(rng)
     m = sensor.measure(truth, arena(), rng)
-    spec = {"type": kind, "updates": [{"sensor": "lidar", "gate": "rows", "beam_timing": timing}],
+    spec = {"type": kind, "updates": [{"sensor": "lidar", "beam_timing": timing}],      # scans: gate rows by default
             "initial_sigma_xy_m": 0.02, "initial_sigma_phi_deg": 1.0}
     if kind == "pf":
         spec.update(particles=1000, range_likelihood={"sigma_hit_m": 0.05, "max_beams": 90})

@@ -130,7 +130,8 @@ class UpdateEntry(StrictModel):
     sensor: str
     r_scale: PositiveFloat = 1.0
     assumed: dict[str, Any] = Field(default_factory=dict)
-    gate: Literal["reading", "rows"] = "reading"    # rows: each row's own innovation gated, 1 dof
+    gate: Optional[Literal["reading", "rows"]] = None   # rows: each row's own innovation, 1 dof; None: rows
+                                                         # for range scans, reading for everything else
     max_beams: Optional[int] = Field(None, ge=1, le=100_000)
     edge_jump_m: Optional[PositiveFloat] = None
     beam_timing: Literal["per_beam", "reading"] = "per_beam"
@@ -390,14 +391,15 @@ class PoseFilter(Estimator):
         model, z = self.prepare(model, z)
         if z.size == 0:
             return None
-        if entry.gate == "rows":
+        if entry.gate == "rows":      # (None: a whole-reading gate; range scans went above)
             return self.apply_row_gated(m.sensor, z, scaled(model, entry), m.time_s)
         return self.apply_update(m.sensor, z, scaled(model, entry), m.time_s)
 
     def scan_update(self, m, z: np.ndarray, model: BeamRangeModel, entry: UpdateEntry) -> Optional[UpdateReport]:
         """A range scan: its usable beams (valid, away from predicted range jumps with
         ``edge_jump_m``, thinned to ``max_beams``), each evaluated at the pose it was taken from
-        when the sensor sweeps (``beam_timing: per_beam``), gated per ``entry.gate``."""
+        when the sensor sweeps (``beam_timing: per_beam``), gated beam by beam (``gate: rows``,
+        the default for scans) or as a whole (``gate: reading``)."""
         rows = np.flatnonzero(np.asarray(model.valid(z), dtype=bool))
         if entry.edge_jump_m is not None and rows.size:
             rows = edge_free_rows(model.h(self.core.x), rows, entry.edge_jump_m)
@@ -411,7 +413,7 @@ class PoseFilter(Estimator):
             if self.adds_beam_pose_variance:
                 sub = sub.with_pose_variance(self._beam_pose_variance(sub, deltas))
         z = z[rows]
-        if entry.gate == "rows":    # a subset keeps the cast made at the estimate: one cast per scan
+        if entry.gate != "reading":    # a subset keeps the cast made at the estimate: one cast per scan
             return self.apply_row_gated(m.sensor, z, scaled(sub, entry), m.time_s,
                                         restrict=lambda keep: scaled(sub.subset(keep), entry))
         return self.apply_update(m.sensor, z, scaled(sub, entry), m.time_s)
