@@ -153,6 +153,13 @@ def test_velocity_states_are_filled_and_read_back(names):
     else:
         np.testing.assert_allclose(state[3:], [twist[0], twist[2]])
     assert twist_of_state(np.array([1.0, 2.0, 0.3]), ("x", "y", "phi")).tolist() == [0.0, 0.0, 0.0]
+    # the velocity states are found by their place after the pose, whatever follows them
+    longer = np.r_[state, 5.0]
+    np.testing.assert_allclose(twist_of_state(longer, (*names, "psi")), twist, atol=1e-15)
+    filled = np.zeros(len(names) + 1)
+    filled[2] = phi
+    fill_velocity_states(filled, (*names, "psi"), twist)
+    np.testing.assert_allclose(filled[:-1], state, atol=1e-15)
 
 
 def test_estimator_field_paths():
@@ -174,6 +181,9 @@ def test_truth_pass_through_reports_a_copy_of_the_truth():
     assert b.state.tolist() == [1.0, 2.0, 0.3] and b.twist.tolist() == [0.5, 0.0, 0.1]
     truth.state[0], truth.twist[0] = 9.0, 9.0                  # the belief is a snapshot
     assert b.state[0] == 1.0 and b.twist[0] == 0.5
+    named = TruthPassThrough(EstimatorSpec(type="truth"), None, {}, None, Belief(0.0, np.zeros(3)), file="run.yaml",
+                             field="estimators[0]")
+    assert named.file == "run.yaml" and named.where("type") == "estimators[0].type"
 
 
 # ----------------------------------------------------------------------------- dead reckoning
