@@ -83,8 +83,8 @@ class Simulation:
         # the other robots of a multi-robot run, stepped in the same ticks (sensing first, all at t)
         self.others = {name: Simulation(o, None, f"robots/{name}/") for name, o in scenario.others.items()}
         self._in_group = bool(self.others)         # the group checks its robots against the moving bodies
-        if not self.others:
-            self._tick = self._tick_one              # one robot: no group step in between
+        # one robot: its own tick, with no group step in between
+        self._tick_fn: Callable[[int], None] = self._group_tick if self.others else self._tick_one
         for other in self.others.values():
             other._in_group = True
         self._group = [self, *self.others.values()]
@@ -247,7 +247,7 @@ class Simulation:
         k = self._k
         try:
             while k < until_k and not self._done:
-                self._tick(k)
+                self._tick_fn(k)
                 k += 1
                 self._k = k
         except NumericalError as exc:
@@ -257,12 +257,10 @@ class Simulation:
             self._lap("checks")     # the part of the tick that ended the run (or raised)
             self._wall += time.perf_counter() - wall0
 
-    def _tick(self, k: int) -> None:
-        """Tick ``k`` of this robot and, in a multi-robot run, of the others: every body's pose at
+    def _group_tick(self, k: int) -> None:
+        """Tick ``k`` of a multi-robot run, this robot's and the others': every body's pose at
         ``k * dt`` is taken before any robot senses or moves; the robots step in their order;
         then each is checked against the moving bodies at ``(k + 1) * dt``."""
-        if not self.others:
-            return self._tick_one(k)
         sc = self.sc
         t, dt = k * sc.base_ns / NS_PER_S, sc.base_ns / NS_PER_S
         poses = self.body_poses(t)
@@ -287,7 +285,8 @@ class Simulation:
         for member in self._group:
             if member._done and member is not self:
                 continue
-            j = member.moving_collision.touched(member.state, poses)
+            check = member.moving_collision
+            j = None if check is None else check.touched(member.state, poses)
             if j is None:
                 continue
             name = str(self.sc.bodies[j].name)

@@ -30,17 +30,13 @@ START_MARGIN_M = 10.0           # a start pose may lie this far (or half the wor
 SAFE_NAME = r"^[A-Za-z0-9_.-]+$"
 
 
-class ScenarioSpec(StrictModel):
-    name: str = Field(min_length=1, max_length=120, pattern=SAFE_NAME)
-    description: str = ""
-    world: str = Field(min_length=1)
+class RobotParts(StrictModel):
+    """What one robot of a run brings: its drive, start, sensors, estimator, controller,
+    reference, and what the other robots see of it."""
+
     robot: Union[str, dict[str, Any]]
     start_pose: Optional[tuple[Finite, Finite, Finite]] = None     # x, y, yaw_deg
     start_velocity: Optional[tuple[Finite, Finite]] = None         # v (m/s), omega (rad/s): dynamic plants
-    duration_s: float = Field(60.0, gt=0.0, le=MAX_DURATION_S, allow_inf_nan=False)
-    seed: int = Field(0, ge=0, le=2**63 - 1)
-    physics_rate_hz: float = Field(100.0, ge=1.0, le=1.0e6, allow_inf_nan=False)
-    log_rate_hz: Optional[PositiveFloat] = None                     # default: the physics rate
     feedback: Literal["estimate", "truth"] = "estimate"
     stop_on_collision: bool = True
     sensors: dict[str, MountEntry] = Field(default_factory=dict)
@@ -48,10 +44,27 @@ class ScenarioSpec(StrictModel):
     controller: dict[str, Any]
     reference: dict[str, Any]
     # checked against the world schema when built (the world package needs Open3D at import)
-    objects: list[dict[str, Any]] = Field(default_factory=list)     # scripted moving objects
-    robots: dict[Annotated[str, Field(pattern=SAFE_NAME, max_length=60)], "RobotEntry"] = Field(default_factory=dict)
     body: Optional[list[dict[str, Any]]] = None    # what other robots see of this one: mesh entries, its frame
     body_material: Optional[str] = None            # ... or its footprint in this world material
+
+
+class RobotEntry(RobotParts):
+    """One more robot of a multi-robot scenario (its start is required); the run's world, rates,
+    duration and seed are shared."""
+
+    start_pose: tuple[Finite, Finite, Finite]
+
+
+class ScenarioSpec(RobotParts):
+    name: str = Field(min_length=1, max_length=120, pattern=SAFE_NAME)
+    description: str = ""
+    world: str = Field(min_length=1)
+    duration_s: float = Field(60.0, gt=0.0, le=MAX_DURATION_S, allow_inf_nan=False)
+    seed: int = Field(0, ge=0, le=2**63 - 1)
+    physics_rate_hz: float = Field(100.0, ge=1.0, le=1.0e6, allow_inf_nan=False)
+    log_rate_hz: Optional[PositiveFloat] = None                     # default: the physics rate
+    objects: list[dict[str, Any]] = Field(default_factory=list)     # scripted moving objects
+    robots: dict[Annotated[str, Field(pattern=SAFE_NAME, max_length=60)], RobotEntry] = Field(default_factory=dict)
 
     @field_validator("name")
     @classmethod
@@ -60,26 +73,6 @@ class ScenarioSpec(StrictModel):
         if v in (".", ".."):
             raise ValueError(f"'{v}' cannot name an output folder")
         return v
-
-
-class RobotEntry(StrictModel):
-    """One more robot of a multi-robot scenario: its own drive, start, sensors, estimator,
-    controller and reference; the run's world, rates, duration and seed are shared."""
-
-    robot: Union[str, dict[str, Any]]
-    start_pose: tuple[Finite, Finite, Finite]
-    start_velocity: Optional[tuple[Finite, Finite]] = None
-    feedback: Literal["estimate", "truth"] = "estimate"
-    stop_on_collision: bool = True
-    sensors: dict[str, MountEntry] = Field(default_factory=dict)
-    estimator: Union[str, dict[str, Any]] = Field(default_factory=lambda: {"type": "truth"})
-    controller: dict[str, Any]
-    reference: dict[str, Any]
-    body: Optional[list[dict[str, Any]]] = None
-    body_material: Optional[str] = None
-
-
-ScenarioSpec.model_rebuild()
 
 
 def set_dotted(data: dict, path: str, value: Any, file: str = "<overrides>") -> None:
@@ -261,9 +254,9 @@ def load_scenario(path: str | Path, overrides: Optional[dict[str, Any]] = None) 
     return sc
 
 
-def _robot_spec(spec: ScenarioSpec, entry: "RobotEntry", name: str) -> ScenarioSpec:
+def _robot_spec(spec: ScenarioSpec, entry: RobotEntry, name: str) -> ScenarioSpec:
     """The scenario of one more robot: the run's world, time and seed, the robot's own parts."""
-    fields = {k: getattr(entry, k) for k in RobotEntry.model_fields if k in ScenarioSpec.model_fields}
+    fields = {k: getattr(entry, k) for k in RobotParts.model_fields}
     return spec.model_copy(update={**fields, "name": f"{spec.name}.{name}", "robots": {}, "objects": []})
 
 
