@@ -116,3 +116,25 @@ def test_make_estimator_hands_every_argument_over():
     with pytest.raises(ConfigError, match=r"^run\.yaml:estimators\[1\]\.gate_probability"):
         make_estimator({"type": "ekf", "gate_probability": 2.0}, robot, sensors, world, initial, "run.yaml",
                        field="estimators[1]")
+
+
+def test_rmse_verdict_at_the_share_and_the_series():
+    """Heading errors +-0.1 rad: RMSE 0.1; a run with exactly the required 80 % of NEES samples in
+    the band is consistent; the series carries None where the NEES is undefined, and the NIS
+    series only timed updates with a finite NIS and a dimension."""
+    lo, hi = chi2_band(3)
+    t, truth, est, P = _run([3.0, 3.0, 3.0, 3.0, 50.0])
+    est[:, 2] = [0.1, -0.1, 0.1, -0.1, 0.1]
+    P[:, 2, 2] = 1e6                                          # the heading error adds ~1e-8 to the NEES
+    m = consistency_metrics(t, truth, est, P, divergence_nees=100.0)
+    assert m["heading_rmse_rad"] == pytest.approx(0.1) and m["nees_share_in_band"] == 0.8 and m["consistent"]
+    P[4] = np.nan
+    reps = [(0.0, UpdateReport("gps", np.zeros(2), 1.0, True, 2)), (0.5, UpdateReport("gps", None, None, False, 2)),
+            (1.0, UpdateReport("gps", None, math.inf, False, 2)), (1.5, UpdateReport("gps", None, 1.0, False, 0)),
+            UpdateReport("gps", np.zeros(2), 3.0, True, 2)]       # an untimed report
+    m = consistency_metrics(t, truth, est, P, reps, probability=0.5)
+    assert m["series"]["nees"][:4] == pytest.approx([3.0] * 4, rel=1e-6) and m["series"]["nees"][4] is None
+    assert m["series"]["nis"] == {"gps": [[0.0, 1.0, 2]]}
+    assert m["nis"]["gps"]["share_in_band"] == pytest.approx(0.5)     # 1.0 and 3.0 against chi2(2)'s 50 % band
+    lo2, hi2 = chi2_band(2, 0.5)
+    assert (lo2 <= 1.0 <= hi2) and not (lo2 <= 3.0 <= hi2) and chi2_band(2)[1] > 3.0
