@@ -240,10 +240,30 @@ def test_odometry_twist_time_floor_and_readings_it_ignores():
         for k in range(1, 4):
             angles = angles + np.array(rate) * dt
             rep = est.update(enc.measure(truth(t=k * dt, wheel_angles=angles, rob=rob, state=np.zeros(5)), None, g))
-        assert rep.accepted and rep.dim == 0
+        assert rep.sensor == "enc" and rep.accepted and rep.dim == 0
         b = est.belief(0.3)
+        assert b.t == 0.3
         np.testing.assert_allclose(b.state[3:], [v, w], atol=1e-4)
         np.testing.assert_allclose(b.twist, [v, 0.0, w], atol=1e-4)
+    # a second reading at the same time moves the pose but leaves the speed estimate alone
+    est.update(enc.measure(truth(t=0.3, wheel_angles=angles + 0.01, rob=rob, state=np.zeros(5)), None, g))
+    np.testing.assert_allclose(est.belief(0.3).twist, [v, 0.0, w], atol=1e-4)
     bad = est.update(Measurement("enc", 0.4, np.zeros(2, dtype=np.int64), False, "ticks"))
-    assert bad.accepted is False and bad.dim == 0
+    assert bad.sensor == "enc" and bad.accepted is False and bad.dim == 0
     assert est.update(Measurement("gps", 0.4, np.zeros(2), True, "m")) is None
+
+
+def test_odometry_reads_the_steering_angle_into_the_state():
+    """A car-like drive's fourth state psi is the encoder's steering reading, not estimated; a
+    pose-only state has no such slot."""
+    from sensor_helpers import robot
+    from wmr_sense.sensors.base import Measurement
+    car = robot("car")
+    enc = _encoders()
+    est = _odometry(car, {"enc": enc})
+    est.update(Measurement("enc", 0.0, np.zeros(len(car.wheel_names), dtype=np.int64), True, "ticks",
+                           {"steer_angle_rad": 0.2}))
+    assert est.belief(0.0).state[3] == 0.2
+    pioneer = _odometry(robot("pioneer"), {"enc": _encoders()})
+    pioneer.update(Measurement("enc", 0.0, np.zeros(2, dtype=np.int64), True, "ticks", {"steer_angle_rad": 0.2}))
+    assert pioneer.belief(0.0).state.size == 3

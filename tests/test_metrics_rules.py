@@ -10,7 +10,7 @@ import pytest
 from wmr_sense.belief import Belief
 from wmr_sense.errors import ConfigError
 from wmr_sense.estimators.base import UpdateReport, make_estimator
-from wmr_sense.estimators.metrics import (chi2_band, consistency_metrics, inside_2sigma_share, nis_by_sensor,
+from wmr_sense.estimators.metrics import (chi2_band, consistency_metrics, inside_2sigma_share, nees, nis_by_sensor,
                                           pose_errors)
 
 
@@ -131,10 +131,50 @@ def test_rmse_verdict_at_the_share_and_the_series():
     P[4] = np.nan
     reps = [(0.0, UpdateReport("gps", np.zeros(2), 1.0, True, 2)), (0.5, UpdateReport("gps", None, None, False, 2)),
             (1.0, UpdateReport("gps", None, math.inf, False, 2)), (1.5, UpdateReport("gps", None, 1.0, False, 0)),
+            (1.8, UpdateReport("compass", np.zeros(1), 0.4, True, 1)),
             UpdateReport("gps", np.zeros(2), 3.0, True, 2)]       # an untimed report
     m = consistency_metrics(t, truth, est, P, reps, probability=0.5)
     assert m["series"]["nees"][:4] == pytest.approx([3.0] * 4, rel=1e-6) and m["series"]["nees"][4] is None
-    assert m["series"]["nis"] == {"gps": [[0.0, 1.0, 2]]}
+    assert m["series"]["nis"] == {"gps": [[0.0, 1.0, 2]], "compass": [[1.8, 0.4, 1]]}
     assert m["nis"]["gps"]["share_in_band"] == pytest.approx(0.5)     # 1.0 and 3.0 against chi2(2)'s 50 % band
     lo2, hi2 = chi2_band(2, 0.5)
     assert (lo2 <= 1.0 <= hi2) and not (lo2 <= 3.0 <= hi2) and chi2_band(2)[1] > 3.0
+
+
+def test_divergence_rule_at_its_edges():
+    """NEES exactly at the bound is not above it; NaN is never above; an excess lasting to the end
+    of the log counts to its last sample; the message gives the bound and the duration."""
+    from wmr_sense.estimators.metrics import divergence_events
+    t = np.arange(20) * 0.5
+    P = np.repeat(np.eye(3)[None], 20, axis=0)
+    assert divergence_events(t, np.full(20, 21.0), P, 21.0, 5.0) == []
+    assert divergence_events(t, np.full(20, np.nan), P, 0.5, 5.0) == []
+    v = np.ones(20)
+    v[8:] = 30.0                                              # from 4.0 s to the end (9.5 s)
+    ev = divergence_events(t, v, P, 21.0, 5.0)
+    assert len(ev) == 1 and ev[0]["time_s"] == 4.0 and ev[0]["until_s"] == 9.5
+    assert ev[0]["message"] == "NEES above 21.0 for 5.5 s"
+
+
+def test_nees_marks_only_the_samples_with_a_non_finite_error():
+    e = np.array([[1.0, 0.0, 0.0], [np.nan, 0.0, 0.0], [0.0, 2.0, 0.0]])
+    v = nees(e, np.repeat(np.eye(3)[None], 3, axis=0))
+    assert v[0] == 1.0 and np.isnan(v[1]) and v[2] == 4.0
+
+
+def test_convergence_rules():
+    """The position error (not the heading) must fall below the threshold (0.3 m by default), strictly,
+    for good; times count from the log's start, distance is travelled position (turning on the
+    spot adds none); a run that is below from the start converged at once."""
+    from wmr_sense.estimators.metrics import convergence
+    t = 10.0 + np.arange(6.0)
+    truth = np.zeros((6, 3))
+    truth[:, 0] = [0.0, 1.0, 2.0, 2.0, 2.0, 2.0]
+    truth[:, 2] = [0.0, 0.0, 0.0, 1.0, 2.0, 3.0]              # turning on the spot at the end
+    err = np.zeros((6, 3))
+    err[:, 2] = 1.0                                           # heading errors do not count
+    assert convergence(t, truth, err) == {"threshold_m": 0.3, "after_s": 0.0, "after_m": 0.0}
+    err[:4, 0] = [0.5, 0.4, 0.3, 0.3]                         # exactly 0.3 is not below 0.3
+    assert convergence(t, truth, err) == {"threshold_m": 0.3, "after_s": 4.0, "after_m": 2.0}
+    err[:5, 0] = 0.9
+    assert convergence(t, truth, err)["after_s"] == 5.0 and convergence(t, truth, err, 1.0)["after_s"] == 0.0
