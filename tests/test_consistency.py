@@ -102,3 +102,20 @@ def test_slip_detection_adds_the_one_wheel_slip_variance():
     assert (slip - 0.001) ** 2 > 9 * spread
     assert noise.slip_variance(agree, inc, gyro_var, 0.19) == 0.0
     assert noise.slip_variance(slip, inc, gyro_var, 0.19) == pytest.approx((0.19 * (slip - 0.001)) ** 2)
+
+
+def test_gyro_scale_term_is_a_random_walk_in_the_angle_turned():
+    """var(dphi) += sigma_s^2 |dphi| per gyro increment: over a turn of Phi the summed variance is
+    sigma_s^2 |Phi|, which equals the variance s^2 Phi^2 of a constant scale error s ~ N(0,
+    sigma_s^2) at Phi = 1 rad (Monte-Carlo over drawn scale errors); without the term the
+    variance is the old rate variance plus the bias floor exactly."""
+    from wmr_sense.estimators.motion import OdometryNoise
+    plain = OdometryNoise(gyro_sigma_rad_per_sqrt_s=0.005)
+    scaled = OdometryNoise(gyro_sigma_rad_per_sqrt_s=0.005, gyro_scale_sigma_rad_per_sqrt_rad=0.01)
+    rate_var, dt = 7.7e-7 * 0.01 ** 2, 0.01
+    assert plain.gyro_increment_var(rate_var, 0.3, dt) == rate_var + 0.005 ** 2 * dt
+    steps = np.full(100, 0.01)                                  # 1 rad turned in 100 increments
+    added = sum(scaled.gyro_increment_var(0.0, d, dt) - plain.gyro_increment_var(0.0, d, dt) for d in steps)
+    assert added == pytest.approx(0.01 ** 2 * 1.0, rel=1e-12)
+    s = np.random.default_rng(5).normal(0.0, 0.01, 200_000)   # drawn scale errors
+    assert np.var(s * steps.sum()) == pytest.approx(added, rel=0.02)

@@ -19,12 +19,19 @@ SENSORS = {
 
 
 @pytest.mark.slow
-def test_default_ekf_is_consistent_over_30_seeds():
+@pytest.mark.parametrize("first_seed, min_share", [(1000, 0.9), (3000, 0.75)])
+def test_default_ekf_is_consistent_over_30_seeds(first_seed, min_share):
+    """Seeds 1000-1029: the set the process noise was checked on (its along-track slip noise is
+    the encoders' own, 0.002 m per sqrt(m)); measured ANEES mean 2.83, inside the band 94 % of
+    the time, above it 1 %.  Seeds 3000-3029, held out: 3.11, 80 % inside, 15 % above (the
+    gyro's turn-on bias and scale-factor error, which the 3-state filter does not model, make
+    a few runs optimistic in the first turn).  The share of time inside a 30-run band varies
+    this much between seed sets; the mean and the NIS are steadier."""
     from wmr_sense.sim.loop import run_loop
     from wmr_sense.sim.scenario import load_scenario
 
     trials = []
-    for seed in range(1000, 1030):
+    for seed in range(first_seed, first_seed + 30):
         sc = load_scenario(PROJECT_ROOT / "scenarios" / "default.yaml",
                            {"duration_s": 20, "seed": seed, "sensors": SENSORS})
         res = run_loop(sc)
@@ -33,10 +40,7 @@ def test_default_ekf_is_consistent_over_30_seeds():
     r = point_consistency(trials)
     nees = r["nees"]
     assert nees["runs"] == 30 and nees["band"] == pytest.approx((2.19, 3.94), abs=0.005)
-    # Measured: ANEES mean 3.07, inside the band 84 % of the time, above it 12 % (with the compass
-    # R widened 30x and no slip detection: 4.07, 70 %, 30 %).  The 90 % verdict is not reached:
-    # the ANEES swings with the figure-eight's turns (along-track above, cross-track below).
-    assert 2.6 < nees["anees_mean"] < 3.6
-    assert nees["share_in_band"] >= 0.75 and nees["share_above_band"] <= 0.2
+    assert 2.6 < nees["anees_mean"] < 3.4
+    assert nees["share_in_band"] >= min_share and nees["share_above_band"] <= 0.2
     assert 0.8 < r["nis"]["compass"]["anis_over_dim"] < 1.25           # the compass R matches its noise
     assert 0.8 < r["nis"]["beacons"]["anis_over_dim"] < 1.25

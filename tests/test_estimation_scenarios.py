@@ -33,7 +33,7 @@ class _Any:
 @pytest.mark.parametrize("path", SETUPS, ids=[p.stem for p in SETUPS])
 def test_every_setup_parses_and_names_its_sensors(path):
     data = load_yaml(path)
-    names = {"encoders", "gyro", "compass", "gps", "beacons", "laser", "laser_poles", "sonar_ring"}
+    names = {"encoders", "gyro", "compass", "gps", "beacons", "laser", "laser_poles", "lidar", "sonar_ring"}
     est = make_estimator(data, None, {n: _Any() for n in names}, None, Belief(0.0, np.zeros(3)), str(path), "")
     assert est.type_name == data["type"]
 

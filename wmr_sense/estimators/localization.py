@@ -301,7 +301,7 @@ class PoseFilter(Estimator):
         dt = max(float(t) - self._t_last_increment, 0.0)
         noise = self.spec.process_noise
         if gyro_var is not None:
-            gyro_var += noise.gyro_sigma_rad_per_sqrt_s ** 2 * dt
+            gyro_var = noise.gyro_increment_var(gyro_var, inc[2], dt)
         Q_u = noise.increment_cov(inc, gyro_var)
         if gyro_var is not None and noise.slip_detection_sigma is not None:
             extra = noise.slip_variance(odometry_dphi, inc, gyro_var, self._slip_lever())

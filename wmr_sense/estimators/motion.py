@@ -22,8 +22,10 @@ class OdometryNoise(StrictModel):
     var(dphi) = turn_sigma_rad_per_sqrt_rad^2 |dphi| + drift_sigma_rad_per_sqrt_m^2 |d|
     plus time floors pose_sigma_m_per_sqrt_s^2 dt on x, y and heading_sigma_rad_per_sqrt_s^2 dt
     on phi (in world coordinates), where ``d = hypot(dx, dy)``.  With a gyro driving the heading,
-    var(dphi) is the gyro's instead (rate variance times dt^2 per sample plus
-    gyro_sigma_rad_per_sqrt_s^2 dt for its unmodelled bias).
+    var(dphi) is the gyro's instead: its rate variance times dt^2 per sample, plus
+    gyro_sigma_rad_per_sqrt_s^2 dt for its unmodelled bias, plus gyro_scale_sigma_rad_per_sqrt_rad^2
+    |dphi| for its scale-factor error (a scale error s turns a turn of Phi into a heading error
+    s Phi: modelled, as the turn term of the odometry, as a random walk in the angle turned).
 
     Slip detection (``slip_detection_sigma`` k, with a gyro): a wheel that spins or skids by s
     turns the odometry's heading increment by s / (2a) (a the half track) while the gyro does not
@@ -41,6 +43,7 @@ class OdometryNoise(StrictModel):
     pose_sigma_m_per_sqrt_s: NonNegFloat = 0.002
     heading_sigma_rad_per_sqrt_s: NonNegFloat = 0.001
     gyro_sigma_rad_per_sqrt_s: NonNegFloat = 0.002
+    gyro_scale_sigma_rad_per_sqrt_rad: NonNegFloat = 0.0
 
     def increment_cov(self, u, gyro_var: float | None = None) -> np.ndarray:
         """Covariance of the increment ``u`` (3x3, diagonal)."""
@@ -55,6 +58,13 @@ class OdometryNoise(StrictModel):
         spread = (self.turn_sigma_rad_per_sqrt_rad ** 2 * abs(float(odometry_dphi))
                   + self.drift_sigma_rad_per_sqrt_m ** 2 * float(np.hypot(inc[0], inc[1])) + gyro_var)
         return (lever_m * d) ** 2 if d * d > self.slip_detection_sigma ** 2 * spread else 0.0
+
+    def gyro_increment_var(self, rate_var_dt2: float, dphi: float, dt: float) -> float:
+        """var(dphi) of a gyro-driven heading increment ``dphi`` over ``dt`` (see the class)."""
+        var = rate_var_dt2 + self.gyro_sigma_rad_per_sqrt_s ** 2 * dt
+        if self.gyro_scale_sigma_rad_per_sqrt_rad > 0.0:
+            var += self.gyro_scale_sigma_rad_per_sqrt_rad ** 2 * abs(float(dphi))
+        return var
 
     def time_cov(self, dt: float) -> np.ndarray:
         """Additive pose covariance over ``dt`` seconds."""
