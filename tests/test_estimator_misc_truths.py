@@ -246,7 +246,7 @@ def test_odometry_twist_time_floor_and_readings_it_ignores():
         np.testing.assert_allclose(b.state[3:], [v, w], atol=1e-4)
         np.testing.assert_allclose(b.twist, [v, 0.0, w], atol=1e-4)
     # a second reading at the same time moves the pose but leaves the speed estimate alone
-    est.update(enc.measure(truth(t=0.3, wheel_angles=angles + 0.01, rob=rob, state=np.zeros(5)), None, g))
+    est.update(enc.measure(truth(t=3 * dt, wheel_angles=angles + 0.01, rob=rob, state=np.zeros(5)), None, g))
     np.testing.assert_allclose(est.belief(0.3).twist, [v, 0.0, w], atol=1e-4)
     bad = est.update(Measurement("enc", 0.4, np.zeros(2, dtype=np.int64), False, "ticks"))
     assert bad.sensor == "enc" and bad.accepted is False and bad.dim == 0
@@ -267,3 +267,35 @@ def test_odometry_reads_the_steering_angle_into_the_state():
     pioneer = _odometry(robot("pioneer"), {"enc": _encoders()})
     pioneer.update(Measurement("enc", 0.0, np.zeros(2, dtype=np.int64), True, "ticks", {"steer_angle_rad": 0.2}))
     assert pioneer.belief(0.0).state.size == 3
+
+
+@pytest.mark.parametrize("opts", [{"use_steering": True}, {"book_form": True}, {}])
+def test_car_odometry_heading_by_each_form_of_12_19_and_12_20(opts):
+    """Rear-wheel ticks through a car's odometry, 50 steps: with ``use_steering`` the heading grows
+    by tan(psi) dl / D per step (12.20) whatever the wheels say; with ``book_form`` by the printed
+    (12.19b) (dl_2 - dl_1) / D; by default by the corrected (dl_2 - dl_1) / 2a."""
+    from sensor_helpers import robot
+    from wmr_sense.sensors.base import Measurement
+    car = robot("car")
+    est = _odometry(car, {"enc": _encoders()}, opts, Belief(0.0, np.zeros(4)))
+    n = np.array([400, 300])                                   # ticks per step of wheel 0 and wheel 1
+    dth = 2 * math.pi * n / est.counts_per_rev
+    dl = car.wheel_radius * dth
+    psi = 0.3
+    for k in range(51):
+        est.update(Measurement("enc", 0.1 * k, k * n.astype(np.int64), True, "ticks", {"steer_angle_rad": psi}))
+    per_step = {"use_steering": math.tan(psi) * dl.mean() / car.wheelbase,
+                "book_form": (dl[0] - dl[1]) / car.wheelbase}.get(next(iter(opts), None), (dl[0] - dl[1]) / (2 * car.half_track))
+    assert est.belief(5.0).state[2] == pytest.approx(50 * per_step, rel=1e-9)
+
+
+def test_odometry_from_an_integer_start_pose():
+    """A start pose given as integers (0, 0, 0) still integrates fractional motion."""
+    from sensor_helpers import robot
+    from wmr_sense.sensors.base import Measurement
+    pioneer = robot("pioneer")
+    est = _odometry(pioneer, {"enc": _encoders()}, None, Belief(0.0, np.array([0, 0, 0])))
+    for k in range(2):
+        est.update(Measurement("enc", 0.1 * k, np.array([k * 1000, k * 1000], dtype=np.int64), True, "ticks"))
+    dl = pioneer.wheel_radius * 2 * math.pi * 1000 / est.counts_per_rev
+    assert est.belief(0.1).state.tolist() == pytest.approx([dl, 0.0, 0.0])
