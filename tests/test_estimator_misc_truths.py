@@ -231,6 +231,10 @@ def test_odometry_twist_time_floor_and_readings_it_ignores():
     est = _odometry(rob, {"enc": enc}, {"noise": {"pose_sigma_m_per_sqrt_s": 0.1, "heading_sigma_rad_per_sqrt_s": 0.05}},
                     Belief(0.0, np.zeros(5), P0))
     np.testing.assert_allclose(est.belief(0.0).cov, P0)
+    assert est.belief(0.0).twist.tolist() == [0.0, 0.0, 0.0]             # no start velocity given
+    moving = _odometry(rob, {"enc": enc}, None, Belief(0.0, np.zeros(5), None, np.array([0.5, 0.0, 0.1])))
+    assert moving.belief(0.0).twist.tolist() == [0.5, 0.0, 0.1]           # the scenario's start velocity
+    assert moving.belief(0.0).state[3:].tolist() == [0.5, 0.1]
     est.predict(None, 2.0, 2.0)
     np.testing.assert_allclose(est.belief(2.0).cov, P0 + np.diag([0.02, 0.02, 0.005]), atol=1e-15)
     r, a, dt = rob.wheel_radius, rob.half_track, 0.1

@@ -33,11 +33,13 @@ def test_nees_band_ends_count_as_inside():
     e = np.array([[1.0, 0.0, 0.0]] * 4)
     big[:, 0, 0] = 1.0 / hi                                 # NEES = 1 / (1 / hi): hi to rounding
     v_hi = float(e[0] @ np.linalg.solve(big[0], e[0]))
+    assert v_hi == hi                                       # (exact in binary here)
     m = consistency_metrics(np.arange(4.0), np.zeros((4, 3)), e, big)
-    assert m["nees_share_in_band"] == (1.0 if v_hi <= hi else 0.0)
+    assert m["nees_share_in_band"] == 1.0 and m["nees_share_above_band"] == 0.0
     t, truth, est, P = _run([1.0, 1.0, 1.0])
     nan = consistency_metrics(t, truth, est, np.full_like(P, np.nan))
     assert math.isnan(nan["nees_share_in_band"]) and nan["nees_mean"] is None and not nan["consistent"]
+    assert nan["nees_share_above_band"] is None
     assert math.isnan(nan["inside_2sigma_share"])
 
 
