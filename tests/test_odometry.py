@@ -251,3 +251,27 @@ def test_sampling_rate_error_is_the_midpoint_chord_error(hz):
     delta = R * (dth - 2 * math.sin(dth / 2))
     predicted = delta * np.array([np.cos(mids).sum(), np.sin(mids).sum()])
     assert end - true_end == pytest.approx(predicted, abs=2e-5)
+
+
+@pytest.mark.parametrize("file", ["robots/pioneer_pan.yaml", "robots/ceiling_camera_robot.yaml"])
+def test_plants_built_on_a_diff_drive_have_its_wheel_odometry(file):
+    """The pan-camera drive and the disturbed dynamic plant roll on a differential drive's wheels:
+    their odometry is (12.14) with their own radius and half track (the drive lookup used to
+    strip only a ``_dynamic`` suffix and refused both)."""
+    from wmr_sense.config import PROJECT_ROOT
+    from wmr_sense.robots.loader import load_robot
+    rob = load_robot(str(PROJECT_ROOT / file))
+    names = list(rob.wheel_names)
+    right, left = names.index(next(n for n in names if "right" in n)), names.index(next(n for n in names if "left" in n))
+    dtheta = np.zeros(2)
+    dtheta[right], dtheta[left] = 0.3, 0.1              # wheel rotations, rad
+    dr, dl, a = rob.wheel_radius * 0.3, rob.wheel_radius * 0.1, rob.half_track
+    assert odo.body_increment(rob, dtheta) == pytest.approx([0.5 * (dr + dl), 0.0, (dr - dl) / (2 * a)])
+
+
+def test_a_drive_without_wheel_odometry_is_refused_by_name():
+    from wmr_sense.robots.base import RobotModel
+    with pytest.raises(ValueError, match="no odometry for drive 'car_bicycle_dynamic'"):
+        odo.body_increment(type("Bicycle", (), {"name": "car_bicycle_dynamic", "odometry_drive": None,
+                                                "wheel_radius": 0.1})(), np.zeros(2))
+    assert RobotModel.odometry_drive is None

@@ -108,6 +108,10 @@ class RobotModel:
     steered: bool = False
     #: a dynamic plant (torque or voltage inputs): kinematic limits do not apply, kinematic laws cannot drive it
     dynamic: bool = False
+    #: the kinematic drive whose wheel odometry applies (``sensors.odometry.body_increment``): set by
+    #: each kinematic drive and inherited by the plants built on it (dynamic, disturbed, pan camera);
+    #: None: no wheel odometry
+    odometry_drive: str | None = None
     #: True when the plant provides :meth:`reduced_dynamics` (the torque-level laws invert it)
     has_reduced_dynamics: bool = False
     #: True when ``step`` takes the time (``step(state, u, dt, t=t)``: time-windowed disturbances)

@@ -108,6 +108,7 @@ class CarRear(BicycleModel):
     (right, left), related to the twist like a differential drive (2.41)."""
 
     name = "car_rear"
+    odometry_drive = "car_rear"
     input_names = ("v1", "psi_dot")
     wheel_names = ("rear_right", "rear_left")
     Geometry = CarRearGeometry
@@ -182,6 +183,7 @@ class CarFront(FrontDriveBicycle):
     """Front-wheel-drive car (2.56a); ``v1`` is the (bicycle-equivalent) front-wheel speed, m/s."""
 
     name = "car_front"
+    odometry_drive = "car_front"
     input_names = ("v1", "psi_dot")
 
     @property

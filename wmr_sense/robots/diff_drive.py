@@ -36,6 +36,7 @@ class DiffDrive(LinearDriveModel):
     """Differential drive: (2.36) forward and (2.41) inverse kinematics, (2.42) constraint."""
 
     name = "diff_drive"
+    odometry_drive = "diff_drive"
     input_names = ("v", "omega")
     wheel_names = ("right", "left")
     drive_inputs = (0, 1)

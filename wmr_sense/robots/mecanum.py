@@ -41,6 +41,7 @@ class Mecanum(LinearDriveModel):
     which equals (2.82) exactly."""
 
     name = "mecanum"
+    odometry_drive = "mecanum"
     input_names = ("vx", "vy", "omega")
     wheel_names = ("wheel1", "wheel2", "wheel3", "wheel4")
     drive_inputs = (0, 1, 2)

@@ -59,6 +59,7 @@ class Omni3(LinearDriveModel):
     four-wheel 45 deg platform of the VAF remark, L1761-1771), the YAML type has three."""
 
     name = "omni3"
+    odometry_drive = "omni3"
     input_names = ("vx", "vy", "omega")
     drive_inputs = (0, 1, 2)
     Geometry = Omni3Geometry

@@ -15,6 +15,7 @@ class Tricycle(FrontDriveBicycle):
     + [0, 0, 0, 1] psi'``."""
 
     name = "tricycle"
+    odometry_drive = "tricycle"
     input_names = ("theta_w_dot", "psi_dot")
 
     @property

@@ -73,8 +73,9 @@ def body_increment(robot, dtheta, steer: float | None = None, wheelbase_ratio: f
                    use_steering: bool = False, book_form: bool = False) -> np.ndarray:
     """The odometry increment of ``robot`` for wheel rotations ``dtheta`` (rad, the model's wheel
     order), with the nominal track ``2a / e_b`` (``wheelbase_ratio`` e_b = b_actual/b_nominal).
-    A dynamic plant (``diff_drive_dynamic``, ``omni3_dynamic``) has the wheels of its kinematic drive."""
-    name = robot.name.removesuffix("_dynamic")
+    A plant built on a kinematic drive (``diff_drive_dynamic``, ``omni3_dynamic``, the disturbed and
+    pan-camera drives) has that drive's wheels: ``robot.odometry_drive`` names it."""
+    name = robot.odometry_drive
     dl = robot.wheel_radius * np.asarray(dtheta, dtype=float)
     if name == "diff_drive":
         return diff_drive_increment(dl[1], dl[0], robot.half_track / wheelbase_ratio)
@@ -87,7 +88,7 @@ def body_increment(robot, dtheta, steer: float | None = None, wheelbase_ratio: f
         return front_wheel_increment(dl[0], steer, robot.wheelbase)
     if name in ("omni3", "mecanum"):
         return linear_drive_increment(robot, dtheta)
-    raise ValueError(f"no odometry for drive {name!r}")
+    raise ValueError(f"no odometry for drive {robot.name!r}")
 
 
 def integrate(pose, increment) -> np.ndarray:
