@@ -214,6 +214,5 @@ class EKFSLAMEstimator(PoseFilter):
 
     def belief(self, t):
         b = super().belief(t)
-        b.cov = self.core.P[:3, :3].copy()
         b.extra["landmarks"] = {lid: xy.tolist() for lid, (xy, _) in self.landmarks().items()}
         return b
