@@ -119,7 +119,10 @@ def test_global_localization_in_the_office_from_a_uniform_prior():
 @pytest.mark.parametrize("start,seed", [((11.0, 2.5, 0.3), 0), ((3.0, 6.0, 0.0), 1), ((9.0, 9.5, -1.0), 3)])
 def test_global_localization_from_other_starts(start, seed):
     converged_at, final, _ = _global_run(start, seed)
-    assert converged_at <= 4.5 and final < 0.25       # measured: 4.0, 0.06, 0.06 m
+    # within 0.3 m for good (the convergence rule) after at most 4.5 m.  Measured with the laser's
+    # beams each evaluated at its own time in the 0.1 s sweep: 4.26 m then 0.29 m, 0 m then 0.05 m,
+    # 0 m then 0.001 m (all beams at the reading time: 3.96 m then 0.14 m for the first start)
+    assert converged_at <= 4.5 and final < 0.3
 
 
 def test_pf_needs_reset_and_uniform_prior_needs_world():
