@@ -75,3 +75,24 @@ def test_keyword_construction_keeps_the_mount():
     from wmr_sense.sensors.compass import Compass
     s = Compass(name="c", spec=sensor({"type": "compass"}).spec, mount=MountSpec(rpy_deg=(0, 0, 45)))
     assert s.mount_yaw == pytest.approx(math.radians(45))
+
+
+class OffAxisWorld:
+    class spec:
+        magnetic_disturbances = [Zone((1.0, 2.0), 2.0, 12.0)]
+
+
+def test_a_zone_off_the_x_axis_is_measured_from_its_centre():
+    from wmr_sense.sensors.compass import disturbance_deflection
+    d = math.radians(12.0)
+    assert disturbance_deflection(OffAxisWorld, (1.0, 2.0)) == pytest.approx(d)
+    assert disturbance_deflection(OffAxisWorld, (1.6, 2.8)) == pytest.approx(d * 0.75 ** 2)   # 1 m away: q = 1/2
+    assert disturbance_deflection(OffAxisWorld, (1.0, -2.0)) == 0.0                         # the mirror image: 4 m away
+    assert disturbance_deflection(OffAxisWorld, (1.0, 0.0)) == 0.0                          # on the rim (q = 1)
+
+
+def test_a_compass_reading_is_valid_outside_failure_windows():
+    office = World.load("office")
+    c = sensor({"type": "compass", "noise_sigma_deg": 1.0})
+    m = c.measure(truth(pose=(3.0, 3.0, 0.4)), office, np.random.default_rng(1))
+    assert m.valid is True and math.isfinite(m.value)

@@ -372,3 +372,14 @@ def test_mounted_sensor_errors_name_the_right_file_and_field(tmp_path):
     with pytest.raises(ConfigError) as e:                 # a bad inline value without overrides: the inline field
         mounted_sensor("g", MountEntry(inline={"type": "gps", "uere_sigma_m": -1}), "sc.yaml")
     assert str(e.value).startswith("sc.yaml:sensors.g.inline.uere_sigma_m:")
+
+
+def test_subset_rows_may_be_any_sequence_of_integers_even_none():
+    p = Polar()
+    x = np.array([3.0, 4.0, 0.1])
+    none = SubsetModel(p, [])
+    assert none.dim == 0 and none.angular == () and none.h(x).shape == (0,) and none.R().shape == (0, 0)
+    swapped = SubsetModel(p, (1, 0))
+    np.testing.assert_allclose(swapped.h(x), p.h(x)[::-1])
+    np.testing.assert_array_equal(swapped.R(), np.diag([0.01, 0.04]))
+    assert swapped.angular == (True, False)
