@@ -36,7 +36,7 @@ from scipy.special import j1
 
 from ..config import PositiveFloat, deg
 from . import kernels
-from .base import MeasurementModel, RayRequest, RaySensor, register_sensor
+from .base import Measurement, MeasurementModel, RayRequest, RaySensor, register_sensor
 from .range_model import BeamRangeModel, ExpectedRange
 from .ranging import (SURFACE_OFFSET_M, RangeNoise, RangeSpec, axis_reading_point, material_table, planar_directions,
                       visible)
@@ -137,6 +137,12 @@ class SonarSpec(RangeSpec):
     @property
     def assumed_speed_m_s(self) -> float:
         return speed_of_sound(self.assumed_temperature_K)
+
+    @property
+    def listening_window_s(self) -> float:
+        """2 max_range / v_assumed: how long after the ping an arrival is still read (later ones
+        read beyond ``max_range_m``)."""
+        return 2.0 * self.max_range_m / self.assumed_speed_m_s
 
     def mu_a(self) -> float:
         if self.beam_width_deg is not None:
@@ -457,17 +463,20 @@ def direct_arrivals(tx_beam: SonarBeam, tx: np.ndarray, tx_axis: np.ndarray, rx_
     return half, energy, v
 
 
-def hear_pings(world, core: SonarCore, t: float, group, tfs: list[np.ndarray], first: FirstEchoes) -> None:
-    """Fold into ``first`` the pings of other robots (``world.pings``) heard by the transducers
-    ``group`` (world frames ``tfs``) that fired at ``t``: each ping's direct path and its rays'
-    scattering points (:func:`crosstalk_echoes`), at one-way range R - v_true (t - t_ping) / 2."""
-    if not world.pings:
+def hear_pings(world, core: SonarCore, t: float, group, tfs: list[np.ndarray], first: FirstEchoes,
+               pings) -> None:
+    """Fold into ``first`` the ``pings`` of other robots heard by the transducers ``group`` (world
+    frames ``tfs``, in ``world``) that fired at ``t``: each ping's direct path and its rays'
+    scattering points (:func:`crosstalk_echoes`), at one-way range R - v_true (t - t_ping) / 2, so
+    that a path L arriving at t_ping + L / v_true reads v_true (arrival - t) / 2 (a ping fired
+    after ``t`` included)."""
+    if not pings:
         return
     group = np.asarray(group)
     rx = np.array([tf[:3, 3] for tf in tfs])
     rx_axis = np.array([tf[:3, 0] for tf in tfs])
     c = speed_of_sound(world.temperature_K)
-    for ping in world.pings:
+    for ping in pings:
         shift = 0.5 * c * (t - ping.t)
         tx = np.array([tf[:3, 3] for tf in ping.tfs])
         half, energy, los = direct_arrivals(ping.core.beam, tx, np.array([tf[:3, 0] for tf in ping.tfs]),
@@ -489,8 +498,43 @@ def describe_echo(world, entity: int, kind: int, true_r: float, world_speed: flo
             "time_of_flight_s": 2.0 * float(true_r) / world_speed}
 
 
+class SonarDevice(RaySensor):
+    """A single sonar or a sonar array: its reading is made in steps, so that the pings other
+    robots fire after its own, inside its listening window, can be folded in before the reading
+    is completed (the loop defers it, :mod:`wmr_sense.sim.pings`): :meth:`echoes` (its own
+    echoes and the pings of its view, at its firing tick), :meth:`hear` (further pings) and
+    :meth:`complete` (noise, the reading).  :meth:`from_hits` does them at once."""
+
+    core: SonarCore
+
+    def ping_frames(self, body_tf: np.ndarray, t: float) -> list[np.ndarray]:
+        """World frames of the transducers that fire at ``t`` with the body at ``body_tf``."""
+        raise NotImplementedError
+
+    def echoes(self, request, hits, world) -> FirstEchoes:
+        """The first audible echoes of a cast request (before noise), the view's pings included."""
+        raise NotImplementedError
+
+    def from_echoes(self, request, first: FirstEchoes, world, rng) -> tuple[Any, bool, dict]:
+        """Value, validity and extras of the reading whose first echoes are ``first``."""
+        raise NotImplementedError
+
+    def hear(self, request, first: FirstEchoes, world, pings) -> None:
+        """Fold other robots' ``pings`` into the request's ``first`` echoes (with crosstalk)."""
+        if self.spec.crosstalk:
+            q = request.data
+            hear_pings(world, self.core, q["t"], q["group"], q["rays"]["tfs"], first, pings)
+
+    def from_hits(self, request, hits, truth, world, rng):
+        return self.from_echoes(request, self.echoes(request, hits, world), world, rng)
+
+    def complete(self, request, first: FirstEchoes, truth, world, rng) -> Measurement:
+        """The reading of a request whose echoes are all in ``first`` (failure windows applied)."""
+        return self._stamp(truth, *self.from_echoes(request, first, world, rng))
+
+
 @register_sensor
-class Sonar(RaySensor):
+class Sonar(SonarDevice):
     """One ultrasonic transducer; its axis is the mount's x axis."""
 
     type_name = "sonar"
@@ -506,23 +550,20 @@ class Sonar(RaySensor):
 
     def ray_request(self, truth, rng):
         rays = self.core.rays([self.sensor_tf(truth)])
-        return RayRequest(rays["origins"], rays["directions"], np.inf, {"rays": rays, "t": truth.t})
+        return RayRequest(rays["origins"], rays["directions"], np.inf, {"group": [0], "rays": rays, "t": truth.t})
 
     def ping_frames(self, body_tf: np.ndarray, t: float) -> list[np.ndarray]:
-        """The world frame of the transducer, which fires at every reading, with the body at ``body_tf``."""
+        """The world frame of the transducer (it fires at every reading) with the body at ``body_tf``."""
         return [body_tf @ self.mount_tf]
 
     def echoes(self, request, hits, world) -> FirstEchoes:
-        """The first audible echo of a cast request (before noise), other robots' pings included."""
         rays = request.data["rays"]
         first = self.core.first_echoes(1, world)
         self.core.fold(world, rays, rays["local"], hits, first)
-        if self.spec.crosstalk:
-            hear_pings(world, self.core, request.data["t"], [0], rays["tfs"], first)
+        self.hear(request, first, world, world.pings)
         return first
 
-    def from_hits(self, request, hits, truth, world, rng):
-        first = self.echoes(request, hits, world)
+    def from_echoes(self, request, first, world, rng):
         value, valid, true_r, entity, kind = self.core.readings(first, world, rng)
         extra = describe_echo(world, entity[0], kind[0], true_r[0], speed_of_sound(world.temperature_K))
         return float(value[0]), bool(valid[0]), extra
@@ -543,4 +584,4 @@ class Sonar(RaySensor):
 
 __all__ = ["speed_of_sound", "piston_pattern", "mu_a_from_beam_width", "mu_a_from_radius", "equivalent_beam_angle",
            "cone_directions", "SonarSpec", "SonarBeam", "FirstEchoes", "trace_echoes", "SonarCore",
-           "Sonar", "KIND_NAMES", "crosstalk_echoes", "Ping", "direct_arrivals", "hear_pings"]
+           "SonarDevice", "Sonar", "KIND_NAMES", "crosstalk_echoes", "Ping", "direct_arrivals", "hear_pings"]

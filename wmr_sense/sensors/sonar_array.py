@@ -21,9 +21,9 @@ from pydantic import Field, model_validator
 
 from ..config import Finite, StrictModel, Vec3, deg
 from ..geometry import se3
-from .base import MeasurementModel, RayRequest, RaySensor, register_sensor
+from .base import MeasurementModel, RayRequest, register_sensor
 from .range_model import BeamRangeModel, ExpectedRange
-from .sonar import KIND_NAMES, FirstEchoes, SonarCore, SonarSpec, crosstalk_echoes, hear_pings, speed_of_sound
+from .sonar import KIND_NAMES, FirstEchoes, SonarCore, SonarDevice, SonarSpec, crosstalk_echoes, speed_of_sound
 
 
 class Ring(StrictModel):
@@ -56,7 +56,7 @@ class SonarArraySpec(SonarSpec):
             flat = sorted(i for g in self.groups for i in g)
             if flat != list(range(n)) or any(len(g) == 0 for g in self.groups):
                 raise ValueError(f"groups must use every transducer 0..{n - 1} exactly once")
-        window = 2.0 * self.max_range_m / self.assumed_speed_m_s
+        window = self.listening_window_s
         if 1.0 / self.rate_hz < window:
             raise ValueError(f"a firing slot (1/rate_hz = {1e3 / self.rate_hz:.1f} ms) is shorter than the "
                              f"listening window 2 max_range/v = {1e3 * window:.1f} ms")
@@ -79,7 +79,7 @@ class SonarArraySpec(SonarSpec):
 
 
 @register_sensor
-class SonarArray(RaySensor):
+class SonarArray(SonarDevice):
     """A ring or layout of sonars sharing one beam model; value = (N,) ranges, NaN where the
     transducer did not fire in this slot (see ``extra['fired']``)."""
 
@@ -108,13 +108,12 @@ class SonarArray(RaySensor):
         return RayRequest(rays["origins"], rays["directions"], np.inf, {"group": group, "rays": rays, "t": truth.t})
 
     def ping_frames(self, body_tf: np.ndarray, t: float) -> list[np.ndarray]:
-        """World frames of the transducers that fire at ``t`` with the body at ``body_tf``."""
         base = body_tf @ self.mount_tf
         return [base @ self.transducer_tfs[i] for i in self.group_at(t)]
 
     def echoes(self, request, hits, world) -> FirstEchoes:
         """Each transducer's first audible echo of a cast request (before noise): its own
-        echoes and, with crosstalk, those of the other pings of its slot."""
+        echoes and, with crosstalk, those of the other pings of its slot and of the view's pings."""
         core, rays = self.core, request.data["rays"]
         group = np.asarray(request.data["group"])
         first = core.first_echoes(self.n, world)
@@ -126,15 +125,12 @@ class SonarArray(RaySensor):
             def heard_by(r, sonar, h, f):
                 crosstalk_echoes(world, core.beam, sonar, r["origins"], r["weight"], h, group, rx_origin, rx_axis, f)
         core.fold(world, rays, group[rays["local"]], hits, first, heard_by)
-        if self.spec.crosstalk:
-            hear_pings(world, core, request.data["t"], group, rays["tfs"], first)
+        self.hear(request, first, world, world.pings)
         return first
 
-    def from_hits(self, request, hits, truth, world, rng):
+    def from_echoes(self, request, first, world, rng):
         q = request.data
-        core = self.core
-        first = self.echoes(request, hits, world)
-        value, valid, true_r, entity, kind = core.readings(first, world, rng)
+        value, valid, true_r, entity, kind = self.core.readings(first, world, rng)
         fired = np.zeros(self.n, dtype=bool)
         fired[q["group"]] = True
         valid &= fired

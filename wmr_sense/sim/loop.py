@@ -12,8 +12,9 @@ import heapq
 import itertools
 import math
 import time
+from collections import deque
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, Callable, Optional
+from typing import TYPE_CHECKING, Any, Callable, NamedTuple, Optional
 
 import numpy as np
 
@@ -56,6 +57,20 @@ def body_twist(state: np.ndarray, state_dot: np.ndarray) -> np.ndarray:
 
 Motion = tuple[np.ndarray, np.ndarray]      # a state's body twist and wheel speeds
 
+
+class Pending(NamedTuple):
+    """A sonar reading fired at tick ``k`` that waits for the other robots' later pings
+    (:mod:`wmr_sense.sim.pings`): what completing it needs, and ``slot``, its place in the log."""
+
+    k: int
+    slot: int
+    sensor: Any
+    rng: np.random.Generator
+    request: Any
+    first: Any
+    truth: Truth
+    world: Any
+
 STAGES = ("truth", "sensors", "estimator", "controller", "logging", "plant", "checks")
 
 
@@ -79,6 +94,7 @@ class Simulation:
         self.u = np.zeros(len(scenario.robot.input_names))
         self._queue: list[tuple[int, int, Measurement]] = []
         self._seq = itertools.count()
+        self._pending: deque[Pending] = deque()     # sonar readings waiting for later pings, oldest first
         self.collision = CollisionCheck(scenario.world, scenario.robot.footprint)
         self._view: Any = scenario.world      # the world the sensors see this tick (with its moving bodies)
         self._own_body: Optional[int] = scenario.own_body   # this robot's index among the moving bodies
@@ -116,7 +132,7 @@ class Simulation:
             board = PingBoard(self._group, self._track, dt, scenario.base_ns, NS_PER_S) if self.others else None
             if board is not None and board.active:
                 self._board = board
-                self._track.keep = max(self._track.keep, board.horizon + 1)
+                self._track.keep = max(self._track.keep, board.keep)
             for other in self.others.values():
                 other._track, other._board = self._track, self._board
         for name, sensor in scenario.sensors.items():
@@ -182,16 +198,37 @@ class Simulation:
             if not isinstance(sensor, RaySensor):
                 self._enqueue(sensor.measure(truth, world, rng), sensor.latency_s)
         start = 0
+        board = self._board
         for sensor, rng, req in rays:
             n = len(req.directions)
             part = hits.rows(start, start + n, req.max_range)
             start += n
-            self._enqueue(sensor.finish(req, part, truth, world, rng), sensor.latency_s)
+            if board is not None and board.defers(self, sensor):     # completed once the later pings are known
+                slot = len(self.log.measurements) + len(self._pending)
+                self._pending.append(Pending(k, slot, sensor, rng, req, sensor.echoes(req, part, world), truth, world))
+            else:
+                self._enqueue(sensor.finish(req, part, truth, world, rng), sensor.latency_s)
 
-    def _enqueue(self, m: Measurement, latency_s: float) -> None:
+    def _complete_pending(self, c: int, final: bool = False) -> None:
+        """At the start of tick ``c``, complete the waiting sonar readings whose later pings are
+        all known (``final``: every one, with the pings fired by now: the run has ended); each
+        goes to its place in the log and is delivered no earlier than tick ``c``."""
+        board, dt = self._board, self.sc.base_ns / NS_PER_S
+        while self._pending and (final or board.due(self, self._pending[0].k, c)):
+            p = self._pending.popleft()
+            p.sensor.hear(p.request, p.first, p.world, board.later(self, p.k, None if final else c))
+            m = p.sensor.complete(p.request, p.first, p.truth, p.world, p.rng)
+            self._enqueue(m, max(p.sensor.latency_s, (c - p.k) * dt), p.slot)
+
+    def _enqueue(self, m: Measurement, latency_s: float, slot: Optional[int] = None) -> None:
+        """Queue ``m`` for delivery ``latency_s`` after its time and log it (at ``slot``, its
+        place among the readings, or last)."""
         deliver_ns = int(round((m.time_s + latency_s) * NS_PER_S))
         heapq.heappush(self._queue, (deliver_ns, next(self._seq), m))
-        self.log.measurement(m)
+        if slot is None:
+            self.log.measurement(m)
+        else:
+            self.log.measurements.insert(slot, m)
         self._latest[m.sensor] = m
 
     def _deliver(self, t_ns: int) -> None:
@@ -279,6 +316,7 @@ class Simulation:
         except NumericalError as exc:
             self.log.event(self._truth.t, "divergence", message=str(exc))
             self._finish(int(round(self._truth.t * NS_PER_S / self.sc.base_ns)), False)
+            self._settle_pings(k)
         finally:
             self._lap("checks")     # the part of the tick that ended the run (or raised)
             self._wall += time.perf_counter() - wall0
@@ -296,6 +334,10 @@ class Simulation:
             self._track.tick(k, t, poses)
         if self._board is not None:
             self._board.tick(k)
+            self._lap("truth")
+            for member in self._group:
+                member._complete_pending(k)
+            self._lap("sensors")
         self._tick_one(k)
         for other in self.others.values():
             if not other._done:
@@ -304,7 +346,16 @@ class Simulation:
                 other._k = k + 1
         if k < sc.n_ticks:
             self._group_contacts(t + dt, k)
+        if self._done:
+            self._settle_pings(k)
         self._lap("robots")
+
+    def _settle_pings(self, k: int) -> None:
+        """The run has ended at tick ``k``: every robot's waiting sonar readings are completed
+        with the pings fired by then."""
+        if self._board is not None:
+            for member in self._group:
+                member._complete_pending(k, final=True)
 
     def _group_contacts(self, t: float, k: int) -> Optional[str]:
         """Every robot of the group still running against the moving bodies at ``t`` (an event
