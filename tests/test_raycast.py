@@ -14,6 +14,7 @@ import trimesh
 from trimesh.ray import ray_triangle
 
 from wmr_sense.world import World
+from wmr_sense.world.mesh import as_trimesh
 from wmr_sense.world.world import WORLDS_DIR
 
 TOL = 1e-5
@@ -77,7 +78,7 @@ def test_cast_matches_trimesh_exact_intersection(cal):
     o = _interior(rng, n)
     d = _unit(rng.normal(size=(n, 3)))
     h = cal.cast(o, d)
-    mesh = trimesh.util.concatenate([e.mesh for e in cal.entities])
+    mesh = trimesh.util.concatenate([as_trimesh(e.mesh) for e in cal.entities])
     ref, face = _trimesh_first_hits(mesh, o, d)
     assert np.array_equal(h.hit, np.isfinite(ref))
     assert h.hit.all()                      # the room is closed

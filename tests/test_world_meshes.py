@@ -12,6 +12,7 @@ import trimesh
 from wmr_sense.errors import ConfigError
 from wmr_sense.geometry import se3
 from wmr_sense.world import World
+from wmr_sense.world.mesh import as_trimesh
 from wmr_sense.world.meshio import MeshSizeWarning, load_mesh_file
 from wmr_sense.world.primitives import TOLERANCE_M, cylinder_facets, ear_clip
 
@@ -269,7 +270,7 @@ def test_plane_normal_and_extrusion_closed():
     np.testing.assert_allclose(m.face_normals, [[2 ** -0.5, 2 ** -0.5, 0.0]] * 2, atol=1e-12)
     assert m.area == pytest.approx(2.0)
     poly = [[0, 0], [4, 0], [4, 3], [2, 1], [0, 3]]
-    e = primitives.extrusion(poly[::-1], 2.0)           # clockwise input is accepted too
+    e = as_trimesh(primitives.extrusion(poly[::-1], 2.0))   # clockwise input is accepted too
     assert e.is_watertight and e.volume == pytest.approx(2.0 * (12 - 4), rel=1e-12)
     assert len(ear_clip(np.asarray(poly, float))) == 3
 

@@ -15,6 +15,7 @@ from hypothesis import strategies as st
 
 from wmr_sense.errors import ConfigError
 from wmr_sense.world import World, list_worlds
+from wmr_sense.world.mesh import as_trimesh
 from wmr_sense.world.world import WORLDS_DIR
 
 SHIPPED = ("calibration", "office", "campus")
@@ -60,7 +61,7 @@ def test_every_mesh_maps_hits_back_to_itself_and_its_material(worlds, name):
     """Cast at every triangle of every entity from just outside it: the hit names that entity."""
     w = worlds[name]
     for i, e in enumerate(w.entities):
-        m = e.mesh
+        m = as_trimesh(e.mesh)
         o = m.triangles_center + m.face_normals * 2e-3
         h = w.cast(o, -m.face_normals)
         mine = h.mesh_id == i

@@ -5,13 +5,14 @@
   ``<up_axis>`` becomes +z (Y_UP: +90 deg about x; X_UP: -90 deg about y), the conversion
   Gazebo applies when it loads a COLLADA mesh.
 - glTF/GLB scene graphs keep their node transforms (trimesh); OBJ, STL, PLY, OFF are read by
-  trimesh as they are.  These formats carry no unit: metres, z up, unless the world file says
-  otherwise.
+  trimesh as they are (a binary PLY of bare triangles, as the shipped worlds use, without it).
+  These formats carry no unit: metres, z up, unless the world file says otherwise.
 - ``units`` and ``up_axis`` given in the world file override what the file declares.
 
 A mesh whose size after loading is implausible (larger than 1 km or smaller than 1 mm across)
 gets a :class:`MeshSizeWarning` naming the file and its bounding box: the usual sign of a unit
-mistake.  pycollada is imported only when a COLLADA file is loaded.
+mistake.  pycollada is imported only when a COLLADA file is loaded, trimesh only for the formats
+it reads.
 """
 from __future__ import annotations
 
@@ -20,10 +21,10 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import trimesh
 
 from ..config import did_you_mean, is_file
 from ..errors import ConfigError, WmrSenseWarning
+from .mesh import MeshLike, TriMesh, read_ply
 
 #: Metres per unit for the unit names a world file may give.
 UNIT_METRES = {"m": 1.0, "cm": 0.01, "mm": 0.001, "in": 0.0254, "ft": 0.3048}
@@ -48,7 +49,7 @@ class MeshSizeWarning(WmrSenseWarning):
 class LoadedMesh:
     """Triangles in metres, z up (in the mesh's own frame), and what the file declared."""
 
-    mesh: trimesh.Trimesh
+    mesh: MeshLike
     unit_m: float           # metres per file unit that was applied
     up_axis: str            # the up axis that was turned to +z
     color: tuple | None     # the file's area-weighted diffuse colour (COLLADA, OBJ+MTL, glTF), if any
@@ -76,7 +77,11 @@ def load_mesh_file(path: Path, file: str, field: str, units=None, up_axis: str |
                 warnings.simplefilter("ignore", PendingDeprecationWarning)
                 mesh, unit_m, up, color = _load_collada(path, file, field)
         else:
-            mesh = trimesh.load(str(path), force="mesh", process=False)
+            mesh = read_ply(path) if path.suffix.lower() == ".ply" and not want_color else None
+            if mesh is None:
+                import trimesh
+
+                mesh = trimesh.load(str(path), force="mesh", process=False)
             unit_m, up, color = 1.0, "Z", _trimesh_color(path) if want_color else None
     except ConfigError:
         raise
@@ -100,7 +105,7 @@ def load_mesh_file(path: Path, file: str, field: str, units=None, up_axis: str |
 
 def _check_triangles(mesh, path: Path, file: str, field: str) -> None:
     """Triangles, finite vertices, indices in range: checked before Embree sees them."""
-    if not isinstance(mesh, trimesh.Trimesh) or len(mesh.faces) == 0:
+    if not isinstance(mesh, MeshLike) or len(mesh.faces) == 0:
         raise ConfigError(file, field, f"mesh '{path.name}' has no faces")
     faces, n = np.asarray(mesh.faces), len(mesh.vertices)
     if faces.ndim != 2 or faces.shape[1] != 3 or len(faces) > MAX_TRIANGLES:
@@ -111,7 +116,7 @@ def _check_triangles(mesh, path: Path, file: str, field: str) -> None:
         raise ConfigError(file, field, f"mesh '{path.name}' has non-finite vertices")
 
 
-def _warn_size(mesh: trimesh.Trimesh, path: Path, file: str, field: str, unit_m: float) -> None:
+def _warn_size(mesh: MeshLike, path: Path, file: str, field: str, unit_m: float) -> None:
     lo, hi = mesh.bounds
     size = float(np.max(hi - lo))
     if not PLAUSIBLE_SIZE_M[0] <= size <= PLAUSIBLE_SIZE_M[1]:
@@ -166,7 +171,7 @@ def _load_collada(path: Path, file: str, field: str):
     if not tris:
         raise ConfigError(file, field, f"mesh '{path.name}' has no faces")
     tri = np.concatenate(tris)
-    mesh = trimesh.Trimesh(tri.reshape(-1, 3), np.arange(3 * len(tri)).reshape(-1, 3), process=False)
+    mesh = TriMesh(tri.reshape(-1, 3), np.arange(3 * len(tri)).reshape(-1, 3))
     return mesh, unit_m, up, _weighted_color(colors, areas)
 
 
@@ -188,6 +193,8 @@ def _weighted_color(colors, areas):
 
 def _trimesh_color(path: Path):
     """The area-weighted diffuse colour of an OBJ (its MTL), glTF or PLY file, or None."""
+    import trimesh
+
     scene = trimesh.load(str(path), force="scene", process=False)
     colors, areas = [], []
     for g in scene.geometry.values():

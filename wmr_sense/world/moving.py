@@ -22,12 +22,12 @@ from pathlib import Path
 from typing import Optional, Protocol, Sequence
 
 import numpy as np
-import trimesh
 
 from ..config import is_file
 from ..errors import ConfigError
 from ..open3d_loader import o3d
 from .hits import NO_ID, Hits, _DeferredHits
+from .mesh import MeshLike
 from .moving_kernels import pack_body_rays, world_normals
 from .world import Entity, cast_threads, placed_mesh
 
@@ -38,11 +38,11 @@ class MovingPart:
 
     name: str
     material_id: int
-    mesh: trimesh.Trimesh
+    mesh: MeshLike
     obstacle: bool = True
 
 
-def _scene(meshes: Sequence[trimesh.Trimesh]):
+def _scene(meshes: Sequence[MeshLike]):
     scene = o3d.t.geometry.RaycastingScene()
     for m in meshes:
         scene.add_triangles(o3d.core.Tensor(np.ascontiguousarray(m.vertices, dtype=np.float32)),
@@ -116,7 +116,7 @@ class MovingBody:
         with np.errstate(invalid="ignore"):
             return np.flatnonzero((d2 <= r * r) & (tca >= -r) & (tca - r < reach))
 
-    def posed_meshes(self, pose) -> list[trimesh.Trimesh]:
+    def posed_meshes(self, pose) -> list[MeshLike]:
         """The parts' meshes in the world frame at ``pose``."""
         R, p = planar_tf(pose)
         tf = np.eye(4)

@@ -4,6 +4,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import ConfigError
+from .mesh import as_trimesh
 
 #: Height (m) at which a pose is tested against the obstacles: just above the floor.
 PROBE_HEIGHT_M = 0.05
@@ -31,7 +32,7 @@ def check_free(world, x: float, y: float, file: str, field: str) -> None:
     p = np.array([x, y, PROBE_HEIGHT_M])
     for e in world.entities:
         lo_e, hi_e = e.mesh.bounds
-        if e.obstacle and np.all(p >= lo_e) and np.all(p <= hi_e) and e.mesh.is_watertight and _inside(e.mesh, p):
+        if e.obstacle and np.all(p >= lo_e) and np.all(p <= hi_e) and as_trimesh(e.mesh).is_watertight and _inside(e.mesh, p):
             raise ConfigError(file, field, f"({x:g}, {y:g}) lies inside the obstacle '{e.name}' of the world "
                                            f"'{world.name}'")
 

@@ -14,14 +14,17 @@ All are built in their own frame (the world file's ``pose`` and ``scale`` place 
   extruded from z = 0 to ``height_m`` (walls from a floor plan), caps by ear clipping.
 
 Flat primitives are exact; the tolerance concerns curved surfaces.  With a ``scale``, the
-tessellation is made for the largest scaled radius, so the bound still holds.
+tessellation is made for the largest scaled radius, so the bound still holds.  Boxes, spheres and
+extrusions are built without trimesh (:mod:`.mesh`); cylinders and planes import it.
 """
 from __future__ import annotations
 
 import math
 
 import numpy as np
-import trimesh
+
+from . import mesh as lite
+from .mesh import MeshLike, TriMesh
 
 #: Largest distance (m) between a tessellated surface and the analytic one it stands for.
 #: Half of the 1 mm promised in the docs, so Embree's float32 rounding still fits.
@@ -38,21 +41,23 @@ def cylinder_facets(radius: float, tol: float = TOLERANCE_M) -> int:
     return int(min(max(n, 16), MAX_FACETS))
 
 
-def box(size) -> trimesh.Trimesh:
-    return trimesh.creation.box(extents=np.asarray(size, dtype=float))
+def box(size) -> TriMesh:
+    return lite.box(np.asarray(size, dtype=float))
 
 
-def cylinder(radius: float, length: float, scale_max: float = 1.0) -> trimesh.Trimesh:
+def cylinder(radius: float, length: float, scale_max: float = 1.0) -> MeshLike:
+    import trimesh
+
     n = cylinder_facets(radius * scale_max)
     # trimesh puts the vertices on the circle: the faces lie inside it by at most the sagitta
     return trimesh.creation.cylinder(radius=radius, height=length, sections=n)
 
 
-def sphere(radius: float, scale_max: float = 1.0) -> trimesh.Trimesh:
+def sphere(radius: float, scale_max: float = 1.0) -> TriMesh:
     """An icosphere fine enough for the tolerance (vertices on the sphere, faces inside it)."""
     r = radius * scale_max
     for k in range(MAX_SUBDIVISIONS + 1):
-        m = trimesh.creation.icosphere(subdivisions=k, radius=1.0)
+        m = lite.icosphere(subdivisions=k, radius=1.0)
         tri = m.triangles
         normal = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
         normal /= np.linalg.norm(normal, axis=1, keepdims=True)
@@ -63,7 +68,9 @@ def sphere(radius: float, scale_max: float = 1.0) -> trimesh.Trimesh:
     raise AssertionError("unreachable")
 
 
-def plane(size, normal=(0.0, 0.0, 1.0)) -> trimesh.Trimesh:
+def plane(size, normal=(0.0, 0.0, 1.0)) -> MeshLike:
+    import trimesh
+
     sx, sy = (float(v) for v in size)
     v = np.array([[-sx / 2, -sy / 2, 0.0], [sx / 2, -sy / 2, 0.0], [sx / 2, sy / 2, 0.0], [-sx / 2, sy / 2, 0.0]])
     m = trimesh.Trimesh(v, [[0, 1, 2], [0, 2, 3]], process=False)
@@ -139,7 +146,7 @@ def _in_triangle(p, a, b, c) -> bool:
     return side(a, b, p) >= 0 and side(b, c, p) >= 0 and side(c, a, p) >= 0
 
 
-def extrusion(polygon, height: float) -> trimesh.Trimesh:
+def extrusion(polygon, height: float) -> TriMesh:
     """A closed prism: the simple polygon (N, 2) from z = 0 to ``height``, faces outward."""
     poly = np.asarray(polygon, dtype=float)
     if polygon_area(poly) < 0:
@@ -154,4 +161,4 @@ def extrusion(polygon, height: float) -> trimesh.Trimesh:
     j = (i + 1) % n
     faces.append(np.column_stack([i, j, j + n]))
     faces.append(np.column_stack([i, j + n, i + n]))
-    return trimesh.Trimesh(v, np.vstack(faces), process=False)
+    return TriMesh(v, np.vstack(faces))

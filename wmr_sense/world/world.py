@@ -12,7 +12,6 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import trimesh
 
 from ..config import PROJECT_ROOT, deg, is_file, load_yaml, parse, resolve_path
 from ..errors import ConfigError
@@ -21,6 +20,7 @@ from ..open3d_loader import o3d
 from .hits import NO_ID, Hits, _DeferredHits
 from .kernels import pack_rays, unpack_hits
 from . import primitives
+from .mesh import MeshLike, as_trimesh, icosphere
 from .meshio import load_mesh_file
 from .schema import LandmarkSpec, LaserSurface, Material, MeshSpec, SonarSurface, WorldSpec
 
@@ -35,7 +35,7 @@ class Entity:
     name: str
     kind: str               # "mesh" or "landmark"
     material_id: int
-    mesh: trimesh.Trimesh   # in world coordinates
+    mesh: MeshLike          # in world coordinates
     obstacle: bool
     roof: bool = False
 
@@ -59,10 +59,12 @@ def resolve_world(ref: str | Path, base_file: str | Path | None = None) -> Path:
     return p
 
 
-def _landmark_mesh(lm: LandmarkSpec) -> trimesh.Trimesh:
+def _landmark_mesh(lm: LandmarkSpec) -> MeshLike:
     if lm.shape == "sphere":
-        m = trimesh.creation.icosphere(subdivisions=3, radius=lm.radius_m)
+        m = icosphere(subdivisions=3, radius=lm.radius_m)
     else:
+        import trimesh
+
         m = trimesh.creation.cylinder(radius=lm.radius_m, height=lm.height_m, sections=48)
     m.apply_translation(lm.position)
     return m
@@ -71,14 +73,14 @@ def _landmark_mesh(lm: LandmarkSpec) -> trimesh.Trimesh:
 _MAX_COORD_M = 1.0e6   # geometry beyond +-1000 km is a mistake (and loses float32 precision)
 
 
-def _check_extent(mesh: trimesh.Trimesh, file: str, field: str, what: str) -> None:
+def _check_extent(mesh: MeshLike, file: str, field: str, what: str) -> None:
     v = mesh.vertices
     if not np.all(np.isfinite(v)) or (v.size and np.abs(v).max() > _MAX_COORD_M):
         raise ConfigError(file, field, f"{what} lies outside +-{_MAX_COORD_M:.0e} m or is not finite "
                                        f"(check pose, scale and size)")
 
 
-def _shape_mesh(m: MeshSpec, base: Path, file: str, field: str) -> trimesh.Trimesh:
+def _shape_mesh(m: MeshSpec, base: Path, file: str, field: str) -> MeshLike:
     """The entry's geometry in its own frame: a mesh file (units and up axis applied) or a primitive."""
     kind = m.shape
     if kind == "file":
@@ -96,7 +98,7 @@ def _shape_mesh(m: MeshSpec, base: Path, file: str, field: str) -> trimesh.Trime
     return primitives.extrusion(m.extrusion.polygon, m.extrusion.height_m)
 
 
-def placed_mesh(m: MeshSpec, base: Path, file: str, field: str) -> trimesh.Trimesh:
+def placed_mesh(m: MeshSpec, base: Path, file: str, field: str) -> MeshLike:
     """The entry's geometry moved to its pose and scaled (in the frame the pose is given in)."""
     mesh = _shape_mesh(m, base, file, field)
     scale = np.broadcast_to(np.asarray(m.scale, dtype=float), (3,))
@@ -316,11 +318,13 @@ class World:
 
     def section(self, z: float = 0.3, obstacles_only: bool = True) -> np.ndarray:
         """Line segments (M, 2, 2) where the plane at height ``z`` cuts the world: a top-down map."""
+        import trimesh
+
         segs = []
         for e in self.entities:
             if obstacles_only and not e.obstacle:
                 continue
-            lines = trimesh.intersections.mesh_plane(e.mesh, plane_normal=[0, 0, 1], plane_origin=[0, 0, z])
+            lines = trimesh.intersections.mesh_plane(as_trimesh(e.mesh), plane_normal=[0, 0, 1], plane_origin=[0, 0, z])
             if len(lines):
                 segs.append(np.asarray(lines)[:, :, :2])
         return np.concatenate(segs) if segs else np.zeros((0, 2, 2))

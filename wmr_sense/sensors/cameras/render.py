@@ -39,6 +39,7 @@ from trimesh.visual.texture import TextureVisuals
 
 from ...config import NonNegFloat, Probability, StrictModel, Vec3
 from ...errors import NumericalError
+from ...world.mesh import TriMesh
 from . import kernels
 
 Color = tuple[Probability, Probability, Probability]
@@ -78,6 +79,8 @@ class _Texture:
 def _texture(e) -> Optional[_Texture]:
     """The texture image and uv coordinates of an entity's mesh (trimesh ``TextureVisuals`` with
     a simple material's ``image`` or a PBR material's ``baseColorTexture``), or None."""
+    if isinstance(e.mesh, TriMesh):        # bare triangles (PLY, primitives): no texture
+        return None
     vis = e.mesh.visual
     if not isinstance(vis, TextureVisuals) or vis.uv is None:
         return None
