@@ -47,7 +47,7 @@ GROUPS: dict[str, tuple[list[str], list[str]]] = {
     "geometry": (["wmr_sense/geometry.py"],
                  [T + "test_core.py", T + "test_geometry.py"]),
     "rng": (["wmr_sense/rng.py"], [T + "test_core.py", T + "test_noise_streams.py"]),
-    "noise": ([S + "noise.py"], [T + "test_noise.py"]),
+    "noise": ([S + "noise.py"], [T + "test_noise.py", T + "test_noise_truths.py"]),
     "encoders": ([S + "encoders.py"], [T + "test_encoders.py", T + "test_boundaries.py"]),
     "proprioceptive": ([S + f for f in ("odometry.py", "gyro.py", "compass.py")],
                        [T + f for f in ("test_odometry.py", "test_kinematics_truths.py", "test_gyro.py", "test_compass.py",
