@@ -469,7 +469,9 @@ def hear_pings(world, core: SonarCore, t: float, group, tfs: list[np.ndarray], f
     frames ``tfs``, in ``world``) that fired at ``t``: each ping's direct path and its rays'
     scattering points (:func:`crosstalk_echoes`), at one-way range R - v_true (t - t_ping) / 2, so
     that a path L arriving at t_ping + L / v_true reads v_true (arrival - t) / 2 (a ping fired
-    after ``t`` included)."""
+    after ``t`` included).  No path of a ping is shorter than the direct one (a scattered path
+    S_j P S_i is at least |S_j S_i|): a ping whose direct arrival at every receiver is no earlier
+    than what it already hears, or past its window, is not traced."""
     if not pings:
         return
     group = np.asarray(group)
@@ -481,6 +483,9 @@ def hear_pings(world, core: SonarCore, t: float, group, tfs: list[np.ndarray], f
         tx = np.array([tf[:3, 3] for tf in ping.tfs])
         half, energy, los = direct_arrivals(ping.core.beam, tx, np.array([tf[:3, 0] for tf in ping.tfs]),
                                             core.beam, rx, rx_axis)
+        soonest = half.min(axis=1) - shift - 1e-9          # less rounding in the kernels' path sums
+        if not np.any((soonest < first.range_m[group]) & (soonest <= first.hi_m)):
+            continue
         row, col = np.nonzero(energy >= first.threshold)
         if len(row):
             seen = visible(world.without(ping.world.skip), rx[row], rx[row] + los[row, col])   # past the emitter's body
