@@ -2,8 +2,10 @@
 # straight line at 0.3 m/s.  Each ring fires its groups of four transducers (sensors/sonar_ring24.yaml);
 # the first robot's ring at 20 slots/s, the second's at 25, so their pings meet with firing offsets of
 # 0, 10, 20, ... ms.  A transducer facing the other robot hears the other ring's pings: directly (a
-# reading of half the transducer distance, minus v dt / 2 for a ping fired dt earlier) and scattered
-# by the walls; `echo_kind` of those readings is `robot_crosstalk` (docs/sensors.md, "Sonar arrays").
+# reading of half the transducer distance, minus v dt / 2 for a ping fired dt earlier, plus v dt / 2
+# for one fired dt later, inside its 29 ms listening window) and scattered by the walls; `echo_kind`
+# of those readings is `robot_crosstalk` (docs/sensors.md, "Sonar arrays").  Each ring's readings
+# reach the estimator 30 ms after they fire, once the other ring's later pings are known.
 # Run: wmr-sense run scenarios/sonar_crosstalk_two_robots.yaml
 name: sonar_crosstalk_two_robots
 description: two robots with sonar rings passing each other; each ring hears the other's pings
