@@ -22,8 +22,9 @@ from ..belief import Belief
 from ..control.vision_base import MeasurementObserver
 from ..errors import NumericalError
 from ..rng import RngFactory
-from ..sensors.base import Measurement, RaySensor, Truth
+from ..sensors.base import Measurement, RayRequest, RaySensor, Truth
 from ..sensors.laser import LaserScanner
+from ..sensors.sonar import FirstEchoes, SonarDevice
 from ..world.moving import WorldView
 from .collision import CollisionCheck, MovingCollision
 from .history import TruthHistory
@@ -64,10 +65,10 @@ class Pending(NamedTuple):
 
     k: int
     slot: int
-    sensor: Any
+    sensor: SonarDevice
     rng: np.random.Generator
-    request: Any
-    first: Any
+    request: RayRequest
+    first: FirstEchoes
     truth: Truth
     world: Any
 
@@ -203,7 +204,8 @@ class Simulation:
             n = len(req.directions)
             part = hits.rows(start, start + n, req.max_range)
             start += n
-            if board is not None and board.defers(self, sensor):     # completed once the later pings are known
+            if board is not None and isinstance(sensor, SonarDevice) and board.defers(self, sensor):
+                # completed once the other robots' later pings are known
                 slot = len(self.log.measurements) + len(self._pending)
                 self._pending.append(Pending(k, slot, sensor, rng, req, sensor.echoes(req, part, world), truth, world))
             else:
@@ -214,6 +216,8 @@ class Simulation:
         all known (``final``: every one, with the pings fired by now: the run has ended); each
         goes to its place in the log and is delivered no earlier than tick ``c``."""
         board, dt = self._board, self.sc.base_ns / NS_PER_S
+        if board is None:
+            return
         while self._pending and (final or board.due(self, self._pending[0].k, c)):
             p = self._pending.popleft()
             p.sensor.hear(p.request, p.first, p.world, board.later(self, p.k, None if final else c))

@@ -66,10 +66,10 @@ class PingBoard:
         for key in [key for key in self._pings if key[2] <= old]:
             del self._pings[key]
 
-    def defers(self, member: Any, sensor: Any) -> bool:
-        """Whether ``member``'s reading of ``sensor`` at this tick waits for later pings: a
-        listening sonar, with another robot carrying sonars still running."""
-        return isinstance(sensor, SonarDevice) and sensor.spec.crosstalk and self._others_running(member)
+    def defers(self, member: Any, sensor: SonarDevice) -> bool:
+        """Whether ``member``'s reading of ``sensor`` at this tick waits for later pings: the sonar
+        listens, and another robot carrying sonars is still running."""
+        return bool(sensor.spec.crosstalk) and self._others_running(member)
 
     def due(self, member: Any, k: int, c: int) -> bool:
         """Whether ``member``'s reading fired at tick ``k`` is complete at the start of tick ``c``."""
