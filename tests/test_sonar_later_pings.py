@@ -138,6 +138,23 @@ def test_a_waiting_reading_is_delivered_when_complete(tmp_path):
         (0.0, 0), (0.05, 5), (0.1, 10), (0.15, 15), (0.2, 20)]
 
 
+def test_no_wait_once_the_other_robot_has_stopped(tmp_path):
+    """B drives into the east wall and stops (its last tick f); a reading of A fired at k <= f
+    is delivered at min(k + 3, f + 1), a later one at its own tick."""
+    data = scenario(3.0, 3.0)
+    data["duration_s"] = 1.2
+    data["robots"]["b"].update(start_pose=[4.4, 0.0, 0.0],
+                               reference={"type": "line", "start": [4.4, 0.0], "heading_deg": 0.0, "speed_m_s": 0.5})
+    got = _deliveries(_load(tmp_path, data, "stop.yaml"))
+    _, res = _run(tmp_path, data, "stop2.yaml")
+    (event,) = res.others["b"].log.events
+    assert event["kind"] == "collision" and not res.others["b"].completed
+    f = round(event["time_s"] / 0.01) - 1           # the contact is found after the plant step of tick f
+    ticks = [(round(t / 0.01), k) for _, t, k in got]
+    assert ticks == [(k, min(k + 3, f + 1) if k <= f else k) for k, _ in ticks]
+    assert any(f - 2 <= k <= f for k, _ in ticks) and any(k > f for k, _ in ticks) and len(ticks) == 25
+
+
 def test_the_readings_keep_their_place_in_the_log(tmp_path):
     """With a second sensor firing every tick, the log is in firing order, as without waiting."""
     data = scenario(3.0, 3.0)
