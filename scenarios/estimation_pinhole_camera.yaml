@@ -10,6 +10,9 @@
 # R for each landmark is the pixel noise carried through the lens lifting's Jacobian at the pixel
 # where the estimate images it (docs/estimators.md, "Cameras in the loop").
 # The figure-eight stays off the wet floor patch (x 16-17.6), as in estimation_omni_camera.yaml.
+# The prediction assumes what the encoders do: independent slip of each wheel (process_noise
+# below; docs/estimators.md, "Cameras in the loop", derives it), and the belief is extrapolated
+# from the last encoder reading to the time it is asked for.
 # Variants: the UKF (estimator.type=ukf), the analytic bearings of the same camera
 # (sensors.front.bearings.mode=analytic: the landmark centres projected, the same pixel noise):
 #   wmr-sense run scenarios/estimation_pinhole_camera.yaml --set estimator.type=ukf
@@ -43,14 +46,16 @@ estimator:
   prediction: {source: encoders, sensor: encoders}
   updates: [front]
   gate_probability: 0.99
-  initial_sigma_xy_m: 0.002            # the start pose is known (the camera sees no landmark for the first ~6 s)
-  initial_sigma_phi_deg: 0.1
-  process_noise:                       # the encoders' own slip, 2 mm/sqrt(m) per wheel (sensors/encoders_pioneer.yaml):
-    slip_sigma_m_per_sqrt_m: 0.0015    #   along the track 2 mm / sqrt(2)
-    lateral_sigma_m_per_sqrt_m: 0.0005
-    turn_sigma_rad_per_sqrt_rad: 0.005
-    drift_sigma_rad_per_sqrt_m: 0.009  #   heading 2 mm / (sqrt(2) x 0.165 m half track)
-    pose_sigma_m_per_sqrt_s: 0.0005
-    heading_sigma_rad_per_sqrt_s: 0.0005
+  initial_sigma_xy_m: 0.0001           # the start pose is known; what is left is the first tick count's quantization
+  initial_sigma_phi_deg: 0.03          #   (0.3 mm ticks: 0.1 mm along the track, 0.5 mrad in heading)
+  extrapolate_belief: true             # the pose at the time asked, not at the last encoder reading (up to 20 ms old)
+  process_noise:                       # the encoders' own slip model, wheel by wheel: each wheel's distance errs by
+    wheel_slip_sigma_m_per_sqrt_m: 0.002   # N(0, (2 mm)^2 |ds_i|) (sensors/encoders_pioneer.yaml), nothing else
+    slip_sigma_m_per_sqrt_m: 0.0
+    lateral_sigma_m_per_sqrt_m: 0.0
+    turn_sigma_rad_per_sqrt_rad: 0.0
+    drift_sigma_rad_per_sqrt_m: 0.0
+    pose_sigma_m_per_sqrt_s: 0.0
+    heading_sigma_rad_per_sqrt_s: 0.0
 controller: {type: lyapunov_tracking, rate_hz: 20, K_x: 1.0, K_phi: 3.0}
 reference: {type: figure_eight, center: [13.25, 3.75], half_length_m: 2.5, half_width_m: 1.5, period_s: 60}

@@ -280,6 +280,10 @@ class PoseFilter(Estimator):
         self._initialized = spec.initialize_from is None
         self.slips_detected = 0
         self.track = OdometryTrack(self.t)
+        self._half_track = None if robot is None else robot.half_track
+        if spec.process_noise.wheel_slip_sigma_m_per_sqrt_m > 0.0 and self._half_track is None:
+            raise ConfigError(file, self.where("process_noise.wheel_slip_sigma_m_per_sqrt_m"),
+                              "wheel slip needs a differential drive's half track (this drive has none)")
 
     # ---------------------------------------------------------------- configuration
     def make_core(self, x0, P0):
@@ -351,7 +355,7 @@ class PoseFilter(Estimator):
         noise = self.spec.process_noise
         if gyro_var is not None:
             gyro_var = noise.gyro_increment_var(gyro_var, inc[2], dt)
-        Q_u = noise.increment_cov(inc, gyro_var)
+        Q_u = noise.increment_cov(inc, gyro_var, self._half_track)
         if gyro_var is not None and noise.slip_detection_sigma is not None:
             extra = noise.slip_variance(odometry_dphi, inc, gyro_var, self._slip_lever())
             if extra > 0.0:
@@ -493,8 +497,12 @@ class PoseFilter(Estimator):
         noise = self.spec.process_noise
         d = np.hypot(deltas[:, 0], deltas[:, 1])
         var_phi = noise.turn_sigma_rad_per_sqrt_rad ** 2 * np.abs(deltas[:, 2]) + noise.drift_sigma_rad_per_sqrt_m ** 2 * d
-        return (gx ** 2 * noise.slip_sigma_m_per_sqrt_m ** 2 * d + gy ** 2 * noise.lateral_sigma_m_per_sqrt_m ** 2 * d
-                + gphi ** 2 * var_phi)
+        var = (gx ** 2 * noise.slip_sigma_m_per_sqrt_m ** 2 * d + gy ** 2 * noise.lateral_sigma_m_per_sqrt_m ** 2 * d
+               + gphi ** 2 * var_phi)
+        if noise.wheel_slip_sigma_m_per_sqrt_m > 0.0:
+            wx, wphi, wc = noise.wheel_slip_cov(deltas, self._half_track)
+            var = var + gx ** 2 * wx + gphi ** 2 * wphi + 2.0 * gx * gphi * wc
+        return var
 
     def apply_row_gated(self, sensor: str, z, model, t: float, restrict=None) -> UpdateReport:
         """Row-wise gating (``gate: rows``): every row of the reading (a beam of a scan) is tested on
@@ -638,7 +646,8 @@ class PoseFilter(Estimator):
             return x.copy(), P.copy()
         inc, pose_motion, noise = self._twist * gap, OdometryMotion(), self.spec.process_noise
         F, G = pose_motion.jacobians(x, inc)
-        P = symmetrize(F @ P @ F.T + G @ noise.increment_cov(inc) @ G.T + noise.time_cov(gap))
+        P = symmetrize(F @ P @ F.T + G @ noise.increment_cov(inc, half_track=self._half_track) @ G.T
+                       + noise.time_cov(gap))
         return pose_motion.f(x, inc), P
 
     def belief(self, t) -> Belief:

@@ -22,8 +22,22 @@ class OdometryNoise(StrictModel):
     var(dy)   = lateral_sigma_m_per_sqrt_m^2 |d|          (holonomic drives / side slip)
     var(dphi) = turn_sigma_rad_per_sqrt_rad^2 |dphi| + drift_sigma_rad_per_sqrt_m^2 |d|
     plus time floors pose_sigma_m_per_sqrt_s^2 dt on x, y and heading_sigma_rad_per_sqrt_s^2 dt
-    on phi (in world coordinates), where ``d = hypot(dx, dy)``.  With a gyro driving the heading,
-    var(dphi) is the gyro's instead: its rate variance times dt^2 per sample, plus
+    on phi (in world coordinates), where ``d = hypot(dx, dy)``.
+
+    Wheel slip (``wheel_slip_sigma_m_per_sqrt_m`` s, differential drives of half track a): each
+    wheel's distance errs on its own by N(0, s^2 |ds_i|), ds_R,L = dx +- a dphi the distances the
+    wheels rolled (the encoders' slip model), which adds to the increment's covariance through the
+    differential drive's odometry (12.18a,b), dx = (ds_R + ds_L)/2, dphi = (ds_R - ds_L)/(2a):
+
+        var(dx) += s^2 (|ds_R| + |ds_L|) / 4,   var(dphi) += s^2 (|ds_R| + |ds_L|) / (4 a^2),
+        cov(dx, dphi) += s^2 (|ds_R| - |ds_L|) / (4 a).
+
+    On a straight line this is slip s / sqrt(2) along the track and drift s / (sqrt(2) a) in the
+    heading; on a turn |ds_R| + |ds_L| = 2 max(|dx|, a |dphi|), not |dx| + a |dphi|, and the wheel
+    on the outside of the turn, rolling farther, makes the distance and heading errors correlate.
+
+    With a gyro driving the heading, var(dphi) is the gyro's instead (and the wheel slip adds to
+    var(dx) only): its rate variance times dt^2 per sample, plus
     gyro_sigma_rad_per_sqrt_s^2 dt for its unmodelled bias, plus gyro_scale_sigma_rad_per_sqrt_rad^2
     |dphi| for its scale-factor error (a scale error s turns a turn of Phi into a heading error
     s Phi: modelled, as the turn term of the odometry, as a random walk in the angle turned).
@@ -39,6 +53,7 @@ class OdometryNoise(StrictModel):
     slip_detection_sigma: Optional[PositiveFloat] = None      # k; None: no slip detection
     slip_lever_m: Optional[PositiveFloat] = None              # a; default: the robot's half track
     lateral_sigma_m_per_sqrt_m: NonNegFloat = 0.005
+    wheel_slip_sigma_m_per_sqrt_m: NonNegFloat = 0.0
     turn_sigma_rad_per_sqrt_rad: NonNegFloat = 0.03
     drift_sigma_rad_per_sqrt_m: NonNegFloat = 0.01
     pose_sigma_m_per_sqrt_s: NonNegFloat = 0.002
@@ -46,12 +61,29 @@ class OdometryNoise(StrictModel):
     gyro_sigma_rad_per_sqrt_s: NonNegFloat = 0.002
     gyro_scale_sigma_rad_per_sqrt_rad: NonNegFloat = 0.0
 
-    def increment_cov(self, u, gyro_var: float | None = None) -> np.ndarray:
-        """Covariance of the increment ``u`` (3x3, diagonal)."""
+    def increment_cov(self, u, gyro_var: float | None = None, half_track: float | None = None) -> np.ndarray:
+        """Covariance of the increment ``u`` (3x3; diagonal without wheel slip).  ``half_track``
+        a is needed for the wheel slip; with ``gyro_var`` the heading is the gyro's alone."""
         d = float(np.hypot(u[0], u[1]))
         var_phi = (self.turn_sigma_rad_per_sqrt_rad ** 2 * abs(float(u[2]))
                    + self.drift_sigma_rad_per_sqrt_m ** 2 * d) if gyro_var is None else gyro_var
-        return np.diag([self.slip_sigma_m_per_sqrt_m ** 2 * d, self.lateral_sigma_m_per_sqrt_m ** 2 * d, var_phi])
+        Q = np.diag([self.slip_sigma_m_per_sqrt_m ** 2 * d, self.lateral_sigma_m_per_sqrt_m ** 2 * d, var_phi])
+        if self.wheel_slip_sigma_m_per_sqrt_m > 0.0:
+            var_x, var_phi, cov = (float(v[0]) for v in self.wheel_slip_cov(np.atleast_2d(u), half_track))
+            Q[0, 0] += var_x
+            if gyro_var is None:
+                Q[2, 2] += var_phi
+                Q[0, 2] = Q[2, 0] = cov
+        return Q
+
+    def wheel_slip_cov(self, U, half_track: float | None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(var(dx), var(dphi), cov(dx, dphi)) of the wheel slip for (n, 3) increments ``U``."""
+        if half_track is None:
+            raise ValueError("wheel_slip_sigma_m_per_sqrt_m needs the half track of a differential drive")
+        U = np.asarray(U, dtype=float)
+        a, v = float(half_track), self.wheel_slip_sigma_m_per_sqrt_m ** 2
+        right, left = np.abs(U[:, 0] + a * U[:, 2]), np.abs(U[:, 0] - a * U[:, 2])
+        return v * (right + left) / 4.0, v * (right + left) / (4.0 * a * a), v * (right - left) / (4.0 * a)
 
     def slip_variance(self, odometry_dphi: float, inc, gyro_var: float, lever_m: float) -> float:
         """The extra var(dx) of a detected slip (0 when the odometry and the gyro agree)."""
