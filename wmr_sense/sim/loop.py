@@ -3,6 +3,9 @@
 Each tick: due sensors read the truth (all ray sensors in one cast) -> measurements wait out
 their latency -> the estimator takes them -> a due controller commands from the belief (or,
 with ``feedback: truth``, from the truth) -> the truth plant steps; the estimator predicts.
+With several robots whose sonars hear each other, a sonar reading is completed, logged in its
+place and queued only once the pings the other robots fire inside its listening window are
+known (:mod:`wmr_sense.sim.pings`).
 ``Simulation`` runs those ticks one by one (``step``) or to an end (``run``): the same ticks
 in the same order, so a stepped run equals one ``run()`` bit for bit.
 """
@@ -71,6 +74,7 @@ class Pending(NamedTuple):
     first: FirstEchoes
     truth: Truth
     world: Any
+
 
 STAGES = ("truth", "sensors", "estimator", "controller", "logging", "plant", "checks")
 
