@@ -69,11 +69,14 @@ def expected(d, dt, sc):
     return sc.sensors["sonar"].spec.assumed_speed_m_s * (dt + d / v) / 2
 
 
-def test_a_later_ping_inside_the_window_is_heard(tmp_path):
+@pytest.mark.parametrize("assumed_K", [293.15, 283.15])
+def test_a_later_ping_inside_the_window_is_heard(tmp_path, assumed_K):
     """d = 3 m, detection range 3 m: the own echo off the other body (E = 0.85 / 3^2 < 1 / 3^2) is
-    not heard, the direct ping (E = 1 / 1.5^2) is; so every reading is a ping, or none."""
+    not heard, the direct ping (E = 1 / 1.5^2) is; so every reading is a ping, or none.  With the
+    device assuming 283.15 K in the 293.15 K room every reading scales by v_assumed / v_true."""
     d = 3.0
-    sc, res = _run(tmp_path, scenario(d, 3.0))
+    sc, res = _run(tmp_path, scenario(d, 3.0, assumed_temperature_K=assumed_K))
+    assert (sc.sensors["sonar"].core.speed_ratio(sc.world) == 1.0) is (assumed_K == 293.15)
     for log, table in ((res.log, {0.0: 0.0, 0.05: None, 0.10: 0.02, 0.15: 0.01, 0.20: 0.0}),
                        (res.others["b"].log, {0.0: 0.0, 0.04: 0.01, 0.08: 0.02, 0.12: None, 0.16: None, 0.20: 0.0})):
         got = _readings(log)
