@@ -48,7 +48,7 @@ GROUPS: dict[str, tuple[list[str], list[str]]] = {
                  [T + "test_core.py", T + "test_geometry.py"]),
     "rng": (["wmr_sense/rng.py"], [T + "test_core.py", T + "test_noise_streams.py"]),
     "noise": ([S + "noise.py"], [T + "test_noise.py", T + "test_noise_truths.py"]),
-    "encoders": ([S + "encoders.py"], [T + "test_encoders.py", T + "test_boundaries.py"]),
+    "encoders": ([S + "encoders.py"], [T + "test_encoders.py", T + "test_encoder_truths.py", T + "test_boundaries.py"]),
     "proprioceptive": ([S + f for f in ("odometry.py", "gyro.py", "compass.py")],
                        [T + f for f in ("test_odometry.py", "test_kinematics_truths.py", "test_gyro.py", "test_compass.py",
                                         "test_compass_truths.py", "test_gyro_truths.py",
