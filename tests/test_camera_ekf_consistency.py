@@ -47,8 +47,8 @@ def test_the_camera_fed_filter_is_consistent_over_seeds(camera, kind):
     assert res["runs"] == len(SEEDS)
     assert lo <= res["anees_mean"] <= hi, res["anees_mean"]
     assert res["share_above_band"] <= 0.2, res           # at most mildly optimistic (seeds 11-16: 6-13 %)
-    # the pinhole camera sees no landmark for ~40 % of the frames; on those stretches the
-    # odometry's variance grows faster than its error (conservative: the ANEES below the band)
+    # the pinhole camera sees no landmark for ~40 % of the frames: the prediction carries those
+    # stretches (its 30-seed verdict: tests/test_consistency_pinhole_camera.py)
     assert res["share_in_band"] >= (0.75 if camera == "omni" else 0.5), res["share_in_band"]
     nis = average_nis(series)[camera]
     assert 0.8 <= nis["anis_over_dim"] <= 1.25, nis
