@@ -122,3 +122,31 @@ def test_the_default_scenario_starts_without_trimesh():
             "run_loop(load_scenario('default', {'duration_s': 0.01}))\nprint('trimesh' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, check=True)
     assert out.stdout.strip().splitlines()[-1] == "False"
+
+
+def _binary_ply(vertices, faces) -> bytes:
+    head = (f"ply\nformat binary_little_endian 1.0\nelement vertex {len(vertices)}\nproperty float x\n"
+            f"property float y\nproperty float z\nelement face {len(faces)}\n"
+            "property list uchar int vertex_indices\nend_header\n").encode()
+    body = np.asarray(vertices, "<f4").tobytes()
+    for f in faces:
+        body += bytes([3]) + np.asarray(f, "<i4").tobytes()
+    return head + body
+
+
+@pytest.mark.parametrize("bad, why", [([0, 1, 7], "face index outside its 3 vertices"),
+                                      ([0, 1, -1], "face index outside its 3 vertices")])
+def test_a_broken_binary_ply_is_refused_with_its_field(tmp_path, bad, why):
+    import yaml
+
+    from wmr_sense.errors import ConfigError
+    from wmr_sense.world import World
+
+    (tmp_path / "m.ply").write_bytes(_binary_ply([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [bad]))
+    world = yaml.safe_load((ROOT / "worlds/open_plane/world.yaml").read_text())
+    world["meshes"] = [{"name": "m", "file": "m.ply", "material": next(iter(world["materials"]))}]
+    (tmp_path / "world.yaml").write_text(yaml.safe_dump(world))
+    assert read_ply(tmp_path / "m.ply") is not None               # read without trimesh, then checked
+    with pytest.raises(ConfigError) as e:
+        World.load(tmp_path / "world.yaml")
+    assert e.value.field == "meshes[0].file" and why in str(e.value)

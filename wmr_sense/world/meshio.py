@@ -103,9 +103,19 @@ def load_mesh_file(path: Path, file: str, field: str, units=None, up_axis: str |
     return LoadedMesh(mesh, unit_m, up, color)
 
 
+def _is_triangle_mesh(mesh) -> bool:
+    """A :class:`TriMesh`, or a ``trimesh.Trimesh`` (not a scene, path or point cloud): the type
+    alone, without reading the mesh's properties (a broken mesh's bounds raise)."""
+    if isinstance(mesh, TriMesh):
+        return True
+    import trimesh         # already imported: the mesh came from it
+
+    return isinstance(mesh, trimesh.Trimesh)
+
+
 def _check_triangles(mesh, path: Path, file: str, field: str) -> None:
     """Triangles, finite vertices, indices in range: checked before Embree sees them."""
-    if not isinstance(mesh, MeshLike) or len(mesh.faces) == 0:
+    if not _is_triangle_mesh(mesh) or len(mesh.faces) == 0:
         raise ConfigError(file, field, f"mesh '{path.name}' has no faces")
     faces, n = np.asarray(mesh.faces), len(mesh.vertices)
     if faces.ndim != 2 or faces.shape[1] != 3 or len(faces) > MAX_TRIANGLES:
