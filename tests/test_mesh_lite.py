@@ -150,3 +150,25 @@ def test_a_broken_binary_ply_is_refused_with_its_field(tmp_path, bad, why):
     with pytest.raises(ConfigError) as e:
         World.load(tmp_path / "world.yaml")
     assert e.value.field == "meshes[0].file" and why in str(e.value)
+
+
+def test_read_ply_never_raises_on_damaged_headers_or_data(tmp_path):
+    """Fuzz: bytes of a valid file flipped, cut or repeated give a mesh or None, never an exception
+    (anything it declines goes to trimesh, whose errors the loader reports)."""
+    good = _binary_ply([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], [[0, 1, 2], [0, 2, 3]])
+    rng = np.random.default_rng(7)
+    p = tmp_path / "f.ply"
+    for case in range(400):
+        b = bytearray(good)
+        kind = case % 3
+        if kind == 0:
+            for i in rng.integers(0, len(b), size=rng.integers(1, 4)):
+                b[i] = int(rng.integers(0, 256))
+        elif kind == 1:
+            b = b[:int(rng.integers(0, len(b)))]
+        else:
+            i = int(rng.integers(0, len(b)))
+            b = b[:i] + b[i:i + int(rng.integers(1, 20))] + b[i:]
+        p.write_bytes(bytes(b))
+        m = read_ply(p)
+        assert m is None or isinstance(m, TriMesh)

@@ -180,39 +180,20 @@ _PLY_TYPES = {"float": "f4", "float32": "f4", "double": "f8", "float64": "f8", "
 
 def read_ply(path: Path) -> Optional[TriMesh]:
     """The triangles of a binary PLY file whose only elements are ``vertex`` (x, y, z) and ``face``
-    (one list of three indices each); None for any other PLY (trimesh reads those, with their
-    colours and other properties)."""
+    (one list of three indices each); None for any other PLY, or a header it cannot read (trimesh
+    reads those, with their colours and other properties, or says what is wrong)."""
     with open(path, "rb") as fh:
         data = fh.read()
     end = data.find(b"end_header\n")
     if not data.startswith(b"ply\n") or end < 0:
         return None
-    header = data[:end].decode("ascii", errors="replace").split("\n")
-    fmt = {"binary_little_endian": "<", "binary_big_endian": ">"}.get(header[1].split()[1] if len(header) > 1 and len(header[1].split()) > 1 else "")
-    if header[1].split()[0] != "format" or fmt is None:
-        return None
-    elements: list[tuple[str, int, list[list[str]]]] = []
-    for line in header[2:]:
-        words = line.split()
-        if not words or words[0] in ("comment", "obj_info"):
-            continue
-        if words[0] == "element" and len(words) == 3 and words[2].isdigit():
-            elements.append((words[1], int(words[2]), []))
-        elif words[0] == "property" and elements:
-            elements[-1][2].append(words[1:])
-        else:
-            return None
-    if [e[0] for e in elements] != ["vertex", "face"]:
-        return None
-    (_, nv, vprops), (_, nf, fprops) = elements
-    if [p[-1] for p in vprops] != ["x", "y", "z"] or len(fprops) != 1 or len(fprops[0]) != 4 \
-            or fprops[0][0] != "list" or fprops[0][3] not in ("vertex_indices", "vertex_index"):
-        return None
     try:
-        vdt = np.dtype([(p[1], fmt + _PLY_TYPES[p[0]]) for p in vprops])
-        fdt = np.dtype([("n", fmt + _PLY_TYPES[fprops[0][1]]), ("i", fmt + _PLY_TYPES[fprops[0][2]], (3,))])
-    except (KeyError, IndexError):
+        layout = _ply_layout(data[:end].decode("ascii", errors="replace").split("\n"))
+    except (IndexError, KeyError, ValueError):
         return None
+    if layout is None:
+        return None
+    (nv, vdt), (nf, fdt) = layout
     at = end + len(b"end_header\n")
     if len(data) < at + nv * vdt.itemsize + nf * fdt.itemsize:
         return None
@@ -222,6 +203,34 @@ def read_ply(path: Path) -> Optional[TriMesh]:
         return None
     vertices = np.column_stack([v["x"], v["y"], v["z"]]).astype(np.float64)
     return TriMesh(vertices, f["i"].astype(np.int64))
+
+
+def _ply_layout(header: list[str]):
+    """((vertex count, dtype), (face count, dtype)) of a bare-triangle binary PLY header, else None."""
+    fmt_line = header[1].split()
+    fmt = {"binary_little_endian": "<", "binary_big_endian": ">"}.get(fmt_line[1])
+    if fmt_line[0] != "format" or fmt is None:
+        return None
+    elements: list[tuple[str, int, list[list[str]]]] = []
+    for line in header[2:]:
+        words = line.split()
+        if not words or words[0] in ("comment", "obj_info"):
+            continue
+        if words[0] == "element" and len(words) == 3 and words[2].isdigit():
+            elements.append((words[1], int(words[2]), []))
+        elif words[0] == "property" and elements and len(words) >= 3:
+            elements[-1][2].append(words[1:])
+        else:
+            return None
+    if [e[0] for e in elements] != ["vertex", "face"]:
+        return None
+    (_, nv, vprops), (_, nf, fprops) = elements
+    if any(len(p) != 2 for p in vprops) or [p[1] for p in vprops] != ["x", "y", "z"] or len(fprops) != 1 or len(fprops[0]) != 4 \
+            or fprops[0][0] != "list" or fprops[0][3] not in ("vertex_indices", "vertex_index"):
+        return None
+    vdt = np.dtype([(p[1], fmt + _PLY_TYPES[p[0]]) for p in vprops])
+    fdt = np.dtype([("n", fmt + _PLY_TYPES[fprops[0][1]]), ("i", fmt + _PLY_TYPES[fprops[0][2]], (3,))])
+    return (nv, vdt), (nf, fdt)
 
 
 __all__ = ["MeshLike", "TriMesh", "as_trimesh", "box", "icosphere", "read_ply"]
