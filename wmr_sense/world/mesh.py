@@ -225,8 +225,8 @@ def _ply_layout(header: list[str]):
     if [e[0] for e in elements] != ["vertex", "face"]:
         return None
     (_, nv, vprops), (_, nf, fprops) = elements
-    if any(len(p) != 2 for p in vprops) or [p[1] for p in vprops] != ["x", "y", "z"] or len(fprops) != 1 or len(fprops[0]) != 4 \
-            or fprops[0][0] != "list" or fprops[0][3] not in ("vertex_indices", "vertex_index"):
+    if any(len(p) != 2 for p in vprops) or [p[1] for p in vprops] != ["x", "y", "z"] \
+            or len(fprops) != 1 or len(fprops[0]) != 4 or fprops[0][0] != "list" or fprops[0][3] not in ("vertex_indices", "vertex_index"):
         return None
     vdt = np.dtype([(p[1], fmt + _PLY_TYPES[p[0]]) for p in vprops])
     fdt = np.dtype([("n", fmt + _PLY_TYPES[fprops[0][1]]), ("i", fmt + _PLY_TYPES[fprops[0][2]], (3,))])
