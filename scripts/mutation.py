@@ -66,7 +66,7 @@ GROUPS: dict[str, tuple[list[str], list[str]]] = {
     # its recorded frames) are left to the sensor and scenario tests, kernels.py is Numba (not mutated)
     "cameras": ([S + "cameras/" + f for f in ("pinhole.py", "hyperbolic.py", "parabolic.py", "unified.py", "spherical.py",
                                               "design.py", "mirror_trace.py", "unwarp.py", "omni.py")],
-                [T + f for f in ("test_pinhole_truths.py", "test_cameras_truths.py", "test_cameras_models.py", "test_cameras_unwarp.py",
+                [T + f for f in ("test_omni_truths.py", "test_pinhole_truths.py", "test_cameras_truths.py", "test_cameras_models.py", "test_cameras_unwarp.py",
                                  "test_vision_jacobians.py", "test_boundaries.py")]),
     "sensor-base": ([S + "base.py", S + "loader.py"],
                     [T + f for f in ("test_sensor_base_truths.py", "test_measurement_contract.py", "test_sensor_files.py",

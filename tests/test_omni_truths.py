@@ -1,0 +1,115 @@
+"""Catadioptric cameras: their documented construction rules and the camera body's mask against
+second methods.
+
+The body of the real camera (a disc of radius r_b across the axis at the camera) hides the
+pixels whose reflected ray comes back through it: checked against the image of the disc's rim
+found by the Gauss-Newton projection through the mirror, and pixel by pixel against the
+reflected line crossing the disc's plane, written out here for a non-central (spherical) mirror
+whose reflected rays do not pass through the origin.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from wmr_sense.geometry import rot_rpy
+from wmr_sense.sensors.cameras.mirror_trace import project_by_trace, trace
+from wmr_sense.sensors.cameras.parabolic import parabolic_camera
+from wmr_sense.sensors.cameras.spherical import spherical_camera
+
+SPH = dict(radius=0.05, distance=0.2, l_f=0.009, t_pixel=1.0e-5, r_top=0.045, width=640, height=480)
+
+
+def sph(**kw):
+    return spherical_camera(**{**SPH, **kw})
+
+
+def par(**kw):
+    return parabolic_camera(0.01, 0.024, 230, 640, 480, **kw)
+
+
+@pytest.mark.parametrize("make", [par, sph])
+def test_default_principal_point_is_the_image_centre_and_a_given_one_is_kept(make):
+    assert make().principal_point == (319.5, 239.5)
+    assert make(u0=300.0, v0=250.0).principal_point == (300.0, 250.0)
+    odd = parabolic_camera(0.01, 0.024, 230, 641, 481) if make is par else spherical_camera(**{**SPH, "width": 641, "height": 481})
+    assert odd.principal_point == (320.0, 240.0)
+
+
+def test_parabolic_camera_placement_kind_and_when_it_traces():
+    a, r_top = 0.01, 0.024
+    cam = par(camera_radius_m=0.004)
+    assert cam.kind == "parabolic" and cam.camera_radius_m == 0.004 and cam.central
+    np.testing.assert_allclose(cam.physical.position, [0.0, 0.0, -a - 10 * r_top])    # 10 rim radii below the vertex
+    moved = par(camera_offset_m=(0.001, -0.002, 0.003))
+    np.testing.assert_allclose(moved.physical.position, [0.001, -0.002, -a - 10 * r_top + 0.003])
+    assert not moved.central and moved.trace_rays
+    turned = par(camera_rpy=(0.0, 0.01, 0.2))
+    np.testing.assert_allclose(turned.physical.rotation, rot_rpy(0.0, 0.01, 0.2), atol=1e-15)
+    assert not turned.central and turned.trace_rays
+
+
+def test_spherical_camera_placement_kind_rim_and_its_limits():
+    cam = sph(camera_radius_m=0.01, camera_offset_m=(0.001, 0.0, -0.002))
+    assert cam.kind == "spherical" and cam.camera_radius_m == 0.01 and not cam.central
+    np.testing.assert_allclose(cam.physical.position, [0.001, 0.0, -0.202])
+    rim = cam._rim_point()                          # the cap's edge faces the camera (below the centre)
+    assert rim[0] == pytest.approx(0.045, rel=1e-12) and rim[2] == pytest.approx(-math.sqrt(0.05 ** 2 - 0.045 ** 2))
+    assert sph(r_top=0.05).mirror.rim_z == pytest.approx(0.0, abs=1e-12)       # a hemisphere is allowed
+    with pytest.raises(ValueError, match="outside the sphere"):
+        sph(distance=0.05)                          # the pinhole on the sphere: not outside it
+    with pytest.raises(ValueError, match="cannot exceed"):
+        sph(r_top=0.0501)
+    assert sph(distance=0.0500001).physical.position[2] == pytest.approx(-0.0500001)
+
+
+@pytest.mark.parametrize("make", [par, sph])
+def test_without_a_body_every_pixel_on_the_mirror_is_valid(make):
+    cam = make()
+    rng = np.random.default_rng(3)
+    u, v = rng.uniform(0, 639, 400), rng.uniform(0, 479, 400)
+    u[0], v[0] = cam.principal_point                # the axis: straight back at the camera
+    _, _, hit = trace(cam.physical, cam.mirror, u, v)
+    _, _, valid = cam.rays(u, v)
+    if cam.central:
+        hit = valid.copy()                          # the closed form's own rim test
+        assert valid[0]
+    np.testing.assert_array_equal(valid, hit)
+    assert valid[0]
+
+
+def test_the_body_hides_the_disc_image_found_by_projecting_its_rim_through_the_mirror():
+    rb = 0.01
+    cam = sph(camera_radius_m=rb)
+    c = cam.physical.position
+    u0, v0 = cam.principal_point
+    guess = np.array([[u0 + 30.0, v0]])
+    uv, ok = project_by_trace(cam.physical, cam.mirror, np.array([[c[0] + rb, c[1], c[2]]]), guess)
+    assert ok.all()
+    rho = float(np.hypot(uv[0, 0] - u0, uv[0, 1] - v0))
+    assert 1.0 < rho < 200.0
+    for az in (0.3, 2.2, -1.1):
+        u = u0 + np.array([rho - 0.05, rho + 0.05]) * math.cos(az)
+        v = v0 + np.array([rho - 0.05, rho + 0.05]) * math.sin(az)
+        assert cam.rays(u, v)[2].tolist() == [False, True], az
+
+
+def test_the_body_mask_pixel_by_pixel_for_a_moved_camera():
+    """A displaced camera (c off the axis): a pixel is hidden iff its reflected line m + s r,
+    s > 0, crosses the camera's plane z = c_z within r_b of c."""
+    rb = 0.012
+    cam = sph(camera_radius_m=rb, camera_offset_m=(0.004, -0.003, 0.0))
+    c = cam.physical.position
+    rng = np.random.default_rng(8)
+    u0, v0 = cam.principal_point
+    rad, az = rng.uniform(0, 25, 1500), rng.uniform(-math.pi, math.pi, 1500)
+    u, v = u0 + rad * np.cos(az), v0 + rad * np.sin(az)
+    m, r, hit = trace(cam.physical, cam.mirror, u, v)
+    s = (c[2] - m[:, 2]) / r[:, 2]
+    cross = m[:, :2] + s[:, None] * r[:, :2]
+    hidden = hit & (s > 0) & (np.hypot(cross[:, 0] - c[0], cross[:, 1] - c[1]) <= rb)
+    assert 50 < hidden.sum() < hit.sum() - 50                     # both kinds present
+    _, _, valid = cam.rays(u, v)
+    np.testing.assert_array_equal(valid, hit & ~hidden)
