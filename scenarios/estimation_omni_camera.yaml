@@ -45,11 +45,12 @@ estimator:
   gate_probability: 0.99
   initial_sigma_xy_m: 0.05
   initial_sigma_phi_deg: 2.0
-  process_noise:                       # with ~6 landmarks a frame the camera dominates; the default time floors
-    slip_sigma_m_per_sqrt_m: 0.003     # (2 mm/sqrt(s), 1 mrad/sqrt(s)) keep the filter from averaging over the
-                                       # blob centroids' slowly varying error: at 0.5 mm/sqrt(s) its NEES was ~4.6
-    lateral_sigma_m_per_sqrt_m: 0.001
-    turn_sigma_rad_per_sqrt_rad: 0.01
-    drift_sigma_rad_per_sqrt_m: 0.003
+  extrapolate_belief: true             # the pose at the time asked, not at the last encoder reading (up to 20 ms old)
+  process_noise:                       # the encoders' own slip, wheel by wheel (as estimation_pinhole_camera.yaml), plus
+    wheel_slip_sigma_m_per_sqrt_m: 0.002   # the default time floors (2 mm/sqrt(s), 1 mrad/sqrt(s)): they keep the filter
+    slip_sigma_m_per_sqrt_m: 0.0       # from averaging over the blob centroids' slowly varying error (without them its
+    lateral_sigma_m_per_sqrt_m: 0.0    # 6-run ANEES was 4.1, 20 % of the time above the band)
+    turn_sigma_rad_per_sqrt_rad: 0.0
+    drift_sigma_rad_per_sqrt_m: 0.0
 controller: {type: lyapunov_tracking, rate_hz: 20, K_x: 1.0, K_phi: 3.0}
 reference: {type: figure_eight, center: [13.25, 3.75], half_length_m: 2.5, half_width_m: 1.5, period_s: 60}
