@@ -113,3 +113,41 @@ def test_the_body_mask_pixel_by_pixel_for_a_moved_camera():
     assert 50 < hidden.sum() < hit.sum() - 50                     # both kinds present
     _, _, valid = cam.rays(u, v)
     np.testing.assert_array_equal(valid, hit & ~hidden)
+
+
+def test_the_radial_guess_is_the_far_field_image():
+    """For points 100 km away only the direction matters: the tabulated guess of an aligned
+    non-central camera is then its exact traced image, to well under a thousandth of a pixel."""
+    from wmr_sense.sensors.cameras.omni import SENSOR_FROM_ALIGNED
+    cam = sph()
+    rng = np.random.default_rng(1)
+    az, el = rng.uniform(-3.1, 3.1, 200), rng.uniform(-1.2, 0.3, 200)
+    P = 1e5 * np.stack([np.cos(el) * np.cos(az), np.cos(el) * np.sin(az), np.sin(el)], 1)
+    uv, ok = cam.project(P)
+    assert ok.all()
+    guess = cam._radial_guess(P @ SENSOR_FROM_ALIGNED)
+    assert np.hypot(*(guess - uv).T).max() < 1e-3
+
+
+@pytest.mark.parametrize("make", [par, sph])
+def test_image_edges_are_half_a_pixel_beyond_the_outer_pixel_centres(make):
+    cam = make()
+    w, h = cam.width, cam.height
+    e = 1e-9
+    inside = [(-0.5, 10), (w - 0.5 - e, 10), (10, -0.5), (10, h - 0.5 - e)]
+    outside = [(-0.5 - e, 10), (w - 0.5, 10), (10, -0.5 - e), (10, h - 0.5), (w + 5.0, h + 5.0)]
+    assert cam.in_image(np.array(inside)).all()
+    assert not cam.in_image(np.array(outside)).any()
+
+
+def test_project_needs_the_image_the_mirror_and_a_clear_line_past_the_body():
+    """No points: empty answers.  A small image crops the rim; the camera body hides the nadir."""
+    small = parabolic_camera(0.01, 0.024, 230, 200, 200, camera_radius_m=0.004)
+    uv, ok = small.project(np.zeros((0, 3)))
+    assert uv.shape == (0, 2) and ok.shape == (0,) and ok.dtype == bool
+    pts = np.array([[4.0, 0.0, -0.2],        # low elevation: beyond the 200 px image (rim at 230 px)
+                    [0.0, 0.0, -3.0],        # straight down: onto the camera's reflection
+                    [0.3, 0.2, -3.0]])       # steeply down but clear of the body, inside the image
+    uv, ok = small.project(pts)
+    assert not small.in_image(uv[:1]).any() and small.in_image(uv[1:]).all()
+    assert ok.tolist() == [False, False, True]
