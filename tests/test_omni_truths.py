@@ -151,3 +151,42 @@ def test_project_needs_the_image_the_mirror_and_a_clear_line_past_the_body():
     uv, ok = small.project(pts)
     assert not small.in_image(uv[:1]).any() and small.in_image(uv[1:]).all()
     assert ok.tolist() == [False, False, True]
+
+
+@pytest.mark.parametrize("orthographic", [False, True])
+def test_the_real_camera_projects_its_own_pixel_rays_back_to_their_pixels(orthographic):
+    from wmr_sense.sensors.cameras.mirror_trace import PhysicalCamera
+    cam = PhysicalCamera(np.array([0.01, -0.02, -0.3]), rot_rpy(0.05, -0.03, 0.4), fx=800.0, fy=760.0,
+                         u0=310.0, v0=250.0, orthographic=orthographic, metres_per_px=2e-4)
+    u, v = np.array([10.0, 600.0, 333.3, 310.0]), np.array([470.0, 20.0, 111.1, 250.0])
+    o, d = cam.pixel_rays(u, v)
+    for s in (0.1, 2.0):
+        np.testing.assert_allclose(cam.project(o + s * d), np.stack([u, v], 1), atol=1e-9)
+
+
+def test_mirror_hits_lie_on_the_quadric_even_for_near_axial_rays():
+    """Rays almost along the paraboloid's axis (A = (dx^2 + dy^2)/4a tiny): the stable root
+    formula keeps the hit on the surface to rounding."""
+    from wmr_sense.sensors.cameras.mirror_trace import paraboloid
+    a = 0.01
+    mir = paraboloid(a, 0.05)
+    o = np.array([[0.003, 0.002, -0.5], [0.0, 0.004, -0.5], [0.001, 0.0, -0.5]])
+    d = np.array([[1e-6, 2e-6, 1.0], [0.0, -3e-7, 1.0], [0.02, 0.01, 1.0]])
+    d /= np.linalg.norm(d, axis=1, keepdims=True)
+    t, hit = mir.intersect(o, d)
+    assert hit.all()
+    p = o + t[:, None] * d
+    np.testing.assert_allclose(p[:, 2], (p[:, 0] ** 2 + p[:, 1] ** 2) / (4 * a) - a, atol=1e-15)
+
+
+def test_a_point_no_pixel_sees_does_not_spoil_the_others():
+    """Gauss-Newton per point: a point above the rim converges nowhere and is flagged alone."""
+    cam = sph()
+    from wmr_sense.sensors.cameras.omni import SENSOR_FROM_ALIGNED
+    P = np.array([[3.0, 1.0, -0.5], [0.0, 0.0, 50.0], [-2.0, 2.0, -1.0]])       # the middle one: the zenith
+    uv0 = cam._radial_guess(P @ SENSOR_FROM_ALIGNED)
+    uv, ok = project_by_trace(cam.physical, cam.mirror, P @ SENSOR_FROM_ALIGNED, np.nan_to_num(uv0, nan=0.0))
+    assert ok.tolist() == [True, False, True]
+    o, d, valid = cam.rays(uv[[0, 2], 0], uv[[0, 2], 1])
+    to_p = P[[0, 2]] - o
+    np.testing.assert_allclose(d, to_p / np.linalg.norm(to_p, axis=1, keepdims=True), atol=1e-9)
