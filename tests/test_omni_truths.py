@@ -190,3 +190,33 @@ def test_a_point_no_pixel_sees_does_not_spoil_the_others():
     o, d, valid = cam.rays(uv[[0, 2], 0], uv[[0, 2], 1])
     to_p = P[[0, 2]] - o
     np.testing.assert_allclose(d, to_p / np.linalg.norm(to_p, axis=1, keepdims=True), atol=1e-9)
+
+
+def test_design_inputs_must_be_positive_finite_numbers():
+    from wmr_sense.sensors.cameras.design import design_hyperbolic
+    good = dict(l_f_m=0.008, r_top_m=0.030, r_pixel=240, t_pixel_m=1.0e-5, p_over_q=1.2)
+    for name in good:
+        for bad in (0.0, math.inf, -1.0):
+            with pytest.raises(ValueError, match=f"{name} must be a positive number"):
+                design_hyperbolic(**{**good, name: bad})
+
+
+def test_paraxial_rule_point_by_point_and_line_conic_ignores_the_normals_length():
+    from wmr_sense.sensors.cameras.spherical import paraxial_image
+    from wmr_sense.sensors.cameras.unified import line_conic
+    R = 0.05
+    L = np.array([[0.01, 0.0, -0.6], [0.0, 0.02, -0.3]])
+    for i in range(2):
+        mu = R / (2 * np.linalg.norm(L[i]) - R)                         # (10.73)
+        np.testing.assert_allclose(paraxial_image(L, R)[i], mu * L[i], rtol=1e-14)
+    n = np.array([0.3, -0.4, 0.5])
+    np.testing.assert_allclose(line_conic(3.0 * n, 0.8), line_conic(n, 0.8), rtol=1e-14)
+
+
+def test_lift_keeps_the_shape_of_a_pixel_grid():
+    cam = par()
+    u, v = np.meshgrid(np.linspace(100, 500, 5), np.linspace(50, 400, 4))
+    d = cam.projection.lift(u, v)
+    assert d.shape == (4, 5, 3)
+    np.testing.assert_allclose(d.reshape(-1, 3), cam.projection.lift(u.ravel(), v.ravel()), rtol=1e-15)
+    np.testing.assert_allclose(np.linalg.norm(d, axis=-1), 1.0, rtol=1e-12)
