@@ -220,3 +220,14 @@ def test_lift_keeps_the_shape_of_a_pixel_grid():
     assert d.shape == (4, 5, 3)
     np.testing.assert_allclose(d.reshape(-1, 3), cam.projection.lift(u.ravel(), v.ravel()), rtol=1e-15)
     np.testing.assert_allclose(np.linalg.norm(d, axis=-1), 1.0, rtol=1e-12)
+
+
+def test_panorama_centre_column_looks_forward_and_azimuth_falls_by_one_step_per_column():
+    from wmr_sense.sensors.cameras.unwarp import panorama_directions
+    for w in (9, 10):
+        d = panorama_directions(w, 3, -0.3, 0.2)
+        az = np.arctan2(d[0, :, 1], d[0, :, 0])
+        step = np.remainder(az[:-1] - az[1:], 2 * np.pi)
+        np.testing.assert_allclose(step, 2 * np.pi / w, rtol=1e-12)        # decreasing to the right
+        np.testing.assert_allclose(az[0] + az[-1], 0.0, atol=1e-12)        # symmetric about forward
+    assert panorama_directions(9, 3, -0.3, 0.2)[1, 4, :2].tolist() == [1.0, 0.0]     # column 4 of 9: forward
