@@ -50,6 +50,9 @@ class Odometry(Estimator):
                               f"name the wheel_encoders sensor to use (found {names or 'none'})")
         self.encoder_name = names[0]
         self.counts_per_rev = sensors[self.encoder_name].spec.counts_per_rev
+        if spec.noise.wheel_slip_sigma_m_per_sqrt_m > 0.0 and robot.half_track is None:
+            raise ConfigError(file, "estimator.noise.wheel_slip_sigma_m_per_sqrt_m",
+                              "wheel slip needs a differential drive's half track (this drive has none)")
         self.state = np.array(initial.state, dtype=float)
         self.cov = np.zeros((3, 3)) if initial.cov is None else np.array(initial.cov, dtype=float)
         self.last_ticks = None
@@ -70,7 +73,8 @@ class Odometry(Estimator):
             inc = body_increment(self.robot, dtheta, m.extra.get("steer_angle_rad"), self.spec.wheelbase_ratio,
                                  self.spec.use_steering, self.spec.book_form)
             F, G = odometry_jacobians(self.state[:3], inc)
-            self.cov = F @ self.cov @ F.T + G @ self.spec.noise.increment_cov(inc) @ G.T
+            Q = self.spec.noise.increment_cov(inc, half_track=self.robot.half_track)
+            self.cov = F @ self.cov @ F.T + G @ Q @ G.T
             self.state[:3] = integrate(self.state[:3], inc)
             if self.last_t is not None and m.time_s > self.last_t:
                 self.twist = inc / (m.time_s - self.last_t)
