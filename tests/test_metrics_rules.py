@@ -95,6 +95,10 @@ def test_nis_counts_only_updates_with_a_finite_nis_and_a_dimension():
 
 # ----------------------------------------------------------------------------- make_estimator
 class Robot:
+    """The parts of the RobotModel contract an estimator reads: no half track (not a differential drive)."""
+
+    half_track = None
+
     def input_to_twist(self, u, state):
         return np.array([u[0], 0.0, u[1]])
 
