@@ -231,3 +231,62 @@ def test_panorama_centre_column_looks_forward_and_azimuth_falls_by_one_step_per_
         np.testing.assert_allclose(step, 2 * np.pi / w, rtol=1e-12)        # decreasing to the right
         np.testing.assert_allclose(az[0] + az[-1], 0.0, atol=1e-12)        # symmetric about forward
     assert panorama_directions(9, 3, -0.3, 0.2)[1, 4, :2].tolist() == [1.0, 0.0]     # column 4 of 9: forward
+
+
+# ---------------------------------------------------------------- the unwarper's masked interpolation
+def _shifted(n=12, dx=0.0):
+    from wmr_sense.sensors.cameras.unwarp import Unwarper
+    y, x = np.mgrid[0:n, 0:n].astype(np.float32)
+    return Unwarper(x + np.float32(dx), y)
+
+
+def test_the_validity_mask_is_eroded_by_the_full_3x3_neighbourhood():
+    """An identity map: the output keeps exactly the pixels whose 3 x 3 neighbourhood is valid."""
+    img = np.full((12, 12), 200, np.uint8)
+    valid = np.ones((12, 12), bool)
+    valid[5, 5] = False
+    valid[2, 8] = False
+    out = _shifted()(img, valid)
+    keep = np.ones((12, 12), bool)
+    for r, c in ((5, 5), (2, 8)):
+        keep[r - 1:r + 2, c - 1:c + 2] = False
+    np.testing.assert_array_equal(out, np.where(keep, 200, 0))
+    assert out.dtype == np.uint8
+
+
+def test_masked_interpolation_renormalizes_rounds_and_leaves_unseen_pixels_black():
+    """Half a pixel to the right: a view pixel between a valid and a masked one takes the valid
+    one's value (not half of it); between two valid ones the rounded mean; with no valid
+    neighbour, 0; a map pointing off the image (as for directions the camera cannot see), 0."""
+    img = np.tile(np.array([10, 13] * 6, np.uint8), (12, 1))
+    valid = np.ones((12, 12), bool)
+    valid[:, 7:] = False                          # eroded: columns 6.. carry no weight
+    out = _shifted(dx=0.5)(img, valid)
+    assert out[6, 2] == 12                        # (10 + 13) / 2 = 11.5 -> 12, rounded
+    assert out[6, 4] == 12 and out[6, 5] == 13    # column 5.5: only column 5 counts (6 is masked)
+    assert (out[6, 6:] == 0).all()                # no valid neighbour: black
+    f = _shifted(dx=0.5)(img.astype(np.float32), valid)
+    assert f.dtype == np.float32 and f[6, 2] == pytest.approx(11.5)
+    off = _shifted(dx=-30.0)
+    assert (off(img, valid) == 0).all() and (off(img) == 0).all()
+
+
+def test_directions_the_camera_cannot_see_map_off_the_image():
+    from wmr_sense.sensors.cameras.unwarp import Unwarper
+    cam = sph()
+    d = np.array([[[0.0, 0.0, 1.0], [1.0, 0.0, -0.3]]])   # the zenith (behind the mirror) and a seen one
+    un = Unwarper.for_directions(cam, d)
+    assert un.map_x[0, 0] <= -1.0 and un.map_y[0, 0] <= -1.0      # a pixel away from the image: sampled as 0
+    assert 0.0 <= un.map_x[0, 1] < cam.width
+
+
+def test_the_maps_of_a_non_central_camera_are_the_far_field_images():
+    """A spherical mirror has no single viewpoint: each direction is imaged as a point 1 km away."""
+    from wmr_sense.sensors.cameras.unwarp import Unwarper, panorama_directions
+    cam = sph()
+    d = panorama_directions(48, 6, -0.6, 0.1)
+    un = Unwarper.for_directions(cam, d)
+    flat = d.reshape(-1, 3)
+    uv, ok = cam.project(flat / np.linalg.norm(flat, axis=1, keepdims=True) * 1e3)
+    assert ok.all()
+    np.testing.assert_allclose(np.stack([un.map_x.ravel(), un.map_y.ravel()], 1), uv, atol=2e-3)
