@@ -290,3 +290,20 @@ def test_the_maps_of_a_non_central_camera_are_the_far_field_images():
     uv, ok = cam.project(flat / np.linalg.norm(flat, axis=1, keepdims=True) * 1e3)
     assert ok.all()
     np.testing.assert_allclose(np.stack([un.map_x.ravel(), un.map_y.ravel()], 1), uv, atol=2e-3)
+
+
+def test_elevation_range_with_an_inset_is_the_elevation_a_few_pixels_inside_the_rim():
+    from wmr_sense.sensors.cameras.unwarp import Unwarper, elevation_range
+    cam = par()
+    lo, hi = elevation_range(cam)
+    u0, v0 = cam.principal_point
+    rim = cam.rim_radius_px                                   # 230 px: the rim on the centre row
+    for inset in (0.5, 2.0):
+        d = cam.rays(np.array([u0 + rim - inset]), np.array([v0]))[1][0]
+        want = math.atan2(d[2], math.hypot(d[0], d[1]))
+        lo_i, hi_i = elevation_range(cam, inset_px=inset)
+        assert lo_i == lo and hi_i < hi and hi_i == pytest.approx(want, abs=2e-3), inset
+    tiny = parabolic_camera(0.01, 0.024, 0.02, 640, 480, u0=2047.5 * 639 / 4095)    # a rim 0.02 px across,
+    with pytest.raises(ValueError, match="sees nothing"):                            # between two samples
+        elevation_range(tiny)
+    assert Unwarper.panorama(cam, 64, height=10).map_x.shape == (10, 64)
