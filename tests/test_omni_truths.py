@@ -311,5 +311,5 @@ def test_elevation_range_with_an_inset_is_the_elevation_a_few_pixels_inside_the_
 
 def test_an_impossible_mirror_says_why():
     from wmr_sense.sensors.cameras.design import design_hyperbolic
-    with pytest.raises(ValueError, match=r"no mirror: p/q = 0.6 gives q <= 0"):
-        design_hyperbolic(0.008, 0.030, 240, 1.0e-5, 0.6)
+    with pytest.raises(ValueError, match=r"no mirror: p/q = 50 gives q <= 0"):
+        design_hyperbolic(0.008, 0.030, 240, 1.0e-5, 50.0)
