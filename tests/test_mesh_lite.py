@@ -114,7 +114,9 @@ def test_the_protocol_covers_both_kinds():
     t = as_trimesh(lite.box([1, 2, 3]))
     assert isinstance(t, trimesh.Trimesh) and t.is_watertight
     assert as_trimesh(t) is t
-    assert isinstance(TriMesh(np.zeros((3, 3)), [[0, 1, 2]]).faces, np.ndarray)
+    m = TriMesh([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [0, 1, 2])     # lists, a flat face list
+    assert m.vertices.dtype == np.float64 and m.faces.dtype == np.int64 and m.faces.shape == (1, 3)
+    np.testing.assert_array_equal(m.face_normals, [[0.0, 0.0, 1.0]])           # counter-clockwise: +z
 
 
 def test_the_default_scenario_starts_without_trimesh():
