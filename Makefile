@@ -19,7 +19,7 @@ test-slow: setup  # pytest's exit 5 (no test marked slow) is not a failure
 bench: setup
 	@for b in benchmarks/*.py; do [ "$$b" = benchmarks/machine.py ] && continue; echo "== $$b"; $(BIN)/python $$b || exit 1; done
 
-mutation: setup  # mutmut on a scratch copy of the last commit, one process at nice 15; GROUPS="kalman rng" picks groups
+mutation: setup  # mutmut on a scratch copy of the last commit, one process per core at nice 15; GROUPS="kalman rng" picks groups
 	@$(BIN)/python scripts/mutation.py $(GROUPS)
 
 docs: setup  # the documentation site with its API reference (site/), warnings as errors

@@ -6,7 +6,7 @@ call each function; a mutant then runs only the tests of its function, fastest f
 the first failure.  For each group the
 driver exports the last commit (``git archive HEAD``; ``--tree`` copies the working tree
 instead) into a scratch folder, runs ``mutmut run`` there with one process (the repository's
-own files are never mutated), and prints per group: mutants, killed, survived (with "no tests":
+own files are never mutated) with one process per core (``--jobs``), and prints per group: mutants, killed, survived (with "no tests":
 no selected test calls the function), the score, and every surviving mutant that is not an
 accepted equivalent in ``mutation/equivalents.txt``.  Exit status 1 if any such survivor is
 left, so a new one stands out.
@@ -61,7 +61,8 @@ GROUPS: dict[str, tuple[list[str], list[str]]] = {
                                "beacons.py", "landmarks.py")],
               [T + f for f in ("test_sonar.py", "test_sonar_kernels.py", "test_sonar_sampling.py", "test_range_models.py",
                                "test_range_kernels.py", "test_laser.py", "test_ir.py", "test_beacons.py",
-                               "test_landmarks.py", "test_boundaries.py")]),
+                               "test_landmarks.py", "test_boundaries.py", "test_sonar_later_pings.py",
+                               "test_sonar_robot_crosstalk.py")]),
     # the camera models; sensor.py, bearings.py, render.py and frames.py (the camera as a sensor and
     # its recorded frames) are left to the sensor and scenario tests, kernels.py is Numba (not mutated)
     "cameras": ([S + "cameras/" + f for f in ("pinhole.py", "hyperbolic.py", "parabolic.py", "unified.py", "spherical.py",
@@ -174,7 +175,8 @@ def refresh_tests(dest: Path, tree: bool, sources: list[str], tests: list[str], 
     return kept
 
 
-def run_group(name: str, work: Path, tree: bool, equivalents: dict[str, str], again: bool = False) -> dict:
+def run_group(name: str, work: Path, tree: bool, equivalents: dict[str, str], again: bool = False,
+              jobs: int = 1) -> dict:
     sources, tests = GROUPS[name]
     dest = work / name
     if dest.exists() and not (dest / SENTINEL).exists():
@@ -191,7 +193,7 @@ def run_group(name: str, work: Path, tree: bool, equivalents: dict[str, str], ag
     t0 = time.time()
     env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
     with open(dest / "mutmut.log", "a" if names else "w") as log:
-        rc = subprocess.run(["nice", "-n", "15", sys.executable, "-m", "mutmut", "run", "--max-children", "1",
+        rc = subprocess.run(["nice", "-n", "15", sys.executable, "-m", "mutmut", "run", "--max-children", str(jobs),
                              *names], cwd=dest, env=env, stdout=log, stderr=subprocess.STDOUT).returncode
     status = results(dest)
     if not status:
@@ -249,6 +251,8 @@ def main(argv=None) -> int:
                          "tests, one by one (a quick check; the verdicts are not stored)")
     ap.add_argument("--mutants", nargs="+", default=(), metavar="NAME",
                     help="with --check: only these survivors (names as mutmut prints them)")
+    ap.add_argument("--jobs", type=int, default=os.cpu_count() or 1,
+                    help="mutants tested at once (default: one per core, %(default)s here)")
     ap.add_argument("--list", action="store_true", help="print the groups and exit")
     args = ap.parse_args(argv)
     if args.list:
@@ -271,7 +275,7 @@ def main(argv=None) -> int:
         return 1 if left else 0
     rows = []
     for g in args.groups or list(GROUPS):
-        r = run_group(g, args.work, args.tree, equivalents, args.again)
+        r = run_group(g, args.work, args.tree, equivalents, args.again, max(1, args.jobs))
         rows.append(r)
         print(f"{g:16s} {r['mutants']:5d} mutants  {r['killed']:5d} killed  {r['equivalent']:3d} equivalent  "
               f"{len(r['survivors']):3d} surviving  score {r['score']:5.1f} %  ({r['minutes']} min)"
