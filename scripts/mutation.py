@@ -38,7 +38,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 EQUIVALENTS = ROOT / "mutation" / "equivalents.txt"
 SENTINEL = ".wmr-sense-mutation"          # marks a scratch folder this script made (and may delete)
-DATA_DIRS = ["tests", "robots", "sensors", "worlds", "scenarios", "estimators", "docs"]   # docs: tests run its examples
+DATA_DIRS = ["tests", "robots", "sensors", "worlds", "scenarios", "estimators", "docs", "benchmarks"]   # docs: tests run its examples; benchmarks: the sonar sampling test reuses its study
 # error messages and type names are checked by the CLI and config tests, not by these groups
 DISABLED = ["string.lower", "string.upper", "string.wrap", "string.method.swap"]
 
