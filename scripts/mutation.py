@@ -205,6 +205,8 @@ def run_group(name: str, work: Path, tree: bool, equivalents: dict[str, str], ag
     equivalent = [m for m in survivors if m in equivalents]
     new = [m for m in survivors if m not in equivalents]
     tested = len(status) - unrun
+    if not tested:
+        raise SystemExit(f"error: mutmut tested no mutant of {name} (exit {rc}); see {dest / 'mutmut.log'}")
     score = 100.0 * (killed + len(equivalent)) / tested if tested else 0.0
     return {"group": name, "rc": rc, "minutes": round(minutes, 1), "mutants": tested, "not_run": unrun, "killed": killed,
             "equivalent": len(equivalent), "survivors": {m: status[m] for m in new}, "score": round(score, 1),
