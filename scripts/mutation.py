@@ -87,7 +87,10 @@ GROUPS: dict[str, tuple[list[str], list[str]]] = {
                                         "test_example_12_5.py", "test_estimator_misc_truths.py")]),
     "loop": (["wmr_sense/sim/loop.py"],
              [T + f for f in ("test_loop.py", "test_loop_casts.py", "test_noise_streams.py",
-                              "test_wheel_angles_dynamic.py", "test_sensors_in_loop.py")]),
+                              "test_wheel_angles_dynamic.py", "test_sensors_in_loop.py",
+                              # stepping, several robots, moving bodies, sonar readings waiting for pings
+                              "test_api.py", "test_multi_robot.py", "test_moving_bodies.py",
+                              "test_laser_moving_bodies.py", "test_sonar_later_pings.py")]),
     "lyapunov": (["wmr_sense/control/lyapunov.py"], [T + "test_controllers_lyapunov.py", T + "test_lyapunov_rate.py"]),
 }
 # slow tests a group's files hold that add nothing the group's fast tests lack (per mutant, mutmut
