@@ -77,7 +77,15 @@ GROUPS: dict[str, tuple[list[str], list[str]]] = {
                                 "test_example_12_5.py")]),
     "localization": ([E + f for f in ("localization.py", "fusion.py", "models.py", "motion.py")],
                      [T + f for f in ("test_ekf_ukf.py", "test_fusion.py", "test_filter_numerics.py",
-                                      "test_estimation_scenarios.py")]),
+                                      "test_estimation_scenarios.py", "test_localization_wheel_slip.py",
+                                      "test_beam_gating.py", "test_localization_belief.py")]
+                     # the gyro-error states' parts (the file's turning runs take seconds each)
+                     + [T + "test_gyro_bias.py::" + t for t in (
+                         "test_augmented_motion_jacobians_match_central_differences",
+                         "test_augmented_motion_corrects_the_measured_integral", "test_padded_motion_moves_the_pose_only",
+                         "test_the_prior_comes_from_the_gyro_spec", "test_gyro_states_refusals",
+                         "test_gyro_assumed_overrides_the_spec_the_prior_comes_from",
+                         "test_at_rest_the_bias_estimate_is_the_batch_least_squares")]),
     "particle": ([E + "particle.py"], [T + "test_particle.py", T + "test_particle_truths.py"]),
     "slam": ([E + "slam.py", E + "trilateration.py"],
              [T + f for f in ("test_slam.py", "test_slam_truths.py", "test_trilateration.py",
