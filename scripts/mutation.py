@@ -78,7 +78,8 @@ GROUPS: dict[str, tuple[list[str], list[str]]] = {
     "localization": ([E + f for f in ("localization.py", "fusion.py", "models.py", "motion.py")],
                      [T + f for f in ("test_ekf_ukf.py", "test_fusion.py", "test_filter_numerics.py",
                                       "test_estimation_scenarios.py", "test_localization_wheel_slip.py",
-                                      "test_beam_gating.py", "test_localization_belief.py")]
+                                      "test_beam_gating.py", "test_localization_belief.py",
+                                      "test_fusion_truths.py", "test_localization_truths.py")]
                      # the gyro-error states' parts (the file's turning runs take seconds each)
                      + [T + "test_gyro_bias.py::" + t for t in (
                          "test_augmented_motion_jacobians_match_central_differences",
@@ -98,7 +99,7 @@ GROUPS: dict[str, tuple[list[str], list[str]]] = {
                               "test_wheel_angles_dynamic.py", "test_sensors_in_loop.py",
                               # stepping, several robots, moving bodies, sonar readings waiting for pings
                               "test_api.py", "test_multi_robot.py", "test_moving_bodies.py",
-                              "test_laser_moving_bodies.py", "test_sonar_later_pings.py")]),
+                              "test_laser_moving_bodies.py", "test_sonar_later_pings.py", "test_loop_truths.py")]),
     "lyapunov": (["wmr_sense/control/lyapunov.py"], [T + "test_controllers_lyapunov.py", T + "test_lyapunov_rate.py"]),
 }
 # slow tests a group's files hold that add nothing the group's fast tests lack (per mutant, mutmut
