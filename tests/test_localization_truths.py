@@ -1,0 +1,315 @@
+"""The pose filters' odometry motion model and prediction (book Sec 12.5, (12.18), (12.34a)/(12.39))
+and their update plumbing against independent truths: the documented process-noise variances
+written out and checked by Monte-Carlo draws, the prediction's covariance against central
+differences of the pose update, the gyro-driven heading summed by hand, the slip rule at its
+boundary, a position update against the linear Kalman update, and the scan helpers by hand."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from estimation_helpers import HeadingModel, PositionModel, StubEncoders, StubSensor, central_jacobian
+from wmr_sense.belief import Belief
+from wmr_sense.estimators.base import make_estimator
+from wmr_sense.estimators.kalman import LinearKalmanFilter
+from wmr_sense.estimators.localization import OdometryTrack, edge_free_rows, subsample_rows
+from wmr_sense.estimators.motion import OdometryNoise
+from wmr_sense.kinematics import odometry_step
+from wmr_sense.sensors.base import Measurement
+
+# every coefficient distinct and none equal to 1, so a swapped or squared one shows
+NOISE = dict(slip_sigma_m_per_sqrt_m=0.03, lateral_sigma_m_per_sqrt_m=0.011, turn_sigma_rad_per_sqrt_rad=0.05,
+             drift_sigma_rad_per_sqrt_m=0.021, pose_sigma_m_per_sqrt_s=0.004, heading_sigma_rad_per_sqrt_s=0.0025,
+             gyro_sigma_rad_per_sqrt_s=0.003, gyro_scale_sigma_rad_per_sqrt_rad=0.007)
+
+
+def documented_increment_cov(u):
+    """var(dx) = slip^2 |d|, var(dy) = lateral^2 |d|, var(dphi) = turn^2 |dphi| + drift^2 |d|."""
+    d = math.hypot(u[0], u[1])
+    return np.diag([NOISE["slip_sigma_m_per_sqrt_m"] ** 2 * d, NOISE["lateral_sigma_m_per_sqrt_m"] ** 2 * d,
+                    NOISE["turn_sigma_rad_per_sqrt_rad"] ** 2 * abs(u[2]) + NOISE["drift_sigma_rad_per_sqrt_m"] ** 2 * d])
+
+
+@pytest.mark.parametrize("u", [(0.3, -0.4, -0.2), (-0.05, 0.0, 0.7), (0.0, 0.0, 0.0), (0.02, 0.01, 0.0)])
+def test_increment_covariance_is_the_documented_sum(u):
+    noise = OdometryNoise(**NOISE)
+    np.testing.assert_allclose(noise.increment_cov(np.array(u)), documented_increment_cov(u), rtol=1e-13, atol=0)
+    Q = noise.increment_cov(np.array(u), gyro_var=1.5e-5)               # the gyro's heading variance instead
+    np.testing.assert_allclose(Q, np.diag([*np.diag(documented_increment_cov(u))[:2], 1.5e-5]), rtol=1e-13, atol=0)
+
+
+def test_time_floors_grow_with_dt_and_never_shrink():
+    noise = OdometryNoise(**NOISE)
+    np.testing.assert_allclose(noise.time_cov(0.25), np.diag([0.004 ** 2, 0.004 ** 2, 0.0025 ** 2]) * 0.25, rtol=1e-13)
+    assert np.array_equal(noise.time_cov(-0.5), np.zeros((3, 3)))
+    assert np.array_equal(noise.time_cov(0.0), np.zeros((3, 3)))
+
+
+def test_gyro_increment_variance_adds_bias_and_scale_terms():
+    noise = OdometryNoise(**NOISE)
+    want = 2e-6 + 0.003 ** 2 * 0.4 + 0.007 ** 2 * 0.3
+    assert noise.gyro_increment_var(2e-6, -0.3, 0.4) == pytest.approx(want, rel=1e-13)
+    plain = OdometryNoise(**{**NOISE, "gyro_scale_sigma_rad_per_sqrt_rad": 0.0})
+    assert plain.gyro_increment_var(2e-6, -0.3, 0.4) == pytest.approx(2e-6 + 0.003 ** 2 * 0.4, rel=1e-13)
+
+
+def test_slip_is_detected_only_beyond_k_standard_deviations():
+    """d = dphi_odometry - dphi_gyro against k^2 (turn^2 |dphi_odo| + drift^2 |d_xy| + gyro var):
+    exactly at the boundary it is not a slip (the rule is 'exceeds'); beyond it var(dx) grows by
+    (a d)^2.  Binary-exact figures: turn^2 = drift^2 = 0.25, |dphi_odo| = |d_xy| = 1, gyro 0.5."""
+    noise = OdometryNoise(**{**NOISE, "turn_sigma_rad_per_sqrt_rad": 0.5, "drift_sigma_rad_per_sqrt_m": 0.5,
+                             "slip_detection_sigma": 1.0})
+    inc = np.array([0.6, 0.8, 0.0])                      # hypot = 1; gyro says no turn
+    assert noise.slip_variance(1.0, inc, 0.5, 0.2) == 0.0                # d^2 = 1 = k^2 spread
+    assert noise.slip_variance(-1.0, inc, 0.5, 0.2) == 0.0               # |dphi_odo| in the spread
+    assert noise.slip_variance(1.0, inc, 0.49, 0.2) == pytest.approx((0.2 * 1.0) ** 2, rel=1e-14)
+    assert noise.slip_variance(1.0, np.array([0.6, 0.8, -0.25]), 0.5, 0.3) == pytest.approx((0.3 * 1.25) ** 2)
+    strict = OdometryNoise(**{**NOISE, "turn_sigma_rad_per_sqrt_rad": 0.5, "drift_sigma_rad_per_sqrt_m": 0.5,
+                              "slip_detection_sigma": 2.0})
+    assert strict.slip_variance(1.0, np.array([0.6, 0.8, -0.25]), 0.5, 0.3) == 0.0   # 1.5625 < 4
+
+
+def test_documented_noise_through_the_pose_update_matches_monte_carlo():
+    """Increments drawn with the documented variances, pushed through the pose update from a pose
+    drawn from the prior: the sample covariance is the EKF prediction's F P F^T + G Q_u G^T + Q_x."""
+    est = _ekf(prior_sigma=(0.02, 0.03, 0.01))
+    x0, P0 = est.core.x.copy(), est.core.P.copy()
+    inc = np.array([0.25, 0.02, 0.3])
+    est.update(Measurement("enc", 0.5, inc, True, "m"))
+    rng = np.random.default_rng(7)
+    n = 200_000
+    noise = OdometryNoise(**NOISE)
+    X = rng.multivariate_normal(x0, P0, size=n)
+    U = inc + rng.normal(size=(n, 3)) * np.sqrt(np.diag(documented_increment_cov(inc)))
+    W = rng.normal(size=(n, 3)) * np.sqrt(np.diag(noise.time_cov(0.5)))
+    out = np.array([odometry_step(x, u) for x, u in zip(X[:20_000], U[:20_000])])   # the pose update itself
+    m = X[:, 2] + 0.5 * U[:, 2]                                                   # and vectorized for the rest
+    full = np.column_stack([X[:, 0] + np.cos(m) * U[:, 0] - np.sin(m) * U[:, 1],
+                            X[:, 1] + np.sin(m) * U[:, 0] + np.cos(m) * U[:, 1], X[:, 2] + U[:, 2]]) + W
+    np.testing.assert_allclose(full[:20_000] - W[:20_000], out, atol=1e-12)
+    C = np.cov(full.T)
+    sd = np.sqrt(np.diag(C))
+    assert np.abs((est.core.P - C) / np.outer(sd, sd)).max() < 0.015
+    np.testing.assert_allclose(est.core.x, odometry_step(x0, inc), atol=1e-14)
+
+
+def _ekf(kind="ekf", prior_sigma=(0.1, 0.1, 0.05), noise=None, x0=(1.0, 2.0, 0.3), **spec):
+    sensors = {"enc": StubEncoders(), "gps": StubSensor(PositionModel(0.3)), "compass": StubSensor(HeadingModel(0.02)),
+               "gyro": StubSensor()}
+    base = {"type": kind, "prediction": {"source": "encoders", "sensor": "enc"}, "updates": ["gps", "compass"],
+            "initial_sigma_xy_m": prior_sigma[0], "initial_sigma_phi_deg": math.degrees(prior_sigma[2]),
+            "process_noise": NOISE if noise is None else noise}
+    base.update(spec)
+    est = make_estimator(base, None, sensors, None, Belief(0.0, np.array(x0)), "<test>")
+    if prior_sigma[1] != prior_sigma[0]:
+        P = est.core.P.copy()
+        P[1, 1] = prior_sigma[1] ** 2
+        est.core.set(est.core.x, P)
+    return est
+
+
+@pytest.mark.parametrize("kind", ["ekf", "ukf"])
+def test_prediction_is_f_p_ft_plus_g_q_gt_plus_time_floor_by_differences(kind):
+    """Two increments at uneven times: each prediction's mean is the pose update and its
+    covariance F P F^T + G Q_u G^T + Q_x(dt), with F, G from central differences of the pose
+    update and Q_u, Q_x the documented variances; the belief's twist is the increment over its dt."""
+    est = _ekf(kind)
+    x, P = est.core.x.copy(), est.core.P.copy()
+    t_prev = 0.0
+    for t, inc in [(0.04, np.array([0.012, -0.001, 0.02])), (0.1, np.array([0.02, 0.003, -0.05]))]:
+        est.update(Measurement("enc", t, inc, True, "m"))
+        dt = t - t_prev
+        F = central_jacobian(lambda v: odometry_step(v, inc), x)
+        G = central_jacobian(lambda v: odometry_step(x, v), inc)
+        noise = OdometryNoise(**NOISE)
+        P = F @ P @ F.T + G @ documented_increment_cov(inc) @ G.T + noise.time_cov(dt)
+        x = odometry_step(x, inc)
+        # the UKF's mean and covariance differ from the linearization at second order in the heading's spread
+        np.testing.assert_allclose(est.core.x, x, atol=1e-4 if kind == "ukf" else 1e-15)
+        np.testing.assert_allclose(est.core.P, P, rtol=2e-3 if kind == "ukf" else 1e-7, atol=1e-12)
+        b = est.belief(t)
+        np.testing.assert_allclose(b.twist, inc / dt, rtol=1e-12)
+        t_prev = t
+
+
+def test_a_reading_at_the_same_time_keeps_the_twist_and_adds_no_time_floor():
+    est = _ekf()
+    est.update(Measurement("enc", 0.1, np.array([0.01, 0.0, 0.02]), True, "m"))
+    P = est.core.P.copy()
+    est.update(Measurement("enc", 0.1, np.array([0.003, 0.0, 0.0]), True, "m"))      # dt = 0
+    np.testing.assert_allclose(est.belief(0.1).twist, [0.1, 0.0, 0.2], rtol=1e-12)
+    # F and G leave the heading row alone: var(phi) grows by the increment's drift term only
+    assert est.core.P[2, 2] == pytest.approx(P[2, 2] + NOISE["drift_sigma_rad_per_sqrt_m"] ** 2 * 0.003, rel=1e-12)
+
+
+def test_gyro_heading_is_the_summed_rate_with_its_variance():
+    """With prediction.gyro the heading increment is sum(rate dt) over the gyro readings since the
+    last increment (the odometry's dphi is ignored) with variance sum(sigma^2 dt^2) plus the
+    bias term gyro_sigma^2 dt and the scale term gyro_scale^2 |dphi| (docs: OdometryNoise)."""
+    est = _ekf(prediction={"source": "encoders", "sensor": "enc", "gyro": "gyro", "gyro_sigma_rad_s": 0.02})
+    x0, P0 = est.core.x.copy(), est.core.P.copy()
+    times, rates = [0.0, 0.01, 0.03, 0.06], [9.0, 0.5, -0.2, 0.4]       # the first only starts the clock
+    for t, w in zip(times, rates):
+        assert est.update(Measurement("gyro", t, np.array([w]), True, "rad/s")) is None
+    est.update(Measurement("gyro", 0.07, np.array([np.nan]), True, "rad/s"))   # not finite: no rate, clock moves
+    dphi = 0.5 * 0.01 + -0.2 * 0.02 + 0.4 * 0.03
+    inc = np.array([0.02, 0.0, 0.9])                                     # the odometry's own heading: ignored
+    est.update(Measurement("enc", 0.08, inc, True, "m"))
+    used = np.array([0.02, 0.0, dphi])
+    np.testing.assert_allclose(est.core.x, odometry_step(x0, used), atol=1e-15)
+    var_g = 0.02 ** 2 * (0.01 ** 2 + 0.02 ** 2 + 0.03 ** 2) + 0.003 ** 2 * 0.08 + 0.007 ** 2 * abs(dphi)
+    F = central_jacobian(lambda v: odometry_step(v, used), x0)
+    G = central_jacobian(lambda v: odometry_step(x0, v), used)
+    Qu = documented_increment_cov(used)
+    Qu[2, 2] = var_g
+    P = F @ P0 @ F.T + G @ Qu @ G.T + OdometryNoise(**NOISE).time_cov(0.08)
+    np.testing.assert_allclose(est.core.P, P, rtol=1e-7, atol=1e-13)
+    # the gyro's sums start again: the next increment without gyro readings uses the odometry's dphi
+    x1 = est.core.x.copy()
+    est.update(Measurement("enc", 0.1, inc, True, "m"))
+    np.testing.assert_allclose(est.core.x, odometry_step(x1, inc), atol=1e-15)
+
+
+def test_gyro_rate_variance_defaults_to_the_gyros_r():
+    gyro = StubSensor(HeadingModel(0.05))            # a one-row model: its R is the rate variance
+    sensors = {"enc": StubEncoders(), "gyro": gyro}
+    spec = {"type": "ekf", "prediction": {"source": "encoders", "sensor": "enc", "gyro": "gyro"},
+            "process_noise": {**NOISE, "gyro_sigma_rad_per_sqrt_s": 0.0, "gyro_scale_sigma_rad_per_sqrt_rad": 0.0,
+                              "heading_sigma_rad_per_sqrt_s": 0.0}}
+    est = make_estimator(spec, None, sensors, None, Belief(0.0, np.zeros(3)), "<test>")
+    P0 = est.core.P[2, 2]
+    for t in (0.0, 0.1, 0.3):
+        est.update(Measurement("gyro", t, np.array([0.1]), True, "rad/s"))
+    est.update(Measurement("enc", 0.3, np.zeros(3), True, "m"))
+    assert est.core.P[2, 2] == pytest.approx(P0 + 0.05 ** 2 * (0.1 ** 2 + 0.2 ** 2), rel=1e-12)
+
+
+def test_a_slip_the_gyro_does_not_see_grows_the_distance_variance_and_is_counted():
+    noise = {**NOISE, "slip_detection_sigma": 3.0, "slip_lever_m": 0.2}
+    est = _ekf(noise=noise, prediction={"source": "encoders", "sensor": "enc", "gyro": "gyro", "gyro_sigma_rad_s": 0.01})
+    ref = _ekf(noise=noise, prediction={"source": "encoders", "sensor": "enc", "gyro": "gyro", "gyro_sigma_rad_s": 0.01})
+    for e, odo_dphi in ((est, 0.3), (ref, 0.0)):
+        for t in (0.0, 0.1):
+            e.update(Measurement("gyro", t, np.array([0.0]), True, "rad/s"))
+        e.update(Measurement("enc", 0.1, np.array([0.05, 0.0, odo_dphi]), True, "m"))
+    assert est.slips_detected == 1 and ref.slips_detected == 0
+    assert est.belief(0.1).extra["slips_detected"] == 1
+    np.testing.assert_allclose(est.core.x, ref.core.x, atol=1e-15)         # the gyro's heading in both
+    c = math.cos(ref.core.x[2] - 0.0)
+    extra = (0.2 * 0.3) ** 2
+    assert est.core.P[0, 0] - ref.core.P[0, 0] == pytest.approx(extra * c * c, rel=1e-6)
+
+
+@pytest.mark.parametrize("kind", ["ekf", "ukf"])
+def test_a_position_update_is_the_linear_kalman_update(kind):
+    est = _ekf(kind)
+    x0, P0 = est.core.x.copy(), est.core.P.copy()
+    z = np.array([1.2, 1.9])
+    rep = est.update(Measurement("gps", 0.0, z, True, "m"))
+    kf = LinearKalmanFilter(x0, P0)
+    kf.update(z, np.eye(2, 3), 0.09 * np.eye(2))
+    np.testing.assert_allclose(est.core.x, kf.x, atol=1e-12)
+    np.testing.assert_allclose(est.core.P, kf.P, atol=1e-12)
+    nu = z - x0[:2]
+    S = P0[:2, :2] + 0.09 * np.eye(2)
+    assert rep.accepted and rep.dim == 2 and rep.sensor == "gps"
+    np.testing.assert_allclose(rep.innovation, nu, atol=1e-12)
+    assert rep.nis == pytest.approx(nu @ np.linalg.solve(S, nu), rel=1e-10)
+
+
+def test_r_scale_four_is_a_sensor_with_twice_the_sigma():
+    a = _ekf(updates=[{"sensor": "gps", "r_scale": 4.0}])
+    b = make_estimator({"type": "ekf", "prediction": {"source": "encoders", "sensor": "enc"}, "updates": ["gps"],
+                        "initial_sigma_xy_m": 0.1, "initial_sigma_phi_deg": math.degrees(0.05), "process_noise": NOISE},
+                       None, {"enc": StubEncoders(), "gps": StubSensor(PositionModel(0.6))}, None,
+                       Belief(0.0, np.array([1.0, 2.0, 0.3])), "<test>")
+    z = np.array([1.3, 1.8])
+    ra, rb = a.update(Measurement("gps", 0.0, z, True, "m")), b.update(Measurement("gps", 0.0, z, True, "m"))
+    np.testing.assert_allclose(a.core.P, b.core.P, rtol=1e-12)
+    assert ra.nis == pytest.approx(rb.nis, rel=1e-12)
+
+
+def test_the_gate_rejects_beyond_the_chi_square_quantile_and_counts():
+    """gate_probability 0.99, 2 dof: the threshold is -2 ln(0.01) = 9.2103...; a reading of NIS
+    just below passes, just above is rejected (state untouched) and counted."""
+    thr = -2.0 * math.log(0.01)
+    for nis, ok in ((thr * 0.999, True), (thr * 1.001, False)):
+        est = _ekf()
+        S = est.core.P[:2, :2] + 0.09 * np.eye(2)
+        nu = np.array([1.0, 0.0]) * math.sqrt(nis * S[0, 0])
+        x = est.core.x.copy()
+        rep = est.update(Measurement("gps", 0.0, x[:2] + nu, True, "m"))
+        assert rep.accepted is ok and rep.nis == pytest.approx(nis, rel=1e-9)
+        assert np.array_equal(est.core.x, x) is (not ok)
+        assert est.gate.counts()["gps"] == {"accepted": int(ok), "rejected": int(not ok)}
+
+
+def test_readings_the_filter_does_not_use_return_nothing():
+    est = _ekf()
+    x, P = est.core.x.copy(), est.core.P.copy()
+    assert est.update(Measurement("gps", 0.0, np.array([np.nan, np.nan]), False, "m")) is None     # invalid
+    assert est.update(Measurement("other", 0.0, np.array([1.0]), True, "m")) is None                # unknown
+    assert est.update(Measurement("enc", 0.0, np.array([0.1, 0.0, 0.0]), False, "m")) is None      # invalid odometry
+    assert est.update(Measurement("gps", 0.0, np.array([np.nan, 2.2]), True, "m")).dim == 1          # one usable row
+    assert not np.array_equal(est.core.x, x) and est.core.P[0, 0] == P[0, 0]
+
+
+@pytest.mark.parametrize("n, k", [(10, 3), (10, 5), (7, 7), (7, 8), (100, 30), (1, 1)])
+def test_subsample_keeps_every_ceil_n_over_k_th_row(n, k):
+    rows = np.arange(100, 100 + n)
+    got = subsample_rows(rows, k)
+    step = max(1, -(-n // k))
+    np.testing.assert_array_equal(got, rows[::step] if n > k else rows)
+    assert got.size <= k and (n < k or got.size > k / 2) and got[0] == 100
+    np.testing.assert_array_equal(subsample_rows(rows, None), rows)
+
+
+def test_edge_free_rows_drop_both_sides_of_every_jump():
+    predicted = np.array([2.0, 2.0625, 2.125, 4.0, 4.0, 4.0, 1.0, 1.0])    # jumps of 1.875 and 3 m
+    rows = np.arange(8)
+    np.testing.assert_array_equal(edge_free_rows(predicted, rows, 0.5), [0, 1, 4, 7])
+    np.testing.assert_array_equal(edge_free_rows(predicted, np.array([1, 3, 7]), 0.5), [1, 7])
+    np.testing.assert_array_equal(edge_free_rows(predicted, rows, 1.875), [0, 1, 2, 3, 4, 7])   # 'at most' keeps
+    np.testing.assert_array_equal(edge_free_rows(predicted, rows, 3.0), rows)
+    np.testing.assert_array_equal(edge_free_rows(predicted[:1], np.array([0]), 0.1), [0])      # one beam
+
+
+def _compose(pose, inc):
+    c, s = math.cos(pose[2]), math.sin(pose[2])
+    return np.array([pose[0] + c * inc[0] - s * inc[1], pose[1] + s * inc[0] + c * inc[1], pose[2] + inc[2]])
+
+
+def _relative(base, pose):
+    c, s = math.cos(base[2]), math.sin(base[2])
+    d = pose[:2] - base[:2]
+    return np.array([c * d[0] + s * d[1], -s * d[0] + c * d[1], pose[2] - base[2]])
+
+
+def test_odometry_track_gives_each_time_its_pose_relative_to_the_newest_knot():
+    track = OdometryTrack(1.0, span_s=0.3)
+    knots = [(1.0, np.zeros(3))]
+    incs = [(1.1, [0.1, 0.02, 0.3]), (1.25, [0.12, -0.01, -0.1]), (1.35, [0.05, 0.0, 0.4]), (1.5, [0.1, 0.05, 0.2])]
+    for t, inc in incs:
+        track.add(t, inc)
+        knots.append((t, _compose(knots[-1][1], inc)))
+    # knots older than the span are dropped, but the last one before it stays (1.1 <= 1.5 - 0.3)
+    assert list(track.times) == [1.1, 1.25, 1.35, 1.5] and [k[0] for k in track.knots] == list(track.times)
+    newest = knots[-1][1]
+    twist = np.array([0.4, 0.1, 0.5])
+
+    def moved(pose, dt):           # the body twist for dt seconds from pose (world frame)
+        c, s = math.cos(pose[2]), math.sin(pose[2])
+        return pose + dt * np.array([c * twist[0] - s * twist[1], s * twist[0] + c * twist[1], twist[2]])
+
+    got = track.deltas([1.1, 1.25, 1.35, 1.5], twist)
+    for row, (_, pose) in zip(got, knots[1:]):
+        np.testing.assert_allclose(row, _relative(newest, pose), atol=1e-14)
+    for t, (a, b) in ((1.175, (1, 2)), (1.3, (2, 3)), (1.14, (1, 2))):      # linear between the knots
+        w = (t - knots[a][0]) / (knots[b][0] - knots[a][0])
+        lerp = (1 - w) * knots[a][1] + w * knots[b][1]
+        np.testing.assert_allclose(track.deltas([t, 1.5], twist)[0], _relative(newest, lerp), atol=1e-13)
+    np.testing.assert_allclose(track.deltas([1.6], twist)[0], _relative(newest, moved(newest, 0.1)), atol=1e-14)
+    np.testing.assert_allclose(track.deltas([1.05], twist)[0], _relative(newest, moved(knots[1][1], -0.05)), atol=1e-14)
+    assert track.deltas([1.2, 1.6, 1.3], twist).shape == (3, 3)
