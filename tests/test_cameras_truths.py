@@ -61,3 +61,26 @@ def test_hyperbolic_camera_placement_and_when_it_traces_rays():
     assert (moved.physical.u0, moved.physical.v0) == (300.0, 250.0)
     tilted = hyperbolic_camera(p, q, 0.008, 1e-5, 0.030, 640, 480, camera_rpy=(0.0, 0.01, 0.0))
     assert tilted.trace_rays
+
+
+def test_the_unified_models_domain_is_a_rule_on_directions_whatever_the_distance():
+    """(9.121) images p at (u0 + gamma_x x / w, v0 + gamma_y y / w), w = xi rho - z, defined for
+    w > 0: a central projection, so a point and any positive multiple of it share one pixel and
+    one verdict.  Directions at a margin xi - sin(e) from the singular one, from 1e-9 (pixels
+    1e11 px out) to 0.3, at 1 um to 1000 km: inside the domain, the closed form gamma cos(e) /
+    (xi - sin(e)) (times cos, sin of the azimuth); beyond it (up to the zenith), never."""
+    from wmr_sense.sensors.cameras.unified import UnifiedProjection
+    xi, gx, gy, u0, v0 = 0.8, 310.0, 290.0, 320.0, 240.0
+    model = UnifiedProjection(xi, gx, gy, u0, v0)
+    az = np.array([0.3, 2.0, -1.1, -2.9])
+    for margin in (1e-9, 1e-6, 1e-3, 0.3, -1e-9, -1e-3, -0.2):          # sin(e) from 0.5 to 1
+        e = np.arcsin(xi - margin)
+        unit = np.stack([np.cos(e) * np.cos(az), np.cos(e) * np.sin(az), np.full_like(az, np.sin(e))], 1)
+        want = np.stack([u0 + gx * np.cos(e) * np.cos(az) / margin, v0 + gy * np.cos(e) * np.sin(az) / margin], 1)
+        for scale in (1e-6, 1e-3, 1.0, 1e3, 1e6):
+            uv, ok = model.project(scale * unit)
+            if margin > 0:
+                assert ok.all(), (margin, scale)
+                np.testing.assert_allclose(uv, want, rtol=1e-5)
+            else:
+                assert not ok.any() and np.isnan(uv).all(), (margin, scale)

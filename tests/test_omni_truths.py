@@ -289,7 +289,8 @@ def test_the_maps_of_a_non_central_camera_are_the_far_field_images():
     flat = d.reshape(-1, 3)
     uv, ok = cam.project(flat / np.linalg.norm(flat, axis=1, keepdims=True) * 1e3)
     assert ok.all()
-    np.testing.assert_allclose(np.stack([un.map_x.ravel(), un.map_y.ravel()], 1), uv, atol=2e-3)
+    # to the maps' float32 rounding (3e-5 px at these columns); 1.4 km instead of 1 km moves them 8e-4 px
+    np.testing.assert_allclose(np.stack([un.map_x.ravel(), un.map_y.ravel()], 1), uv, atol=1e-4)
 
 
 def test_elevation_range_with_an_inset_is_the_elevation_a_few_pixels_inside_the_rim():
@@ -313,3 +314,64 @@ def test_an_impossible_mirror_says_why():
     from wmr_sense.sensors.cameras.design import design_hyperbolic
     with pytest.raises(ValueError, match=r"no mirror: p/q = 50 gives q <= 0"):
         design_hyperbolic(0.008, 0.030, 240, 1.0e-5, 50.0)
+
+
+def test_each_point_converges_on_its_own_and_converged_means_on_its_ray():
+    """Gauss-Newton per point: with a budget of one step, a point started at its exact image
+    (traced pixel, point 1.5 m along the reflected ray) has converged, and a point started 7 px
+    off has not (it is still hundredths of a pixel away), in a batch exactly as alone; with the
+    default budget both land on their pixels."""
+    cam = sph()
+    uv_true = np.array([[400.0, 300.0], [250.0, 180.0]])
+    m, r, hit = trace(cam.physical, cam.mirror, uv_true[:, 0], uv_true[:, 1])
+    assert hit.all()
+    P = m + 1.5 * r
+    uv0 = uv_true + [[0.0, 0.0], [6.0, -4.0]]
+    uv, ok = project_by_trace(cam.physical, cam.mirror, P, uv0, iterations=1)
+    assert ok.tolist() == [True, False]
+    assert 1e-3 < np.hypot(*(uv[1] - uv_true[1])) < 1.0
+    np.testing.assert_allclose(uv[0], uv_true[0], atol=1e-9)
+    for k in range(2):
+        uv_k, ok_k = project_by_trace(cam.physical, cam.mirror, P[k:k + 1], uv0[k:k + 1], iterations=1)
+        assert ok_k[0] == ok[k] and np.array_equal(uv_k[0], uv[k])
+    uv, ok = project_by_trace(cam.physical, cam.mirror, P, uv0)
+    assert ok.all()
+    np.testing.assert_allclose(uv, uv_true, atol=1e-9)
+
+
+def test_points_seen_at_the_very_rim_are_found():
+    """Far points seen by pixels from 1 px down to 3e-5 px inside the rim's image (the rim point
+    through the real camera's own projection), along several azimuths.  Closer to the rim than
+    the solver's difference step (1e-4 px) a neighbouring ray misses the mirror and the step is
+    not finite: the solver then stays where it is, within that step of the pixel."""
+    from wmr_sense.sensors.cameras.omni import SENSOR_FROM_ALIGNED
+    cam = sph()
+    ph = cam.physical
+    rim = cam.rim_radius_px
+    insets = np.array([1.0, 0.1, 1e-3, 3e-5])
+    for az in (0.3, np.pi / 4, 2.2, -3 * np.pi / 4):
+        u, v = ph.u0 + (rim - insets) * np.cos(az), ph.v0 + (rim - insets) * np.sin(az)
+        m, r, hit = trace(ph, cam.mirror, u, v)
+        assert hit.all()
+        _, _, beyond = trace(ph, cam.mirror, [ph.u0 + (rim + 1e-5) * np.cos(az)], [ph.v0 + (rim + 1e-5) * np.sin(az)])
+        assert not beyond.any()                                   # the rim's image is the mirror's edge
+        uv, ok = cam.project((m + 1e3 * r) @ SENSOR_FROM_ALIGNED.T)
+        assert ok.all(), az
+        assert np.hypot(uv[:, 0] - u, uv[:, 1] - v).max() < 1e-4
+
+
+def test_the_maps_place_each_direction_at_far_m_whatever_its_length():
+    """For a non-central mirror the distance matters: with far_m = 0.8 m every map pixel's
+    reflected ray (traced from the float32 map) passes through the point 0.8 m along its view
+    direction, however long the direction vector was given (0.02 to 500)."""
+    from wmr_sense.sensors.cameras.unwarp import Unwarper, panorama_directions
+    cam = sph()
+    d = panorama_directions(24, 4, -0.6, 0.1) * np.array([0.02, 1.0, 40.0, 500.0])[:, None, None]
+    un = Unwarper.for_directions(cam, d, far_m=0.8)
+    unit = d.reshape(-1, 3) / np.linalg.norm(d.reshape(-1, 3), axis=1, keepdims=True)
+    o, ray, valid = cam.rays(un.map_x.ravel(), un.map_y.ravel())
+    assert valid.all()
+    miss = np.linalg.norm(np.cross(0.8 * unit - o, ray), axis=1)
+    assert miss.max() < 1e-5                                      # metres, at 0.8 m
+    far = Unwarper.for_directions(cam, d)                         # the default: 1 km
+    assert np.hypot(far.map_x - un.map_x, far.map_y - un.map_y).min() > 0.1     # the parallax is real
