@@ -313,3 +313,137 @@ def test_odometry_track_gives_each_time_its_pose_relative_to_the_newest_knot():
     np.testing.assert_allclose(track.deltas([1.6], twist)[0], _relative(newest, moved(newest, 0.1)), atol=1e-14)
     np.testing.assert_allclose(track.deltas([1.05], twist)[0], _relative(newest, moved(knots[1][1], -0.05)), atol=1e-14)
     assert track.deltas([1.2, 1.6, 1.3], twist).shape == (3, 3)
+
+
+# ---------------------------------------------------------------- odometry from encoder ticks
+
+def _robot(name="pioneer"):
+    from wmr_sense.config import PROJECT_ROOT
+    from wmr_sense.robots.loader import load_robot
+
+    return load_robot(str(PROJECT_ROOT / "robots" / f"{name}.yaml"))
+
+
+def _ticks(t, right, left, cpr=500):
+    return Measurement("enc", t, np.array([right, left], dtype=float), True, "count", extra={"counts_per_rev": cpr})
+
+
+@pytest.mark.parametrize("assumed", [{}, {"wheel_radius_m": 0.1}, {"half_track_m": 0.2},
+                                     {"wheel_radius_m": 0.09, "half_track_m": 0.18}])
+def test_ticks_become_the_increment_of_12_18_with_the_assumed_wheels(assumed):
+    """dtheta = 2 pi dN / cpr, dl = r dtheta, dx = (dl_R + dl_L)/2, dphi = (dl_R - dl_L)/(2a) with
+    the assumed r and a (the robot's where none is assumed); the first reading only starts the
+    count (its time starts the increment's dt), and the increment's twist is over that dt."""
+    robot = _robot()
+    r = assumed.get("wheel_radius_m", robot.wheel_radius)
+    a = assumed.get("half_track_m", robot.half_track)
+    est = make_estimator({"type": "ekf", "prediction": {"source": "encoders", "sensor": "enc", "assumed": assumed},
+                          "process_noise": NOISE}, robot, {"enc": StubSensor()}, None,
+                         Belief(0.0, np.array([1.0, 2.0, 0.3])), "<test>")
+    x0, P0 = est.core.x.copy(), est.core.P.copy()
+    est.update(_ticks(0.5, 1000, 2000))
+    assert np.array_equal(est.core.x, x0) and np.array_equal(est.core.P, P0)
+    est.update(_ticks(0.6, 1100, 1950))
+    dl_r, dl_l = r * 2 * math.pi * 100 / 500, r * 2 * math.pi * -50 / 500
+    inc = np.array([(dl_r + dl_l) / 2, 0.0, (dl_r - dl_l) / (2 * a)])
+    np.testing.assert_allclose(est.core.x, odometry_step(x0, inc), atol=1e-14)
+    np.testing.assert_allclose(est.belief(0.6).twist[:3], inc / 0.1, rtol=1e-9)
+    F = central_jacobian(lambda v: odometry_step(v, inc), x0)
+    G = central_jacobian(lambda v: odometry_step(x0, v), inc)
+    P = F @ P0 @ F.T + G @ documented_increment_cov(inc) @ G.T + OdometryNoise(**NOISE).time_cov(0.1)
+    np.testing.assert_allclose(est.core.P, P, rtol=1e-7, atol=1e-13)
+
+
+def test_a_change_in_the_wheel_count_restarts_the_ticks():
+    from wmr_sense.estimators.localization import TickOdometry
+
+    robot, odo = _robot(), TickOdometry()
+    assert odo.increment(_ticks(0.0, 10, 10), robot) is None
+    assert odo.increment(Measurement("enc", 0.1, np.array([20.0, 20.0, 5.0]), True, "count",
+                                     extra={"counts_per_rev": 500}), robot) is None
+    inc = odo.increment(Measurement("enc", 0.2, np.array([30.0, 30.0, 5.0]), True, "count",
+                                    extra={"counts_per_rev": 500}), robot)
+    assert inc is not None and np.isfinite(inc).all()
+
+
+def test_command_prediction_is_the_commanded_twist_times_dt():
+    robot = _robot()
+    est = make_estimator({"type": "ekf", "process_noise": NOISE}, robot, {}, None,
+                         Belief(0.0, np.array([1.0, 2.0, 0.3])), "<test>")
+    x0, P0 = est.core.x.copy(), est.core.P.copy()
+    est.predict(np.array([0.4, -0.5]), 0.02, 0.02)
+    inc = np.array([0.4 * 0.02, 0.0, -0.5 * 0.02])
+    np.testing.assert_allclose(est.core.x, odometry_step(x0, inc), atol=1e-15)
+    F = central_jacobian(lambda v: odometry_step(v, inc), x0)
+    G = central_jacobian(lambda v: odometry_step(x0, v), inc)
+    P = F @ P0 @ F.T + G @ documented_increment_cov(inc) @ G.T + OdometryNoise(**NOISE).time_cov(0.02)
+    np.testing.assert_allclose(est.core.P, P, rtol=1e-7, atol=1e-13)
+    b = est.belief(0.02)
+    np.testing.assert_allclose(b.twist, [0.4, 0.0, -0.5], rtol=1e-12)
+    assert b.t == 0.02 and est.t == 0.02
+
+
+def test_encoder_prediction_leaves_the_state_to_the_encoders():
+    est = _ekf()
+    x, P = est.core.x.copy(), est.core.P.copy()
+    est.predict(np.array([1.0, 1.0]), 0.1, 0.1)
+    assert np.array_equal(est.core.x, x) and np.array_equal(est.core.P, P) and est.t == 0.1
+
+
+# ---------------------------------------------------------------- configuration
+
+@pytest.mark.parametrize("prediction, message", [
+    ({"source": "encoders"}, "needs 'sensor'"),
+    ({"gyro_states": ["bias"]}, "need 'gyro'"),
+    ({"gyro_assumed": {"bias_rad_s": 0.1}}, "need 'gyro'"),
+    ({"gyro": "gyro", "gyro_assumed": {"bias_rad_s": 0.1}}, "give gyro_states too"),
+    ({"gyro": "gyro", "gyro_states": ["bias", "bias"]}, "at most once"),
+])
+def test_prediction_entries_that_cannot_work_are_refused(prediction, message):
+    from wmr_sense.errors import ConfigError
+
+    with pytest.raises(ConfigError, match=message):
+        make_estimator({"type": "ekf", "prediction": prediction}, None, {"gyro": StubSensor(), "enc": StubEncoders()},
+                       None, Belief(0.0, np.zeros(3)), "<test>")
+
+
+@pytest.mark.parametrize("spec, field, message", [
+    ({"prediction": {"source": "encoders", "sensor": "nope"}}, "prediction.sensor", "no mounted sensor named 'nope'"),
+    ({"prediction": {"gyro": "nope"}}, "prediction.gyro", "no mounted sensor"),
+    ({"updates": ["gps", "nope"]}, "updates[1]", "mounted: enc, gps, gyro"),
+    ({"initialize_from": "nope"}, "initialize_from", "no mounted sensor"),
+    ({"updates": ["gyro"]}, "updates[0]", "is a gyro"),
+    ({"prediction": {"source": "encoders", "sensor": "enc"}, "updates": ["enc"]}, "prediction.sensor", "cannot also be"),
+    ({"prediction": {"gyro": "gyro"}, "updates": ["gyro"]}, "updates[0]", "is a gyro"),
+])
+def test_sensor_names_are_checked_with_their_field(spec, field, message):
+    from wmr_sense.config import PROJECT_ROOT
+    from wmr_sense.errors import ConfigError
+    from wmr_sense.sensors.loader import load_sensor_file
+
+    gyro = load_sensor_file(PROJECT_ROOT / "sensors" / "gyro_mems.yaml", "gyro")
+    sensors = {"enc": StubEncoders(), "gps": StubSensor(PositionModel(0.3)), "gyro": gyro}
+    with pytest.raises(ConfigError, match=message) as e:
+        make_estimator({"type": "ekf", **spec}, None, sensors, None, Belief(0.0, np.zeros(3)), "<test>", "est")
+    assert e.value.field == f"est.{field}"
+
+
+def test_the_gyro_as_prediction_and_update_is_refused_for_prediction():
+    from wmr_sense.errors import ConfigError
+
+    sensors = {"gyro": StubSensor(HeadingModel(0.1)), "enc": StubEncoders()}
+    with pytest.raises(ConfigError, match="drives the prediction") as e:
+        make_estimator({"type": "ekf", "prediction": {"gyro": "gyro"}, "updates": ["gyro"]}, None, sensors, None,
+                       Belief(0.0, np.zeros(3)), "<test>", "est")
+    assert e.value.field == "est.prediction.gyro"
+
+
+def test_the_prior_is_the_start_plus_the_offset_with_the_configured_sigmas():
+    est = make_estimator({"type": "ekf", "initial_offset": [0.5, -0.25, 10.0], "initial_sigma_xy_m": 0.2,
+                          "initial_sigma_phi_deg": 4.0}, None, {}, None, Belief(0.0, np.array([1.0, 2.0, 0.3])), "<t>")
+    np.testing.assert_allclose(est.core.x, [1.5, 1.75, 0.3 + math.radians(10.0)], atol=1e-15)
+    np.testing.assert_allclose(est.core.P, np.diag([0.04, 0.04, math.radians(4.0) ** 2]) + 1e-12 * np.eye(3),
+                               rtol=1e-12, atol=0)
+    b = est.belief(0.0)
+    assert b.extra == {"diverged": False, "gate": {}}
+    np.testing.assert_allclose(b.cov, est.core.P, atol=0)
