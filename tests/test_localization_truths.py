@@ -447,3 +447,100 @@ def test_the_prior_is_the_start_plus_the_offset_with_the_configured_sigmas():
     b = est.belief(0.0)
     assert b.extra == {"diverged": False, "gate": {}}
     np.testing.assert_allclose(b.cov, est.core.P, atol=0)
+
+
+# ---------------------------------------------------------------- gating rows and parts
+
+def _kf_rows(est, z, rows, sigma=0.3):
+    kf = LinearKalmanFilter(est.core.x.copy(), est.core.P.copy())
+    C = np.eye(2, 3)[rows]
+    kf.update(np.asarray(z)[rows], C, sigma ** 2 * np.eye(len(rows)))
+    return kf
+
+
+def test_row_gating_applies_the_rows_that_pass_their_own_chi_square():
+    """gate: rows - each row against chi-square(1) at 0.99 (6.635): an x row 5 sigma off is
+    dropped, the y row is applied alone (the linear update of that row) and both are counted."""
+    est = _ekf(updates=[{"sensor": "gps", "gate": "rows"}])
+    s = math.sqrt(est.core.P[0, 0] + 0.09)
+    z = est.core.x[:2] + [5.0 * s, 0.5 * s]
+    want = _kf_rows(est, z, [1])
+    rep = est.update(Measurement("gps", 0.0, z, True, "m"))
+    np.testing.assert_allclose(est.core.x, want.x, atol=1e-12)
+    np.testing.assert_allclose(est.core.P, want.P, atol=1e-12)
+    assert rep.accepted and rep.dim == 1 and est.gate.counts()["gps"] == {"accepted": 1, "rejected": 1}
+    # both rows pass: the whole reading in one update, each row counted
+    est = _ekf(updates=[{"sensor": "gps", "gate": "rows"}])
+    z = est.core.x[:2] + [2.5 * s, -2.5 * s]                       # 6.25 < 6.635 each (NIS 12.5 > 9.21 whole)
+    want = _kf_rows(est, z, [0, 1])
+    rep = est.update(Measurement("gps", 0.0, z, True, "m"))
+    np.testing.assert_allclose(est.core.x, want.x, atol=1e-12)
+    assert rep.accepted and rep.dim == 2 and rep.nis == pytest.approx(12.5, rel=1e-9)
+    assert est.gate.counts()["gps"] == {"accepted": 2, "rejected": 0}
+    # none passes: nothing applied, the report says so with the whole reading's innovation
+    est = _ekf(updates=[{"sensor": "gps", "gate": "rows"}])
+    x = est.core.x.copy()
+    z = x[:2] + [3.0 * s, -4.0 * s]
+    rep = est.update(Measurement("gps", 0.0, z, True, "m"))
+    assert not rep.accepted and np.array_equal(est.core.x, x) and rep.nis == pytest.approx(25.0, rel=1e-9)
+    np.testing.assert_allclose(rep.innovation, z - x[:2], atol=1e-12)
+    assert est.gate.counts()["gps"] == {"accepted": 0, "rejected": 2}
+
+
+class _PartsSensor:
+    """Each row of the reading a part of its own (a landmark scan's shape), gated one by one."""
+
+    def observe(self, m, world):
+        from wmr_sense.sensors.base import Observation
+
+        z = np.asarray(m.value, dtype=float)
+        return Observation([(z[:2], PositionModel(0.3)), (z[2:], HeadingModel(0.02))], gate_parts=True)
+
+
+@pytest.mark.parametrize("bad", [None, "position", "heading", "both"])
+def test_parts_are_gated_one_by_one_and_the_accepted_stacked(bad):
+    est = _ekf()
+    est.sensors["parts"] = est.assumed["parts"] = _PartsSensor()
+    est.entries["parts"] = est.entries["gps"].model_copy(update={"sensor": "parts"})
+    x, P = est.core.x.copy(), est.core.P.copy()
+    sp, sh = math.sqrt(P[0, 0] + 0.09), math.sqrt(P[2, 2] + 0.02 ** 2)
+    zp = x[:2] + ([8 * sp, 0.0] if bad in ("position", "both") else [0.5 * sp, -0.3 * sp])
+    zh = x[2] + (6 * sh if bad in ("heading", "both") else 0.4 * sh)
+    rep = est.update(Measurement("parts", 0.0, np.array([*zp, zh]), True, "m"))
+    rows = {None: [0, 1, 2], "position": [2], "heading": [0, 1], "both": []}[bad]
+    kf = LinearKalmanFilter(x, P)
+    if rows:
+        kf.update(np.array([*zp, zh])[rows], np.eye(3)[rows], np.diag([0.09, 0.09, 0.02 ** 2])[np.ix_(rows, rows)])
+    np.testing.assert_allclose(est.core.x, kf.x, atol=1e-12)
+    np.testing.assert_allclose(est.core.P, kf.P, atol=1e-12)
+    assert rep.accepted is bool(rows) and rep.dim == len(rows)
+    counts = est.gate.counts()["parts"]
+    assert counts == {"accepted": {None: 2, "position": 1, "heading": 1, "both": 0}[bad],
+                      "rejected": {None: 0, "position": 1, "heading": 1, "both": 2}[bad]}
+
+
+# ---------------------------------------------------------------- the divergence guard
+
+@pytest.mark.filterwarnings("ignore::RuntimeWarning")
+def test_a_step_that_breaks_the_state_is_undone_and_reported_at_most_twenty_times():
+    est = _ekf()
+    x, P = est.core.x.copy(), est.core.P.copy()
+    for k in range(25):
+        est.update(Measurement("enc", 0.1 * (k + 1), np.array([np.inf, 0.0, 0.0]), True, "m"))
+    assert np.array_equal(est.core.x, x) and np.array_equal(est.core.P, P)
+    assert est.diverged and len(est.events) == 20 and est.belief(3.0).extra["diverged"] is True
+    e = est.events[0]
+    assert e == {"time_s": 0.1, "kind": "divergence", "estimator": "ekf",
+                 "message": "prediction gave a non-finite or non-positive-definite covariance"}
+
+
+def test_a_non_finite_innovation_is_a_divergence_not_an_update():
+    class Bad(PositionModel):
+        def R(self, x=None):
+            return np.diag([np.nan, 1.0])
+
+    est = _ekf()
+    x = est.core.x.copy()
+    rep = est.apply_update("gps", x[:2] + 0.1, Bad(0.3), 0.5)
+    assert not rep.accepted and rep.dim == 2 and rep.nis is None and np.array_equal(est.core.x, x)
+    assert est.events[-1]["time_s"] == 0.5 and "non-finite innovation" in est.events[-1]["message"]
