@@ -1,0 +1,308 @@
+"""Sonar arrays (docs/sensors.md "Sonar arrays") against truths worked out here: the ring's
+geometry, the firing schedule's arithmetic (slot k = round(t rate) fires groups[k mod G]), the
+reading's layout (NaN where a transducer did not fire), and crosstalk in an exact world of planes:
+the ping of j scattered at the first hit P of each of its rays reaches receiver i with
+E = P_tx,j P_rx,i g / R^2, R = (|S_j P| + |P S_i|) / 2, g = rho (n.a)(n.b) on a diffuse surface,
+rho when the bisector of a = P->S_j and b = P->S_i is within the critical angle on a specular
+one, if P is in sight of S_i; another robot's ping also along the direct path
+(E = P_tx P_rx / R^2, R = |S_j S_i| / 2) and read at R - v_true (t_i - t_j) / 2."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from wmr_sense.geometry import se3
+from wmr_sense.sensors.base import MountSpec
+from wmr_sense.sensors.loader import sensor_from_dict
+from wmr_sense.sensors.ranging import SURFACE_OFFSET_M
+from wmr_sense.sensors.sonar import (FirstEchoes, KIND_ROBOT, Ping, SonarCore, SonarSpec, describe_echo,
+                                     direct_arrivals, hear_pings)
+
+from test_sonar_truths import QUIET, Plane, PlaneWorld, piston, rot_z, rng, speed, truth
+
+ARRAY = dict(type="sonar_array", beam_width_deg=15.0, coarse_spacing_deg=None, ray_spacing_deg=2.0,
+             max_bounces=0, rate_hz=20.0, **QUIET)
+
+
+def make_array(z=0.0, mount_yaw_deg=0.0, **fields):
+    data = {k: v for k, v in {**ARRAY, **fields}.items() if v is not None}
+    return sensor_from_dict("ring", data, "<test>", "", MountSpec(xyz=(0.0, 0.0, z), rpy_deg=(0.0, 0.0, mount_yaw_deg)))
+
+
+def layout(*xy_yaw):
+    return [{"xyz": [x, y, 0.0], "yaw_deg": yaw} for x, y, yaw in xy_yaw]
+
+
+# ====================================================================== geometry and schedule
+@pytest.mark.parametrize("count, radius, height, start", [(24, 0.2, 0.3, 0.0), (5, 0.35, -0.1, 17.0), (1, 0.0, 0.0, 90.0)])
+def test_a_ring_faces_outwards_evenly_from_its_start(count, radius, height, start):
+    s = make_array(ring={"count": count, "radius_m": radius, "height_m": height, "start_deg": start})
+    tfs = s.transducer_tfs
+    assert len(tfs) == count == s.n
+    for i, tf in enumerate(tfs):
+        a = math.radians(start) + 2 * math.pi * i / count
+        np.testing.assert_allclose(tf[:3, 3], [radius * math.cos(a), radius * math.sin(a), height], atol=1e-15)
+        np.testing.assert_allclose(tf[:3, :3], rot_z(a), atol=1e-15)        # x: the beam axis, radial
+        if radius > 0:
+            np.testing.assert_allclose(tf[:2, 0] * radius, tf[:2, 3], atol=1e-15)
+    assert s.groups == [[i] for i in range(count)]                           # default: one per slot, in order
+
+
+def test_a_layout_places_each_transducer_where_listed():
+    rows = [((0.1, -0.2, 0.3), 30.0), ((-0.4, 0.0, 0.2), -135.0)]
+    s = make_array(transducers=[{"xyz": list(p), "yaw_deg": y} for p, y in rows])
+    for tf, (p, y) in zip(s.transducer_tfs, rows):
+        np.testing.assert_allclose(tf, se3(p, (0.0, 0.0, math.radians(y))), atol=1e-15)
+    assert s.groups == [[0], [1]]
+
+
+@pytest.mark.parametrize("rate", [20.0, 25.0, 7.0])
+def test_slot_k_round_t_rate_fires_groups_k_mod_g(rate):
+    groups = [[0, 3], [1], [2, 4]]
+    s = make_array(rate_hz=rate, groups=groups, max_range_m=3.0,
+                   ring={"count": 5, "radius_m": 0.1})
+    for k in range(-2, 9):
+        for frac in (-0.45, 0.0, 0.3, 0.49):
+            t = (k + frac) / rate
+            assert s.group_at(t) == groups[k % 3], (k, frac)
+            assert [int(i) for i in s.spec.schedule()[k % 3]] == groups[k % 3]
+    body = se3((1.0, 2.0, 0.0), (0.0, 0.0, 0.7))
+    frames = s.ping_frames(body, 2.0 / rate)
+    want = [body @ s.mount_tf @ s.transducer_tfs[i] for i in groups[2]]
+    assert len(frames) == 2 and all(np.allclose(a, b, atol=1e-15) for a, b in zip(frames, want))
+
+
+def test_the_request_casts_the_fired_transducers_cones():
+    s = make_array(z=0.25, mount_yaw_deg=10.0, ring={"count": 4, "radius_m": 0.3}, groups=[[0, 2], [1, 3]],
+                   max_range_m=3.0)
+    tr = truth(1.0, -1.0, 30.0, t=1.0 / 20.0)           # slot 1: transducers 1 and 3
+    req = s.ray_request(tr, None)
+    n = len(s.core.beam.weight)
+    assert req.origins.shape == (2 * n, 3) and req.data["group"] == [1, 3] and req.data["t"] == tr.t
+    body = se3((1.0, -1.0, 0.0), (0.0, 0.0, math.radians(30.0)))
+    for row, i in enumerate((1, 3)):
+        tf = body @ s.mount_tf @ s.transducer_tfs[i]
+        np.testing.assert_allclose(req.origins[row * n:(row + 1) * n], np.broadcast_to(tf[:3, 3], (n, 3)), atol=1e-12)
+        np.testing.assert_allclose(req.directions[row * n:(row + 1) * n], s.core.beam.directions @ tf[:3, :3].T,
+                                   atol=1e-12)
+
+
+# ====================================================================== crosstalk by hand
+def first_echo_by_hand(world: PlaneWorld, s, tfs_world, group):
+    """Each fired transducer's first audible echo (range, entity, kind) from its own direct echoes
+    and the other fired transducers' pings scattered at their rays' first hits, ray by ray."""
+    b, spec = s.core.beam, s.spec
+    thr = 1.0 / spec.detection_range_m ** 2
+    k = spec.assumed_speed_m_s / speed(world.temperature_K)
+    lo, hi = spec.min_range_m / k, spec.max_range_m / k
+    weights = [piston(math.acos(min(1.0, d[0])), b.mu_a) for d in b.directions]
+    out = {}
+    for i, tf_i in zip(group, tfs_world):
+        S_i, axis_i = tf_i[:3, 3], tf_i[:3, 0]
+        best = (math.inf, -1, None)
+        for j, tf_j in zip(group, tfs_world):
+            S_j = tf_j[:3, 3]
+            dirs = b.directions @ tf_j[:3, :3].T
+            h = world.cast(np.broadcast_to(S_j, dirs.shape), dirs)
+            for r in range(len(dirs)):
+                if not np.isfinite(h.distance[r]):
+                    continue
+                pl, P, n = world.planes[h.mesh_id[r]], h.point[r], h.normal[r]
+                if i == j:                                      # its own echo
+                    c = min(1.0, max(0.0, -float(np.dot(dirs[r], n))))
+                    g = pl.rho * c * c if pl.surface == "diffuse" else (
+                        pl.rho if c >= math.cos(math.radians(pl.critical_deg)) else 0.0)
+                    R, e, kind = h.distance[r], weights[r] ** 2 * g / h.distance[r] ** 2, "direct"
+                else:                                           # j's ping scattered at P, heard by i
+                    a, la = (S_j - P) / np.linalg.norm(S_j - P), np.linalg.norm(S_j - P)
+                    bb, lb = (S_i - P) / np.linalg.norm(S_i - P), np.linalg.norm(S_i - P)
+                    ca, cb = float(n @ a), float(n @ bb)
+                    if pl.surface == "diffuse":
+                        g = pl.rho * max(ca, 0.0) * max(cb, 0.0)
+                    else:
+                        hv = (a + bb) / np.linalg.norm(a + bb)
+                        g = pl.rho if float(n @ hv) >= math.cos(math.radians(pl.critical_deg)) else 0.0
+                    g *= (ca > 0 and cb > 0)
+                    off = math.acos(min(1.0, max(-1.0, float(-bb @ axis_i))))
+                    if off > b.half_extent:
+                        continue
+                    R = 0.5 * (la + lb)
+                    e, kind = weights[r] * piston(off, b.mu_a) * g / R ** 2, "crosstalk"
+                    target = P + n * SURFACE_OFFSET_M
+                    seg = target - S_i
+                    if world.cast(S_i[None], seg[None]).distance[0] < np.linalg.norm(seg) - 1e-3:
+                        continue                                # P hidden from the receiver
+                if e >= thr and lo <= R <= hi and R < best[0]:
+                    best = (R, int(h.mesh_id[r]), kind)
+        out[i] = best
+    return out
+
+
+GLASS_X2 = Plane("glass", (1.0, 0.0, 0.0), 2.0, "specular", 10.0, 0.95)
+_C, _S = math.cos(math.radians(31.0)), math.sin(math.radians(31.0))
+# a specular screen across i's line of sight to the glass's mirror point, met at ~45 deg (no echo of its own)
+SCREEN = Plane("screen", (_C, _S, 0.0), _C * 1.0 + _S * 0.75, "specular", 1.0, 0.9,
+               ((1.0, 0.75, 0.0), (-_S, _C, 0.0), 0.4, (0.0, 0.0, 1.0), 1.0))
+# a panel x = 1, y in [-1, 0.1] in front of j; i, above it, meets it only with its weak lobe edge
+PANEL = Plane("panel", (1.0, 0.0, 0.0), 1.0, "diffuse", 90.0, 0.9, ((1.0, -0.45, 0.0), (0.0, 1.0, 0.0), 0.55, (0.0, 0.0, 1.0), 1.0))
+CROSS_CASES = {
+    # glass: j square on, i turned past critical + half the beam hears j via the mirror point
+    "glass mirror point": ([GLASS_X2], layout((0.0, 0.0, 0.0), (0.0, 1.0, -31.0)), {"detection_range_m": 60.0}),
+    "glass, quieter": ([GLASS_X2], layout((0.0, 0.0, 0.0), (0.0, 1.0, -31.0)), {"detection_range_m": 8.0}),
+    "glass, mirror point hidden": ([GLASS_X2, SCREEN], layout((0.0, 0.0, 0.0), (0.0, 1.0, -31.0)),
+                                   {"detection_range_m": 60.0}),
+    "diffuse panel": ([PANEL], layout((0.0, -0.3, 20.0), (0.0, 0.5, -10.0)), {"detection_range_m": 8.0}),
+    "diffuse panel, three fired, cold": ([PANEL], layout((0.0, -0.3, 20.0), (0.0, 0.5, -10.0), (0.0, -0.8, 0.0)),
+                                         {"detection_range_m": 8.0, "world_K": 280.0}),
+    "diffuse wall, own echoes first": ([Plane("wall", (1.0, 0.0, 0.0), 1.5, "diffuse", 90.0, 0.7)],
+                                       layout((0.0, -0.5, 30.0), (0.0, 0.0, 0.0), (0.0, 0.5, -40.0)),
+                                       {"detection_range_m": 2.5}),
+}
+
+
+EXPECTED_KINDS = {"glass mirror point": ["direct", "crosstalk"], "glass, quieter": ["direct", "crosstalk"],
+                  "glass, mirror point hidden": ["direct", None], "diffuse panel": ["direct", "crosstalk"],
+                  "diffuse panel, three fired, cold": ["direct", "crosstalk", "direct"],
+                  "diffuse wall, own echoes first": ["direct", "direct", None]}
+
+
+@pytest.mark.parametrize("case", list(CROSS_CASES))
+def test_transducers_fired_together_hear_each_other(case):
+    planes, rows, fields = CROSS_CASES[case]
+    fields = dict(fields)
+    world = PlaneWorld(planes, temperature_K=fields.pop("world_K", 293.15))
+    n = len(rows)
+    s = make_array(transducers=rows, groups=[list(range(n))], max_range_m=4.0, **fields)
+    tr = truth()
+    want = first_echo_by_hand(world, s, [s.sensor_tf(tr) @ tf for tf in s.transducer_tfs], list(range(n)))
+    m = s.measure(tr, world, rng())
+    k = s.spec.assumed_speed_m_s / speed(world.temperature_K)
+    for i in range(n):
+        R, entity, kind = want[i]
+        if entity < 0:
+            assert not m.extra["beam_valid"][i] and m.value[i] == s.spec.max_range_m and m.extra["echo_kind"][i] is None
+            assert np.isnan(m.extra["time_of_flight_s"][i])
+            continue
+        assert m.extra["beam_valid"][i] and m.extra["echo_kind"][i] == kind, (i, want[i])
+        assert m.value[i] == pytest.approx(R * k, rel=1e-12)
+        assert m.extra["time_of_flight_s"][i] == pytest.approx(2 * R / speed(world.temperature_K), rel=1e-12)
+    assert m.valid == any(e >= 0 for _, e, _ in want.values())
+    assert [want[i][2] for i in range(n)] == EXPECTED_KINDS[case]          # the cases differ as intended
+    # without crosstalk each hears only its own echoes
+    quiet = make_array(transducers=rows, groups=[list(range(n))], max_range_m=4.0, crosstalk=False, **fields)
+    mq = quiet.measure(tr, world, rng())
+    assert all(kind is None or kind == "direct" for kind in mq.extra["echo_kind"])
+
+
+# ====================================================================== other robots' pings
+def beam_of(**fields):
+    return SonarCore(SonarSpec(**{"type": "sonar", "beam_width_deg": 15.0, "ray_spacing_deg": 2.0, **QUIET, **fields}),
+                     1).beam
+
+
+def test_direct_arrivals_in_closed_form():
+    """R = |S_j S_i| / 2 and E = P_tx(theta_j) P_rx(theta_i) / R^2, the angles of the line of sight
+    off each axis, for emitters and receivers less and more than 1 m apart (lines of sight from
+    the receiver to the emitter)."""
+    tx_beam, rx_beam = beam_of(), beam_of(beam_width_deg=20.0, side_lobes=True)
+    g = np.random.default_rng(11)
+    tx = np.array([[0.0, 0.0, 0.0], [0.2, 0.05, 0.0], [1.2, 0.1, 0.05]])
+    rx = np.array([[0.7, 0.0, 0.0], [3.0, 0.2, 0.0]])
+    yaw_tx, yaw_rx = g.uniform(-0.1, 0.1, 3), np.array([math.pi - 0.05, math.pi + 0.1])
+    tx_axis = np.array([[math.cos(a), math.sin(a), 0.0] for a in yaw_tx])
+    rx_axis = np.array([[math.cos(a), math.sin(a), 0.0] for a in yaw_rx])
+    half, energy, los = direct_arrivals(tx_beam, tx, tx_axis, rx_beam, rx, rx_axis)
+    assert half.shape == energy.shape == (2, 3) and los.shape == (2, 3, 3)
+    heard = 0
+    for r in range(2):
+        for j in range(3):
+            v = tx[j] - rx[r]
+            d = float(np.linalg.norm(v))
+            np.testing.assert_allclose(los[r, j], v, atol=1e-15)
+            th_tx = math.acos(max(-1.0, min(1.0, float(-v @ tx_axis[j]) / d)))
+            th_rx = math.acos(max(-1.0, min(1.0, float(v @ rx_axis[r]) / d)))
+            p_tx = piston(th_tx, tx_beam.mu_a) if th_tx <= tx_beam.half_extent else 0.0
+            p_rx = piston(th_rx, rx_beam.mu_a) if th_rx <= rx_beam.half_extent else 0.0
+            assert half[r, j] == pytest.approx(d / 2, rel=1e-14)
+            assert energy[r, j] == pytest.approx(p_tx * p_rx / (d / 2) ** 2, rel=1e-9, abs=1e-300)
+            heard += energy[r, j] > 0
+    assert heard >= 3 and half.min() < 1.0 / 2       # some pairs audible, some under a metre apart
+
+
+def ping_world(planes=(), T=293.15):
+    w = PlaneWorld(planes, temperature_K=T)
+    w.skip = None
+    return w
+
+
+def facing(x, y, yaw_deg, z=0.0):
+    return se3((x, y, z), (0.0, 0.0, math.radians(yaw_deg)))
+
+
+@pytest.mark.parametrize("d, dt, yaw_i, detection", [(3.0, 0.0, 0.0, 10.0), (0.8, 0.002, 5.0, 10.0),
+                                                     (3.0, -0.004, 0.0, 10.0), (3.0, 0.0, 12.0, 10.0),
+                                                     (6.0, 0.0, 0.0, 2.9), (3.0, 0.02, 0.0, 10.0), (3.0, 0.025, 0.0, 10.0)])
+def test_another_robots_ping_along_the_direct_path(d, dt, yaw_i, detection):
+    """A receiver at the origin (firing at t = 1) and another robot's transducer d ahead facing it,
+    fired dt later: read at d / 2 + v_true dt / 2 if E = P_tx P_rx / (d/2)^2 is audible and that is
+    inside the window; nothing in the way (an empty world)."""
+    core = SonarCore(SonarSpec(type="sonar", beam_width_deg=15.0, ray_spacing_deg=2.0, max_range_m=5.0,
+                               detection_range_m=detection, **QUIET), 1)
+    world = ping_world()
+    rx = [facing(0.0, 0.0, yaw_i)]
+    ping = Ping(1.0 + dt, core, [facing(d, 0.0, 180.0)], ping_world(), entity=7)
+    first = core.first_echoes(1, world)
+    hear_pings(world, core, 1.0, [0], rx, first, [ping])
+    c = speed(293.15)
+    R = d / 2 + c * dt / 2
+    th = math.radians(yaw_i)
+    e = piston(th, core.beam.mu_a) / (d / 2) ** 2 if th <= core.beam.half_extent else 0.0
+    if e >= 1 / detection ** 2 and first.lo_m <= R <= first.hi_m:
+        assert first.range_m[0] == pytest.approx(R, rel=1e-12) and first.kind[0] == KIND_ROBOT
+        assert first.entity[0] == 7
+    else:
+        assert first.range_m[0] == math.inf and first.kind[0] == -1
+    # a nearer own echo already folded in is kept
+    first2 = core.first_echoes(1, world)
+    first2.take(np.array([0]), np.array([0.5]), np.array([1.0]), np.array([3]), 0)
+    hear_pings(world, core, 1.0, [0], rx, first2, [ping])
+    assert first2.range_m[0] == (min(0.5, R) if e >= 1 / detection ** 2 and R >= first.lo_m else 0.5)
+
+
+def test_a_ping_scattered_by_a_wall_is_read_shifted_by_its_firing_time():
+    """No direct path (the emitter faces the wall, away from the receiver): the receiver hears the
+    ping's rays scattered by the diffuse wall x = 1.5, R = (|S_j P| + |P S_i|) / 2 - v_true dt / 2,
+    the smallest audible over every ray of the ping (all fine rays of a two-level beam)."""
+    wall = Plane("wall", (1.0, 0.0, 0.0), 1.5, "diffuse", 90.0, 0.9)
+    world = ping_world([wall])
+    dt = 0.001
+    for coarse in (None, 6.0):
+        core = SonarCore(SonarSpec(type="sonar", beam_width_deg=15.0, ray_spacing_deg=2.0, max_range_m=5.0,
+                                   coarse_spacing_deg=coarse, detection_range_m=4.0, **QUIET), 1)
+        S_i, S_j = np.array([0.0, 0.6, 0.0]), np.array([0.0, -0.6, 0.0])
+        rx_tf, tx_tf = facing(0.0, 0.6, -25.0), facing(0.0, -0.6, 25.0)
+        ping = Ping(1.0 - dt, core, [tx_tf], ping_world([wall]), entity=5)
+        # the receiver's own rays are not cast here: only the ping
+        first = core.first_echoes(1, world)
+        hear_pings(world, core, 1.0, [0], [rx_tf], first, [ping])
+        b = core.beam
+        best = math.inf
+        for dvec in b.directions:
+            u = tx_tf[:3, :3] @ dvec
+            t = (1.5 - S_j[0]) / u[0]
+            P = S_j + t * u
+            a, bb = S_j - P, S_i - P
+            la, lb = np.linalg.norm(a), np.linalg.norm(bb)
+            ca, cb = -a[0] / la * -1, -bb[0] / lb * -1          # the wall's normal facing them is (-1, 0, 0)
+            off = math.acos(min(1.0, float(-bb / lb @ rx_tf[:3, 0])))
+            if off > b.half_extent:
+                continue
+            R = 0.5 * (la + lb)
+            e = piston(math.acos(min(1.0, dvec[0])), b.mu_a) * piston(off, b.mu_a) * 0.9 * ca * cb / R ** 2
+            if e >= 1 / 4.0 ** 2:
+                best = min(best, R - speed(293.15) * dt / 2)
+        assert best < math.inf
+        assert first.range_m[0] == pytest.approx(best, rel=1e-12) and first.kind[0] == KIND_ROBOT
+        assert first.entity[0] == 0                                  # the wall, not the emitting robot
