@@ -544,3 +544,76 @@ def test_a_non_finite_innovation_is_a_divergence_not_an_update():
     rep = est.apply_update("gps", x[:2] + 0.1, Bad(0.3), 0.5)
     assert not rep.accepted and rep.dim == 2 and rep.nis is None and np.array_equal(est.core.x, x)
     assert est.events[-1]["time_s"] == 0.5 and "non-finite innovation" in est.events[-1]["message"]
+
+
+# ---------------------------------------------------------------- gyro errors as states
+
+def _gyro_filter(states, kind="ekf", **gyro_spec):
+    from wmr_sense.sensors.loader import sensor_from_dict
+
+    gyro = sensor_from_dict("gyro", {"type": "gyro", "rate_hz": 100, **gyro_spec}, "<test>", "sensors.gyro")
+    sensors = {"enc": StubEncoders(), "gyro": gyro, "compass": StubSensor(HeadingModel(0.02))}
+    spec = {"type": kind, "updates": ["compass"], "process_noise": NOISE,
+            "prediction": {"source": "encoders", "sensor": "enc", "gyro": "gyro", "gyro_states": states,
+                           "gyro_sigma_rad_s": 0.01}}
+    return make_estimator(spec, None, sensors, None, Belief(0.0, np.array([1.0, 2.0, 0.3])), "<test>")
+
+
+GYRO = dict(bias_rad_s=0.002, turn_on_bias_sigma_rad_s=0.001, rrw_rad_s_per_sqrt_s=0.003, scale_factor=0.01,
+            scale_factor_sigma=0.02)
+
+
+@pytest.mark.parametrize("states", [["bias"], ["scale_factor"], ["bias", "scale_factor"], ["scale_factor", "bias"]])
+def test_gyro_state_prediction_by_hand(states):
+    """x = [pose, b?, s?] (bias first whatever the order given), the prior from the spec (b0,
+    turn-on^2; s0, sigma_s^2); one prediction: dphi = (D - b T)/(1 + s), P = F P F^T + G Q_u G^T
+    + Q_x with F, G by central differences of that model, Q_u's heading the gyro's variance and
+    Q_x the time floors plus the bias's random walk K^2 dt (the scale factor is constant)."""
+    est = _gyro_filter(states, **GYRO)
+    has_b, has_s = "bias" in states, "scale_factor" in states
+    n = 3 + has_b + has_s
+    x0 = np.array([1.0, 2.0, 0.3] + [0.002] * has_b + [0.01] * has_s)
+    var0 = [0.1 ** 2, 0.1 ** 2, math.radians(3.0) ** 2] + [0.001 ** 2] * has_b + [0.02 ** 2] * has_s
+    np.testing.assert_allclose(est.core.x, x0, atol=0)
+    np.testing.assert_allclose(est.core.P, np.diag(var0) + 1e-12 * np.eye(n), rtol=1e-12, atol=0)
+    for t, w in ((0.0, 0.0), (0.05, 0.4), (0.1, 0.6)):
+        est.update(Measurement("gyro", t, np.array([w]), True, "rad/s"))
+    D, T = 0.4 * 0.05 + 0.6 * 0.05, 0.1
+    inc = np.array([0.03, 0.001, 0.7])                  # the odometry's heading is not used
+
+    def f(x, v):
+        b = x[3] if has_b else 0.0
+        s = x[3 + has_b] if has_s else 0.0
+        out = x.copy()
+        out[:3] = odometry_step(x[:3], (v[0], v[1], (v[2] - b * T) / (1 + s)))
+        return out
+
+    est.update(Measurement("enc", 0.1, inc, True, "m"))
+    u = np.array([inc[0], inc[1], D])
+    dphi = (D - 0.002 * has_b * T) / (1 + 0.01 * has_s)
+    F = central_jacobian(lambda x: f(x, u), x0)
+    G = central_jacobian(lambda v: f(x0, v), u)
+    Qu = documented_increment_cov([inc[0], inc[1], dphi])
+    Qu[2, 2] = 0.01 ** 2 * (0.05 ** 2 + 0.05 ** 2) + 0.003 ** 2 * 0.1 + 0.007 ** 2 * abs(dphi)
+    Qx = np.zeros((n, n))
+    Qx[:3, :3] = OdometryNoise(**NOISE).time_cov(0.1)
+    if has_b:
+        Qx[3, 3] = 0.003 ** 2 * 0.1
+    P = F @ (np.diag(var0) + 1e-12 * np.eye(n)) @ F.T + G @ Qu @ G.T + Qx
+    np.testing.assert_allclose(est.core.x, f(x0, u), atol=1e-14)
+    assert est.core.x[2] == pytest.approx(0.3 + dphi, abs=1e-14)
+    np.testing.assert_allclose(est.core.P, P, rtol=1e-6, atol=1e-14)
+    b = est.belief(0.1)
+    assert b.state.shape == (3,) and b.cov.shape == (3, 3)
+    np.testing.assert_allclose(b.cov, est.core.P[:3, :3], atol=0)
+    want = {}
+    if has_b:
+        want.update(bias_rad_s=est.core.x[3], bias_sigma_rad_s=math.sqrt(est.core.P[3, 3]))
+    if has_s:
+        want.update(scale_factor=est.core.x[n - 1], scale_factor_sigma=math.sqrt(est.core.P[n - 1, n - 1]))
+    assert b.extra["gyro_errors"] == pytest.approx(want, rel=1e-15)
+    # no gyro reading before the next increment: the pose moves by the odometry, the errors stay
+    x1 = est.core.x.copy()
+    est.update(Measurement("enc", 0.2, inc, True, "m"))
+    np.testing.assert_allclose(est.core.x[:3], odometry_step(x1[:3], inc), atol=1e-14)
+    np.testing.assert_allclose(est.core.x[3:], x1[3:], atol=0)
