@@ -306,3 +306,92 @@ def test_a_ping_scattered_by_a_wall_is_read_shifted_by_its_firing_time():
         assert best < math.inf
         assert first.range_m[0] == pytest.approx(best, rel=1e-12) and first.kind[0] == KIND_ROBOT
         assert first.entity[0] == 0                                  # the wall, not the emitting robot
+
+
+@pytest.mark.parametrize("case", list(CROSS_CASES))
+def test_two_level_sampling_reads_the_fine_cones_crosstalk(case):
+    """Coarse rays every 6 deg, refined where a cell may hold an earlier echo for its own
+    transducer or for another of the slot (the hit point inside that receiver's lobe): the same
+    first echoes as every 2 deg ray, worked out by hand."""
+    planes, rows, fields = CROSS_CASES[case]
+    fields = dict(fields)
+    world = PlaneWorld(planes, temperature_K=fields.pop("world_K", 293.15))
+    n = len(rows)
+    s = make_array(transducers=rows, groups=[list(range(n))], max_range_m=4.0, coarse_spacing_deg=6.0, **fields)
+    tr = truth()
+    want = first_echo_by_hand(world, s, [s.sensor_tf(tr) @ tf for tf in s.transducer_tfs], list(range(n)))
+    m = s.measure(tr, world, rng())
+    k = s.spec.assumed_speed_m_s / speed(world.temperature_K)
+    for i in range(n):
+        R, entity, kind = want[i]
+        assert m.extra["echo_kind"][i] == kind
+        if entity >= 0:
+            assert m.value[i] == pytest.approx(R * k, rel=1e-12)
+
+
+# ====================================================================== the reading's layout
+def box_room():
+    return PlaneWorld([Plane("east", (1.0, 0.0, 0.0), 3.0), Plane("west", (1.0, 0.0, 0.0), -2.0),
+                       Plane("north", (0.0, 1.0, 0.0), 1.5), Plane("south", (0.0, 1.0, 0.0), -2.5)])
+
+
+def test_a_slots_reading_nan_where_not_fired_and_points_on_the_axes():
+    """Square-on walls of a box room: each fired transducer reads its wall's distance from the ring
+    point, unfired ones NaN (and no point); the points sit at the walls on the beam axes."""
+    s = make_array(z=0.2, mount_yaw_deg=90.0, ring={"count": 4, "radius_m": 0.25}, groups=[[0, 2], [1], [3]],
+                   max_range_m=4.0)
+    world = box_room()
+    tr = truth(0.5, -0.5, -90.0, t=0.0)                   # mount yaw undone: transducer 0 faces east
+    m = s.measure(tr, world, rng())
+    assert m.extra["fired"] == [0, 2] and m.valid
+    np.testing.assert_allclose(m.value[[0, 2]], [3.0 - 0.75, 0.5 - 0.25 + 2.0], rtol=1e-12)
+    assert np.isnan(m.value[[1, 3]]).all() and list(m.extra["beam_valid"]) == [True, False, True, False]
+    assert m.extra["echo_kind"] == ["direct", None, "direct", None]
+    tof = m.extra["time_of_flight_s"]
+    np.testing.assert_allclose(tof[[0, 2]], 2 * np.array([2.25, 2.25]) / speed(293.15), rtol=1e-12)
+    assert np.isnan(tof[[1, 3]]).all()
+    np.testing.assert_allclose(s.reading_points(m, tr), [[3.0, -0.5, 0.2], [-2.0, -0.5, 0.2]], atol=1e-12)
+    # slot 2 fires transducer 3 (south, 2 m away minus the ring radius); out of range -> invalid, no point
+    m3 = make_array(z=0.2, mount_yaw_deg=90.0, ring={"count": 4, "radius_m": 0.25}, groups=[[0, 2], [1], [3]],
+                    max_range_m=1.5).measure(truth(0.5, -0.5, -90.0, t=2 / 20.0), world, rng())
+    assert m3.extra["fired"] == [3] and not m3.valid and not m3.extra["beam_valid"].any()
+    assert m3.value[3] == 1.5 and np.isnan(m3.value[:3]).all()
+    assert s.reading_points(m3, tr).shape == (0, 3)
+    assert s.reading_points(SimpleMeasurement(), tr).shape == (0, 3)
+
+
+class SimpleMeasurement:
+    """A reading that carries no per-beam extras (nothing to plot)."""
+    extra: dict = {}
+    value = np.zeros(4)
+
+
+def test_noise_one_draw_per_transducer_per_slot_and_reset():
+    """value = r (1 + sigma_fraction z), one z per transducer of the array in every slot, fired or
+    not; a bias drawn at reset stays for the run."""
+    world = box_room()
+    s = make_array(ring={"count": 3, "radius_m": 0.0}, sigma_fraction=0.01, max_range_m=4.0)
+    g = rng(8)
+    m = s.measure(truth(t=0.0), world, g)                 # transducer 0 faces east, 3 m
+    m2 = s.measure(truth(t=0.0), world, g)
+    z = rng(8).standard_normal(6)
+    assert (m.value[0] / 3.0 - 1) / 0.01 == pytest.approx(z[0], rel=1e-9)
+    assert (m2.value[0] / 3.0 - 1) / 0.01 == pytest.approx(z[3], rel=1e-9)
+
+    def bias(seed):
+        b = make_array(ring={"count": 3, "radius_m": 0.0}, max_range_m=4.0, noise=[{"type": "bias", "sigma": 0.05}])
+        b.reset(rng(seed))
+        return [b.measure(truth(t=0.0), world, rng(1)).value[0] - 3.0 for _ in range(2)]
+
+    assert bias(3) == bias(3) and bias(3)[0] == bias(3)[1] != 0.0 and bias(3)[0] != bias(4)[0]
+
+
+def test_the_array_models_variance_per_transducer():
+    s = make_array(ring={"count": 4, "radius_m": 0.0}, sigma_fraction=0.02, max_range_m=4.0,
+                   noise=[{"type": "quantization", "resolution": 0.002}])
+    assert s.measurement_model() is None
+    model = s.measurement_model(box_room())
+    x = np.array([0.0, 0.0, 0.0])
+    h = np.array([3.0, 1.5, 2.0, 2.5])                    # east, north, west, south
+    np.testing.assert_allclose(model.h(x), h, rtol=1e-9)
+    np.testing.assert_allclose(np.diag(model.R(x)), (0.02 * h) ** 2 + 0.002 ** 2 / 12, rtol=1e-9)

@@ -140,12 +140,14 @@ def sampled(s) -> list[tuple[np.ndarray, float]]:
     return [(d, piston(math.acos(min(1.0, d[0])), mu_a)) for d in s.core.beam.directions]
 
 
-def first_direct(world: PlaneWorld, s, origin, yaw: float):
-    """The first audible direct echo, ray by ray: (range, plane index) or (inf, -1)."""
+def first_direct(world: PlaneWorld, s, origin, yaw: float, rows=None):
+    """The first audible direct echo, ray by ray (of the beam's rays ``rows``, default all): (range,
+    plane index) or (inf, -1)."""
     spec, thr = s.spec, 1.0 / s.spec.detection_range_m ** 2
     k = spec.assumed_speed_m_s / speed(world.temperature_K)
     best = (math.inf, -1)
-    for d, w in sampled(s):
+    rays = sampled(s)
+    for d, w in (rays if rows is None else [rays[r] for r in rows]):
         u = rot_z(yaw) @ d
         t, j = hit_of(world, np.asarray(origin, float), u)
         if j < 0:
@@ -443,3 +445,130 @@ def test_corner_cases_differ():
     loud = corner_by_hand(s, 45.2, 10.0)
     assert any(e >= 1 / 10.0 ** 2 for _, e in loud) and not any(e >= 1 / 2.5 ** 2 for _, e in loud)
     assert not any(e >= 1 / 10.0 ** 2 for _, e in corner_by_hand(s, 41.0, 10.0))   # no ray of this cone comes back
+
+
+# ====================================================================== two-level sampling
+@pytest.mark.parametrize("case", [c for c in DIRECT_CASES if "fan" not in c])
+def test_two_level_sampling_reads_the_fine_cone_at_a_plane(case):
+    """A coarse pass every 6 deg, refined where a cell may hold an earlier echo, reads exactly what
+    every 2 deg ray reads (first_direct over the fine rays): a plane's nearest audible point lies
+    in a cell the bounds keep."""
+    plane, yaw, offset, fields, T = DIRECT_CASES[case]
+    world = PlaneWorld([Plane(plane.name, plane.normal, offset, plane.surface, plane.critical_deg, plane.rho)], T)
+    s = make_sonar(**{"ray_spacing_deg": 2.0, **fields, "coarse_spacing_deg": 6.0})
+    assert len(s.core.beam.primary) < len(s.core.beam.weight)
+    want, j = first_direct(world, s, (0.0, 0.0, 0.0), math.radians(yaw))
+    m = s.measure(truth(yaw_deg=yaw), world, rng())
+    k = speed(s.spec.assumed_temperature_K) / speed(T)
+    assert m.valid == (j >= 0)
+    if j >= 0:
+        assert m.value == pytest.approx(want * k, rel=1e-12)
+
+
+def test_two_level_sampling_finds_what_the_coarse_rays_miss():
+    """The cases where the coarse rays alone read long (or nothing): the refinement is what
+    reads the fine cone there."""
+    longer = 0
+    for case in DIRECT_CASES:
+        plane, yaw, offset, fields, T = DIRECT_CASES[case]
+        if "fan" in case:
+            continue
+        world = PlaneWorld([Plane(plane.name, plane.normal, offset, plane.surface, plane.critical_deg, plane.rho)], T)
+        s = make_sonar(**{"ray_spacing_deg": 2.0, **fields, "coarse_spacing_deg": 6.0})
+        fine, _ = first_direct(world, s, (0.0, 0.0, 0.0), math.radians(yaw))
+        coarse, _ = first_direct(world, s, (0.0, 0.0, 0.0), math.radians(yaw), rows=s.core.beam.primary)
+        assert coarse >= fine
+        longer += coarse > fine
+    assert longer >= 3
+
+
+@pytest.mark.parametrize("bounces", [1, 2])
+def test_two_level_sampling_reads_the_fine_cone_in_a_corner_and_off_a_mirror(bounces):
+    for world, yaw, fields, want in (
+            (PlaneWorld(CORNER), 45.2, dict(max_range_m=5.0, detection_range_m=10.0),
+             lambda s: min(R for R, e in corner_by_hand(s, 45.2, 10.0) if e >= 1 / 100)),
+            (PlaneWorld(MIRROR_ROOM), 30.0, dict(max_range_m=8.0, detection_range_m=20.0), None)):
+        fine = make_sonar(ray_spacing_deg=1.0, max_bounces=bounces, **fields)
+        two = make_sonar(ray_spacing_deg=1.0, coarse_spacing_deg=4.0, max_bounces=bounces, **fields)
+        m_fine = fine.measure(truth(yaw_deg=yaw), world, rng())
+        m_two = two.measure(truth(yaw_deg=yaw), world, rng())
+        assert m_fine.valid and m_two.valid and m_two.value == m_fine.value
+        assert m_two.extra == m_fine.extra
+        if want is not None:
+            assert m_fine.value == pytest.approx(want(fine), rel=1e-12)
+
+
+# ====================================================================== the reading and its extras
+def test_reading_points_lie_on_the_axis_at_the_reading():
+    s = sensor_from_dict("sonar", {**BEAM15, "ray_spacing_deg": 2.0}, "<test>", "",
+                         MountSpec(xyz=(0.1, -0.2, 0.3), rpy_deg=(0.0, 0.0, 30.0)))
+    world = PlaneWorld([Plane("wall", (1.0, 0.0, 0.0), 3.0)])
+    tr = truth(0.5, 0.4, -30.0)                        # the mount's 30 deg undone: the axis is +x
+    m = s.measure(tr, world, rng())
+    c, sn = math.cos(math.radians(-30.0)), math.sin(math.radians(-30.0))
+    origin = np.array([0.5 + c * 0.1 - sn * -0.2, 0.4 + sn * 0.1 + c * -0.2, 0.3])
+    assert m.value == pytest.approx(3.0 - origin[0], rel=1e-12)
+    np.testing.assert_allclose(s.reading_points(m, tr), [[3.0, origin[1], 0.3]], atol=1e-12)
+    far = s.measure(truth(0.5, 0.4, 150.0), world, rng())                # facing away: no echo
+    assert not far.valid and s.reading_points(far, tr).shape == (0, 3)
+
+
+def test_reset_draws_the_noise_chains_constants_from_its_stream():
+    """A bias drawn at reset: the same on every reading of a run, the same for the same seed."""
+    world = PlaneWorld([Plane("wall", (1.0, 0.0, 0.0), 2.0)])
+
+    def offsets(seed):
+        s = make_sonar(ray_spacing_deg=2.0, noise=[{"type": "bias", "sigma": 0.05}])
+        s.reset(rng(seed))
+        return [s.measure(truth(), world, rng(99)).value - 2.0 for _ in range(3)]
+
+    a, b, c = offsets(1), offsets(1), offsets(2)
+    assert a == b and len(set(np.round(a, 12))) == 1 and a[0] != 0.0 and a[0] != c[0]
+
+
+def test_the_measurement_model_variance_is_the_devices():
+    """R = (sigma_fraction h)^2 + the chain's variance (a 1 mm quantizer: 1e-6 / 12) at the model's
+    expected range h: here the wall square on at 2 m, and at max range without a pose."""
+    world = PlaneWorld([Plane("wall", (1.0, 0.0, 0.0), 2.0)])
+    s = make_sonar(ray_spacing_deg=2.0, sigma_fraction=0.01, noise=[{"type": "quantization", "resolution": 0.001}])
+    assert s.measurement_model() is None
+    model = s.measurement_model(world)
+    x = np.array([0.0, 0.0, 0.0])
+    assert model.h(x) == pytest.approx([2.0], rel=1e-12)
+    np.testing.assert_allclose(model.R(x), [[(0.01 * 2.0) ** 2 + 1e-6 / 12]], rtol=1e-9)
+    np.testing.assert_allclose(model.R(), [[(0.01 * 5.0) ** 2 + 1e-6 / 12]], rtol=1e-9)
+
+
+def test_describe_echo_names_the_entity_its_kind_and_the_time_of_flight():
+    world = PlaneWorld([Plane("a", (1, 0, 0), 1.0), Plane("b", (0, 1, 0), 1.0)])
+    assert describe_echo(world, -1, -1, math.inf, 343.0) == {"echo": None}
+    assert describe_echo(world, 1, KIND_MULTIPATH, 1.5, 300.0) == {"echo": "b", "echo_kind": "multipath",
+                                                                   "time_of_flight_s": 0.01}
+    assert describe_echo(world, 0, 3, 3.0, 400.0)["echo_kind"] == "robot_crosstalk"
+    assert describe_echo(world, 0, 0, 0.0, 400.0)["echo_kind"] == "direct"
+
+
+def test_one_noise_draw_per_reading_from_the_sensors_stream():
+    """value = r (1 + sigma_fraction z), one z ~ N(0, 1) per beam and reading (drawn even for a
+    beam with no echo): a single sonar's readings use consecutive draws of its stream."""
+    world = PlaneWorld([Plane("wall", (1.0, 0.0, 0.0), 2.0)])
+    s = make_sonar(ray_spacing_deg=2.0, sigma_fraction=0.01)
+    g = rng(5)
+    z = []
+    for yaw in (0.0, 180.0, 0.0, 0.0):                     # the second faces away: a draw, no echo
+        m = s.measure(truth(yaw_deg=yaw), world, g)
+        z.append((m.value / 2.0 - 1.0) / 0.01 if m.valid else None)
+    want = rng(5).standard_normal(4)
+    np.testing.assert_allclose([z[0], z[2], z[3]], want[[0, 2, 3]], rtol=1e-9)
+    assert z[1] is None
+
+
+def test_the_name_and_the_failure_windows_reach_the_reading():
+    from wmr_sense.sensors.base import FailureWindow
+    world = PlaneWorld([Plane("wall", (1.0, 0.0, 0.0), 2.0)])
+    s = sensor_from_dict("front", {**BEAM15, "ray_spacing_deg": 2.0}, "<test>", "", MountSpec(),
+                         [FailureWindow(start_s=1.0, end_s=2.0)])
+    ok, failed = s.measure(truth(t=0.5), world, rng()), s.measure(truth(t=1.5), world, rng())
+    assert ok.sensor == failed.sensor == "front"
+    assert ok.valid and ok.value == pytest.approx(2.0, rel=1e-12)
+    assert not failed.valid and math.isnan(failed.value) and failed.extra["failure"] is True
