@@ -395,3 +395,81 @@ def test_the_array_models_variance_per_transducer():
     h = np.array([3.0, 1.5, 2.0, 2.5])                    # east, north, west, south
     np.testing.assert_allclose(model.h(x), h, rtol=1e-9)
     np.testing.assert_allclose(np.diag(model.R(x)), (0.02 * h) ** 2 + 0.002 ** 2 / 12, rtol=1e-9)
+
+
+def _ping_core(**fields):
+    return SonarCore(SonarSpec(**{"type": "sonar", "beam_width_deg": 15.0, "ray_spacing_deg": 2.0, "max_range_m": 5.0,
+                                  **QUIET, **fields}), 1)
+
+
+def test_a_ping_heard_by_the_second_transducer_of_a_group_and_a_blocked_line_of_sight():
+    """Receivers 0 and 1 of a slot; the other robot's transducer faces receiver 1 only, 3 m away:
+    1 reads 1.5 m, 0 (turned away) nothing; a plate across the line of sight hides the ping."""
+    core = _ping_core()
+    rx = [facing(0.0, 1.0, 180.0), facing(0.0, 0.0, 0.0)]
+    ping = Ping(1.0, core, [facing(3.0, 0.0, 180.0)], ping_world(), entity=4)
+    first = FirstEchoes(2, core.threshold, 0.0, 5.0)
+    hear_pings(ping_world(), core, 1.0, [0, 1], rx, first, [ping])
+    assert first.range_m[1] == pytest.approx(1.5, rel=1e-12) and first.entity[1] == 4 and first.kind[1] == KIND_ROBOT
+    assert first.range_m[0] == math.inf
+    plate = Plane("plate", (1.0, 0.0, 0.0), 1.5, "diffuse", 90.0, 0.9,
+                  ((1.5, 0.0, 0.0), (0.0, 1.0, 0.0), 0.05, (0.0, 0.0, 1.0), 0.05))
+    hidden = FirstEchoes(2, core.threshold, 0.0, 5.0)
+    hear_pings(ping_world([plate]), core, 1.0, [0, 1], rx, hidden, [ping])   # the ping's own rays meet nothing
+    assert hidden.range_m.tolist() == [math.inf, math.inf]
+    # a ping is traced only when it could beat what the receivers already hear: here it cannot
+    early = FirstEchoes(2, core.threshold, 0.0, 5.0)
+    early.take(np.array([0, 1]), np.array([1.0, 1.0]), np.array([1.0, 1.0]), np.array([9, 9]), 0)
+    hear_pings(ping_world(), core, 1.0, [0, 1], rx, early, [ping])
+    assert early.range_m.tolist() == [1.0, 1.0] and early.entity.tolist() == [9, 9]
+
+
+@pytest.mark.parametrize("crosstalk", [True, False])
+def test_a_single_sonar_and_an_array_hear_the_views_pings(crosstalk):
+    """Through measure: a world (view) carrying another robot's ping 3 m ahead, fired 2 ms after
+    the reading, is read at (3 + v 0.002) / 2 with crosstalk, not at all without."""
+    from test_sonar_truths import make_sonar
+    core = _ping_core()
+    ping = Ping(1.002, core, [facing(3.0, 0.0, 180.0)], ping_world(), entity=0)
+    world = PlaneWorld([Plane("far", (1.0, 0.0, 0.0), 40.0)], pings=(ping,))
+    want = (3.0 + speed(293.15) * 0.002) / 2
+    single = make_sonar(ray_spacing_deg=2.0, crosstalk=crosstalk, max_range_m=5.0)
+    array = make_array(transducers=layout((0.0, 0.0, 0.0), (0.0, 0.0, 180.0)), groups=[[0, 1]],
+                       crosstalk=crosstalk, max_range_m=5.0)
+    tr = truth(t=1.0)
+    m1, m2 = single.measure(tr, world, rng()), array.measure(tr, world, rng())
+    if crosstalk:
+        assert m1.valid and m1.value == pytest.approx(want, rel=1e-12) and m1.extra["echo_kind"] == "robot_crosstalk"
+        assert m1.extra["echo"] == "far"                          # entity 0 of this world
+        assert m2.value[0] == pytest.approx(want, rel=1e-12) and m2.extra["echo_kind"] == ["robot_crosstalk", None]
+    else:
+        assert not m1.valid and not m2.valid
+    # the deferred path: echoes now, the reading completed later, the same reading
+    for s, m in ((single, m1), (array, m2)):
+        req = s.ray_request(tr, None)
+        first = s.echoes(req, world.cast(req.origins, req.directions), world)
+        done = s.complete(req, first, tr, world, rng())
+        np.testing.assert_array_equal(np.asarray(done.value), np.asarray(m.value))
+        assert done.valid == m.valid and done.sensor == s.name and done.time_s == 1.0
+        got, _, _ = s.from_hits(req, world.cast(req.origins, req.directions), tr, world, rng())
+        np.testing.assert_array_equal(np.asarray(got), np.asarray(m.value))
+
+
+def test_later_pings_folded_in_by_hear():
+    """hear() folds further pings into a reading's echoes (the loop's deferred readings): only
+    with crosstalk on."""
+    from test_sonar_truths import make_sonar
+    core = _ping_core()
+    world = PlaneWorld([])
+    ping = Ping(0.999, core, [facing(2.0, 0.0, 180.0)], ping_world(), entity=2)
+    for crosstalk in (True, False):
+        s = make_sonar(ray_spacing_deg=2.0, crosstalk=crosstalk)
+        tr = truth(t=1.0)
+        req = s.ray_request(tr, None)
+        first = s.echoes(req, world.cast(req.origins, req.directions), world)
+        assert first.range_m[0] == math.inf
+        s.hear(req, first, world, [ping])
+        if crosstalk:
+            assert first.range_m[0] == pytest.approx(1.0 - speed(293.15) * 0.001 / 2, rel=1e-12)
+        else:
+            assert first.range_m[0] == math.inf

@@ -572,3 +572,80 @@ def test_the_name_and_the_failure_windows_reach_the_reading():
     assert ok.sensor == failed.sensor == "front"
     assert ok.valid and ok.value == pytest.approx(2.0, rel=1e-12)
     assert not failed.valid and math.isnan(failed.value) and failed.extra["failure"] is True
+
+
+# ====================================================================== timing and the echo trace itself
+@pytest.mark.parametrize("assumed, world_T", [(293.15, 293.15), (273.15, 303.15), (160.0, 340.0)])
+def test_the_listening_window_in_true_range_and_path(assumed, world_T):
+    """reading = (v_assumed / v_true) R; the window [min_range, max_range] of readings is
+    [min, max] v_true / v_assumed of true range; the longest path out and back inside it is
+    2 max_range v_true / v_assumed."""
+    s = make_sonar(assumed_temperature_K=assumed, min_range_m=0.2, max_range_m=4.0)
+    world = PlaneWorld([], temperature_K=world_T)
+    k = speed(assumed) / speed(world_T)
+    assert s.core.speed_ratio(world) == pytest.approx(k, rel=1e-14)
+    assert s.core.max_path_m(world) == pytest.approx(2 * 4.0 / k, rel=1e-14)
+    first = s.core.first_echoes(3, world)
+    assert (first.lo_m, first.hi_m) == (pytest.approx(0.2 / k, rel=1e-14), pytest.approx(4.0 / k, rel=1e-14))
+    assert first.threshold == pytest.approx(1 / 10.0 ** 2, rel=1e-15)
+    assert first.range_m.tolist() == [math.inf] * 3 and first.entity.tolist() == [-1] * 3
+    assert first.kind.tolist() == [-1] * 3 and first.entity.dtype == first.kind.dtype == np.int64
+    assert s.spec.listening_window_s == pytest.approx(2 * 4.0 / speed(assumed), rel=1e-14)
+
+
+def _one_ray(world, direction, bounces=2, spacing=0.5, detection=10.0, origin=(0.0, 0.0, 0.0)):
+    """trace_echoes for one primary ray of weight 1 from a transducer facing along ``direction``."""
+    from wmr_sense.sensors.sonar import trace_echoes
+    s = make_sonar(ray_spacing_deg=spacing, detection_range_m=detection, max_bounces=bounces)
+    o = np.array([origin], float)
+    d = np.array([direction], float)
+    first = s.core.first_echoes(1, world)
+    hits = world.cast(o, d)
+    trace_echoes(world, s.core.beam, np.zeros(1, np.int64), o, d / np.linalg.norm(d), d, np.ones(1), hits,
+                 s.core.max_path_m(world), bounces, first)
+    return first
+
+
+def test_the_trace_takes_directions_of_any_length():
+    """As World.cast does: a primary direction of length 2 gives the echo of its unit ray
+    (incidence from the unit vector: E = rho cos^2 psi / R^2)."""
+    world = PlaneWorld([Plane("wall", (1.0, 0.0, 0.0), 2.0, "diffuse", 90.0, 0.9)])
+    psi = math.radians(40.0)
+    R = 2.0 / math.cos(psi)
+    e = 0.9 * math.cos(psi) ** 2 / R ** 2               # 0.0887...
+    for length in (1.0, 2.0, 0.5):
+        d = length * np.array([math.cos(psi), math.sin(psi), 0.0])
+        loud = _one_ray(world, d, detection=1 / math.sqrt(e) * 1.001)
+        quiet = _one_ray(world, d, detection=1 / math.sqrt(e) * 0.999)
+        assert loud.range_m[0] == pytest.approx(R, rel=1e-12) and loud.kind[0] == KIND_DIRECT
+        assert quiet.range_m[0] == math.inf
+
+
+def test_a_corner_return_needs_the_transducer_in_sight_of_the_last_bounce():
+    """One ray 44.9 deg into the specular corner x = 2, y = 2 comes back 0.2 deg off its way out
+    (within the 0.5 deg spacing): heard at R = (path + return leg) / 2; a 6 mm plate on the way back
+    (not on the way out) silences it."""
+    th = math.radians(44.9)
+    u = np.array([math.cos(th), math.sin(th), 0.0])
+    first = _one_ray(PlaneWorld(CORNER), u)
+    t1 = 2.0 / u[0]
+    p1 = t1 * u
+    o2 = p1 + SURFACE_OFFSET_M * np.array([-1.0, 0.0, 0.0])
+    u2 = mirror(u, (1.0, 0.0, 0.0))
+    t2 = (2.0 - o2[1]) / u2[1]
+    p2 = o2 + t2 * u2
+    R = 0.5 * (t1 + t2 + np.linalg.norm(p2))
+    assert first.range_m[0] == pytest.approx(R, rel=1e-12) and first.kind[0] == KIND_MULTIPATH
+    assert first.entity[0] == 1                                            # the last mirror: north
+    mid = 0.9 * p2                                                         # on the way back only
+    assert np.linalg.norm(np.cross(mid, u)) > 0.008                        # 8 mm beside the way out
+    n_plate = np.array([1.0, 1.0, 0.0]) / np.sqrt(2)                       # square to the rays
+    plate = Plane("plate", tuple(n_plate), float(mid @ n_plate), "specular", 1.0, 0.9,
+                  (mid, (-1 / np.sqrt(2), 1 / np.sqrt(2), 0.0), 0.003, (0.0, 0.0, 1.0), 0.1))
+    assert _one_ray(PlaneWorld(CORNER + [plate]), u, bounces=1).range_m[0] == math.inf
+    assert _one_ray(PlaneWorld(CORNER), u, bounces=1).range_m[0] == first.range_m[0]
+    # (with a further bounce the plate, square on, returns the ray along its path: a later echo)
+    assert _one_ray(PlaneWorld(CORNER + [plate]), u, bounces=2).range_m[0] > R
+    # the same ray 1.5 deg off the diagonal comes back more than a spacing off its way out: not heard
+    off = math.radians(43.5)
+    assert _one_ray(PlaneWorld(CORNER), np.array([math.cos(off), math.sin(off), 0.0])).range_m[0] == math.inf
