@@ -649,3 +649,38 @@ def test_a_corner_return_needs_the_transducer_in_sight_of_the_last_bounce():
     # the same ray 1.5 deg off the diagonal comes back more than a spacing off its way out: not heard
     off = math.radians(43.5)
     assert _one_ray(PlaneWorld(CORNER), np.array([math.cos(off), math.sin(off), 0.0])).range_m[0] == math.inf
+
+
+@pytest.mark.parametrize("fine, coarse, bw", [(0.5, 2.0, 10.7), (1.0, 3.0, 15.0), (2.0, 6.0, 15.0)])
+def test_the_cells_of_two_level_sampling(fine, coarse, bw):
+    """Coarse rays: the fine rays nearest a uniform cone at the coarse spacing (about as many);
+    cells: every fine ray in the cell of its nearest coarse ray, exactly once; delta and w_max the
+    true largest angle and weight of each cell; neighbours: every two cells that touch (a fine ray
+    of one within 1.2 fine spacings of a fine ray of the other), never a cell itself."""
+    b = SonarBeam.from_spec(SonarSpec(type="sonar", beam_width_deg=bw, ray_spacing_deg=fine, coarse_spacing_deg=coarse))
+    ref, d, w = b.refinement, b.directions, b.weight
+    target, _ = cone_directions(b.half_extent, math.radians(coarse), "cone")
+    snapped = np.unique([int(np.argmax(d @ t)) for t in target])            # nearest fine ray of each
+    np.testing.assert_array_equal(ref.coarse, snapped)
+    np.testing.assert_array_equal(b.primary, ref.coarse)
+    assert 0.9 * len(target) <= len(ref.coarse) <= len(target)
+    cells = [np.concatenate([[c], ref.cell_rays[ref.cell_ptr[k]:ref.cell_ptr[k + 1]]]) for k, c in enumerate(ref.coarse)]
+    assert ref.cell_ptr[0] == 0 and ref.cell_ptr[-1] == len(d) - len(ref.coarse)
+    np.testing.assert_array_equal(np.sort(np.concatenate(cells)), np.arange(len(d)))
+    owner = np.empty(len(d), int)
+    for k, rays in enumerate(cells):
+        owner[rays] = k
+        cos_own = d[rays] @ d[ref.coarse[k]]
+        assert np.all(cos_own >= (d[rays] @ d[ref.coarse].T).max(1) - 1e-12)    # nearest coarse ray
+        assert ref.delta[k] == pytest.approx(np.arccos(np.clip(cos_own, -1, 1)).max(), abs=1e-9)
+        assert ref.w_max[k] == w[rays].max()
+    assert ref.delta.max() <= math.radians(coarse) and ref.delta.max() > 0
+    nb = [set(ref.nb[ref.nb_ptr[k]:ref.nb_ptr[k + 1]].tolist()) for k in range(len(cells))]
+    assert ref.nb_ptr[0] == 0 and ref.nb_ptr[-1] == len(ref.nb)
+    assert all(k not in nb[k] for k in range(len(cells)))
+    assert all(k in nb[j] for k in range(len(cells)) for j in nb[k])                 # symmetric
+    close = np.arccos(np.clip(d @ d.T, -1, 1)) <= 1.2 * math.radians(fine)
+    i, j = np.nonzero(close & (owner[:, None] != owner[None, :]))
+    assert len(i) > 0 and all(owner[b_] in nb[owner[a_]] for a_, b_ in zip(i, j))
+    for arr in (ref.coarse, ref.cell_ptr, ref.cell_rays, ref.nb_ptr, ref.nb):
+        assert arr.dtype == np.int64
