@@ -473,3 +473,36 @@ def test_later_pings_folded_in_by_hear():
             assert first.range_m[0] == pytest.approx(1.0 - speed(293.15) * 0.001 / 2, rel=1e-12)
         else:
             assert first.range_m[0] == math.inf
+
+
+def test_the_rays_of_transducer_frames():
+    """Per ray: its frame's origin, the beam ray rotated into the frame, the frame's row, axis,
+    weight P(theta) and fine index; default rays: the primary (coarse) ones; no frames, no rays."""
+    core = SonarCore(SonarSpec(type="sonar", beam_width_deg=15.0, ray_spacing_deg=2.0, coarse_spacing_deg=6.0, **QUIET), 2)
+    b = core.beam
+    tfs = [facing(1.0, 2.0, 30.0, z=0.5), facing(-1.0, 0.0, -100.0)]
+    pick = [np.array([0, 5, 7]), np.array([3])]
+    r = core.rays(tfs, pick)
+    assert r["local"].tolist() == [0, 0, 0, 1] and r["fine"].tolist() == [0, 5, 7, 3]
+    for row, (frame, f) in enumerate([(0, 0), (0, 5), (0, 7), (1, 3)]):
+        tf = tfs[frame]
+        np.testing.assert_allclose(r["origins"][row], tf[:3, 3], atol=1e-15)
+        np.testing.assert_allclose(r["directions"][row], tf[:3, :3] @ b.directions[f], atol=1e-15)
+        np.testing.assert_allclose(r["axis"][row], tf[:3, 0], atol=1e-15)
+        assert r["weight"][row] == b.weight[f]
+    assert r["tfs"] is tfs
+    default = core.rays(tfs)
+    np.testing.assert_array_equal(default["fine"], np.concatenate([b.primary, b.primary]))
+    assert len(b.primary) < len(b.weight)
+    empty = core.rays([])
+    assert len(empty["origins"]) == 0 and empty["directions"].shape == (0, 3)
+    assert len(empty["fine"]) == len(empty["weight"]) == len(empty["local"]) == 0
+
+
+def test_an_arrays_name_and_failure_window():
+    from wmr_sense.sensors.base import FailureWindow
+    s = sensor_from_dict("ring", {**ARRAY, "ring": {"count": 2, "radius_m": 0.0}, "max_range_m": 4.0}, "<test>", "",
+                         MountSpec(), [FailureWindow(start_s=0.0, end_s=0.1)])
+    failed, ok = s.measure(truth(t=0.0), box_room(), rng()), s.measure(truth(t=0.2), box_room(), rng())
+    assert failed.sensor == ok.sensor == "ring" and not failed.valid and np.isnan(failed.value).all()
+    assert ok.valid and ok.value[0] == pytest.approx(3.0, rel=1e-12)
