@@ -506,3 +506,15 @@ def test_an_arrays_name_and_failure_window():
     failed, ok = s.measure(truth(t=0.0), box_room(), rng()), s.measure(truth(t=0.2), box_room(), rng())
     assert failed.sensor == ok.sensor == "ring" and not failed.valid and np.isnan(failed.value).all()
     assert ok.valid and ok.value[0] == pytest.approx(3.0, rel=1e-12)
+
+
+def test_an_arrays_random_walk_steps_once_per_transducer_per_slot():
+    """Per slot: N proportional draws, then N random-walk steps (one per transducer, fired or not)."""
+    world = box_room()
+    s = make_array(ring={"count": 3, "radius_m": 0.0}, max_range_m=4.0, groups=[[0, 1, 2]],
+                   noise=[{"type": "random_walk", "sigma_per_sqrt_s": 0.2}], crosstalk=False)
+    g = rng(6)
+    s.reset(g)
+    walk = [s.measure(truth(), world, g).value[0] - 3.0 for _ in range(3)]
+    z = rng(6).standard_normal(18).reshape(3, 2, 3)[:, 1, 0]
+    np.testing.assert_allclose(walk, 0.2 * math.sqrt(1 / 20.0) * np.cumsum(z), rtol=1e-9)

@@ -684,3 +684,16 @@ def test_the_cells_of_two_level_sampling(fine, coarse, bw):
     assert len(i) > 0 and all(owner[b_] in nb[owner[a_]] for a_, b_ in zip(i, j))
     for arr in (ref.coarse, ref.cell_ptr, ref.cell_rays, ref.nb_ptr, ref.nb):
         assert arr.dtype == np.int64
+
+
+def test_a_random_walk_steps_once_per_reading_from_the_stream():
+    """The chain after sigma_fraction: per reading one proportional draw (made even at fraction 0),
+    then one random-walk step sigma sqrt(dt) z, dt = 1 / rate_hz: the walk's steps are every second
+    draw of the sensor's stream."""
+    world = PlaneWorld([Plane("wall", (1.0, 0.0, 0.0), 2.0)])
+    s = make_sonar(ray_spacing_deg=2.0, rate_hz=25.0, noise=[{"type": "random_walk", "sigma_per_sqrt_s": 0.2}])
+    g = rng(3)
+    s.reset(g)
+    walk = [s.measure(truth(), world, g).value - 2.0 for _ in range(4)]
+    z = rng(3).standard_normal(8)[1::2]
+    np.testing.assert_allclose(walk, 0.2 * math.sqrt(1 / 25.0) * np.cumsum(z), rtol=1e-9)
