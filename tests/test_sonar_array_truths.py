@@ -518,3 +518,22 @@ def test_an_arrays_random_walk_steps_once_per_transducer_per_slot():
     walk = [s.measure(truth(), world, g).value[0] - 3.0 for _ in range(3)]
     z = rng(6).standard_normal(18).reshape(3, 2, 3)[:, 1, 0]
     np.testing.assert_allclose(walk, 0.2 * math.sqrt(1 / 20.0) * np.cumsum(z), rtol=1e-9)
+
+
+def test_a_ping_with_a_single_ray_on_a_target_heard_by_two_receivers():
+    """Only the axis ray of the ping meets anything (a 1 cm plate 1.5 m ahead); both receivers of
+    the slot hear its scattering, R = (|S_j P| + |P S_i|) / 2, E = rho (n.a)(n.b) P_rx / R^2."""
+    plate = Plane("plate", (1.0, 0.0, 0.0), 1.5, "diffuse", 90.0, 0.9,
+                  ((1.5, 0.0, 0.0), (0.0, 1.0, 0.0), 0.005, (0.0, 0.0, 1.0), 0.005))
+    core = _ping_core()
+    S = [np.array([0.0, 0.5, 0.0]), np.array([0.0, -0.3, 0.0])]
+    rx = [se3(p, (0.0, 0.0, math.atan2(-p[1], 1.5))) for p in S]          # each aimed at the plate
+    ping = Ping(1.0, core, [facing(0.0, 0.0, 0.0)], ping_world([plate]), entity=3)
+    rays, hits = ping.scattered()
+    assert hits.hit.sum() == 1
+    first = FirstEchoes(2, core.threshold, 0.0, 5.0)
+    hear_pings(ping_world([plate]), core, 1.0, [0, 1], rx, first, [ping])
+    for i, p in enumerate(S):
+        lb = float(np.hypot(1.5, p[1]))
+        assert first.range_m[i] == pytest.approx(0.5 * (1.5 + lb), rel=1e-12) and first.kind[i] == KIND_ROBOT
+        assert first.entity[i] == 0

@@ -656,7 +656,7 @@ def test_the_cells_of_two_level_sampling(fine, coarse, bw):
     """Coarse rays: the fine rays nearest a uniform cone at the coarse spacing (about as many);
     cells: every fine ray in the cell of its nearest coarse ray, exactly once; delta and w_max the
     true largest angle and weight of each cell; neighbours: every two cells that touch (a fine ray
-    of one within 1.2 fine spacings of a fine ray of the other), never a cell itself."""
+    of one within 1.2 fine spacings of a fine ray of the other), only those, never a cell itself."""
     b = SonarBeam.from_spec(SonarSpec(type="sonar", beam_width_deg=bw, ray_spacing_deg=fine, coarse_spacing_deg=coarse))
     ref, d, w = b.refinement, b.directions, b.weight
     target, _ = cone_directions(b.half_extent, math.radians(coarse), "cone")
@@ -682,6 +682,13 @@ def test_the_cells_of_two_level_sampling(fine, coarse, bw):
     close = np.arccos(np.clip(d @ d.T, -1, 1)) <= 1.2 * math.radians(fine)
     i, j = np.nonzero(close & (owner[:, None] != owner[None, :]))
     assert len(i) > 0 and all(owner[b_] in nb[owner[a_]] for a_, b_ in zip(i, j))
+    # ... and only cells next to each other: coarse rays no farther apart than both cells' radii
+    # and a couple of fine spacings (the cells' own discretization)
+    c = d[ref.coarse]
+    gap = np.arccos(np.clip(c @ c.T, -1, 1))
+    for k in range(len(cells)):
+        for q in nb[k]:
+            assert gap[k, q] <= ref.delta[k] + ref.delta[q] + 2 * math.radians(fine)
     for arr in (ref.coarse, ref.cell_ptr, ref.cell_rays, ref.nb_ptr, ref.nb):
         assert arr.dtype == np.int64
 
