@@ -357,13 +357,14 @@ def test_a_slots_reading_nan_where_not_fired_and_points_on_the_axes():
     assert m3.extra["fired"] == [3] and not m3.valid and not m3.extra["beam_valid"].any()
     assert m3.value[3] == 1.5 and np.isnan(m3.value[:3]).all()
     assert s.reading_points(m3, tr).shape == (0, 3)
-    assert s.reading_points(SimpleMeasurement(), tr).shape == (0, 3)
+    assert s.reading_points(SimpleMeasurement({"fired": [0, 2]}), tr).shape == (0, 3)
+    assert s.reading_points(SimpleMeasurement({}), tr).shape == (0, 3)
 
 
 class SimpleMeasurement:
-    """A reading that carries no per-beam extras (nothing to plot)."""
-    extra: dict = {}
-    value = np.zeros(4)
+    """A reading without per-beam validity flags (so nothing to plot)."""
+    def __init__(self, extra):
+        self.extra, self.value = extra, np.ones(4)
 
 
 def test_noise_one_draw_per_transducer_per_slot_and_reset():
