@@ -357,6 +357,12 @@ def test_a_slots_reading_nan_where_not_fired_and_points_on_the_axes():
     assert m3.extra["fired"] == [3] and not m3.valid and not m3.extra["beam_valid"].any()
     assert m3.value[3] == 1.5 and np.isnan(m3.value[:3]).all()
     assert s.reading_points(m3, tr).shape == (0, 3)
+    # all four fired, the first (east, 3.25 m) out of a 2 m range: the points of the valid ones only
+    all4 = make_array(ring={"count": 4, "radius_m": 0.25}, groups=[[0, 1, 2, 3]], max_range_m=2.0, crosstalk=False)
+    tr4 = truth(-0.5, 0.0, 0.0)
+    m4 = all4.measure(tr4, world, rng())
+    assert list(m4.extra["beam_valid"]) == [False, True, True, False]
+    np.testing.assert_allclose(all4.reading_points(m4, tr4), [[-0.5, 1.5, 0.0], [-2.0, 0.0, 0.0]], atol=1e-12)
     assert s.reading_points(SimpleMeasurement({"fired": [0, 2]}), tr).shape == (0, 3)
     assert s.reading_points(SimpleMeasurement({}), tr).shape == (0, 3)
 
