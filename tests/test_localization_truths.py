@@ -617,3 +617,68 @@ def test_gyro_state_prediction_by_hand(states):
     est.update(Measurement("enc", 0.2, inc, True, "m"))
     np.testing.assert_allclose(est.core.x[:3], odometry_step(x1[:3], inc), atol=1e-14)
     np.testing.assert_allclose(est.core.x[3:], x1[3:], atol=0)
+
+
+# ---------------------------------------------------------------- initialising from a beacon fix
+
+BEACONS = np.array([[0.0, 0.0, 2.5], [10.0, 0.0, 3.0], [0.0, 10.0, 2.0], [10.0, 10.0, 2.8]])
+TRUE_POSE = np.array([3.0, 4.0, 0.5])
+
+
+def _beacon_filter(kind, prior):
+    from wmr_sense.sensors.base import Observation
+    from wmr_sense.sensors.beacons import BeaconBearingModel, BeaconRangeModel
+
+    cls = BeaconRangeModel if kind == "ranges" else BeaconBearingModel
+    model = cls(BEACONS, np.array([0.1, 0.05]), 0.3, 0.2, 4e-4)
+
+    class Beacons:
+        def observe(self, m, world):
+            return Observation([(np.asarray(m.value, dtype=float), model)])
+
+    est = make_estimator({"type": "ekf", "initialize_from": "b", "initial_sigma_phi_deg": 2.0}, None,
+                         {"b": Beacons()}, None, Belief(0.0, np.array(prior)), "<t>")
+    return est, model
+
+
+def test_a_range_fix_replaces_the_position_and_keeps_the_heading():
+    """Sensor 0.3 m high, beacons at other heights: the horizontal ranges sqrt(r^2 - dz^2)
+    trilaterate the sensor; the pose is that minus the lever arm at the prior heading; the
+    position block is the fix's covariance, uncorrelated with the heading, whose variance stays."""
+    from wmr_sense.estimators.trilateration import initial_pose_from_ranges
+
+    est, model = _beacon_filter("ranges", [8.0, 1.0, 0.5])
+    P_phi = est.core.P[2, 2]
+    z = model.h(TRUE_POSE)
+    z[1] = np.nan
+    few = z.copy()
+    few[2] = np.nan
+    est.update(Measurement("b", 0.0, few, True, "m"))                   # two beacons: no fix
+    assert est.core.x[0] == 8.0
+    est.update(Measurement("b", 0.0, z, True, "m"))
+    np.testing.assert_allclose(est.core.x, TRUE_POSE, atol=1e-9)
+    ok = [0, 2, 3]
+    horiz = np.sqrt(z[ok] ** 2 - (BEACONS[ok, 2] - 0.3) ** 2)
+    sensor = TRUE_POSE[:2] + [0.1 * math.cos(0.5) - 0.05 * math.sin(0.5), 0.1 * math.sin(0.5) + 0.05 * math.cos(0.5)]
+    _, cov = initial_pose_from_ranges(BEACONS[ok], horiz, 0.02)
+    np.testing.assert_allclose(horiz, np.hypot(*(BEACONS[ok, :2] - sensor).T), atol=1e-12)
+    P = np.zeros((3, 3))
+    P[:2, :2] = cov[:2, :2]
+    P[2, 2] = P_phi
+    np.testing.assert_allclose(est.core.P, P + 1e-12 * np.eye(3), rtol=1e-6, atol=1e-15)
+    est.update(Measurement("b", 0.1, model.h(TRUE_POSE + [1.0, 0.0, 0.0]), True, "m"))   # only the first fix
+    np.testing.assert_allclose(est.core.x, TRUE_POSE, atol=1e-9)
+
+
+def test_a_bearing_fix_replaces_the_whole_pose():
+    from wmr_sense.estimators.trilateration import initial_pose_from_bearings
+
+    est, model = _beacon_filter("bearings", [8.0, 1.0, 0.9])
+    z = model.h(TRUE_POSE)
+    est.update(Measurement("b", 0.0, z, True, "rad"))
+    np.testing.assert_allclose(est.core.x, TRUE_POSE, atol=1e-8)
+    sensor = TRUE_POSE[:2] + [0.1 * math.cos(0.5) - 0.05 * math.sin(0.5), 0.1 * math.sin(0.5) + 0.05 * math.cos(0.5)]
+    pose, cov = initial_pose_from_bearings(BEACONS, z + 0.2, 0.02, np.array([*sensor, 0.5]))
+    np.testing.assert_allclose(pose, [*sensor, 0.5], atol=1e-8)
+    np.testing.assert_allclose(est.core.P[:2, :2], cov[:2, :2] + 1e-12 * np.eye(2), rtol=1e-6, atol=1e-15)
+    assert est.core.P[2, 2] == pytest.approx(cov[2, 2] + 1e-12, rel=1e-6)
