@@ -544,3 +544,29 @@ def test_a_ping_with_a_single_ray_on_a_target_heard_by_two_receivers():
         lb = float(np.hypot(1.5, p[1]))
         assert first.range_m[i] == pytest.approx(0.5 * (1.5 + lb), rel=1e-12) and first.kind[i] == KIND_ROBOT
         assert first.entity[i] == 0
+
+
+def test_crosstalk_exactly_at_the_threshold_is_heard():
+    """E >= 1 / detection_range^2 is audible: a crosstalk energy exactly at the threshold is heard,
+    one ulp below it is not (the energy computed by the compiled kernel the sensor uses)."""
+    from wmr_sense.sensors import kernels
+    from wmr_sense.sensors.sonar import crosstalk_echoes, sonar_surface_table
+    wall = Plane("wall", (1.0, 0.0, 0.0), 1.0, "diffuse", 90.0, 0.5)
+    world = PlaneWorld([wall])
+    core = _ping_core()
+    S_j, S_i = np.array([[0.0, -0.75, 0.0]]), np.array([[0.0, 0.75, 0.0]])
+    d = np.array([[1.0, 0.75, 0.0]])
+    hits = world.cast(S_j, d)
+    rx_axis = np.array([[0.8, -0.6, 0.0]])
+    idx, a, la, b, lb = kernels.crosstalk_geometry(S_j, hits.point, hits.hit, S_i)
+    cos_rx = np.stack([-(b[0] @ rx_axis[0])])
+    specular, cos_crit, rho = sonar_surface_table(world)
+    energy, rng_m = kernels.crosstalk_energy(np.zeros(1, np.int64), np.zeros(1, np.int64), idx, a, la, b, lb,
+                                             hits.normal, hits.material_id, np.ones(1),
+                                             core.beam.receive_weight(cos_rx[[0], [0]]), specular, cos_crit, rho)
+    e = float(energy[0])
+    assert e == pytest.approx(0.5 * 0.8 * 0.8 / 1.25 ** 2, rel=1e-9)        # rho (n.a)(n.b) / R^2, R = 1.25
+    for thr, heard in ((e, True), (np.nextafter(e, 1.0), False)):
+        first = FirstEchoes(2, thr, 0.0, 5.0)
+        crosstalk_echoes(world, core.beam, np.array([0]), S_j, np.ones(1), hits, np.array([1]), S_i, rx_axis, first)
+        assert bool(first.range_m[1] == pytest.approx(1.25, rel=1e-12)) is heard and first.range_m[0] == math.inf
