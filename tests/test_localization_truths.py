@@ -682,3 +682,87 @@ def test_a_bearing_fix_replaces_the_whole_pose():
     np.testing.assert_allclose(pose, [*sensor, 0.5], atol=1e-8)
     np.testing.assert_allclose(est.core.P[:2, :2], cov[:2, :2] + 1e-12 * np.eye(2), rtol=1e-6, atol=1e-15)
     assert est.core.P[2, 2] == pytest.approx(cov[2, 2] + 1e-12, rel=1e-6)
+
+
+# ---------------------------------------------------------------- range scans taken while moving
+
+def _sweeping_laser_filter(yaw_deg=20.0, **entry):
+    """A 36-beam lidar whose scan takes 1.75 s, after 2 s of driving; the mount yaw is chosen so
+    that no beam's hit lies within the differences' millimetre of an edge."""
+    from wmr_sense.sensors.base import MountSpec
+    from wmr_sense.sensors.loader import sensor_from_dict
+    from wmr_sense.world import World
+
+    data = {"type": "laser_scanner", "rate_hz": 1, "fov_deg": 360.0, "resolution_deg": 10.0, "max_range_m": 30.0,
+            "mixed_pixels": False, "scan_period_s": 1.8, "noise": [{"type": "white", "sigma": 0.01}]}
+    laser = sensor_from_dict("laser", data, "laser", "", MountSpec(xyz=(0.1, 0.05, 2.2), rpy_deg=(0.0, 0.0, yaw_deg)))
+    world = World.load("calibration")
+    noise = {**NOISE, "wheel_slip_sigma_m_per_sqrt_m": 0.004}
+    est = make_estimator({"type": "ekf", "prediction": {"source": "encoders", "sensor": "enc"},
+                          "updates": [{"sensor": "laser", **entry}], "gate_probability": None,
+                          "initial_sigma_xy_m": 0.02, "initial_sigma_phi_deg": 1.0, "process_noise": noise},
+                         _robot(), {"enc": StubEncoders(), "laser": laser}, world,
+                         Belief(0.0, np.array([0.3, 0.2, 0.4])), "<t>")
+    twist = np.array([0.2, 0.0, 0.3])
+    for k in range(1, 21):                                  # 2 s of 0.2 m/s, 0.3 rad/s in 0.1 s increments
+        est.update(Measurement("enc", 0.1 * k, twist * 0.1, True, "m"))
+    return est, laser, world, twist, OdometryNoise(**noise)
+
+
+def _fd_grad(fun, v, eps=1e-3):
+    """Central differences; the ray cast's ranges are float32, so the step is a millimetre."""
+    return np.array([(fun(v + e) - fun(v - e)) / (2 * eps) for e in np.eye(len(v)) * eps])
+
+
+def test_each_beams_extra_variance_is_its_odometrys_through_the_range_gradient():
+    """A beam cast from x (+) delta_k is known only to the odometry noise of delta_k: its extra
+    range variance is g^T Q(delta_k) g, g = d r_k / d delta_k by central differences of the moved
+    beam, Q the process noise of that increment (wheel slip included, with its cross term)."""
+    est, laser, world, twist, noise = _sweeping_laser_filter()
+    model = laser.measurement_model(world)
+    x = est.core.x.copy()
+    deltas = est.track.deltas(2.0 + model.time_offsets, twist)
+    moved = model.moved(deltas)
+    var = est._beam_pose_variance(moved, deltas)
+    robot = _robot()
+    checked = 0
+    for k in range(0, model.dim, 5):
+        def r_k(d, k=k):
+            D = deltas.copy()
+            D[k] = d
+            return model.moved(D).h(x)[k]
+
+        g = _fd_grad(r_k, deltas[k])
+        want = g @ noise.increment_cov(deltas[k], half_track=robot.half_track) @ g
+        assert var[k] == pytest.approx(want, rel=3e-3, abs=1e-12)
+        checked += want > 1e-8
+    assert checked >= 4
+
+
+@pytest.mark.parametrize("entry, rows", [({"gate": "reading"}, np.arange(36)), ({"gate": "reading", "max_beams": 12},
+                                                                                  np.arange(0, 36, 3)),
+                                         ({}, np.arange(36)), ({"beam_timing": "reading", "gate": "reading"}, None)])
+def test_a_sweeping_scan_is_one_update_of_its_beams_from_their_own_poses(entry, rows):
+    """The scan's update is the linear Kalman update with each beam's range predicted from the pose
+    the odometry says it was taken at, H by central differences of those ranges in the state, and R
+    the range noise plus each beam's odometry variance (beam_timing: reading - all from the state)."""
+    per_beam = rows is not None
+    est, laser, world, twist, noise = _sweeping_laser_filter(20.0 if per_beam else 26.0, **entry)
+    model = laser.measurement_model(world)
+    x, P = est.core.x.copy(), est.core.P.copy()
+    rows = np.arange(36) if rows is None else rows
+    deltas = est.track.deltas(2.0 + model.time_offsets, twist) if per_beam else np.zeros((36, 3))
+    moved = model.moved(deltas)
+    h = lambda s: moved.h(s)[rows]                       # noqa: E731
+    full = moved.h(x) + 0.004 * np.cos(np.arange(36))      # every beam reads (thinned-out ones are dropped)
+    zhat, z = h(x), full[rows]
+    H = _fd_grad(h, x).T
+    var = est._beam_pose_variance(moved, deltas)[rows] if per_beam else 0.0
+    R = np.diag(0.01 ** 2 + var + np.zeros(len(rows)))
+    K = P @ H.T @ np.linalg.inv(H @ P @ H.T + R)
+    want_x = x + K @ (z - zhat)
+    want_P = (np.eye(3) - K @ H) @ P
+    rep = est.update(Measurement("laser", 2.0, full, True, "m", {"beam_valid": np.ones(36, bool)}))
+    assert rep.accepted and rep.dim == len(rows)
+    np.testing.assert_allclose(est.core.x, want_x, atol=2e-6)
+    np.testing.assert_allclose(est.core.P, want_P, rtol=2e-3, atol=1e-9)
