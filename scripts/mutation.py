@@ -98,9 +98,13 @@ GROUPS: dict[str, tuple[list[str], list[str]]] = {
     "loop": (["wmr_sense/sim/loop.py"],
              [T + f for f in ("test_loop.py", "test_loop_casts.py", "test_noise_streams.py",
                               "test_wheel_angles_dynamic.py", "test_sensors_in_loop.py",
-                              # stepping, several robots, moving bodies, sonar readings waiting for pings
-                              "test_api.py", "test_multi_robot.py", "test_moving_bodies.py",
-                              "test_laser_moving_bodies.py", "test_sonar_later_pings.py", "test_loop_truths.py")]),
+                              # several robots, moving bodies, sonar readings waiting for pings
+                              "test_multi_robot.py", "test_moving_bodies.py",
+                              "test_laser_moving_bodies.py", "test_sonar_later_pings.py", "test_loop_truths.py")]
+             # stepping (the file's docstring test reads mutmut's trampolines as undocumented names)
+             + [T + "test_api.py::" + t for t in ("test_stepped_run_matches_the_stored_hash",
+                                                  "test_stepped_run_equals_a_plain_run",
+                                                  "test_state_between_steps_and_the_end")]),
     "lyapunov": (["wmr_sense/control/lyapunov.py"], [T + "test_controllers_lyapunov.py", T + "test_lyapunov_rate.py"]),
 }
 # slow tests a group's files hold that add nothing the group's fast tests lack (per mutant, mutmut
