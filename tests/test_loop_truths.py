@@ -293,3 +293,43 @@ def test_progress_is_reported_every_200_ticks(base, write_scenario):
     seen = []
     Simulation(load_scenario(write_scenario(base)), progress=seen.append).run()
     assert seen == [k / 450 for k in (0, 200, 400)]
+
+
+def _two_robots(tmp_path, name):
+    import yaml
+
+    from wmr_sense.config import PROJECT_ROOT
+
+    robot = str(PROJECT_ROOT / "robots" / "diff_drive.yaml")
+    gyro = {"gyro": {"spec": str(PROJECT_ROOT / "sensors" / "gyro_mems.yaml")}}
+    track = {"type": "lyapunov_tracking", "rate_hz": 20, "K_x": 1.0, "K_phi": 3.0}
+    data = {"name": "two", "world": "calibration", "robot": robot, "start_pose": [0.0, 0.0, 0.0], "duration_s": 0.8,
+            "seed": 3, "physics_rate_hz": 100, "feedback": "truth", "body_material": "wood", "sensors": gyro,
+            "controller": track, "reference": {"type": "line", "speed_m_s": 0.2},
+            "robots": {"other": {"robot": robot, "start_pose": [1.0, -2.0, 90.0], "feedback": "truth",
+                                 "body_material": "wood", "sensors": gyro, "controller": track,
+                                 "reference": {"type": "line", "start": [1.0, -2.0], "heading_deg": 90.0,
+                                               "speed_m_s": 0.3}}}}
+    p = tmp_path / name
+    p.write_text(yaml.safe_dump(data))
+    return load_scenario(p)
+
+
+def test_two_robots_stepped_in_pieces_run_as_one_and_time_every_stage(tmp_path):
+    whole = Simulation(_two_robots(tmp_path, "a.yaml")).run()
+    sim = Simulation(_two_robots(tmp_path, "b.yaml"))
+    for n in (1, 6, 0, 33):
+        sim.step(n)
+        assert sim.t == pytest.approx(min(sim._k, 80) / 100)
+    res = sim.run()
+    for a, b in ((whole, res), (whole.others["other"], res.others["other"])):
+        assert a.completed and b.completed and b.sim_time_s == pytest.approx(0.8)
+        np.testing.assert_array_equal(np.asarray(a.log.rows), np.asarray(b.log.rows))
+        assert [m.time_s for m in a.log.measurements] == [m.time_s for m in b.log.measurements]
+        assert all(np.array_equal(x.value, y.value) for x, y in zip(a.log.measurements, b.log.measurements))
+    assert set(res.stage_time_s) == set(STAGES) | {"robots"}
+    total = sum(res.stage_time_s.values())
+    assert 0 < total <= res.wall_time_s and res.wall_time_s - total < 1e-3
+    assert res.stage_time_s["robots"] > 0
+    sig = res.others["other"].log.signals()
+    assert sig["true_y"][-1] > -2.0 + 0.1 and len(sig["time_s"]) == 81
