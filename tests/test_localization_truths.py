@@ -766,3 +766,18 @@ def test_a_sweeping_scan_is_one_update_of_its_beams_from_their_own_poses(entry, 
     assert rep.accepted and rep.dim == len(rows)
     np.testing.assert_allclose(est.core.x, want_x, atol=2e-6)
     np.testing.assert_allclose(est.core.P, want_P, rtol=2e-3, atol=1e-9)
+
+
+def test_a_steered_drives_belief_carries_the_encoders_steering_angle():
+    """A car's state is (x, y, phi, psi): the pose from the filter, psi the steering angle the
+    last valid encoder reading reported (an invalid one changes nothing)."""
+    car = _robot("car")
+    assert car.steered and len(car.state_names) == 4
+    est = make_estimator({"type": "ekf", "prediction": {"source": "encoders", "sensor": "enc"}, "process_noise": NOISE},
+                         car, {"enc": StubEncoders()}, None, Belief(0.0, np.array([1.0, 2.0, 0.3, 0.05])), "<t>")
+    assert est.belief(0.0).state[3] == 0.05
+    est.update(Measurement("enc", 0.1, np.array([0.01, 0.0, 0.002]), True, "m", {"steer_angle_rad": 0.2}))
+    est.update(Measurement("enc", 0.2, np.array([np.nan] * 3), False, "m", {"steer_angle_rad": -0.4}))
+    b = est.belief(0.2)
+    assert b.state.shape == (4,) and b.state[3] == 0.2
+    np.testing.assert_allclose(b.state[:3], odometry_step([1.0, 2.0, 0.3], [0.01, 0.0, 0.002]), atol=1e-15)
