@@ -266,9 +266,10 @@ def test_another_robots_ping_along_the_direct_path(d, dt, yaw_i, detection):
         assert first.range_m[0] == math.inf and first.kind[0] == -1
     # a nearer own echo already folded in is kept
     first2 = core.first_echoes(1, world)
-    first2.take(np.array([0]), np.array([0.5]), np.array([1.0]), np.array([3]), 0)
+    first2.take(np.array([0]), np.array([1.0]), np.array([1.0]), np.array([3]), 0)
     hear_pings(world, core, 1.0, [0], rx, first2, [ping])
-    assert first2.range_m[0] == (min(0.5, R) if e >= 1 / detection ** 2 and R >= first.lo_m else 0.5)
+    assert first2.range_m[0] == pytest.approx(min(1.0, R) if e >= 1 / detection ** 2 and R >= first.lo_m else 1.0,
+                                              rel=1e-12)
 
 
 def test_a_ping_scattered_by_a_wall_is_read_shifted_by_its_firing_time():
@@ -570,3 +571,21 @@ def test_crosstalk_exactly_at_the_threshold_is_heard():
         first = FirstEchoes(2, thr, 0.0, 5.0)
         crosstalk_echoes(world, core.beam, np.array([0]), S_j, np.ones(1), hits, np.array([1]), S_i, rx_axis, first)
         assert bool(first.range_m[1] == pytest.approx(1.25, rel=1e-12)) is heard and first.range_m[0] == math.inf
+
+
+def test_a_direct_ping_exactly_at_the_threshold_and_pings_after_one_out_of_reach():
+    """Two transducers facing each other 2.5 m apart: E = 1 / 1.25^2 exactly; heard at that
+    threshold, not one ulp above.  A ping that cannot be heard (past the window) does not stop the
+    next one from being heard."""
+    core = _ping_core()
+    rx = [facing(0.0, 0.0, 0.0)]
+    ping = Ping(1.0, core, [facing(2.5, 0.0, 180.0)], ping_world(), entity=1)
+    e = 1.0 / 1.25 ** 2
+    for thr, heard in ((e, True), (np.nextafter(e, 1.0), False)):
+        first = FirstEchoes(1, thr, 0.0, 5.0)
+        hear_pings(ping_world(), core, 1.0, [0], rx, first, [ping])
+        assert bool(first.range_m[0] == 1.25) is heard
+    late = Ping(1.05, core, [facing(2.5, 0.0, 180.0)], ping_world(), entity=2)      # (2.5 + v 0.05) / 2 > 5 m
+    first = FirstEchoes(1, core.threshold, 0.0, 5.0)
+    hear_pings(ping_world(), core, 1.0, [0], rx, first, [late, ping])
+    assert first.range_m[0] == 1.25 and first.entity[0] == 1
