@@ -28,6 +28,7 @@ import argparse
 import json
 import os
 import re
+import resource
 import shutil
 import subprocess
 import sys
@@ -192,6 +193,13 @@ def refresh_tests(dest: Path, tree: bool, sources: list[str], tests: list[str], 
     return kept
 
 
+def _children_cpu() -> float:
+    """CPU seconds (user + system) of every finished child process and their children: mutmut's
+    work, whatever else the machine runs (wall time on a shared host is not the group's cost)."""
+    ru = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return ru.ru_utime + ru.ru_stime
+
+
 def run_group(name: str, work: Path, tree: bool, equivalents: dict[str, str], again: bool = False,
               jobs: int = 1) -> dict:
     sources, tests = GROUPS[name]
@@ -207,7 +215,7 @@ def run_group(name: str, work: Path, tree: bool, equivalents: dict[str, str], ag
             shutil.rmtree(dest)
         export(dest, tree)
         kept = configure(dest, sources, tests, DESELECT.get(name, []))
-    t0 = time.time()
+    t0, cpu0 = time.time(), _children_cpu()
     env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
     with open(dest / "mutmut.log", "a" if names else "w") as log:
         rc = subprocess.run(["nice", "-n", "15", sys.executable, "-m", "mutmut", "run", "--max-children", str(jobs),
@@ -215,7 +223,7 @@ def run_group(name: str, work: Path, tree: bool, equivalents: dict[str, str], ag
     status = results(dest)
     if not status:
         raise SystemExit(f"error: mutmut gave no results for {name} (exit {rc}); see {dest / 'mutmut.log'}")
-    minutes = (time.time() - t0) / 60
+    minutes, cpu_minutes = (time.time() - t0) / 60, (_children_cpu() - cpu0) / 60
     killed = sum(s in KILLED for s in status.values())
     unrun = sum(s in ("skipped", "not checked") for s in status.values())     # an interrupted run
     survivors = sorted(m for m, s in status.items() if s not in KILLED and s not in ("skipped", "not checked"))
@@ -225,7 +233,7 @@ def run_group(name: str, work: Path, tree: bool, equivalents: dict[str, str], ag
     if not tested:
         raise SystemExit(f"error: mutmut tested no mutant of {name} (exit {rc}); see {dest / 'mutmut.log'}")
     score = 100.0 * (killed + len(equivalent)) / tested if tested else 0.0
-    return {"group": name, "rc": rc, "minutes": round(minutes, 1), "mutants": tested, "not_run": unrun, "killed": killed,
+    return {"group": name, "rc": rc, "minutes": round(minutes, 1), "cpu_minutes": round(cpu_minutes, 1), "mutants": tested, "not_run": unrun, "killed": killed,
             "equivalent": len(equivalent), "survivors": {m: status[m] for m in new}, "score": round(score, 1),
             "tests": kept, "log": str(dest / "mutmut.log")}
 
@@ -297,7 +305,7 @@ def main(argv=None) -> int:
         r = run_group(g, args.work, args.tree, equivalents, args.again, max(1, args.jobs))
         rows.append(r)
         print(f"{g:16s} {r['mutants']:5d} mutants  {r['killed']:5d} killed  {r['equivalent']:3d} equivalent  "
-              f"{len(r['survivors']):3d} surviving  score {r['score']:5.1f} %  ({r['minutes']} min)"
+              f"{len(r['survivors']):3d} surviving  score {r['score']:5.1f} %  ({r['minutes']} min, {r['cpu_minutes']} min of CPU)"
               + (f"  [{r['not_run']} not run]" if r["not_run"] else ""), flush=True)
         for m, s in r["survivors"].items():
             print(f"    {m}: {s}   (mutmut show {m}, in {args.work / g})")
@@ -305,8 +313,9 @@ def main(argv=None) -> int:
     good = sum(r["killed"] + r["equivalent"] for r in rows)
     left = sum(len(r["survivors"]) for r in rows)
     minutes = sum(r["minutes"] for r in rows)
+    cpu = sum(r["cpu_minutes"] for r in rows)
     print(f"total: {total} mutants, score {100.0 * good / max(total, 1):.1f} %, {left} unexplained survivors "
-          f"({minutes:.1f} min)")
+          f"({minutes:.1f} min, {cpu:.1f} min of CPU: about {cpu / max(args.jobs, 1):.0f} min on {args.jobs} idle cores)")
     (args.work / "summary.json").write_text(json.dumps(rows, indent=1))
     return 1 if left else 0
 
