@@ -148,7 +148,7 @@ class _OddModel(MeasurementModel):
         return np.asarray(x[:2], dtype=float)
 
     def H(self, x):
-        return np.eye(2, 3)
+        return np.eye(2, 3) * (1.0 + float(x[2]))          # depends on the state
 
     def R(self, x=None):
         return np.diag([1.0, 2.0]) * (1.0 if x is None else 1.0 + float(x[0]) ** 2)
@@ -167,6 +167,7 @@ def test_scaled_model_changes_r_only_and_keeps_the_models_own_rules():
     assert m.dim == 2 and m.angular == (True, False) and m.scale == 4.0
     np.testing.assert_array_equal(m.h(x), base.h(x))
     np.testing.assert_array_equal(m.H(x), base.H(x))
+    np.testing.assert_array_equal(m.H(x), 1.3 * np.eye(2, 3))
     np.testing.assert_array_equal(m.R(x), 4.0 * base.R(x))           # at the state given
     np.testing.assert_array_equal(m.R(), 4.0 * base.R())              # and without one
     z, zhat = np.array([3.0, 1.0]), np.array([1.0, 2.0])

@@ -58,17 +58,20 @@ def test_gyro_increment_variance_adds_bias_and_scale_terms():
 def test_slip_is_detected_only_beyond_k_standard_deviations():
     """d = dphi_odometry - dphi_gyro against k^2 (turn^2 |dphi_odo| + drift^2 |d_xy| + gyro var):
     exactly at the boundary it is not a slip (the rule is 'exceeds'); beyond it var(dx) grows by
-    (a d)^2.  Binary-exact figures: turn^2 = drift^2 = 0.25, |dphi_odo| = |d_xy| = 1, gyro 0.5."""
-    noise = OdometryNoise(**{**NOISE, "turn_sigma_rad_per_sqrt_rad": 0.5, "drift_sigma_rad_per_sqrt_m": 0.5,
-                             "slip_detection_sigma": 1.0})
-    inc = np.array([0.6, 0.8, 0.0])                      # hypot = 1; gyro says no turn
-    assert noise.slip_variance(1.0, inc, 0.5, 0.2) == 0.0                # d^2 = 1 = k^2 spread
-    assert noise.slip_variance(-1.0, inc, 0.5, 0.2) == 0.0               # |dphi_odo| in the spread
-    assert noise.slip_variance(1.0, inc, 0.49, 0.2) == pytest.approx((0.2 * 1.0) ** 2, rel=1e-14)
-    assert noise.slip_variance(1.0, np.array([0.6, 0.8, -0.25]), 0.5, 0.3) == pytest.approx((0.3 * 1.25) ** 2)
-    strict = OdometryNoise(**{**NOISE, "turn_sigma_rad_per_sqrt_rad": 0.5, "drift_sigma_rad_per_sqrt_m": 0.5,
-                              "slip_detection_sigma": 2.0})
-    assert strict.slip_variance(1.0, np.array([0.6, 0.8, -0.25]), 0.5, 0.3) == 0.0   # 1.5625 < 4
+    (a d)^2.  Binary-exact figures: turn^2 = drift^2 = 0.25, |d_xy| = hypot(1.5, 2) = 2.5."""
+    def noise(k):
+        return OdometryNoise(**{**NOISE, "turn_sigma_rad_per_sqrt_rad": 0.5, "drift_sigma_rad_per_sqrt_m": 0.5,
+                                "slip_detection_sigma": k})
+
+    inc = np.array([1.5, 2.0, 0.0])                      # the gyro says no turn
+    assert noise(1.0).slip_variance(1.0, inc, 0.125, 0.2) == 0.0          # d^2 = 1 = 0.25 + 0.625 + 0.125
+    assert noise(1.0).slip_variance(-1.0, inc, 0.125, 0.2) == 0.0         # |dphi_odo| in the spread
+    assert noise(1.0).slip_variance(1.0, inc, 0.124, 0.2) == pytest.approx((0.2 * 1.0) ** 2, rel=1e-14)
+    turned = np.array([1.5, 2.0, -0.25])
+    assert noise(1.0).slip_variance(1.0, turned, 0.125, 0.3) == pytest.approx((0.3 * 1.25) ** 2)
+    assert noise(2.0).slip_variance(1.0, turned, 0.125, 0.3) == 0.0      # 1.5625 < 4 x 1.0
+    # k = 2 beyond: d^2 = 4.84 > 4 (0.55 + 0.625) = 4.7
+    assert noise(2.0).slip_variance(2.2, inc, 0.0, 0.3) == pytest.approx((0.3 * 2.2) ** 2, rel=1e-14)
 
 
 def test_documented_noise_through_the_pose_update_matches_monte_carlo():
@@ -682,6 +685,8 @@ def test_a_bearing_fix_replaces_the_whole_pose():
     np.testing.assert_allclose(pose, [*sensor, 0.5], atol=1e-8)
     np.testing.assert_allclose(est.core.P[:2, :2], cov[:2, :2] + 1e-12 * np.eye(2), rtol=1e-6, atol=1e-15)
     assert est.core.P[2, 2] == pytest.approx(cov[2, 2] + 1e-12, rel=1e-6)
+    from wmr_sense.estimators.kalman import is_spd
+    assert is_spd(est.core.P) and np.isfinite(est.core.P).all()
 
 
 # ---------------------------------------------------------------- range scans taken while moving
@@ -781,3 +786,107 @@ def test_a_steered_drives_belief_carries_the_encoders_steering_angle():
     b = est.belief(0.2)
     assert b.state.shape == (4,) and b.state[3] == 0.2
     np.testing.assert_allclose(b.state[:3], odometry_step([1.0, 2.0, 0.3], [0.01, 0.0, 0.002]), atol=1e-15)
+
+
+def test_the_slip_lever_defaults_to_the_robots_half_track():
+    from wmr_sense.errors import ConfigError
+
+    robot = _robot()
+    pred = {"source": "encoders", "sensor": "enc", "gyro": "gyro", "gyro_sigma_rad_s": 0.01}
+    noise = {**NOISE, "slip_detection_sigma": 3.0}
+    filters = []
+    for odo_dphi in (0.3, 0.0):
+        est = make_estimator({"type": "ekf", "prediction": pred, "process_noise": noise}, robot,
+                             {"enc": StubEncoders(), "gyro": StubSensor()}, None, Belief(0.0, np.array([1.0, 2.0, 0.3])),
+                             "<t>")
+        for t in (0.0, 0.1):
+            est.update(Measurement("gyro", t, np.array([0.0]), True, "rad/s"))
+        est.update(Measurement("enc", 0.1, np.array([0.05, 0.0, odo_dphi]), True, "m"))
+        filters.append(est)
+    slipped, ref = filters
+    assert slipped.slips_detected == 1
+    extra = (robot.half_track * 0.3) ** 2
+    assert slipped.core.P[0, 0] - ref.core.P[0, 0] == pytest.approx(extra * math.cos(0.3) ** 2, rel=1e-6)
+    assert slipped.core.P[1, 1] - ref.core.P[1, 1] == pytest.approx(extra * math.sin(0.3) ** 2, rel=1e-6)
+    lone = make_estimator({"type": "ekf", "prediction": pred, "process_noise": noise}, None,
+                          {"enc": StubEncoders(), "gyro": StubSensor()}, None, Belief(0.0, np.zeros(3)), "<t>", "est")
+    for t in (0.0, 0.1):
+        lone.update(Measurement("gyro", t, np.array([0.0]), True, "rad/s"))
+    with pytest.raises(ConfigError, match="half track") as e:
+        lone.update(Measurement("enc", 0.1, np.array([0.05, 0.0, 0.0]), True, "m"))
+    assert e.value.field == "est.process_noise.slip_lever_m"
+
+
+def test_only_a_beacon_reading_initialises_the_filter():
+    est = make_estimator({"type": "ekf", "initialize_from": "gps", "updates": ["gps"]}, None,
+                         {"gps": StubSensor(PositionModel(0.3))}, None, Belief(0.0, np.array([1.0, 2.0, 0.3])), "<t>")
+    x0, P0 = est.core.x.copy(), est.core.P.copy()
+    z = np.array([1.1, 2.1])
+    rep = est.update(Measurement("gps", 0.0, z, True, "m"))          # not a beacon model: an ordinary update
+    kf = LinearKalmanFilter(x0, P0)
+    kf.update(z, np.eye(2, 3), 0.09 * np.eye(2))
+    assert rep.accepted and not est._initialized
+    np.testing.assert_allclose(est.core.x, kf.x, atol=1e-12)
+
+
+def test_the_fix_uses_the_model_the_filter_assumes():
+    """A beacon sensor that is also an update with an assumed lever arm: the fix is taken through
+    the assumed model (sensor position from the ranges, minus the assumed lever)."""
+    from wmr_sense.sensors.base import Observation
+    from wmr_sense.sensors.beacons import BeaconRangeModel
+
+    true_model = BeaconRangeModel(BEACONS, np.array([0.1, 0.05]), 0.3, 0.0, 4e-4)
+    assumed_model = BeaconRangeModel(BEACONS, np.array([0.3, -0.1]), 0.3, 0.0, 4e-4)
+
+    class Beacons:
+        def __init__(self, model):
+            self.model = model
+
+        def observe(self, m, world):
+            return Observation([(np.asarray(m.value, dtype=float), self.model)])
+
+        def assuming(self, fields, file, where):
+            return Beacons(assumed_model)
+
+    est = make_estimator({"type": "ekf", "initialize_from": "b", "gate_probability": None,
+                          "updates": [{"sensor": "b", "assumed": {"mount": {"xyz": [0.3, -0.1, 0.3]}}}]}, None,
+                         {"b": Beacons(true_model)}, None, Belief(0.0, np.array([8.0, 1.0, 0.5])), "<t>")
+    est.update(Measurement("b", 0.0, true_model.h(TRUE_POSE), True, "m"))
+    rot = np.array([[math.cos(0.5), -math.sin(0.5)], [math.sin(0.5), math.cos(0.5)]])
+    want = TRUE_POSE[:2] + rot @ ([0.1, 0.05] - np.array([0.3, -0.1]))
+    np.testing.assert_allclose(est.core.x[:2], want, atol=1e-7)
+    from wmr_sense.estimators.kalman import is_spd
+    assert is_spd(est.core.P)
+
+
+@pytest.mark.parametrize("beacons, pose, lever", [
+    ([[-4.642, 3.128, 2.5], [-1.632, 1.666, 2.5], [4.006, -2.484, 2.5]], [7.895, -7.394, -2.312], [0.5, 0.5]),
+    ([[0.552, 4.537, 2.5], [-4.177, -1.894, 2.5], [-0.74, 3.27, 2.5]], [2.451, 4.875, -2.386], [1.0, 0.0]),
+])
+def test_a_bearing_fix_starts_from_the_priors_sensor_position(beacons, pose, lever):
+    """Three nearly collinear beacons: Gauss-Newton from the beacons' centroid does not reach the
+    fix, so it must start from the prior's sensor position (pose plus the lever arm at the prior
+    heading); with the prior at the true pose the fix is exact."""
+    from wmr_sense.estimators.trilateration import bearing_residuals, triangulate_gauss_newton
+    from wmr_sense.sensors.base import Observation
+    from wmr_sense.sensors.beacons import BeaconBearingModel
+
+    B, x = np.array(beacons), np.array(pose)
+    model = BeaconBearingModel(B, np.array(lever), 0.3, 0.0, 1e-6)
+    z = model.h(x)
+    c = np.array([*B[:, :2].mean(axis=0), x[2]])
+    try:
+        from_centroid = triangulate_gauss_newton(B, z, c)[0]
+        assert np.sum(bearing_residuals(from_centroid, B, z) ** 2) > 1e-6
+    except Exception:
+        pass                                      # (or it fails outright)
+
+    class Beacons:
+        def observe(self, m, world):
+            return Observation([(np.asarray(m.value, dtype=float), model)])
+
+    est = make_estimator({"type": "ekf", "initialize_from": "b"}, None, {"b": Beacons()}, None, Belief(0.0, x.copy()),
+                         "<t>")
+    est.update(Measurement("b", 0.0, z, True, "rad"))
+    assert est._initialized
+    np.testing.assert_allclose(est.core.x, x, atol=1e-6)
