@@ -890,3 +890,84 @@ def test_a_bearing_fix_starts_from_the_priors_sensor_position(beacons, pose, lev
     est.update(Measurement("b", 0.0, z, True, "rad"))
     assert est._initialized
     np.testing.assert_allclose(est.core.x, x, atol=1e-6)
+
+
+class _FlakyHeading(HeadingModel):
+    """A heading model whose residual turns NaN from its ``bad_from``-th call on (a correction
+    that breaks the state after the innovation was fine); ``raise_at`` instead makes the
+    innovation itself fail on that call."""
+
+    def __init__(self, sigma, bad_from=None, raise_at=None):
+        super().__init__(sigma)
+        self.calls, self.bad_from, self.raise_at = 0, bad_from, raise_at
+
+    def residual(self, z, zhat):
+        self.calls += 1
+        if self.raise_at == self.calls:
+            raise ValueError("no residual")
+        r = super().residual(z, zhat)
+        return r * np.nan if self.bad_from is not None and self.calls >= self.bad_from else r
+
+
+class _ListSensor:
+    def __init__(self, models):
+        self.models = models
+
+    def observe(self, m, world):
+        from wmr_sense.sensors.base import Observation
+
+        z = np.asarray(m.value, dtype=float)
+        return Observation([(z[i:i + 1], model) for i, model in enumerate(self.models)], gate_parts=True)
+
+
+def _parts_filter(models):
+    est = _ekf()
+    est.sensors["parts"] = est.assumed["parts"] = _ListSensor(models)
+    est.entries["parts"] = est.entries["gps"].model_copy(update={"sensor": "parts"})
+    return est
+
+
+def test_a_part_that_cannot_be_evaluated_is_skipped_not_the_rest():
+    est = _parts_filter([_FlakyHeading(0.02, raise_at=1), HeadingModel(0.02), HeadingModel(0.04)])
+    x, P = est.core.x.copy(), est.core.P.copy()
+    z = np.array([x[2] + 0.01, x[2] + 0.02, x[2] - 0.01])
+    rep = est.update(Measurement("parts", 0.7, z, True, "rad"))
+    kf = LinearKalmanFilter(x, P)
+    kf.update(z[1:], np.array([[0, 0, 1.0], [0, 0, 1.0]]), np.diag([0.02 ** 2, 0.04 ** 2]))
+    np.testing.assert_allclose(est.core.x, kf.x, atol=1e-12)
+    assert rep.sensor == "parts" and rep.accepted and rep.dim == 2
+
+
+def test_reports_of_parts_name_their_sensor():
+    est = _parts_filter([HeadingModel(0.02)])
+    x = est.core.x.copy()
+    assert est.update(Measurement("parts", 0.0, np.array([x[2] + 0.01]), True, "rad")).sensor == "parts"
+    assert est.update(Measurement("parts", 0.0, np.array([x[2] + 3.0]), True, "rad")).sensor == "parts"   # rejected
+    est = _parts_filter([HeadingModel(0.02), HeadingModel(0.03)])
+    assert est.update(Measurement("parts", 0.0, np.array([x[2], x[2] + 0.01]), True, "rad")).sensor == "parts"
+    assert est.gate.counts()["parts"] == {"accepted": 2, "rejected": 0}
+
+
+@pytest.mark.parametrize("n_parts, bad_from", [(1, 2), (2, 3)])
+def test_a_correction_that_breaks_the_state_is_undone_at_the_readings_time(n_parts, bad_from):
+    """The parts gate fine, then the correction makes the state non-finite: it is undone and the
+    divergence is stamped with the reading's time (one part: its innovation is reused; two:
+    stacked, the innovation computed again)."""
+    models = [_FlakyHeading(0.02, bad_from=bad_from) for _ in range(n_parts)]
+    est = _parts_filter(models)
+    x, P = est.core.x.copy(), est.core.P.copy()
+    est.update(Measurement("parts", 1.25, np.full(n_parts, x[2] + 0.01), True, "rad"))
+    assert np.array_equal(est.core.x, x) and np.array_equal(est.core.P, P)
+    assert [e["time_s"] for e in est.events] == [1.25] and est.diverged
+
+
+def test_padded_motion_takes_an_integer_state():
+    from wmr_sense.estimators.motion import OdometryMotion, PaddedMotion
+
+    padded = PaddedMotion(OdometryMotion(), 5)
+    u = np.array([0.3, 0.1, 0.2])
+    got = padded.f(np.array([1, 2, 0, 3, 4]), u)
+    np.testing.assert_allclose(got, [*odometry_step([1.0, 2.0, 0.0], u), 3.0, 4.0], atol=1e-15)
+    F, G = padded.jacobians(np.array([1, 2, 0, 3, 4]), u)
+    np.testing.assert_allclose(F[:3, :3], central_jacobian(lambda v: odometry_step(v, u), np.array([1.0, 2.0, 0.0])),
+                               atol=1e-8)
