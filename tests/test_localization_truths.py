@@ -971,3 +971,48 @@ def test_padded_motion_takes_an_integer_state():
     F, G = padded.jacobians(np.array([1, 2, 0, 3, 4]), u)
     np.testing.assert_allclose(F[:3, :3], central_jacobian(lambda v: odometry_step(v, u), np.array([1.0, 2.0, 0.0])),
                                atol=1e-8)
+
+
+def test_each_motion_models_angle_flags_are_the_components_it_wraps():
+    """``angular`` flags the state's angles: the components the model's f wraps into (-pi, pi]
+    (the heading), and not the ones it leaves as they are (the gyro's bias and scale factor,
+    whatever their size)."""
+    from wmr_sense.estimators.motion import GyroErrorMotion, OdometryMotion, PaddedMotion
+
+    for motion, u in ((OdometryMotion(), [0.1, 0.0, 0.2]), (PaddedMotion(OdometryMotion(), 5), [0.1, 0.0, 0.2]),
+                      (GyroErrorMotion(True, True), [0.1, 0.0, 1.0, 0.0]), (GyroErrorMotion(False, True), [0.1, 0.0, 1.0, 0.0]),
+                      (GyroErrorMotion(True, False), [0.1, 0.0, 1.0, 0.0])):
+        n = getattr(motion, "n", 3)
+        x = np.full(n, 3.1)
+        x[3:] = [4.0, 0.0][:n - 3] if n == 5 else [4.0]
+        out = motion.f(x, np.array(u))
+        wrapped = tuple(bool(abs(out[i] - x[i]) > math.pi) for i in range(n))
+        assert tuple(motion.angular) == wrapped == (False, False, True) + (False,) * (n - 3)
+
+
+def test_gyro_state_refusals_name_the_file_and_field(tmp_path):
+    from wmr_sense.config import PROJECT_ROOT
+    from wmr_sense.errors import ConfigError
+    from wmr_sense.sensors.loader import load_sensor_file
+
+    gyro = load_sensor_file(PROJECT_ROOT / "sensors" / "gyro_mems.yaml", "gyro")
+    pred = {"source": "encoders", "sensor": "enc", "gyro": "gyro", "gyro_states": ["bias"]}
+    with pytest.raises(ConfigError, match="does not estimate gyro errors") as e:
+        make_estimator({"type": "pf", "prediction": pred, "particles": 50}, None, {"enc": StubEncoders(), "gyro": gyro},
+                       None, Belief(0.0, np.zeros(3)), "f.yaml", "est")
+    assert (e.value.file, e.value.field) == ("f.yaml", "est.prediction.gyro_states")
+    with pytest.raises(ConfigError, match="is not a gyro") as e:
+        make_estimator({"type": "ekf", "prediction": pred}, None, {"enc": StubEncoders(), "gyro": StubSensor()},
+                       None, Belief(0.0, np.zeros(3)), "f.yaml", "est")
+    assert (e.value.file, e.value.field) == ("f.yaml", "est.prediction.gyro_states")
+
+
+def test_a_gyro_without_a_model_needs_its_sigma():
+    from wmr_sense.errors import ConfigError
+
+    est = make_estimator({"type": "ekf", "prediction": {"source": "encoders", "sensor": "enc", "gyro": "gyro"}}, None,
+                         {"enc": StubEncoders(), "gyro": StubSensor()}, None, Belief(0.0, np.zeros(3)), "f.yaml", "est")
+    est.update(Measurement("gyro", 0.0, np.array([0.1]), True, "rad/s"))       # the first only starts the clock
+    with pytest.raises(ConfigError, match="'gyro' has no measurement model: give gyro_sigma_rad_s") as e:
+        est.update(Measurement("gyro", 0.1, np.array([0.1]), True, "rad/s"))
+    assert (e.value.file, e.value.field) == ("f.yaml", "est.prediction.gyro_sigma_rad_s")
