@@ -64,7 +64,8 @@ GROUPS: dict[str, tuple[list[str], list[str]]] = {
                                "test_range_kernels.py", "test_laser.py", "test_ir.py", "test_beacons.py",
                                "test_landmarks.py", "test_boundaries.py", "test_sonar_later_pings.py",
                                "test_sonar_robot_crosstalk.py", "test_range_truths.py", "test_laser_truths.py",
-                               "test_ir_truths.py", "test_beacon_truths.py")]),
+                               "test_ir_truths.py", "test_beacon_truths.py", "test_sonar_truths.py",
+                               "test_sonar_array_truths.py")]),
     # the camera models; sensor.py, bearings.py, render.py and frames.py (the camera as a sensor and
     # its recorded frames) are left to the sensor and scenario tests, kernels.py is Numba (not mutated)
     "cameras": ([S + "cameras/" + f for f in ("pinhole.py", "hyperbolic.py", "parabolic.py", "unified.py", "spherical.py",
