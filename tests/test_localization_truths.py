@@ -1016,3 +1016,43 @@ def test_a_gyro_without_a_model_needs_its_sigma():
     with pytest.raises(ConfigError, match="'gyro' has no measurement model: give gyro_sigma_rad_s") as e:
         est.update(Measurement("gyro", 0.1, np.array([0.1]), True, "rad/s"))
     assert (e.value.file, e.value.field) == ("f.yaml", "est.prediction.gyro_sigma_rad_s")
+
+
+def test_gyro_error_motion_takes_an_integer_state():
+    from wmr_sense.estimators.motion import GyroErrorMotion
+
+    motion = GyroErrorMotion(True, True)
+    u = np.array([0.3, 0.1, 0.5, 0.2])
+    got = motion.f(np.array([1, 2, 0, 1, 0]), u)
+    dphi = (0.5 - 1.0 * 0.2) / 1.0
+    np.testing.assert_allclose(got, [*odometry_step([1.0, 2.0, 0.0], [0.3, 0.1, dphi]), 1.0, 0.0], atol=1e-15)
+
+
+def test_gyro_prior_adds_the_random_walk_and_the_gauss_markov_intensity():
+    """bias_walk = K^2 + 2 sigma_GM^2 / tau_GM (no flicker here); bias_var = turn-on^2 + sigma_GM^2."""
+    from wmr_sense.estimators.motion import GyroErrorPrior
+    from wmr_sense.sensors.gyro import GyroSpec
+
+    spec = GyroSpec(type="gyro", bias_rad_s=-0.001, turn_on_bias_sigma_rad_s=0.002, rrw_rad_s_per_sqrt_s=3e-4,
+                    gauss_markov_sigma_rad_s=5e-4, gauss_markov_tau_s=20.0, scale_factor=0.02, scale_factor_sigma=0.003)
+    prior = GyroErrorPrior.of(spec)
+    assert prior.bias == -0.001 and prior.scale == 0.02
+    assert prior.bias_var == pytest.approx(0.002 ** 2 + 5e-4 ** 2, rel=1e-14)
+    assert prior.bias_walk_var_per_s == pytest.approx(3e-4 ** 2 + 2 * 5e-4 ** 2 / 20.0, rel=1e-14)
+    assert prior.scale_var == pytest.approx(0.003 ** 2, rel=1e-14)
+    plain = GyroErrorPrior.of(GyroSpec(type="gyro", rrw_rad_s_per_sqrt_s=3e-4))
+    assert (plain.bias_var, plain.bias_walk_var_per_s) == (0.0, pytest.approx(9e-8, rel=1e-14))
+
+
+def test_a_wrong_gyro_assumed_field_names_its_place():
+    from wmr_sense.config import PROJECT_ROOT
+    from wmr_sense.errors import ConfigError
+    from wmr_sense.sensors.loader import load_sensor_file
+
+    gyro = load_sensor_file(PROJECT_ROOT / "sensors" / "gyro_mems.yaml", "gyro")
+    pred = {"source": "encoders", "sensor": "enc", "gyro": "gyro", "gyro_states": ["bias"],
+            "gyro_assumed": {"turn_on_bias_sigma_rad_s": -1.0}}
+    with pytest.raises(ConfigError) as e:
+        make_estimator({"type": "ekf", "prediction": pred}, None, {"enc": StubEncoders(), "gyro": gyro}, None,
+                       Belief(0.0, np.zeros(3)), "f.yaml", "est")
+    assert e.value.file == "f.yaml" and e.value.field == "est.prediction.gyro_assumed.turn_on_bias_sigma_rad_s"
