@@ -704,3 +704,32 @@ def test_a_random_walk_steps_once_per_reading_from_the_stream():
     walk = [s.measure(truth(), world, g).value - 2.0 for _ in range(4)]
     z = rng(3).standard_normal(8)[1::2]
     np.testing.assert_allclose(walk, 0.2 * math.sqrt(1 / 25.0) * np.cumsum(z), rtol=1e-9)
+
+
+def test_a_corner_returns_energy_w_p_rx_rho_rho_over_r_squared():
+    """The closed corner path meets each mirror once: E = w P_rx(arrival) rho_e rho_n / R^2
+    (weight 1 here); heard at exactly that threshold, not 0.1 % above it."""
+    th = math.radians(44.9)
+    u = np.array([math.cos(th), math.sin(th), 0.0])
+    first = _one_ray(PlaneWorld(CORNER), u, bounces=1)
+    R = first.range_m[0]
+    s = make_sonar(ray_spacing_deg=0.5)
+    t1 = 2.0 / u[0]
+    p2 = np.array([2.0 - SURFACE_OFFSET_M - (2.0 - t1 * u[1]) / u[1] * u[0], 2.0, 0.0])   # the second mirror point
+    arrival = math.acos(float(p2 @ u) / np.linalg.norm(p2))          # the transducer faces along the ray
+    e = piston(arrival, s.core.beam.mu_a) * 0.95 * 0.9 / R ** 2
+    for detection, heard in ((1 / math.sqrt(e) * 1.0005, True), (1 / math.sqrt(e) * 0.9995, False)):
+        got = _one_ray(PlaneWorld(CORNER), u, bounces=1, detection=detection).range_m[0]
+        assert bool(got == R) is heard and bool(got == math.inf) is not heard
+
+
+def test_two_level_sampling_of_a_beam_narrower_than_its_coarse_spacing():
+    """A 2 deg beam sampled at 0.5 deg from a 3 deg coarse pass has a single coarse ray (the axis):
+    the refinement still reads what every fine ray reads at an oblique wall."""
+    world = PlaneWorld([WALL])
+    s = make_sonar(beam_width_deg=2.0, ray_spacing_deg=0.5, coarse_spacing_deg=3.0)
+    assert len(s.core.beam.primary) == 1
+    want, j = first_direct(world, s, (0.0, 0.0, 0.0), math.radians(30.0))
+    axis_only, _ = first_direct(world, s, (0.0, 0.0, 0.0), math.radians(30.0), rows=s.core.beam.primary)
+    assert j == 0 and want < axis_only
+    assert s.measure(truth(yaw_deg=30.0), world, rng()).value == pytest.approx(want, rel=1e-12)
