@@ -471,21 +471,22 @@ def test_row_gating_applies_the_rows_that_pass_their_own_chi_square():
     rep = est.update(Measurement("gps", 0.0, z, True, "m"))
     np.testing.assert_allclose(est.core.x, want.x, atol=1e-12)
     np.testing.assert_allclose(est.core.P, want.P, atol=1e-12)
-    assert rep.accepted and rep.dim == 1 and est.gate.counts()["gps"] == {"accepted": 1, "rejected": 1}
+    assert rep.sensor == "gps" and rep.accepted and rep.dim == 1 and est.gate.counts()["gps"] == {"accepted": 1, "rejected": 1}
     # both rows pass: the whole reading in one update, each row counted
     est = _ekf(updates=[{"sensor": "gps", "gate": "rows"}])
     z = est.core.x[:2] + [2.5 * s, -2.5 * s]                       # 6.25 < 6.635 each (NIS 12.5 > 9.21 whole)
     want = _kf_rows(est, z, [0, 1])
     rep = est.update(Measurement("gps", 0.0, z, True, "m"))
     np.testing.assert_allclose(est.core.x, want.x, atol=1e-12)
-    assert rep.accepted and rep.dim == 2 and rep.nis == pytest.approx(12.5, rel=1e-9)
+    assert rep.sensor == "gps" and rep.accepted and rep.dim == 2 and rep.nis == pytest.approx(12.5, rel=1e-9)
     assert est.gate.counts()["gps"] == {"accepted": 2, "rejected": 0}
     # none passes: nothing applied, the report says so with the whole reading's innovation
     est = _ekf(updates=[{"sensor": "gps", "gate": "rows"}])
     x = est.core.x.copy()
     z = x[:2] + [3.0 * s, -4.0 * s]
     rep = est.update(Measurement("gps", 0.0, z, True, "m"))
-    assert not rep.accepted and np.array_equal(est.core.x, x) and rep.nis == pytest.approx(25.0, rel=1e-9)
+    assert rep.accepted is False and np.array_equal(est.core.x, x) and rep.nis == pytest.approx(25.0, rel=1e-9)
+    assert rep.sensor == "gps" and rep.dim == 2 and isinstance(rep.dim, int)
     np.testing.assert_allclose(rep.innovation, z - x[:2], atol=1e-12)
     assert est.gate.counts()["gps"] == {"accepted": 0, "rejected": 2}
 
@@ -1056,3 +1057,68 @@ def test_a_wrong_gyro_assumed_field_names_its_place():
         make_estimator({"type": "ekf", "prediction": pred}, None, {"enc": StubEncoders(), "gyro": gyro}, None,
                        Belief(0.0, np.zeros(3)), "f.yaml", "est")
     assert e.value.file == "f.yaml" and e.value.field == "est.prediction.gyro_assumed.turn_on_bias_sigma_rad_s"
+
+
+class _FlakyPosition(PositionModel):
+    """A position model whose residual raises on its ``raise_at``-th call."""
+
+    def __init__(self, sigma, raise_at):
+        super().__init__(sigma)
+        self.calls, self.raise_at = 0, raise_at
+
+    def residual(self, z, zhat):
+        self.calls += 1
+        if self.calls == self.raise_at:
+            raise ValueError("no residual")
+        return super().residual(z, zhat)
+
+
+def test_rows_that_cannot_be_gated_one_by_one_are_gated_as_a_reading():
+    """The row-wise innovation fails: the reading goes through the whole-reading gate instead
+    (one gate count) and, accepted, is the linear update of both rows."""
+    est = _ekf(updates=[{"sensor": "gps", "gate": "rows"}])
+    est.sensors["gps"] = est.assumed["gps"] = StubSensor(_FlakyPosition(0.3, raise_at=1))
+    x, P = est.core.x.copy(), est.core.P.copy()
+    z = x[:2] + [0.05, -0.04]
+    rep = est.update(Measurement("gps", 0.4, z, True, "m"))
+    kf = LinearKalmanFilter(x, P)
+    kf.update(z, np.eye(2, 3), 0.09 * np.eye(2))
+    np.testing.assert_allclose(est.core.x, kf.x, atol=1e-12)
+    assert rep.sensor == "gps" and rep.accepted and rep.dim == 2
+    assert est.gate.counts()["gps"] == {"accepted": 1, "rejected": 0}
+
+
+@pytest.mark.parametrize("gate, offsets", [("rows", [0.05, -0.04]), ("rows", [0.05, 9.0]), ("reading", [0.05, -0.04]),
+                                           ("rows-fallback", [0.05, -0.04])])
+def test_a_failed_correction_is_stamped_with_the_readings_time(gate, offsets, monkeypatch):
+    est = _ekf(updates=[{"sensor": "gps", "gate": gate.split("-")[0]}])
+    if gate == "rows-fallback":
+        est.sensors["gps"] = est.assumed["gps"] = StubSensor(_FlakyPosition(0.3, raise_at=1))
+    x, P = est.core.x.copy(), est.core.P.copy()
+
+    def broken(z, model, inn):
+        raise ValueError("the correction failed")
+
+    monkeypatch.setattr(est.core, "correct", broken)
+    s = math.sqrt(P[0, 0] + 0.09)
+    rep = est.update(Measurement("gps", 2.5, x[:2] + np.array(offsets) * s, True, "m"))
+    assert rep.sensor == "gps" and np.array_equal(est.core.x, x)
+    assert [e["time_s"] for e in est.events] == [2.5] and "gps update" in est.events[0]["message"]
+
+
+def test_tick_odometry_of_a_car_uses_the_steering_angle_it_reports():
+    """Rear-wheel encoders with the steering encoder's angle psi: dl = (dl_1 + dl_2)/2 and
+    (12.20) dphi = tan(psi) dl / D; without an angle the wheel difference (dl_2 - dl_1)/(2a)."""
+    from wmr_sense.estimators.localization import TickOdometry
+
+    car = _robot("car")
+    r, D, a = car.wheel_radius, car.wheelbase, car.half_track
+    for steer in (0.2, None):
+        odo = TickOdometry()
+        extra = {"counts_per_rev": 400} if steer is None else {"counts_per_rev": 400, "steer_angle_rad": steer}
+        odo.increment(Measurement("enc", 0.0, np.array([100.0, 100.0]), True, "count", extra=extra), car)
+        inc = odo.increment(Measurement("enc", 0.1, np.array([140.0, 120.0]), True, "count", extra=extra), car)
+        dl_0, dl_1 = r * 2 * math.pi * 40 / 400, r * 2 * math.pi * 20 / 400
+        dl = 0.5 * (dl_0 + dl_1)
+        want_dphi = math.tan(steer) * dl / D if steer is not None else (dl_0 - dl_1) / (2 * a)
+        np.testing.assert_allclose(inc, [dl, 0.0, want_dphi], rtol=1e-12, atol=1e-15)
