@@ -108,13 +108,14 @@ def test_phase_model_variance_is_the_weakest_return_square_on():
 
 
 def test_triangulation_variance_is_the_voltage_noise_over_the_slope():
-    """(sigma_V / |dV/dD|)^2 from the table by hand (segments 0.2-0.3 m and 0.5-0.6 m), clipped to
+    """(sigma_V / |dV/dD|)^2 from the table by hand (segments 0.2-0.3 m, 0.5-0.6 m and 0.7-0.8 m), clipped to
     [min_range_m, max_range_m]; at 0.25 m the spread of 3000 readings agrees."""
     s = sensor("ir_sharp_gp2d12", z=0.3, sigma_fraction=0.0, noise=[{"type": "white", "sigma": 0.002}])
     v25, slope25, frac25 = 1.30, (1.05 - 1.55) / 0.1, 0.0125
     v55, slope55, frac55 = 0.625, (0.57 - 0.68) / 0.1, 0.02
-    want = [(frac25 * v25 / slope25) ** 2, (frac55 * v55 / slope55) ** 2]
-    np.testing.assert_allclose(s.variance(np.array([0.25, 0.55])), np.array(want) + 0.002 ** 2, rtol=1e-6)
+    v75, slope75, frac75 = 0.45, (0.42 - 0.48) / 0.1, 0.0275         # a slope under 1 V/m
+    want = [(frac25 * v25 / slope25) ** 2, (frac55 * v55 / slope55) ** 2, (frac75 * v75 / slope75) ** 2]
+    np.testing.assert_allclose(s.variance(np.array([0.25, 0.55, 0.75])), np.array(want) + 0.002 ** 2, rtol=1e-6)
     np.testing.assert_allclose(s.variance(np.array([0.02, 3.0])), s.variance(np.array([0.10, 0.80])), rtol=1e-12)
     quiet = sensor("ir_sharp_gp2d12", z=0.3, **QUIET)
     g = rng(12)

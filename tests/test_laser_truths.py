@@ -414,3 +414,5 @@ def test_landmark_readings_with_none_one_or_unassociated_rows():
     assert s.observe(Measurement("lidar", 0.0, [[2.0, 0.1, -1.0], [np.nan, 0.0, 3.0]], True, "m, rad, id"), w) is None
     obs = s.observe(Measurement("lidar", 0.0, [[2.0, 0.1, -1.0], [1.5, 0.2, 3.0]], True, "m, rad, id"), w)
     assert obs.keys == (3,) and obs.parts[0][0].tolist() == [1.5, 0.2]
+    first = s.observe(Measurement("lidar", 0.0, [[1.2, -0.3, 0.0]], True, "m, rad, id"), w)   # landmark 0 counts
+    assert first.keys == (0,) and np.allclose(first.parts[0][1].landmark, w.landmarks[0].position[:2])

@@ -218,6 +218,7 @@ def test_subset_is_the_same_sensor_restricted_and_renumbered(which):
     assert w.rays == rays.sum()                              # only the kept beams' rays are cast
     one = er.subset([2])
     np.testing.assert_allclose(one(POSES), er(POSES)[:, [2]], atol=1e-12)
+    np.testing.assert_array_equal(er.subset(np.asarray(keep, dtype=float))(POSES), sub(POSES))   # labels as floats
 
 
 def variance(r):
@@ -251,6 +252,10 @@ def test_beam_model_h_H_R_are_the_geometry_and_cost_one_cast():
     m.H([0, 0, 0])
     m.h([0, 0, 0])
     assert w.casts == 2
+    m.H(np.array([0.5, 0.5, 1.0, 0.2, 0.1]))                # H first: h and R at that pose cast nothing more
+    m.h(np.array([0.5, 0.5, 1.0, 0.2, 0.1]))
+    m.R(np.array([0.5, 0.5, 1.0, 0.2, 0.1]))
+    assert w.casts == 3
     np.testing.assert_allclose(m.R(), np.diag(variance(np.full(9, 30.0))), rtol=1e-12)   # at the maximum range
     np.testing.assert_allclose(m.h_many(POSES), m.expected(POSES), atol=0)
     assert m.residual([3, 10], [1, 2.5]).tolist() == [2.0, 7.5]                     # no wrapping
@@ -278,18 +283,21 @@ def test_subset_moved_and_pose_variance_keep_the_last_cast():
     x = POSES[1]
     h, H = m.h(x), m.H(x)
     assert w.casts == 1
+    fresh = laser_model(w).subset(np.array([1.0, 4.0, 7.0]))   # before any cast, rows as floats
+    np.testing.assert_array_equal(fresh.h(x), h[[1, 4, 7]])
+    assert w.casts == 2
     rows = [1, 4, 7]
     sub = m.subset(rows)
     assert sub.dim == 3 and np.array_equal(sub.time_offsets, m.time_offsets[rows]) and sub.pose_variance is None
     np.testing.assert_array_equal(sub.h(x), h[rows])
     np.testing.assert_array_equal(sub.H(x), H[rows])
-    assert w.casts == 1                                       # carried over: nothing cast
+    assert w.casts == 2                                       # carried over: nothing cast
     np.testing.assert_allclose(sub.h(POSES[2]), m.h(POSES[2])[rows], atol=1e-12)
-    assert w.casts == 3
+    assert w.casts == 4
     pv = sub.with_pose_variance([1e-4, 2e-4, 3e-4])
     np.testing.assert_array_equal(pv.h(POSES[2]), sub.h(POSES[2]))
     np.testing.assert_array_equal(pv.H(POSES[2]), sub.H(POSES[2]))
-    assert w.casts == 3
+    assert w.casts == 4
     assert pv.expected is sub.expected and pv.variance is sub.variance
     np.testing.assert_array_equal(pv.time_offsets, sub.time_offsets)
     np.testing.assert_allclose(np.diag(pv.R(POSES[2])), variance(sub.h(POSES[2])) + [1e-4, 2e-4, 3e-4], rtol=1e-12)
