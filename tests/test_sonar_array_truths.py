@@ -589,3 +589,23 @@ def test_a_direct_ping_exactly_at_the_threshold_and_pings_after_one_out_of_reach
     first = FirstEchoes(1, core.threshold, 0.0, 5.0)
     hear_pings(ping_world(), core, 1.0, [0], rx, first, [late, ping])
     assert first.range_m[0] == 1.25 and first.entity[0] == 1
+
+
+def test_the_direct_path_is_looked_at_past_the_emitters_own_body():
+    """The emitter's transducer sits 5 cm inside its body's front (plane 0 of the receiver's
+    view, the body the emitter's own view skips): the line of sight is checked without that body,
+    so the ping is heard; any other obstacle on the way still hides it."""
+    core = _ping_core()
+    body = Plane("emitter body", (1.0, 0.0, 0.0), 2.45, "diffuse", 90.0, 0.9,
+                 ((2.45, 0.0, 0.0), (0.0, 1.0, 0.0), 0.2, (0.0, 0.0, 1.0), 0.2))
+    own_view = PlaneWorld([])
+    own_view.skip = 0
+    ping = Ping(1.0, core, [facing(2.5, 0.0, 180.0)], own_view, entity=6)
+    first = FirstEchoes(1, core.threshold, 0.0, 5.0)
+    hear_pings(PlaneWorld([body]), core, 1.0, [0], [facing(0.0, 0.0, 0.0)], first, [ping])
+    assert first.range_m[0] == 1.25 and first.entity[0] == 6
+    other = Plane("crate", (1.0, 0.0, 0.0), 1.0, "diffuse", 90.0, 0.9,
+                  ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), 0.05, (0.0, 0.0, 1.0), 0.05))
+    hidden = FirstEchoes(1, core.threshold, 0.0, 5.0)
+    hear_pings(PlaneWorld([body, other]), core, 1.0, [0], [facing(0.0, 0.0, 0.0)], hidden, [ping])
+    assert hidden.range_m[0] == math.inf

@@ -51,7 +51,10 @@ class PlaneWorld:
         self.cast_ranges: list[float] = []
 
     def without(self, j):
-        return self
+        """The world without plane ``j`` (a robot's view hides that robot's own body)."""
+        if j is None:
+            return self
+        return PlaneWorld([p for k, p in enumerate(self.planes) if k != j], self.temperature_K, self.pings)
 
     def cast(self, origins, directions, max_range: float = np.inf) -> Hits:
         self.cast_ranges.append(float(max_range))
