@@ -629,19 +629,29 @@ BEACONS = np.array([[0.0, 0.0, 2.5], [10.0, 0.0, 3.0], [0.0, 10.0, 2.0], [10.0, 
 TRUE_POSE = np.array([3.0, 4.0, 0.5])
 
 
-def _beacon_filter(kind, prior):
+class _BeaconWorld:
+    """A world that carries the beacons' positions (as the shipped worlds do)."""
+
+    def __init__(self, beacons):
+        self.beacons = np.asarray(beacons, dtype=float)
+
+
+def _beacon_filter(kind, prior, beacons=BEACONS, sigma_phi_deg=2.0):
     from wmr_sense.sensors.base import Observation
     from wmr_sense.sensors.beacons import BeaconBearingModel, BeaconRangeModel
 
     cls = BeaconRangeModel if kind == "ranges" else BeaconBearingModel
-    model = cls(BEACONS, np.array([0.1, 0.05]), 0.3, 0.2, 4e-4)
+    model = cls(np.asarray(beacons, dtype=float), np.array([0.1, 0.05]), 0.3, 0.2, 4e-4)
 
     class Beacons:
-        def observe(self, m, world):
-            return Observation([(np.asarray(m.value, dtype=float), model)])
+        """Builds its model from the world it is handed: the filter must pass its own."""
 
-    est = make_estimator({"type": "ekf", "initialize_from": "b", "initial_sigma_phi_deg": 2.0}, None,
-                         {"b": Beacons()}, None, Belief(0.0, np.array(prior)), "<t>")
+        def observe(self, m, world):
+            w = cls(world.beacons, np.array([0.1, 0.05]), 0.3, 0.2, 4e-4)
+            return Observation([(np.asarray(m.value, dtype=float), w)])
+
+    est = make_estimator({"type": "ekf", "initialize_from": "b", "initial_sigma_phi_deg": sigma_phi_deg}, None,
+                         {"b": Beacons()}, _BeaconWorld(beacons), Belief(0.0, np.array(prior)), "<t>")
     return est, model
 
 
@@ -672,6 +682,21 @@ def test_a_range_fix_replaces_the_position_and_keeps_the_heading():
     np.testing.assert_allclose(est.core.P, P + 1e-12 * np.eye(3), rtol=1e-6, atol=1e-15)
     est.update(Measurement("b", 0.1, model.h(TRUE_POSE + [1.0, 0.0, 0.0]), True, "m"))   # only the first fix
     np.testing.assert_allclose(est.core.x, TRUE_POSE, atol=1e-9)
+
+
+def test_a_range_fix_with_a_beacon_overhead_and_no_heading_variance():
+    """A beacon under a metre from the sensor (horizontal range 0.44 m, 0.6 m up): the horizontal
+    range is sqrt(r^2 - dz^2) exactly, not floored; a prior with no heading variance keeps the
+    covariance positive definite (the jitter is added, not subtracted)."""
+    from wmr_sense.estimators.kalman import is_spd
+
+    near = np.vstack([BEACONS[[0, 2, 3]], [[3.55, 4.3, 0.9]]])
+    est, model = _beacon_filter("ranges", [8.0, 1.0, 0.5], beacons=near, sigma_phi_deg=0.0)
+    z = model.h(TRUE_POSE)
+    assert z[3] < 1.0
+    est.update(Measurement("b", 0.0, z, True, "m"))
+    np.testing.assert_allclose(est.core.x, TRUE_POSE, atol=1e-8)
+    assert is_spd(est.core.P) and est.core.P[2, 2] > 0
 
 
 def test_a_bearing_fix_replaces_the_whole_pose():
@@ -810,22 +835,25 @@ def test_the_slip_lever_defaults_to_the_robots_half_track():
     assert slipped.core.P[0, 0] - ref.core.P[0, 0] == pytest.approx(extra * math.cos(0.3) ** 2, rel=1e-6)
     assert slipped.core.P[1, 1] - ref.core.P[1, 1] == pytest.approx(extra * math.sin(0.3) ** 2, rel=1e-6)
     lone = make_estimator({"type": "ekf", "prediction": pred, "process_noise": noise}, None,
-                          {"enc": StubEncoders(), "gyro": StubSensor()}, None, Belief(0.0, np.zeros(3)), "<t>", "est")
+                          {"enc": StubEncoders(), "gyro": StubSensor()}, None, Belief(0.0, np.zeros(3)), "f.yaml", "est")
     for t in (0.0, 0.1):
         lone.update(Measurement("gyro", t, np.array([0.0]), True, "rad/s"))
     with pytest.raises(ConfigError, match="half track") as e:
         lone.update(Measurement("enc", 0.1, np.array([0.05, 0.0, 0.0]), True, "m"))
-    assert e.value.field == "est.process_noise.slip_lever_m"
+    assert (e.value.file, e.value.field) == ("f.yaml", "est.process_noise.slip_lever_m")
 
 
 def test_only_a_beacon_reading_initialises_the_filter():
+    from wmr_sense.estimators.models import LinearMeasurementModel
+
+    pose_fix = LinearMeasurementModel(np.eye(3), 0.01 * np.eye(3))       # three rows, but not beacons
     est = make_estimator({"type": "ekf", "initialize_from": "gps", "updates": ["gps"]}, None,
-                         {"gps": StubSensor(PositionModel(0.3))}, None, Belief(0.0, np.array([1.0, 2.0, 0.3])), "<t>")
+                         {"gps": StubSensor(pose_fix)}, None, Belief(0.0, np.array([1.0, 2.0, 0.3])), "<t>")
     x0, P0 = est.core.x.copy(), est.core.P.copy()
-    z = np.array([1.1, 2.1])
+    z = np.array([1.1, 2.1, 0.32])
     rep = est.update(Measurement("gps", 0.0, z, True, "m"))          # not a beacon model: an ordinary update
     kf = LinearKalmanFilter(x0, P0)
-    kf.update(z, np.eye(2, 3), 0.09 * np.eye(2))
+    kf.update(z, np.eye(3), 0.01 * np.eye(3))
     assert rep.accepted and not est._initialized
     np.testing.assert_allclose(est.core.x, kf.x, atol=1e-12)
 
