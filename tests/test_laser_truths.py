@@ -416,3 +416,21 @@ def test_landmark_readings_with_none_one_or_unassociated_rows():
     assert obs.keys == (3,) and obs.parts[0][0].tolist() == [1.5, 0.2]
     first = s.observe(Measurement("lidar", 0.0, [[1.2, -0.3, 0.0]], True, "m, rad, id"), w)   # landmark 0 counts
     assert first.keys == (0,) and np.allclose(first.parts[0][1].landmark, w.landmarks[0].position[:2])
+
+
+def test_noisy_readings_are_clipped_to_the_range_gate_and_density_noise_uses_the_scan_period():
+    w = calibration()
+    g = rng(21)
+    near = sensor("laser_indoor", z=1.0, fov_deg=10.0, min_range_m=0.5, detect_range_m=None, mixed_pixels=False,
+                  noise=[{"type": "white", "sigma": 0.05}])
+    z = np.concatenate([near.measure(truth(4.48, 0.0, 0.0), w, g).value for _ in range(10)])   # wall 0.52 m ahead
+    assert z.min() == 0.5 and np.mean(z == 0.5) > 0.2
+    far = sensor("laser_indoor", z=1.0, fov_deg=2.0, detect_range_m=None, mixed_pixels=False,
+                 noise=[{"type": "white", "sigma": 0.05}])
+    z = np.concatenate([far.measure(truth(-0.55, 0.0, 0.0), w, g).value for _ in range(10)])   # wall 5.55 m ahead
+    assert z.max() == 5.6 and np.mean(z == 5.6) > 0.2
+    dens = sensor("laser_indoor", z=1.0, fov_deg=10.0, detect_range_m=None, mixed_pixels=False,
+                  noise=[{"type": "white_density", "sigma_per_sqrt_s": 0.003}])
+    exact = sensor("laser_indoor", z=1.0, fov_deg=10.0, detect_range_m=None, **QUIET).measure(truth(3.0, 0.0, 0.0), w, g)
+    err = np.concatenate([dens.measure(truth(3.0, 0.0, 0.0), w, g).value - exact.value for _ in range(40)])
+    assert err.std() == pytest.approx(0.003 * math.sqrt(10.0), rel=0.06)      # sigma_d / sqrt(1 / rate_hz)
