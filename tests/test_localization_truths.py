@@ -717,7 +717,7 @@ def test_a_bearing_fix_replaces_the_whole_pose():
 
 # ---------------------------------------------------------------- range scans taken while moving
 
-def _sweeping_laser_filter(yaw_deg=20.0, **entry):
+def _sweeping_laser_filter(yaw_deg=20.0, noise_over=None, **entry):
     """A 36-beam lidar whose scan takes 1.75 s, after 2 s of driving; the mount yaw is chosen so
     that no beam's hit lies within the differences' millimetre of an edge."""
     from wmr_sense.sensors.base import MountSpec
@@ -728,7 +728,7 @@ def _sweeping_laser_filter(yaw_deg=20.0, **entry):
             "mixed_pixels": False, "scan_period_s": 1.8, "noise": [{"type": "white", "sigma": 0.01}]}
     laser = sensor_from_dict("laser", data, "laser", "", MountSpec(xyz=(0.1, 0.05, 2.2), rpy_deg=(0.0, 0.0, yaw_deg)))
     world = World.load("calibration")
-    noise = {**NOISE, "wheel_slip_sigma_m_per_sqrt_m": 0.004}
+    noise = {**NOISE, "wheel_slip_sigma_m_per_sqrt_m": 0.004, **(noise_over or {})}
     est = make_estimator({"type": "ekf", "prediction": {"source": "encoders", "sensor": "enc"},
                           "updates": [{"sensor": "laser", **entry}], "gate_probability": None,
                           "initial_sigma_xy_m": 0.02, "initial_sigma_phi_deg": 1.0, "process_noise": noise},
@@ -745,11 +745,20 @@ def _fd_grad(fun, v, eps=1e-3):
     return np.array([(fun(v + e) - fun(v - e)) / (2 * eps) for e in np.eye(len(v)) * eps])
 
 
-def test_each_beams_extra_variance_is_its_odometrys_through_the_range_gradient():
+ONLY = dict(slip_sigma_m_per_sqrt_m=0.0, lateral_sigma_m_per_sqrt_m=0.0, turn_sigma_rad_per_sqrt_rad=0.0,
+            drift_sigma_rad_per_sqrt_m=0.0, wheel_slip_sigma_m_per_sqrt_m=0.0)
+
+
+@pytest.mark.parametrize("noise_over", [None, {**ONLY, "lateral_sigma_m_per_sqrt_m": 0.05},
+                                        {**ONLY, "slip_sigma_m_per_sqrt_m": 0.05}, {**ONLY, "turn_sigma_rad_per_sqrt_rad": 0.05},
+                                        {**ONLY, "wheel_slip_sigma_m_per_sqrt_m": 0.01}],
+                         ids=["all", "lateral", "slip", "turn", "wheels"])
+def test_each_beams_extra_variance_is_its_odometrys_through_the_range_gradient(noise_over):
     """A beam cast from x (+) delta_k is known only to the odometry noise of delta_k: its extra
     range variance is g^T Q(delta_k) g, g = d r_k / d delta_k by central differences of the moved
-    beam, Q the process noise of that increment (wheel slip included, with its cross term)."""
-    est, laser, world, twist, noise = _sweeping_laser_filter()
+    beam, Q the process noise of that increment (wheel slip included, with its cross term); each
+    term also alone."""
+    est, laser, world, twist, noise = _sweeping_laser_filter(noise_over=noise_over)
     model = laser.measurement_model(world)
     x = est.core.x.copy()
     deltas = est.track.deltas(2.0 + model.time_offsets, twist)
