@@ -307,3 +307,17 @@ def test_subset_moved_and_pose_variance_keep_the_last_cast():
     mv = sub.moved(deltas)
     assert np.array_equal(mv.time_offsets, sub.time_offsets) and mv.variance is sub.variance and mv.dim == 3
     np.testing.assert_allclose(mv.h(x), m.h(compose(x, deltas[0]))[rows], atol=1e-9)
+
+
+def test_lines_of_sight_and_planar_directions_by_hand():
+    """``visible``: a segment is clear when nothing is hit more than 1 mm before its end (the east
+    wall of the calibration room is the plane x = 5); ``planar_directions`` keeps the angles' shape."""
+    from range_helpers import calibration
+    from wmr_sense.sensors.ranging import planar_directions, visible
+    ends = np.array([[4.99, 0.0, 1.0], [5.0005, 0.0, 1.0], [5.002, 0.0, 1.0], [5.5, 0.0, 1.0], [0.0, 3.9, 1.0]])
+    got = visible(calibration(), np.zeros((5, 3)) + [0.0, 0.0, 1.0], ends)
+    assert got.dtype == bool and got.tolist() == [True, True, False, False, True]
+    empty = visible(calibration(), np.zeros((0, 3)), np.zeros((0, 3)))
+    assert empty.shape == (0,) and empty.dtype == bool
+    a = np.array([[0.0, math.pi / 2], [math.pi, -math.pi / 2]])
+    np.testing.assert_allclose(planar_directions(a), [[[1, 0, 0], [0, 1, 0]], [[-1, 0, 0], [0, -1, 0]]], atol=1e-15)
