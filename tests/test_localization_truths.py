@@ -1159,3 +1159,49 @@ def test_tick_odometry_of_a_car_uses_the_steering_angle_it_reports():
         dl = 0.5 * (dl_0 + dl_1)
         want_dphi = math.tan(steer) * dl / D if steer is not None else (dl_0 - dl_1) / (2 * a)
         np.testing.assert_allclose(inc, [dl, 0.0, want_dphi], rtol=1e-12, atol=1e-15)
+
+
+def test_edge_jump_drops_the_beams_beside_a_jump_of_the_predicted_scan():
+    """edge_jump_m: the beams whose predicted range (at the state) differs from a neighbour's by
+    more than the jump are left out; the rest is the linear update from the beams' own poses."""
+    est, laser, world, twist, noise = _sweeping_laser_filter(20.0, gate="reading", edge_jump_m=0.5)
+    model = laser.measurement_model(world)
+    x, P = est.core.x.copy(), est.core.P.copy()
+    r = model.h(x)
+    jump = np.abs(np.diff(r)) > 0.5
+    near = np.r_[jump, False] | np.r_[False, jump]
+    rows = np.flatnonzero(~near)
+    assert 5 < rows.size < 34
+    deltas = est.track.deltas(2.0 + model.time_offsets, twist)
+    moved = model.moved(deltas)
+    full = moved.h(x) + 0.004 * np.cos(np.arange(36))
+    H = _fd_grad(lambda s: moved.h(s)[rows], x).T
+    R = np.diag(0.01 ** 2 + est._beam_pose_variance(moved, deltas)[rows])
+    K = P @ H.T @ np.linalg.inv(H @ P @ H.T + R)
+    rep = est.update(Measurement("laser", 2.0, full, True, "m", {"beam_valid": np.ones(36, bool)}))
+    assert rep.dim == rows.size
+    np.testing.assert_allclose(est.core.x, x + K @ (full[rows] - moved.h(x)[rows]), atol=2e-6)
+
+
+def test_a_scan_with_one_usable_beam_still_updates():
+    est, laser, world, twist, noise = _sweeping_laser_filter(20.0)
+    valid = np.zeros(36, bool)
+    valid[7] = True
+    model = laser.measurement_model(world)
+    z = model.h(est.core.x)
+    x = est.core.x.copy()
+    rep = est.update(Measurement("laser", 2.0, z + 0.01, True, "m", {"beam_valid": valid}))
+    assert rep is not None and rep.dim == 1 and not np.array_equal(est.core.x, x)
+    assert est.update(Measurement("laser", 2.0, z, True, "m", {"beam_valid": np.zeros(36, bool)})) is None
+
+
+def test_a_failed_scan_correction_is_stamped_with_the_scans_time(monkeypatch):
+    est, laser, world, twist, noise = _sweeping_laser_filter(20.0)
+    z = laser.measurement_model(world).h(est.core.x)
+
+    def broken(z, model, inn):
+        raise ValueError("the correction failed")
+
+    monkeypatch.setattr(est.core, "correct", broken)
+    est.update(Measurement("laser", 2.0, z, True, "m", {"beam_valid": np.ones(36, bool)}))
+    assert [e["time_s"] for e in est.events] == [2.0]
