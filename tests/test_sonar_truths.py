@@ -187,6 +187,10 @@ def test_speed_of_sound_and_the_piston_pattern_in_closed_form():
         np.testing.assert_allclose(got, want, rtol=1e-11, atol=1e-15)
         np.testing.assert_array_equal(piston_pattern(-th, mu_a), got)                # even in theta
     assert piston_pattern(0, 17.0) == 1.0 and piston_pattern(np.array([0, 0]), 3.0).tolist() == [1.0, 1.0]
+    # continuous across the 0/0 guard: x = 1e-9 exactly (sin(1e-9) = 1e-9 in binary) gives 1 - x^2/8 = 1
+    assert math.sin(1e-9) == 1e-9
+    assert piston_pattern(1e-9, 1.0) == pytest.approx(1.0, abs=1e-15)
+    assert piston_pattern(np.array([1e-9, 2e-9, 1e-3]), 1.0) == pytest.approx([1.0, 1.0, piston(1e-3, 1.0)], rel=1e-12)
     # the zeros of J1 close the main lobe and the first side lobe
     for x0, name in ((3.8317, "first null"), (7.0156, "second null")):
         assert piston_pattern(math.asin(x0 / 20.0), 20.0) < 1e-8, name
