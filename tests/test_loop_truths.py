@@ -278,6 +278,7 @@ def test_a_collision_without_stopping_is_logged_at_every_tick_in_contact(base, w
     assert res.completed and res.sim_time_s == pytest.approx(0.5)
     assert 5 < len(touching) < 50 and [e["time_s"] for e in ev] == pytest.approx(touching, abs=1e-12)
     assert all(e["kind"] == "collision" and e["message"] == "the robot body touched an obstacle" for e in ev)
+    assert all("body" not in e and len(e["pose"]) == 3 for e in ev)          # a static obstacle: no body named
     poses = {round(t * 100): state[:3] for t, state, *_ in sc.sensors["a"].truths}
     for e in ev:
         np.testing.assert_allclose(e["pose"], poses[round(e["time_s"] * 100)], atol=1e-15)
@@ -290,9 +291,11 @@ def test_a_collision_without_stopping_is_logged_at_every_tick_in_contact(base, w
 def test_progress_is_reported_every_200_ticks(base, write_scenario):
     base["duration_s"] = 4.5
     base["sensors"] = {}
-    seen = []
+    seen, again = [], []
     Simulation(load_scenario(write_scenario(base)), progress=seen.append).run()
     assert seen == [k / 450 for k in (0, 200, 400)]
+    run_loop(load_scenario(write_scenario(base, "again.yaml")), again.append)
+    assert again == seen
 
 
 def _two_robots(tmp_path, name):
@@ -318,9 +321,10 @@ def _two_robots(tmp_path, name):
 def test_two_robots_stepped_in_pieces_run_as_one_and_time_every_stage(tmp_path):
     whole = Simulation(_two_robots(tmp_path, "a.yaml")).run()
     sim = Simulation(_two_robots(tmp_path, "b.yaml"))
-    for n in (1, 6, 0, 33):
+    for n, k in ((1, 1), (6, 7), (0, 7), (33, 40)):
         sim.step(n)
-        assert sim.t == pytest.approx(min(sim._k, 80) / 100)
+        assert sim.t == pytest.approx(k / 100) and sim.others["other"].t == pytest.approx(k / 100)
+        assert sim.result().others["other"].sim_time_s == pytest.approx(k / 100)
     res = sim.run()
     for a, b in ((whole, res), (whole.others["other"], res.others["other"])):
         assert a.completed and b.completed and b.sim_time_s == pytest.approx(0.8)
@@ -333,3 +337,38 @@ def test_two_robots_stepped_in_pieces_run_as_one_and_time_every_stage(tmp_path):
     assert res.stage_time_s["robots"] > 0
     sig = res.others["other"].log.signals()
     assert sig["true_y"][-1] > -2.0 + 0.1 and len(sig["time_s"]) == 81
+
+
+def test_a_car_colliding_logs_its_planar_pose(base, write_scenario):
+    """The event's pose is (x, y, phi) whatever the drive's state holds (a car's has psi too)."""
+    base.update(robot="robots/car.yaml", start_pose=[4.3, -2.0, 0.0], stop_on_collision=True, duration_s=1.5,
+                sensors={})
+    res = run_loop(load_scenario(write_scenario(base)))
+    ev = res.log.events
+    assert [e["kind"] for e in ev] == ["collision"] and len(ev[0]["pose"]) == 3 and "body" not in ev[0]
+
+
+def test_a_robot_stopped_by_a_collision_is_not_checked_again(tmp_path):
+    """Two robots; the other drives into the standing one and stops there (its own
+    stop_on_collision), the first goes on to the end (its stop_on_collision false): each logs its
+    contacts, the stopped one only its first, and no contact is looked for after the last tick."""
+    import copy
+
+    import yaml
+
+    sc = _two_robots(tmp_path, "x.yaml")
+    data = copy.deepcopy(sc.data)
+    data.update(duration_s=1.2, stop_on_collision=False, reference={"type": "line", "speed_m_s": 0.0})
+    o = data["robots"]["other"]
+    o.update(start_pose=[0.0, -0.5, 90.0], stop_on_collision=True,
+             reference={"type": "line", "start": [0.0, -0.5], "heading_deg": 90.0, "speed_m_s": 0.4})
+    p = tmp_path / "stop.yaml"
+    p.write_text(yaml.safe_dump(data))
+    res = Simulation(load_scenario(p)).run()
+    theirs, mine = res.others["other"].log.events, res.log.events
+    assert len(theirs) == 1 and theirs[0]["body"] == "two" and not res.others["other"].completed
+    assert mine and mine[0]["time_s"] == theirs[0]["time_s"] and all(e["body"] == "other" for e in mine)
+    assert res.completed and max(e["time_s"] for e in mine) <= 1.2 + 1e-9
+    # the standing robot stays in contact with the stopped one: an event every tick to the end
+    times = [e["time_s"] for e in mine]
+    assert np.allclose(np.diff(times), 0.01) and times[-1] == pytest.approx(1.2)
