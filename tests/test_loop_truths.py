@@ -372,3 +372,26 @@ def test_a_robot_stopped_by_a_collision_is_not_checked_again(tmp_path):
     # the standing robot stays in contact with the stopped one: an event every tick to the end
     times = [e["time_s"] for e in mine]
     assert np.allclose(np.diff(times), 0.01) and times[-1] == pytest.approx(1.2)
+
+
+def test_two_robots_and_a_cart_meet_at_the_cart_pose_of_each_tick(tmp_path):
+    """A scripted cart drives into the standing robot of a two-robot run: the contact is found
+    at the tick the cart's face reaches the robot's circle (the cart's pose sampled at that time)."""
+    import copy
+
+    import yaml
+
+    sc = _two_robots(tmp_path, "y.yaml")
+    data = copy.deepcopy(sc.data)
+    data.update(duration_s=3.0, reference={"type": "line", "speed_m_s": 0.0},
+                objects=[{"name": "cart", "parts": [{"name": "body", "box": {"size": [0.4, 0.4, 0.5]},
+                                                    "pose": {"xyz": [0, 0, 0.25]}, "material": "wall_matte"}],
+                          "reference": {"type": "line", "start": [3.0, 0.0], "heading_deg": 180.0, "speed_m_s": 1.0}}])
+    p = tmp_path / "cart.yaml"
+    p.write_text(yaml.safe_dump(data))
+    res = Simulation(load_scenario(p)).run()
+    ev = res.log.events
+    assert ev and ev[0]["body"] == "cart" and not res.completed
+    # the box's face is 0.2 m ahead of its centre, the robot's circle 0.2 m: contact at x = 0.4,
+    # 2.6 s after the start at x = 3 (within the tick and the collision check's margin)
+    assert abs(ev[0]["time_s"] - 2.6) <= 0.011
