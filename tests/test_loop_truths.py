@@ -395,3 +395,30 @@ def test_two_robots_and_a_cart_meet_at_the_cart_pose_of_each_tick(tmp_path):
     # the box's face is 0.2 m ahead of its centre, the robot's circle 0.2 m: contact at x = 0.4,
     # 2.6 s after the start at x = 3 (within the tick and the collision check's margin)
     assert abs(ev[0]["time_s"] - 2.6) <= 0.011
+
+
+def test_a_stopped_robot_does_not_hide_the_robots_after_it(tmp_path):
+    """Three robots: the second drives into a wall and stops; the third drives into the first
+    later. Every robot still running is checked each tick, so the third's contact is found
+    (and stops it) although the robot before it in the group has finished."""
+    import copy
+
+    import yaml
+
+    sc = _two_robots(tmp_path, "z.yaml")
+    data = copy.deepcopy(sc.data)
+    data.update(duration_s=3.5, stop_on_collision=False, reference={"type": "line", "speed_m_s": 0.0})
+    other = data["robots"]["other"]
+    other.update(start_pose=[4.3, -0.5, 0.0], stop_on_collision=True,
+                 reference={"type": "line", "start": [4.3, -0.5], "heading_deg": 0.0, "speed_m_s": 0.5})
+    third = copy.deepcopy(other)
+    third.update(start_pose=[0.0, -1.5, 90.0],
+                 reference={"type": "line", "start": [0.0, -1.5], "heading_deg": 90.0, "speed_m_s": 0.4})
+    data["robots"]["third"] = third
+    p = tmp_path / "three.yaml"
+    p.write_text(yaml.safe_dump(data))
+    res = Simulation(load_scenario(p)).run()
+    wall, hit = res.others["other"].log.events, res.others["third"].log.events
+    assert len(wall) == 1 and "body" not in wall[0] and wall[0]["time_s"] < 1.5
+    assert len(hit) == 1 and hit[0]["body"] == "two" and hit[0]["time_s"] > wall[0]["time_s"]
+    assert not res.others["third"].completed and res.completed
