@@ -422,3 +422,32 @@ def test_a_stopped_robot_does_not_hide_the_robots_after_it(tmp_path):
     assert len(wall) == 1 and "body" not in wall[0] and wall[0]["time_s"] < 1.5
     assert len(hit) == 1 and hit[0]["body"] == "two" and hit[0]["time_s"] > wall[0]["time_s"]
     assert not res.others["third"].completed and res.completed
+
+
+def test_a_run_that_fails_mid_tick_completes_its_readings_with_the_pings_really_fired(tmp_path):
+    """Two robots facing each other 3 m apart (tests/test_sonar_later_pings.py): A's reading at
+    0.10 s hears B's ping of 0.12 s in a whole run.  When A's estimator fails in the tick of 0.12 s
+    (before B has sensed in it), the run ends and A's waiting reading is completed with the pings
+    fired by then - B's of 0.12 s is not among them, so the reading hears nothing."""
+    from test_sonar_later_pings import expected, scenario
+
+    data = scenario(3.0, 3.0)
+    whole = Simulation(_load_yaml(tmp_path, data, "whole.yaml")).run()
+    at = {round(m.time_s, 6): m for m in whole.log.measurements}
+    assert at[0.1].extra["echo_kind"][0] == "robot_crosstalk"
+    data["estimator"] = {"type": "test_ledger", "raise_at_s": 0.13}
+    sc = _load_yaml(tmp_path, data, "fails.yaml")
+    res = Simulation(sc).run()
+    assert [e["kind"] for e in res.log.events] == ["divergence"] and not res.completed
+    got = {round(m.time_s, 6): m for m in res.log.measurements}
+    assert sorted(got) == [0.0, 0.05, 0.1]
+    assert not got[0.1].extra["beam_valid"][0]
+    np.testing.assert_allclose(float(at[0.1].value[0]), expected(3.0, 0.02, sc), atol=1e-9)
+
+
+def _load_yaml(tmp_path, data, name):
+    import yaml
+
+    p = tmp_path / name
+    p.write_text(yaml.safe_dump(data, sort_keys=False))
+    return load_scenario(p)
