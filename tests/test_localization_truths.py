@@ -766,17 +766,19 @@ def test_each_beams_extra_variance_is_its_odometrys_through_the_range_gradient(n
     var = est._beam_pose_variance(moved, deltas)
     robot = _robot()
     checked = 0
-    for k in range(0, model.dim, 5):
+    for k in range(model.dim):                 # the axis-aligned walls and the oblique wall and pillar
         def r_k(d, k=k):
             D = deltas.copy()
             D[k] = d
             return model.moved(D).h(x)[k]
 
-        g = _fd_grad(r_k, deltas[k])
+        g, g2 = _fd_grad(r_k, deltas[k]), _fd_grad(r_k, deltas[k], eps=2e-3)
+        if np.abs(g - g2).max() > 1e-3 * max(1.0, np.abs(g).max()):
+            continue                          # a facet edge within the step: the differences disagree
         want = g @ noise.increment_cov(deltas[k], half_track=robot.half_track) @ g
-        assert var[k] == pytest.approx(want, rel=3e-3, abs=1e-12)
+        assert var[k] == pytest.approx(want, rel=3e-3, abs=3e-3 * var.max())   # float32 ranges
         checked += want > 1e-8
-    assert checked >= 4
+    assert checked >= 20
 
 
 @pytest.mark.parametrize("entry, rows", [({"gate": "reading"}, np.arange(36)), ({"gate": "reading", "max_beams": 12},
