@@ -76,9 +76,9 @@ def test_swept_rays_leave_each_beams_pose_on_the_arc():
     tw = (0.6, 0.1, 1.5)
     tr = truth(0.5, -0.4, 20.0, t=3.0, twist=tw)
     req = s.ray_request(tr, rng())
+    from wmr_sense.robots.base import se2_exp_step
     for i in (0, 30, 90):
         dt = -(s.n_beams - 1 - i) * 0.5 / 360.0
-        from wmr_sense.robots.base import se2_exp_step
         p = se2_exp_step(np.array([0.5, -0.4, math.radians(20.0)]), np.array(tw), dt)
         c, si = math.cos(p[2]), math.sin(p[2])
         np.testing.assert_allclose(req.origins[i], [p[0] + 0.2 * c + 0.1 * si, p[1] + 0.2 * si - 0.1 * c, 2.2], atol=1e-12)
