@@ -1017,8 +1017,11 @@ def test_each_motion_models_angle_flags_are_the_components_it_wraps():
     """``angular`` flags the state's angles: the components the model's f wraps into (-pi, pi]
     (the heading), and not the ones it leaves as they are (the gyro's bias and scale factor,
     whatever their size)."""
-    from wmr_sense.estimators.motion import GyroErrorMotion, OdometryMotion, PaddedMotion
+    from wmr_sense.estimators.motion import GyroErrorMotion, LinearMotion, OdometryMotion, PaddedMotion
 
+    linear = LinearMotion(np.eye(4), np.eye(4, 2))          # x' = x + B u: nothing wraps
+    out = linear.f(np.full(4, 3.1), np.array([1.0, 1.0]))
+    assert tuple(linear.angular) == (False,) * 4 and out[0] > math.pi
     for motion, u in ((OdometryMotion(), [0.1, 0.0, 0.2]), (PaddedMotion(OdometryMotion(), 5), [0.1, 0.0, 0.2]),
                       (GyroErrorMotion(True, True), [0.1, 0.0, 1.0, 0.0]), (GyroErrorMotion(False, True), [0.1, 0.0, 1.0, 0.0]),
                       (GyroErrorMotion(True, False), [0.1, 0.0, 1.0, 0.0])):
@@ -1207,3 +1210,52 @@ def test_a_failed_scan_correction_is_stamped_with_the_scans_time(monkeypatch):
     monkeypatch.setattr(est.core, "correct", broken)
     est.update(Measurement("laser", 2.0, z, True, "m", {"beam_valid": np.ones(36, bool)}))
     assert [e["time_s"] for e in est.events] == [2.0]
+
+
+def test_a_cars_command_prediction_turns_by_its_steering_angle():
+    """source: command on a car: the increment is the twist of (v, psi_dot) at the state's
+    steering angle psi, (v, 0, v tan(psi) / D) dt, with the pose from the filter."""
+    car = _robot("car")
+    est = make_estimator({"type": "ekf", "process_noise": NOISE}, car, {}, None,
+                         Belief(0.0, np.array([1.0, 2.0, 0.3, 0.2])), "<t>")
+    x0 = est.core.x.copy()
+    est.predict(np.array([0.5, 0.1]), 0.02, 0.02)
+    inc = np.array([0.5, 0.0, 0.5 * math.tan(0.2) / car.wheelbase]) * 0.02
+    np.testing.assert_allclose(est.core.x, odometry_step(x0, inc), atol=1e-15)
+    b = est.belief(0.02)
+    assert b.state.shape == (4,) and b.state[3] == 0.2
+
+
+def test_the_extrapolated_belief_with_wheel_slip_uses_the_robots_half_track():
+    robot = _robot()
+    noise = {**NOISE, "wheel_slip_sigma_m_per_sqrt_m": 0.004}
+    est = make_estimator({"type": "ekf", "prediction": {"source": "encoders", "sensor": "enc"}, "process_noise": noise,
+                          "extrapolate_belief": True}, robot, {"enc": StubEncoders()}, None,
+                         Belief(0.0, np.array([1.0, 2.0, 0.3])), "<t>")
+    inc = np.array([0.01, 0.0, 0.02])
+    est.update(Measurement("enc", 0.1, inc, True, "m"))
+    x, P = est.core.x.copy(), est.core.P.copy()
+    got = est.belief(0.15)
+    half = inc * 0.5
+    F = central_jacobian(lambda v: odometry_step(v, half), x)
+    G = central_jacobian(lambda v: odometry_step(x, v), half)
+    Q = OdometryNoise(**noise).increment_cov(half, half_track=robot.half_track)
+    np.testing.assert_allclose(got.cov, F @ P @ F.T + G @ Q @ G.T + OdometryNoise(**noise).time_cov(0.05),
+                               rtol=1e-7, atol=1e-14)
+    assert Q[0, 2] != 0.0
+
+
+def test_a_dynamic_plants_belief_carries_the_estimated_twist():
+    """A plant with velocity states (x, y, phi, v, omega): the belief fills them from the twist of
+    the last increment (what a torque-level law reads)."""
+    from wmr_sense.config import PROJECT_ROOT
+    from wmr_sense.robots.loader import load_robot
+
+    robot = load_robot(str(PROJECT_ROOT / "robots" / "ceiling_camera_robot.yaml"))
+    assert tuple(robot.state_names[3:5]) == ("v", "omega")
+    est = make_estimator({"type": "ekf", "prediction": {"source": "encoders", "sensor": "enc"}, "process_noise": NOISE},
+                         robot, {"enc": StubEncoders()}, None, Belief(0.0, np.array([1.0, 2.0, 0.3, 0.0, 0.0])), "<t>")
+    est.update(Measurement("enc", 0.1, np.array([0.03, 0.0, -0.02]), True, "m"))
+    b = est.belief(0.1)
+    np.testing.assert_allclose(b.state[3:5], [0.3, -0.2], rtol=1e-12)
+    np.testing.assert_allclose(b.state[:3], est.core.x, atol=0)
