@@ -1259,3 +1259,18 @@ def test_a_dynamic_plants_belief_carries_the_estimated_twist():
     b = est.belief(0.1)
     np.testing.assert_allclose(b.state[3:5], [0.3, -0.2], rtol=1e-12)
     np.testing.assert_allclose(b.state[:3], est.core.x, atol=0)
+
+
+def test_command_prediction_with_gyro_states_moves_the_pose_part_only():
+    """source: command with the gyro's bias as a state and no gyro reading yet: the pose moves by
+    the commanded twist, the bias keeps its prior mean."""
+    from wmr_sense.config import PROJECT_ROOT
+    from wmr_sense.sensors.loader import load_sensor_file
+
+    gyro = load_sensor_file(PROJECT_ROOT / "sensors" / "gyro_mems.yaml", "gyro")
+    est = make_estimator({"type": "ekf", "process_noise": NOISE, "prediction": {"gyro": "gyro", "gyro_states": ["bias"]}},
+                         _robot(), {"gyro": gyro}, None, Belief(0.0, np.array([1.0, 2.0, 0.3])), "<t>")
+    x0 = est.core.x.copy()
+    est.predict(np.array([0.4, 0.2]), 0.05, 0.05)
+    np.testing.assert_allclose(est.core.x[:3], odometry_step(x0[:3], [0.02, 0.0, 0.01]), atol=1e-15)
+    assert est.core.x[3] == x0[3] and est.core.x.shape == (4,)
