@@ -9,6 +9,7 @@ inside [min_range, max_range] read as v_assumed t0 / 2, t0 = 2 R / v_true, v = s
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass
 from types import SimpleNamespace
 from typing import Optional
@@ -187,6 +188,9 @@ def test_speed_of_sound_and_the_piston_pattern_in_closed_form():
         np.testing.assert_allclose(got, want, rtol=1e-11, atol=1e-15)
         np.testing.assert_array_equal(piston_pattern(-th, mu_a), got)                # even in theta
     assert piston_pattern(0, 17.0) == 1.0 and piston_pattern(np.array([0, 0]), 3.0).tolist() == [1.0, 1.0]
+    with warnings.catch_warnings():                # the axis's 0/0 is guarded, not computed and discarded
+        warnings.simplefilter("error")
+        assert piston_pattern(np.array([0.0, 0.1]), 17.0)[0] == 1.0
     # continuous across the 0/0 guard: x = 1e-9 exactly (sin(1e-9) = 1e-9 in binary) gives 1 - x^2/8 = 1
     assert math.sin(1e-9) == 1e-9
     assert piston_pattern(1e-9, 1.0) == pytest.approx(1.0, abs=1e-15)
