@@ -222,11 +222,12 @@ def test_a_position_update_is_the_linear_kalman_update(kind):
     assert rep.nis == pytest.approx(nu @ np.linalg.solve(S, nu), rel=1e-10)
 
 
-def test_r_scale_four_is_a_sensor_with_twice_the_sigma():
-    a = _ekf(updates=[{"sensor": "gps", "r_scale": 4.0}])
+@pytest.mark.parametrize("r_scale", [4.0, 2.0, 0.25])
+def test_r_scale_k_is_a_sensor_with_sqrt_k_times_the_sigma(r_scale):
+    a = _ekf(updates=[{"sensor": "gps", "r_scale": r_scale}])
     b = make_estimator({"type": "ekf", "prediction": {"source": "encoders", "sensor": "enc"}, "updates": ["gps"],
                         "initial_sigma_xy_m": 0.1, "initial_sigma_phi_deg": math.degrees(0.05), "process_noise": NOISE},
-                       None, {"enc": StubEncoders(), "gps": StubSensor(PositionModel(0.6))}, None,
+                       None, {"enc": StubEncoders(), "gps": StubSensor(PositionModel(0.3 * math.sqrt(r_scale)))}, None,
                        Belief(0.0, np.array([1.0, 2.0, 0.3])), "<test>")
     z = np.array([1.3, 1.8])
     ra, rb = a.update(Measurement("gps", 0.0, z, True, "m")), b.update(Measurement("gps", 0.0, z, True, "m"))
@@ -546,8 +547,20 @@ def test_a_non_finite_innovation_is_a_divergence_not_an_update():
     est = _ekf()
     x = est.core.x.copy()
     rep = est.apply_update("gps", x[:2] + 0.1, Bad(0.3), 0.5)
-    assert not rep.accepted and rep.dim == 2 and rep.nis is None and np.array_equal(est.core.x, x)
+    assert rep.accepted is False and rep.dim == 2 and rep.nis is None and np.array_equal(est.core.x, x)
+    assert rep.sensor == "gps"
     assert est.events[-1]["time_s"] == 0.5 and "non-finite innovation" in est.events[-1]["message"]
+
+
+def test_an_innovation_that_cannot_be_computed_is_a_divergence():
+    est = _ekf()
+    est.sensors["gps"] = est.assumed["gps"] = StubSensor(_FlakyPosition(0.3, raise_at=1))
+    x = est.core.x.copy()
+    rep = est.update(Measurement("gps", 0.75, x[:2] + 0.1, True, "m"))
+    assert (rep.sensor, rep.innovation, rep.nis, rep.accepted, rep.dim) == ("gps", None, None, False, 2)
+    assert isinstance(rep.dim, int) and np.array_equal(est.core.x, x)
+    assert est.events == [{"time_s": 0.75, "kind": "divergence", "estimator": "ekf",
+                           "message": "gps innovation failed: no residual"}]
 
 
 # ---------------------------------------------------------------- gyro errors as states
