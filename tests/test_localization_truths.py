@@ -203,6 +203,10 @@ def test_a_slip_the_gyro_does_not_see_grows_the_distance_variance_and_is_counted
     c = math.cos(ref.core.x[2] - 0.0)
     extra = (0.2 * 0.3) ** 2
     assert est.core.P[0, 0] - ref.core.P[0, 0] == pytest.approx(extra * c * c, rel=1e-6)
+    for t in (0.15, 0.2):                                   # a second slip is counted too
+        est.update(Measurement("gyro", t, np.array([0.0]), True, "rad/s"))
+    est.update(Measurement("enc", 0.2, np.array([0.05, 0.0, -0.3]), True, "m"))
+    assert est.slips_detected == 2 and est.belief(0.2).extra["slips_detected"] == 2
 
 
 @pytest.mark.parametrize("kind", ["ekf", "ukf"])
