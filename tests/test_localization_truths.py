@@ -1291,3 +1291,36 @@ def test_command_prediction_with_gyro_states_moves_the_pose_part_only():
     est.predict(np.array([0.4, 0.2]), 0.05, 0.05)
     np.testing.assert_allclose(est.core.x[:3], odometry_step(x0[:3], [0.02, 0.0, 0.01]), atol=1e-15)
     assert est.core.x[3] == x0[3] and est.core.x.shape == (4,)
+
+
+def test_the_track_keeps_the_knot_exactly_one_span_old_and_two_after_a_gap():
+    track = OdometryTrack(1.0, span_s=0.5)
+    track.add(1.5, [0.1, 0.0, 0.0])
+    track.add(2.0, [0.1, 0.0, 0.0])                       # 1.5 = 2.0 - 0.5: not older than the span
+    assert list(track.times) == [1.0, 1.5, 2.0]
+    track.add(5.0, [0.1, 0.0, 0.0])                       # after a gap: the two newest knots remain
+    assert list(track.times) == [2.0, 5.0] and len(track.knots) == 2
+    twist = np.array([0.1, 0.0, 0.0])
+    np.testing.assert_allclose(track.deltas([1.5], twist)[0], [-0.1 - 0.05, 0.0, 0.0], atol=1e-12)
+
+
+def test_a_step_that_leaves_a_covariance_that_is_not_positive_definite_is_undone(monkeypatch):
+    est = _ekf()
+    x, P = est.core.x.copy(), est.core.P.copy()
+
+    def bad(z, model, inn):
+        est.core.x = est.core.x + 0.01                    # finite, but the covariance is not SPD
+        est.core.P = -np.eye(3)
+
+    monkeypatch.setattr(est.core, "correct", bad)
+    est.update(Measurement("gps", 0.3, x[:2] + 0.01, True, "m"))
+    assert np.array_equal(est.core.x, x) and np.array_equal(est.core.P, P)
+    assert [e["time_s"] for e in est.events] == [0.3] and est.diverged
+
+
+def test_a_steering_angle_reported_to_an_unsteered_drive_changes_nothing():
+    for robot in (None, _robot()):
+        est = make_estimator({"type": "ekf", "prediction": {"source": "encoders", "sensor": "enc"}}, robot,
+                             {"enc": StubEncoders()}, None, Belief(0.0, np.array([1.0, 2.0, 0.3])), "<t>")
+        est.update(Measurement("enc", 0.1, np.array([0.01, 0.0, 0.0]), True, "m", {"steer_angle_rad": 0.2}))
+        assert est.belief(0.1).state.shape == (3,)
