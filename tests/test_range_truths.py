@@ -321,3 +321,22 @@ def test_lines_of_sight_and_planar_directions_by_hand():
     assert empty.shape == (0,) and empty.dtype == bool
     a = np.array([[0.0, math.pi / 2], [math.pi, -math.pi / 2]])
     np.testing.assert_allclose(planar_directions(a), [[[1, 0, 0], [0, 1, 0]], [[-1, 0, 0], [0, -1, 0]]], atol=1e-15)
+
+
+def test_a_delayed_reading_keeps_the_validity_of_the_beam_it_was_read_from():
+    """With a ``latency`` piece of one period, each reading is the previous period's: a beam
+    without a return, delayed, is still no return (invalid, max range) whatever the beam reads
+    now, and a return, delayed, stays a valid reading of its own range."""
+    from wmr_sense.sensors.ranging import RangeNoise, RangeSpec
+
+    spec = RangeSpec(type="range", rate_hz=10.0, min_range_m=0.1, max_range_m=8.0,
+                     noise=[{"type": "latency", "delay_s": 0.1}])
+    noise = RangeNoise(spec, 2)
+    rng = np.random.default_rng(0)
+    noise.reset(rng)
+    frames = [([1.0, 2.0], [False, True]), ([3.0, 4.0], [True, False]), ([5.0, 6.0], [True, True])]
+    out = [noise.apply(np.array(r), np.array(d), rng) for r, d in frames]
+    (r0, v0), (r1, v1), (r2, v2) = out
+    assert not v0.any() and np.array_equal(r0, [8.0, 8.0])            # nothing a period old yet
+    assert np.array_equal(v1, [False, True]) and np.array_equal(r1, [8.0, 2.0])
+    assert np.array_equal(v2, [True, False]) and np.array_equal(r2, [3.0, 8.0])

@@ -53,11 +53,12 @@ class RangeNoise:
 
     def apply(self, ranges: np.ndarray, detected: np.ndarray, rng: np.random.Generator):
         """(readings, valid): noise is drawn for every beam (valid or not) so the stream of
-        random numbers does not depend on what the beams hit."""
+        random numbers does not depend on what the beams hit.  A beam without a return enters
+        the chain as NaN, so a ``latency`` piece delays its validity with its value."""
         r = np.asarray(ranges, dtype=float)
-        base = self.proportional.apply(np.where(detected, r, self.spec.max_range_m), self.dt, rng)
+        base = self.proportional.apply(np.where(detected, r, np.nan), self.dt, rng)
         noisy = np.asarray(self.chain.apply(base, self.dt, rng), dtype=float).reshape(r.shape)
-        valid = detected & np.isfinite(noisy)
+        valid = np.isfinite(noisy)
         noisy = np.where(valid, noisy.clip(self.spec.min_range_m, self.spec.max_range_m), self.spec.max_range_m)
         return noisy, valid
 
