@@ -1324,3 +1324,32 @@ def test_a_steering_angle_reported_to_an_unsteered_drive_changes_nothing():
                              {"enc": StubEncoders()}, None, Belief(0.0, np.array([1.0, 2.0, 0.3])), "<t>")
         est.update(Measurement("enc", 0.1, np.array([0.01, 0.0, 0.0]), True, "m", {"steer_angle_rad": 0.2}))
         assert est.belief(0.1).state.shape == (3,)
+
+
+def test_the_track_spans_two_seconds_by_default():
+    track = OdometryTrack(0.0)
+    for t in (1.0, 2.0, 3.0, 4.0, 5.0):
+        track.add(t, [0.1, 0.0, 0.0])
+    assert list(track.times) == [2.0, 3.0, 4.0, 5.0]          # 2.0 is not older than 5.0 - 2 s
+
+
+def test_a_wrong_assumed_field_of_an_update_names_its_file_and_place():
+    from wmr_sense.config import PROJECT_ROOT
+    from wmr_sense.errors import ConfigError
+    from wmr_sense.sensors.loader import load_sensor_file
+
+    compass = load_sensor_file(PROJECT_ROOT / "sensors" / "compass_digital.yaml", "compass")
+    with pytest.raises(ConfigError) as e:
+        make_estimator({"type": "ekf", "updates": ["gps", {"sensor": "compass", "assumed": {"noise_sigma_dg": 3.0}}]},
+                       None, {"gps": StubSensor(PositionModel(0.3)), "compass": compass}, None,
+                       Belief(0.0, np.zeros(3)), "f.yaml", "est")
+    assert e.value.file == "f.yaml" and e.value.field.startswith("est.updates[1].assumed")
+    assert "noise_sigma_dg" in str(e.value)
+
+
+def test_an_integer_start_state_gives_a_float_belief():
+    est = make_estimator({"type": "ekf", "prediction": {"source": "encoders", "sensor": "enc"}, "process_noise": NOISE},
+                         None, {"enc": StubEncoders()}, None, Belief(0.0, np.array([1, 2, 0])), "<t>")
+    est.update(Measurement("enc", 0.1, np.array([0.25, 0.0, 0.1]), True, "m"))
+    b = est.belief(0.1)
+    np.testing.assert_allclose(b.state, odometry_step([1.0, 2.0, 0.0], [0.25, 0.0, 0.1]), atol=1e-15)
