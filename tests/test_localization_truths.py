@@ -432,8 +432,8 @@ def test_sensor_names_are_checked_with_their_field(spec, field, message):
     gyro = load_sensor_file(PROJECT_ROOT / "sensors" / "gyro_mems.yaml", "gyro")
     sensors = {"enc": StubEncoders(), "gps": StubSensor(PositionModel(0.3)), "gyro": gyro}
     with pytest.raises(ConfigError, match=message) as e:
-        make_estimator({"type": "ekf", **spec}, None, sensors, None, Belief(0.0, np.zeros(3)), "<test>", "est")
-    assert e.value.field == f"est.{field}"
+        make_estimator({"type": "ekf", **spec}, None, sensors, None, Belief(0.0, np.zeros(3)), "f.yaml", "est")
+    assert (e.value.file, e.value.field) == ("f.yaml", f"est.{field}")
 
 
 def test_the_gyro_as_prediction_and_update_is_refused_for_prediction():
@@ -442,8 +442,18 @@ def test_the_gyro_as_prediction_and_update_is_refused_for_prediction():
     sensors = {"gyro": StubSensor(HeadingModel(0.1)), "enc": StubEncoders()}
     with pytest.raises(ConfigError, match="drives the prediction") as e:
         make_estimator({"type": "ekf", "prediction": {"gyro": "gyro"}, "updates": ["gyro"]}, None, sensors, None,
-                       Belief(0.0, np.zeros(3)), "<test>", "est")
-    assert e.value.field == "est.prediction.gyro"
+                       Belief(0.0, np.zeros(3)), "f.yaml", "est")
+    assert (e.value.file, e.value.field) == ("f.yaml", "est.prediction.gyro")
+
+
+def test_wheel_slip_without_a_half_track_is_refused_with_its_place():
+    from wmr_sense.errors import ConfigError
+
+    with pytest.raises(ConfigError, match="wheel slip needs a differential drive's half track") as e:
+        make_estimator({"type": "ekf", "prediction": {"source": "encoders", "sensor": "enc"},
+                        "process_noise": {"wheel_slip_sigma_m_per_sqrt_m": 0.01}}, None, {"enc": StubEncoders()}, None,
+                       Belief(0.0, np.zeros(3)), "f.yaml", "est")
+    assert (e.value.file, e.value.field) == ("f.yaml", "est.process_noise.wheel_slip_sigma_m_per_sqrt_m")
 
 
 def test_the_prior_is_the_start_plus_the_offset_with_the_configured_sigmas():
