@@ -168,17 +168,22 @@ EXPECTED_KINDS = {"glass mirror point": ["direct", "crosstalk"], "glass, quieter
                   "diffuse wall, own echoes first": ["direct", "direct", None]}
 
 
-@pytest.mark.parametrize("case", list(CROSS_CASES))
-def test_transducers_fired_together_hear_each_other(case):
+def fired_together(case, **extra):
+    """A cross case's slot fired at once: (array, world, first echoes by hand, reading, v_assumed / v)."""
     planes, rows, fields = CROSS_CASES[case]
     fields = dict(fields)
     world = PlaneWorld(planes, temperature_K=fields.pop("world_K", 293.15))
     n = len(rows)
-    s = make_array(transducers=rows, groups=[list(range(n))], max_range_m=4.0, **fields)
+    s = make_array(transducers=rows, groups=[list(range(n))], max_range_m=4.0, **extra, **fields)
     tr = truth()
     want = first_echo_by_hand(world, s, [s.sensor_tf(tr) @ tf for tf in s.transducer_tfs], list(range(n)))
-    m = s.measure(tr, world, rng())
-    k = s.spec.assumed_speed_m_s / speed(world.temperature_K)
+    return s, world, want, s.measure(tr, world, rng()), s.spec.assumed_speed_m_s / speed(world.temperature_K)
+
+
+@pytest.mark.parametrize("case", list(CROSS_CASES))
+def test_transducers_fired_together_hear_each_other(case):
+    s, world, want, m, k = fired_together(case)
+    n = len(want)
     for i in range(n):
         R, entity, kind = want[i]
         if entity < 0:
@@ -191,8 +196,7 @@ def test_transducers_fired_together_hear_each_other(case):
     assert m.valid == any(e >= 0 for _, e, _ in want.values())
     assert [want[i][2] for i in range(n)] == EXPECTED_KINDS[case]          # the cases differ as intended
     # without crosstalk each hears only its own echoes
-    quiet = make_array(transducers=rows, groups=[list(range(n))], max_range_m=4.0, crosstalk=False, **fields)
-    mq = quiet.measure(tr, world, rng())
+    _, _, _, mq, _ = fired_together(case, crosstalk=False)
     assert all(kind is None or kind == "direct" for kind in mq.extra["echo_kind"])
 
 
@@ -314,15 +318,8 @@ def test_two_level_sampling_reads_the_fine_cones_crosstalk(case):
     """Coarse rays every 6 deg, refined where a cell may hold an earlier echo for its own
     transducer or for another of the slot (the hit point inside that receiver's lobe): the same
     first echoes as every 2 deg ray, worked out by hand."""
-    planes, rows, fields = CROSS_CASES[case]
-    fields = dict(fields)
-    world = PlaneWorld(planes, temperature_K=fields.pop("world_K", 293.15))
-    n = len(rows)
-    s = make_array(transducers=rows, groups=[list(range(n))], max_range_m=4.0, coarse_spacing_deg=6.0, **fields)
-    tr = truth()
-    want = first_echo_by_hand(world, s, [s.sensor_tf(tr) @ tf for tf in s.transducer_tfs], list(range(n)))
-    m = s.measure(tr, world, rng())
-    k = s.spec.assumed_speed_m_s / speed(world.temperature_K)
+    s, world, want, m, k = fired_together(case, coarse_spacing_deg=6.0)
+    n = len(want)
     for i in range(n):
         R, entity, kind = want[i]
         assert m.extra["echo_kind"][i] == kind
