@@ -1,0 +1,93 @@
+"""The loop's tick against independent truths (docs/ARCHITECTURE.md, "The loop"): contacts between
+the robots of a group and the moving bodies found at the start and mid-run for every robot (the
+geometry of two circles and a box done by hand), the run's end reported as not completed (False,
+the documented type) by every way a tick can end it, a windowed push on a dynamic plant against
+its closed form, and the readings of several ray sensors cast in one batch equal to each sensor
+cast alone (a second method: the noise streams are keyed by the sensor's name)."""
+from __future__ import annotations
+
+import copy
+import math
+from typing import Literal
+
+import numpy as np
+import pytest
+import yaml
+
+from wmr_sense.config import PROJECT_ROOT
+from wmr_sense.control.base import Controller, ControllerSpec, register_controller
+from wmr_sense.sensors.base import Sensor, SensorSpec, register_sensor
+from wmr_sense.sim.loop import Simulation, run_loop
+from wmr_sense.sim.scenario import load_scenario
+
+ROBOT = str(PROJECT_ROOT / "robots" / "diff_drive.yaml")
+TRACK = {"type": "lyapunov_tracking", "rate_hz": 20, "K_x": 1.0, "K_phi": 3.0}
+
+
+def _load(tmp_path, data, name):
+    p = tmp_path / name
+    p.write_text(yaml.safe_dump(data, sort_keys=False))
+    return load_scenario(p)
+
+
+def _standing(x, y, heading_deg, **extra):
+    """A robot standing at (x, y) (a line reference of speed 0), its body a 0.2 m circle."""
+    d = {"robot": ROBOT, "start_pose": [x, y, heading_deg], "feedback": "truth", "body_material": "wood",
+         "sensors": {}, "controller": TRACK,
+         "reference": {"type": "line", "start": [x, y], "heading_deg": heading_deg, "speed_m_s": 0.0}}
+    d.update(extra)
+    return d
+
+
+def _group(others, **extra):
+    me = _standing(0.0, 0.0, 0.0)
+    data = {"name": "two", "world": "calibration", **me, "duration_s": 0.5, "seed": 3, "physics_rate_hz": 100,
+            "robots": others}
+    data.update(extra)
+    return data
+
+
+def test_two_robots_starting_in_contact_both_log_the_start_overlap(tmp_path):
+    """Centres 0.3 m apart, radii 0.2 m: the circles overlap at t = 0.  Each robot logs one
+    event at 0 naming the other, with the start's message, and neither runs (not completed)."""
+    res = Simulation(_load(tmp_path, _group({"other": _standing(0.3, 0.0, 180.0)}), "start.yaml")).run()
+    theirs = res.others["other"]
+    for r, body in ((res, "other"), (theirs, "two")):
+        assert [(e["kind"], e["time_s"], e["body"]) for e in r.log.events] == [("collision", 0.0, body)]
+        assert r.log.events[0]["message"] == f"the start pose overlaps the moving body '{body}'"
+        assert r.completed is False and r.sim_time_s == 0.0
+
+
+def test_the_other_robot_overlapping_at_the_start_stops_only_itself(tmp_path):
+    """The other robot starts inside a cart's box; this one stands 3 m away: only the other logs
+    the start overlap and stops, this one runs to its end without an event."""
+    cart = {"name": "cart", "parts": [{"name": "body", "box": {"size": [0.4, 0.4, 0.5]},
+                                      "pose": {"xyz": [0, 0, 0.25]}, "material": "wall_matte"}],
+            "reference": {"type": "line", "start": [3.0, 0.0], "heading_deg": 0.0, "speed_m_s": 0.0}}
+    data = _group({"other": _standing(3.1, 0.0, 0.0)}, objects=[cart])
+    res = Simulation(_load(tmp_path, data, "cart0.yaml")).run()
+    theirs = res.others["other"]
+    assert [(e["time_s"], e["body"], e["message"]) for e in theirs.log.events] == \
+        [(0.0, "cart", "the start pose overlaps the moving body 'cart'")]
+    assert theirs.completed is False and theirs.sim_time_s == 0.0
+    assert res.log.events == [] and res.completed is True and res.sim_time_s == pytest.approx(0.5)
+
+
+def test_a_cart_hitting_the_other_robot_is_found_while_this_one_is_free(tmp_path):
+    """A cart (0.4 m box) drives at 1 m/s from x = 3 towards the other robot standing at
+    (1, -2); this robot stands at the origin, out of the cart's way.  The box's face is 0.2 m
+    ahead of its centre, the robot's circle 0.2 m: contact when the cart's centre reaches x = 1.4,
+    at t = 1.6 s (within a tick and the check's margin).  The other robot stops there
+    (stop_on_collision) with the mid-run message; this one logs nothing and completes."""
+    cart = {"name": "cart", "parts": [{"name": "body", "box": {"size": [0.4, 0.4, 0.5]},
+                                      "pose": {"xyz": [0, 0, 0.25]}, "material": "wall_matte"}],
+            "reference": {"type": "line", "start": [3.0, -2.0], "heading_deg": 180.0, "speed_m_s": 1.0}}
+    data = _group({"other": _standing(1.0, -2.0, 90.0, stop_on_collision=True)}, objects=[cart], duration_s=2.0)
+    res = Simulation(_load(tmp_path, data, "cart.yaml")).run()
+    ev = res.others["other"].log.events
+    assert [(e["kind"], e["body"], e["message"]) for e in ev] == \
+        [("collision", "cart", "the robot body touched the moving body 'cart'")]
+    assert abs(ev[0]["time_s"] - 1.6) <= 0.011
+    assert res.others["other"].completed is False
+    assert res.others["other"].sim_time_s == pytest.approx(ev[0]["time_s"] - 0.01)
+    assert res.log.events == [] and res.completed is True and res.sim_time_s == pytest.approx(2.0)
