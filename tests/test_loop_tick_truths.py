@@ -91,3 +91,59 @@ def test_a_cart_hitting_the_other_robot_is_found_while_this_one_is_free(tmp_path
     assert res.others["other"].completed is False
     assert res.others["other"].sim_time_s == pytest.approx(ev[0]["time_s"] - 0.01)
     assert res.log.events == [] and res.completed is True and res.sim_time_s == pytest.approx(2.0)
+
+
+
+@pytest.fixture
+def lone(default_scenario_data, box_world):
+    """One diff-drive robot in the box world driving east at 0.3 m/s, the truth as its estimator."""
+    d = dict(default_scenario_data)
+    d.update(duration_s=1.0, physics_rate_hz=100, world=str(box_world), start_pose=[0.0, -2.0, 0.0], sensors={},
+             estimator={"type": "truth"}, feedback="truth", controller=TRACK,
+             reference={"type": "line", "start": [0.0, -2.0], "heading_deg": 0.0, "speed_m_s": 0.3})
+    return d
+
+
+@pytest.mark.parametrize("how", ["command", "state", "collision"])
+def test_every_way_a_tick_ends_the_run_reports_it_not_completed(lone, write_scenario, how):
+    """A non-finite command (at 0.3 s), a non-finite state (the step after 0.3 s) or a collision that
+    stops the run (the east wall's face at x = 5, the body's circle 0.2 m: from x = 4.7 at 0.3 m/s,
+    contact after about 0.1 s): the run ends there with completed False, a bool like every other
+    run's, in the result and in the stepped simulation."""
+    if how == "collision":
+        lone.update(start_pose=[4.7, -2.0, 0.0], stop_on_collision=True,
+                    reference={"type": "line", "start": [4.7, -2.0], "heading_deg": 0.0, "speed_m_s": 0.3})
+    sc = load_scenario(write_scenario(lone))
+    if how == "command":
+        command = sc.controller.command
+        sc.controller.command = lambda b, r, t: command(b, r, t) * (np.nan if t >= 0.3 - 1e-9 else 1.0)
+    elif how == "state":
+        step = sc.robot.step
+        sc.robot.step = lambda x, u, dt, **kw: step(x, u, dt, **kw) * (np.nan if x[0] > 0.09 else 1.0)
+    sim = Simulation(sc)
+    res = sim.run()
+    kinds = [e["kind"] for e in res.log.events]
+    assert kinds == (["collision"] if how == "collision" else ["numerical"])
+    assert res.completed is False and sim.result().completed is False and sim.done
+    assert 0.0 < res.sim_time_s < 0.5
+
+
+
+def test_a_plant_that_takes_the_time_gets_each_steps_start_time(lone, write_scenario):
+    """A plant with time-windowed disturbances (``step_takes_time``) is handed ``t=`` the start of
+    the step it takes: k dt for the step from tick k to k + 1 (100 Hz, 1 s: 100 steps, 0 to 0.99 s),
+    and moves exactly as the same plant stepped without the time."""
+    sc = load_scenario(write_scenario(lone))
+    step, seen = sc.robot.step, []
+
+    def timed_step(x, u, dt, t=None):
+        seen.append(t)
+        return step(x, u, dt)
+
+    sc.robot.step_takes_time = True
+    sc.robot.step = timed_step
+    timed = run_loop(sc).log.signals()
+    assert seen == [k * 10_000_000 / 1e9 for k in range(100)]      # the integer-nanosecond clock
+    plain = run_loop(load_scenario(write_scenario(lone, "plain.yaml"))).log.signals()
+    for col in ("true_x", "true_y", "true_phi"):
+        np.testing.assert_array_equal(timed[col], plain[col])
