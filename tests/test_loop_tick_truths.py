@@ -147,3 +147,64 @@ def test_a_plant_that_takes_the_time_gets_each_steps_start_time(lone, write_scen
     plain = run_loop(load_scenario(write_scenario(lone, "plain.yaml"))).log.signals()
     for col in ("true_x", "true_y", "true_phi"):
         np.testing.assert_array_equal(timed[col], plain[col])
+
+
+class FloorTapSpec(SensorSpec):
+    type: Literal["test_tick_truths_floor_tap"]
+
+
+@register_sensor
+class FloorTap(Sensor):
+    """Reads the material under the robot that the loop cast for it (-2: none)."""
+
+    type_name = "test_tick_truths_floor_tap"
+    spec_model = FloorTapSpec
+    unit = "1"
+    reads_floor = True
+
+    def _measure(self, truth, world, rng):
+        return float(-2 if truth.floor_material is None else truth.floor_material), True, {}
+
+
+@pytest.fixture(scope="module")
+def quadrant_world(tmp_path_factory):
+    """A 10 m room (walls x, y = +-5) whose floor is one tile per quadrant: (-, +) "level" with
+    its top at z = 0; (+, +) "pit" with its top at z = -1; (+, -) "sunk" at z = -0.5 (exactly
+    1 m below the loop's floor ray, cast down from 0.5 m); (-, -) no floor at all."""
+    import trimesh
+
+    folder = tmp_path_factory.mktemp("quadrant_world")
+    walls = []
+    for cx, cy, sx, sy in [(5.1, 0, 0.2, 10.4), (-5.1, 0, 0.2, 10.4), (0, 5.1, 10.4, 0.2), (0, -5.1, 10.4, 0.2)]:
+        b = trimesh.creation.box(extents=[sx, sy, 2.0])
+        b.apply_translation([cx, cy, 1.0])
+        walls.append(b)
+    trimesh.util.concatenate(walls).export(folder / "walls.ply")
+    meshes = [{"name": "walls", "file": "walls.ply", "material": "matte"}]
+    for name, cx, cy, top in (("level", -2.5, 2.5, 0.0), ("pit", 2.5, 2.5, -1.0), ("sunk", 2.5, -2.5, -0.5)):
+        tile = trimesh.creation.box(extents=[5.0, 5.0, 0.1])
+        tile.apply_translation([cx, cy, top - 0.05])
+        tile.export(folder / f"{name}.ply")
+        meshes.append({"name": name, "file": f"{name}.ply", "material": name, "obstacle": False})
+    materials = {"matte": {"color": [0.8, 0.8, 0.8]}}
+    materials.update({n: {"color": [0.5, 0.5, 0.5], "friction": f} for n, f in (("level", 0.7), ("pit", 0.5),
+                                                                                 ("sunk", 0.3))})
+    world = {"name": "quadrants", "materials": materials, "meshes": meshes, "start_pose": [0.0, 0.0, 0.0]}
+    (folder / "world.yaml").write_text(yaml.safe_dump(world, sort_keys=False))
+    return folder / "world.yaml"
+
+
+@pytest.mark.parametrize("x, y, expect", [(-1.0, 1.0, "level"), (1.0, 1.0, None), (1.0, -1.0, "sunk"),
+                                          (-1.0, -1.0, None)])
+def test_the_floor_under_the_robot_is_the_tile_within_a_metre_of_the_floor_ray(
+        lone, write_scenario, quadrant_world, x, y, expect):
+    """The material under (x, y): a tile up to 1 m below the ray's origin (0.5 m) counts, one
+    1.5 m below it (a pit) or none at all gives no floor.  The heading (-30 deg) and the mirrored
+    point (y, y) lie in other quadrants, so reading the wrong coordinates shows."""
+    lone.update(world=str(quadrant_world), start_pose=[x, y, -30.0], duration_s=0.03,
+                reference={"type": "line", "start": [x, y], "heading_deg": -30.0, "speed_m_s": 0.0},
+                sensors={"floor": {"inline": {"type": "test_tick_truths_floor_tap", "rate_hz": 100.0}}})
+    sc = load_scenario(write_scenario(lone))
+    got = {float(m.value) for m in run_loop(sc).log.measurements}
+    names = sc.world.material_names
+    assert got == {-2.0 if expect is None else float(names.index(expect))}
