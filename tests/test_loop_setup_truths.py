@@ -306,3 +306,26 @@ def test_every_bodys_pose_is_planar_whatever_the_drive(tmp_path):
     np.testing.assert_array_equal(poses, np.stack([sim.state[:3], sim.others["other"].state[:3]]))
     res = sim.run()
     assert res.completed is True and res.others["other"].completed is True
+
+
+def test_a_robot_that_never_ran_fires_no_ping(tmp_path):
+    """Two sonar robots facing each other 3 m apart (tests/test_sonar_later_pings.py): A's reading
+    at t = 0 hears B's ping of t = 0.  With a third robot overlapping B at the start, B and the
+    third end at t = 0 before any tick (A runs on): B never senses, so A never hears a ping of it."""
+    from test_sonar_later_pings import scenario
+
+    data = scenario(3.0, 3.0)
+    heard = Simulation(_write(tmp_path, data, "two.yaml")).run()
+    assert heard.log.measurements[0].time_s == 0.0
+    assert heard.log.measurements[0].extra["echo_kind"][0] == "robot_crosstalk"
+    b = data["robots"]["b"]
+    third = copy.deepcopy(b)
+    x = b["start_pose"][0] + 0.1
+    third.update(start_pose=[x, 0.0, 180.0], sensors={}, reference={**b["reference"], "start": [x, 0.0]})
+    data["robots"]["third"] = third
+    res = Simulation(_write(tmp_path, data, "three.yaml")).run()
+    for name in ("b", "third"):
+        r = res.others[name]
+        assert r.completed is False and r.sim_time_s == 0.0 and r.log.measurements == []
+    assert res.completed is True and len(res.log.measurements) == 5
+    assert all("robot_crosstalk" not in m.extra["echo_kind"] for m in res.log.measurements)
