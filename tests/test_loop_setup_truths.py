@@ -329,3 +329,32 @@ def test_a_robot_that_never_ran_fires_no_ping(tmp_path):
         assert r.completed is False and r.sim_time_s == 0.0 and r.log.measurements == []
     assert res.completed is True and len(res.log.measurements) == 5
     assert all("robot_crosstalk" not in m.extra["echo_kind"] for m in res.log.measurements)
+
+
+def test_the_bodies_track_spans_a_laser_sweep(tmp_path):
+    """A laser's beams are cast over its sweep (6.7 ms for the LMS 200-like scanner, 7 ticks at
+    1 kHz) among moving bodies: at every tick the track gives the other robot, at each beam time
+    of a sweep ending now, its pose interpolated linearly between its poses at the ticks (recorded
+    here by hand, tick by tick)."""
+    from wmr_sense.config import PROJECT_ROOT
+
+    sc = _two_robots(tmp_path, "x.yaml")
+    data = copy.deepcopy(sc.data)
+    data.update(physics_rate_hz=1000, duration_s=0.04,
+                sensors={"laser": {"spec": str(PROJECT_ROOT / "sensors" / "laser_sick_lms200.yaml")}})
+    sim = Simulation(_write(tmp_path, data, "laser.yaml"))
+    laser = sim.sc.sensors["laser"]
+    assert 6 < laser.sweep_s / 1e-3 < 7
+    other = sim.others["other"]
+    ticks = []
+    for k in range(35):
+        ticks.append(other.state[:3].copy())
+        sim.step(1)
+        if k < 7:
+            continue
+        times = laser.beam_times(k * 1e-3)
+        got = sim._track.poses_at(other._own_body, times)
+        pose = np.array(ticks)
+        want = np.column_stack([np.interp(times, np.arange(k + 1) * 1e-3, pose[:, i]) for i in range(3)])
+        np.testing.assert_allclose(got, want, rtol=0, atol=1e-12)
+    assert np.ptp(np.array(ticks)[:, 1]) > 0.003        # the other robot moves (0.1 mm a tick)
