@@ -208,3 +208,38 @@ def test_the_floor_under_the_robot_is_the_tile_within_a_metre_of_the_floor_ray(
     got = {float(m.value) for m in run_loop(sc).log.measurements}
     names = sc.world.material_names
     assert got == {-2.0 if expect is None else float(names.index(expect))}
+
+
+def test_one_batched_cast_gives_each_ray_sensor_its_own_reading(lone, write_scenario, quadrant_world):
+    """A sweeping laser (its rays timed over the scan), an IR ranger and a sonar (untimed), and
+    the floor ray, all due at the same ticks among a moving cart, go into one cast: each sensor's
+    readings equal those of a run with that sensor alone (a second method; each noise stream is
+    keyed by the sensor's name, so adding a sensor changes no other sensor's noise)."""
+    cart = {"name": "cart", "parts": [{"name": "body", "box": {"size": [0.4, 0.4, 0.5]},
+                                      "pose": {"xyz": [0, 0, 0.25]}, "material": "matte"}],
+            "reference": {"type": "line", "start": [-2.5, 0.2], "heading_deg": 90.0, "speed_m_s": 0.5}}
+    sensors = {"laser": {"spec": str(PROJECT_ROOT / "sensors" / "laser_indoor.yaml"), "mount": {"xyz": [0.1, 0, 0.3]}},
+               "ir": {"spec": str(PROJECT_ROOT / "sensors" / "ir_sharp_gp2d12.yaml"),
+                      "mount": {"xyz": [0.1, 0, 0.2], "rpy_deg": [0, 0, 120]}},
+               "sonar": {"spec": str(PROJECT_ROOT / "sensors" / "sonar_polaroid.yaml"),
+                         "mount": {"xyz": [0.1, 0, 0.2], "rpy_deg": [0, 0, 210]}},
+               "floor": {"inline": {"type": "test_tick_truths_floor_tap", "rate_hz": 100.0}}}
+    for s in sensors.values():
+        s["rate_hz"] = 10.0
+    # 0.5 m south of the north wall (the IR faces it), 4 m east of the west wall (the sonar faces it)
+    lone.update(world=str(quadrant_world), start_pose=[-1.0, 4.5, -30.0], duration_s=0.3, objects=[cart],
+                reference={"type": "line", "start": [-1.0, 4.5], "heading_deg": -30.0, "speed_m_s": 0.0})
+
+    def readings(chosen, name):
+        data = dict(lone, sensors={n: sensors[n] for n in chosen})
+        log = run_loop(load_scenario(write_scenario(data, name))).log
+        return {n: [(m.time_s, np.atleast_1d(np.asarray(m.value, dtype=float)).tolist(),
+                     np.atleast_1d(np.asarray(m.valid)).tolist())
+                    for m in log.measurements if m.sensor == n] for n in chosen}
+
+    together = readings(list(sensors), "all.yaml")
+    assert [len(v) for v in together.values()] == [4, 4, 4, 4]
+    for n in sensors:
+        assert together[n] == readings([n], f"{n}.yaml")[n], n
+    assert {v[0] for _, v, _ in together["floor"]} == {1.0}      # "level", the world's second material
+    assert all(ok == [True] for _, _, ok in together["ir"]) and all(any(ok) for _, _, ok in together["sonar"])
