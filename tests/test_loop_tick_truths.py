@@ -243,3 +243,19 @@ def test_one_batched_cast_gives_each_ray_sensor_its_own_reading(lone, write_scen
         assert together[n] == readings([n], f"{n}.yaml")[n], n
     assert {v[0] for _, v, _ in together["floor"]} == {1.0}      # "level", the world's second material
     assert all(ok == [True] for _, _, ok in together["ir"]) and all(any(ok) for _, _, ok in together["sonar"])
+
+
+def test_a_laser_sees_nothing_beyond_its_maximum_range(lone, write_scenario):
+    """The box world seen from (0, -2): the nearest surface (the south wall's face at y = -5, or
+    the pillar 4.2 m away) is at least 3 m off, so a 2 m laser (no detection limit of its own)
+    reads no beam at all, while the same laser with 6 m reads the wall 3 m behind it."""
+    laser = {"type": "laser_scanner", "rate_hz": 10, "fov_deg": 360, "resolution_deg": 1.0, "min_range_m": 0.02,
+             "max_range_m": 2.0, "noise": []}
+    lone.update(duration_s=0.1, sensors={"laser": {"inline": laser, "mount": {"xyz": [0.0, 0, 0.3]}}},
+                reference={"type": "line", "start": [0.0, -2.0], "heading_deg": 0.0, "speed_m_s": 0.0})
+    short = run_loop(load_scenario(write_scenario(lone))).log.measurements
+    assert len(short) == 2 and not any(np.asarray(m.extra["beam_valid"]).any() for m in short)
+    lone["sensors"]["laser"]["inline"] = dict(laser, max_range_m=6.0)
+    far = run_loop(load_scenario(write_scenario(lone, "far.yaml"))).log.measurements
+    valid = np.asarray(far[0].extra["beam_valid"])
+    assert valid.any() and np.asarray(far[0].value)[valid].min() == pytest.approx(3.0, abs=0.01)
