@@ -340,3 +340,18 @@ def test_a_delayed_reading_keeps_the_validity_of_the_beam_it_was_read_from():
     assert not v0.any() and np.array_equal(r0, [8.0, 8.0])            # nothing a period old yet
     assert np.array_equal(v1, [False, True]) and np.array_equal(r1, [8.0, 2.0])
     assert np.array_equal(v2, [True, False]) and np.array_equal(r2, [3.0, 8.0])
+
+
+def test_a_beam_without_a_return_is_invalid_through_proportional_and_chain_noise():
+    """The undetected beam's placeholder passes every noise piece as a number: with proportional
+    noise and a white piece it comes out invalid at the maximum range, the detected beam valid."""
+    from wmr_sense.sensors.ranging import RangeNoise, RangeSpec
+
+    spec = RangeSpec(type="range", rate_hz=10.0, max_range_m=8.0, sigma_fraction=0.01,
+                     noise=[{"type": "white", "sigma": 0.001}])
+    noise = RangeNoise(spec, 2)
+    rng = np.random.default_rng(1)
+    noise.reset(rng)
+    r, valid = noise.apply(np.array([1.0, 2.0]), np.array([False, True]), rng)
+    assert np.array_equal(valid, [False, True]) and r[0] == 8.0
+    assert r.dtype == np.float64 and abs(r[1] - 2.0) < 0.2
