@@ -259,3 +259,21 @@ def test_a_laser_sees_nothing_beyond_its_maximum_range(lone, write_scenario):
     far = run_loop(load_scenario(write_scenario(lone, "far.yaml"))).log.measurements
     valid = np.asarray(far[0].extra["beam_valid"])
     assert valid.any() and np.asarray(far[0].value)[valid].min() == pytest.approx(3.0, abs=0.01)
+
+
+def test_readings_waiting_for_later_pings_are_logged_in_their_places(tmp_path):
+    """Robot A carries two sonars (both wait for B's later pings before they are complete) and a
+    gyro (never waits): however long each sonar reading waits, A's log holds its readings in the
+    order they were taken - by time, and within a tick non-ray sensors first, then the ray
+    sensors in the scenario's order - as a log without waiting would."""
+    from test_sonar_later_pings import _sonar, scenario
+
+    data = scenario(3.0, 3.0)
+    data["sensors"] = {"sonar": data["sensors"]["sonar"], "sonar2": _sonar(20, detection_range_m=3.0),
+                       "gyro": {"spec": str(PROJECT_ROOT / "sensors" / "gyro_mems.yaml")}}
+    res = Simulation(_load(tmp_path, data, "two_sonars.yaml")).run()
+    order = {"gyro": 0, "sonar": 1, "sonar2": 2}
+    got = [(round(m.time_s, 6), order[m.sensor]) for m in res.log.measurements]
+    assert got == sorted(got) and len(got) == len(set(got))
+    assert [t for t, s in got if s == 2] == [0.0, 0.05, 0.1, 0.15, 0.2]
+    assert sum(s == 0 for _, s in got) >= 20
