@@ -1,13 +1,13 @@
 """The loop's tick against independent truths (docs/ARCHITECTURE.md, "The loop"): contacts between
 the robots of a group and the moving bodies found at the start and mid-run for every robot (the
 geometry of two circles and a box done by hand), the run's end reported as not completed (False,
-the documented type) by every way a tick can end it, a windowed push on a dynamic plant against
-its closed form, and the readings of several ray sensors cast in one batch equal to each sensor
-cast alone (a second method: the noise streams are keyed by the sensor's name)."""
+the documented type) by every way a tick can end it, a time-taking plant handed each step's start
+time on the integer-nanosecond clock, the floor material under the robot from tiles at known
+depths, a laser reading nothing past its range, sonar readings that wait for later pings kept in
+their places, and the readings of several ray sensors cast in one batch equal to each sensor cast
+alone (a second method: the noise streams are keyed by the sensor's name)."""
 from __future__ import annotations
 
-import copy
-import math
 from typing import Literal
 
 import numpy as np
@@ -15,7 +15,6 @@ import pytest
 import yaml
 
 from wmr_sense.config import PROJECT_ROOT
-from wmr_sense.control.base import Controller, ControllerSpec, register_controller
 from wmr_sense.sensors.base import Sensor, SensorSpec, register_sensor
 from wmr_sense.sim.loop import Simulation, run_loop
 from wmr_sense.sim.scenario import load_scenario
