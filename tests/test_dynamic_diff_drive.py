@@ -55,3 +55,30 @@ def test_push_in_a_window_needs_time():
     assert rob.step(x, [0, 0], 0.1, t=1.5)[3] == pytest.approx(-200.0 / 10.0 * 0.1)
     with pytest.raises(ValueError):
         rob.step(x, [0, 0], 0.1)
+
+
+def test_a_push_in_a_window_leaves_the_pose_rates_without_the_time_and_runs_in_the_loop(tmp_path):
+    """The pose rates do not depend on the push, so a caller without the time (the loop's truth)
+    gets them; the scenario of T3 with its push moved into a window runs, and before the window
+    opens it moves exactly as the same robot without a push."""
+    import yaml
+    from wmr_sense.sim.loop import run_loop
+    from wmr_sense.sim.scenario import load_scenario
+
+    rob = dynamic_diff_drive(push={"force_N": -200.0, "start_s": 1.0, "end_s": 2.0})
+    x = np.array([0.1, 0.2, 0.3, 0.4, 0.5])
+    inside = rob.state_derivative(x, [0.1, 0.2], t=1.5)
+    assert np.array_equal(rob.state_derivative(x, [0.1, 0.2])[:3], inside[:3])
+    base = yaml.safe_load(open("scenarios/book/t3_robust_push.yaml"))
+    runs = {}
+    for name, push in (("window", {"force_N": -200.0, "start_s": 0.5, "end_s": 0.8}), ("none", {"force_N": 0.0})):
+        sc = dict(base, duration_s=1.0)
+        sc["robot"] = dict(sc["robot"], geometry=dict(sc["robot"]["geometry"], push=push))
+        path = tmp_path / f"{name}.yaml"
+        path.write_text(yaml.safe_dump(sc))
+        runs[name] = run_loop(load_scenario(path))
+    w, n = runs["window"].log.signals(), runs["none"].log.signals()
+    before = np.asarray(w["time_s"]) <= 0.5
+    assert before.sum() > 10
+    assert np.array_equal(np.asarray(w["true_x"])[before], np.asarray(n["true_x"])[before])
+    assert not np.array_equal(np.asarray(w["true_v"]), np.asarray(n["true_v"]))

@@ -133,11 +133,12 @@ class DynamicDiffDrive(DiffDrive):
         p = self.push
         if p is None:
             return np.zeros(2)
-        if t is None:
-            if p.start_s == 0.0 and p.end_s == math.inf:
-                return np.array([p.force_N, p.torque_N_m])
-            raise ValueError(f"{self.name}: a push in a time window needs the time: step(..., t=...)")
+        if t is None:       # a caller that wants the pose rates only (they do not depend on a push)
+            return np.array([p.force_N, p.torque_N_m]) if self._push_always_on() else np.zeros(2)
         return np.array([p.force_N, p.torque_N_m]) if p.start_s <= t < p.end_s else np.zeros(2)
+
+    def _push_always_on(self) -> bool:
+        return self.push.start_s == 0.0 and self.push.end_s == math.inf
 
     # -- RobotModel interface ------------------------------------------------------------------
     def initial_state(self, x: float, y: float, phi: float, v: float = 0.0, omega: float = 0.0) -> np.ndarray:
@@ -150,6 +151,8 @@ class DynamicDiffDrive(DiffDrive):
         return np.array([state[3], 0.0, state[4]], dtype=float)
 
     def state_derivative(self, state, u, t: Optional[float] = None) -> np.ndarray:
+        """(3.30) with the push of time ``t``; without the time (a caller that wants only the pose
+        rates) a push in a time window is left out of the accelerations."""
         phi, v, w = float(state[2]), float(state[3]), float(state[4])
         tr, tl = self.torques(state, u)
         r, ka = self.wheel_radius, self.yaw_factor * self.half_track
@@ -174,6 +177,8 @@ class DynamicDiffDrive(DiffDrive):
         """RK4 over ``dt`` with the input held; the push window is read at the step's start."""
         if dt < 0:
             raise ValueError("dt must be >= 0")
+        if t is None and self.push is not None and not self._push_always_on():
+            raise ValueError(f"{self.name}: a push in a time window needs the time: step(..., t=...)")
         u = self.applied_input(state, u)
         out = rk4(lambda s: self.state_derivative(s, u, t), np.asarray(state, dtype=float), dt)
         out[2] = float(wrap_angle(out[2]))
