@@ -102,8 +102,7 @@ GROUPS: dict[str, tuple[list[str], list[str]]] = {
                               "test_wheel_angles_dynamic.py", "test_sensors_in_loop.py",
                               # several robots, moving bodies, sonar readings waiting for pings
                               "test_multi_robot.py", "test_moving_bodies.py",
-                              "test_laser_moving_bodies.py", "test_sonar_later_pings.py", "test_loop_truths.py", "test_loop_setup_truths.py", "test_loop_tick_truths.py",
-                              "test_loop_tick_truths.py")]
+                              "test_laser_moving_bodies.py", "test_sonar_later_pings.py", "test_loop_truths.py", "test_loop_setup_truths.py", "test_loop_tick_truths.py")]
              # stepping (the file's docstring test reads mutmut's trampolines as undocumented names)
              + [T + "test_api.py::" + t for t in ("test_stepped_run_matches_the_stored_hash",
                                                   "test_stepped_run_equals_a_plain_run",
