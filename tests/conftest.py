@@ -34,6 +34,18 @@ def write_scenario(tmp_path):
     return _write
 
 
+def write_room_walls(folder: Path) -> None:
+    """``walls.ply`` in ``folder``: the four 2 m walls of a 10 m x 10 m room (inner faces x, y = +-5)."""
+    import trimesh
+
+    walls = []
+    for cx, cy, sx, sy in [(5.1, 0, 0.2, 10.4), (-5.1, 0, 0.2, 10.4), (0, 5.1, 10.4, 0.2), (0, -5.1, 10.4, 0.2)]:
+        b = trimesh.creation.box(extents=[sx, sy, 2.0])
+        b.apply_translation([cx, cy, 1.0])
+        walls.append(b)
+    trimesh.util.concatenate(walls).export(folder / "walls.ply")
+
+
 @pytest.fixture(scope="session")
 def box_world(tmp_path_factory) -> Path:
     """A test-local world of known geometry: a 10 m x 10 m room (inner faces x, y = +-5),
@@ -41,12 +53,7 @@ def box_world(tmp_path_factory) -> Path:
     import trimesh
 
     folder = tmp_path_factory.mktemp("box_world")
-    walls = []
-    for cx, cy, sx, sy in [(5.1, 0, 0.2, 10.4), (-5.1, 0, 0.2, 10.4), (0, 5.1, 10.4, 0.2), (0, -5.1, 10.4, 0.2)]:
-        b = trimesh.creation.box(extents=[sx, sy, 2.0])
-        b.apply_translation([cx, cy, 1.0])
-        walls.append(b)
-    trimesh.util.concatenate(walls).export(folder / "walls.ply")
+    write_room_walls(folder)
     floor = trimesh.creation.box(extents=[10.0, 10.0, 0.1])
     floor.apply_translation([0, 0, -0.05])
     floor.export(folder / "floor.ply")

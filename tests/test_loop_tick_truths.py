@@ -18,6 +18,7 @@ from wmr_sense.config import PROJECT_ROOT
 from wmr_sense.sensors.base import Sensor, SensorSpec, register_sensor
 from wmr_sense.sim.loop import Simulation, run_loop
 from wmr_sense.sim.scenario import load_scenario
+from conftest import write_room_walls
 
 ROBOT = str(PROJECT_ROOT / "robots" / "diff_drive.yaml")
 TRACK = {"type": "lyapunov_tracking", "rate_hz": 20, "K_x": 1.0, "K_phi": 3.0}
@@ -173,12 +174,7 @@ def quadrant_world(tmp_path_factory):
     import trimesh
 
     folder = tmp_path_factory.mktemp("quadrant_world")
-    walls = []
-    for cx, cy, sx, sy in [(5.1, 0, 0.2, 10.4), (-5.1, 0, 0.2, 10.4), (0, 5.1, 10.4, 0.2), (0, -5.1, 10.4, 0.2)]:
-        b = trimesh.creation.box(extents=[sx, sy, 2.0])
-        b.apply_translation([cx, cy, 1.0])
-        walls.append(b)
-    trimesh.util.concatenate(walls).export(folder / "walls.ply")
+    write_room_walls(folder)
     meshes = [{"name": "walls", "file": "walls.ply", "material": "matte"}]
     for name, cx, cy, top in (("level", -2.5, 2.5, 0.0), ("pit", 2.5, 2.5, -1.0), ("sunk", 2.5, -2.5, -0.5)):
         tile = trimesh.creation.box(extents=[5.0, 5.0, 0.1])
