@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 import yaml
 
-from test_loop_truths import Ledger, Script, _two_robots  # noqa: F401  (registers the test plug-ins)
+from test_loop_truths import Ledger, Script, _two_robots, ledger_scenario  # noqa: F401  (registers the test plug-ins)
 
 from wmr_sense.belief import Belief
 from wmr_sense.control.base import Controller, ControllerSpec, register_controller
@@ -95,14 +95,7 @@ class TruthTap(Estimator):
 
 @pytest.fixture
 def base(default_scenario_data, box_world):
-    d = dict(default_scenario_data)
-    d.update(duration_s=0.3, physics_rate_hz=100, log_rate_hz=10, world=str(box_world), start_pose=[0.0, 0.0, 30.0],
-             estimator={"type": "test_ledger"}, controller={"type": "test_script", "rate_hz": 20},
-             reference={"type": "line", "start": [0.0, 0.0], "heading_deg": 30.0, "speed_m_s": 0.1},
-             sensors={"a": {"inline": {"type": "test_clock_tap", "rate_hz": 100.0}},
-                      "b": {"inline": {"type": "test_clock_tap", "rate_hz": 50.0}, "latency_s": 0.02},
-                      "c": {"inline": {"type": "test_clock_tap", "rate_hz": 20.0}, "latency_s": 0.013}})
-    return d
+    return ledger_scenario(default_scenario_data, box_world, duration_s=0.3, a_rate_hz=100.0)
 
 
 def _write(tmp_path, data, name):

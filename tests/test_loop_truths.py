@@ -94,16 +94,22 @@ class Script(Controller):
         return np.array([0.1 + 0.01 * t, 0.05])
 
 
-@pytest.fixture
-def base(default_scenario_data, box_world):
+def ledger_scenario(default_scenario_data, box_world, duration_s: float = 0.6, a_rate_hz: float = 25.0) -> dict:
+    """A 100 Hz run in the box world with the ledger estimator, the scripted controller and three
+    clock taps: ``a`` at ``a_rate_hz``, ``b`` at 50 Hz (20 ms latency), ``c`` at 20 Hz (13 ms)."""
     d = dict(default_scenario_data)
-    d.update(duration_s=0.6, physics_rate_hz=100, log_rate_hz=10, world=str(box_world), start_pose=[0.0, 0.0, 30.0],
+    d.update(duration_s=duration_s, physics_rate_hz=100, log_rate_hz=10, world=str(box_world), start_pose=[0.0, 0.0, 30.0],
              estimator={"type": "test_ledger"}, controller={"type": "test_script", "rate_hz": 20},
              reference={"type": "line", "start": [0.0, 0.0], "heading_deg": 30.0, "speed_m_s": 0.1},
-             sensors={"a": {"inline": {"type": "test_clock_tap", "rate_hz": 25.0}},
+             sensors={"a": {"inline": {"type": "test_clock_tap", "rate_hz": a_rate_hz}},
                       "b": {"inline": {"type": "test_clock_tap", "rate_hz": 50.0}, "latency_s": 0.02},
                       "c": {"inline": {"type": "test_clock_tap", "rate_hz": 20.0}, "latency_s": 0.013}})
     return d
+
+
+@pytest.fixture
+def base(default_scenario_data, box_world):
+    return ledger_scenario(default_scenario_data, box_world)
 
 
 def test_every_component_runs_on_its_own_ticks(base, write_scenario):
