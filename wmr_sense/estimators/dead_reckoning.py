@@ -53,6 +53,12 @@ class Odometry(Estimator):
         if spec.noise.wheel_slip_sigma_m_per_sqrt_m > 0.0 and robot.half_track is None:
             raise ConfigError(file, "estimator.noise.wheel_slip_sigma_m_per_sqrt_m",
                               "wheel slip needs a differential drive's half track (this drive has none)")
+        self.initial = initial
+        self.reset(None)
+
+    def reset(self, rng) -> None:
+        """Start of a run: back at the initial belief (a loaded scenario runs again from it)."""
+        initial = self.initial
         self.state = np.array(initial.state, dtype=float)
         self.cov = np.zeros((3, 3)) if initial.cov is None else np.array(initial.cov, dtype=float)
         self.last_ticks = None

@@ -262,8 +262,25 @@ class PoseFilter(Estimator):
         if spec.prediction.gyro_states:
             x0, var0 = self._gyro_error_states(x0, var0)
         self.state_angular = (False, False, True) + (False,) * (len(x0) - 3)
-        self.core = self.make_core(x0, np.diag(var0) + 1e-12 * np.eye(len(x0)))
-        self.gate = NISGate(spec.gate_probability)
+        self._prior = (x0, np.diag(var0) + 1e-12 * np.eye(len(x0)), initial)   # where every run starts
+        self._gyro_rate_var_value: Optional[float] = None
+        self._half_track = None if robot is None else robot.half_track
+        if spec.process_noise.wheel_slip_sigma_m_per_sqrt_m > 0.0 and self._half_track is None:
+            raise ConfigError(file, self.where("process_noise.wheel_slip_sigma_m_per_sqrt_m"),
+                              "wheel slip needs a differential drive's half track (this drive has none)")
+        self._begin_run()
+
+    def reset(self, rng: np.random.Generator) -> None:
+        """Start of a run: the filter back at its prior, so a loaded scenario runs again from the
+        same start (a Simulation resets its estimator when it is built)."""
+        self._begin_run()
+
+    def _begin_run(self) -> None:
+        """The run state at the prior: the core, the gate's counts, the events, the odometry and
+        gyro accumulators."""
+        x0, P0, initial = self._prior
+        self.core = self.make_core(x0.copy(), P0.copy())
+        self.gate = NISGate(self.spec.gate_probability)
         self.template = np.asarray(initial.state, dtype=float).copy()
         self.events: list[dict] = []
         self.diverged = False
@@ -275,15 +292,10 @@ class PoseFilter(Estimator):
         self._gyro_var = 0.0
         self._gyro_t: Optional[float] = None
         self._gyro_used = False
-        self._gyro_rate_var_value: Optional[float] = None
         self._ticks = TickOdometry()
-        self._initialized = spec.initialize_from is None
+        self._initialized = self.spec.initialize_from is None
         self.slips_detected = 0
         self.track = OdometryTrack(self.t)
-        self._half_track = None if robot is None else robot.half_track
-        if spec.process_noise.wheel_slip_sigma_m_per_sqrt_m > 0.0 and self._half_track is None:
-            raise ConfigError(file, self.where("process_noise.wheel_slip_sigma_m_per_sqrt_m"),
-                              "wheel slip needs a differential drive's half track (this drive has none)")
 
     # ---------------------------------------------------------------- configuration
     def make_core(self, x0, P0):

@@ -252,6 +252,7 @@ class ParticleLocalizer(PoseFilter):
         return None
 
     def reset(self, rng: np.random.Generator) -> None:
+        super().reset(rng)
         s = self.spec
         if s.prior.type == "uniform":
             if self.world is None:

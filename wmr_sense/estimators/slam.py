@@ -177,6 +177,11 @@ class EKFSLAMEstimator(PoseFilter):
         super().__init__(spec, robot, sensors, world, initial, file, field)
         self.slots: dict[int, int] = {}
 
+    def reset(self, rng: np.random.Generator) -> None:
+        """Start of a run: the prior, and no landmark in the map yet."""
+        super().reset(rng)
+        self.slots = {}
+
     def make_core(self, x0, P0):
         return SLAMCore(x0, P0, (False, False, True))
 
