@@ -101,6 +101,19 @@ class Estimator(Protocol):
 
 
 @runtime_checkable
+class ReadsSensors(Protocol):
+    """A consumer of readings (an estimator, a controller fed with measurements) that says which
+    sensors' readings can change what it does.  A study simulates only the sensors some consumer
+    reads (or its metrics name); a consumer that does not implement this is taken to read every
+    sensor."""
+
+    def reads(self, sensor: str) -> bool:
+        """Whether a reading of the mounted sensor named ``sensor`` can change this consumer:
+        its estimate, its commands, its update reports or its events."""
+        ...
+
+
+@runtime_checkable
 class Controller(Protocol):
     """A control law: the robot model's inputs from the belief and the reference."""
 
@@ -133,4 +146,4 @@ def __getattr__(name: str) -> Any:
     raise AttributeError(f"module 'wmr_sense.protocols' has no attribute {name!r}")
 
 
-__all__ = ["RayCaster", "Sensor", "Estimator", "Controller", "Reference", "MeasurementModel"]
+__all__ = ["RayCaster", "Sensor", "Estimator", "Controller", "ReadsSensors", "Reference", "MeasurementModel"]

@@ -41,6 +41,10 @@ class VisionController(Controller):
         self.frames_seen = 0
         self.frames_missed = 0
 
+    def reads(self, sensor: str) -> bool:
+        """Only its camera's frames change its commands (``protocols.ReadsSensors``)."""
+        return sensor == self.spec.camera
+
     def observe(self, measurement) -> None:
         if measurement.sensor != self.spec.camera:
             return

@@ -69,6 +69,11 @@ class Estimator:
     def belief(self, t: float) -> Belief:
         raise NotImplementedError
 
+    def reads(self, sensor: str) -> bool:
+        """Whether a reading of ``sensor`` can change this estimator (``protocols.ReadsSensors``):
+        every sensor unless a filter knows better."""
+        return True
+
 
 def fill_velocity_states(state: np.ndarray, names, twist: np.ndarray) -> None:
     """A dynamic plant's velocity states from the estimated body twist (vx, vy, omega), so

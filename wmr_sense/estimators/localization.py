@@ -41,6 +41,7 @@ from .kalman import is_spd, symmetrize
 from .trilateration import initial_pose_from_bearings, initial_pose_from_ranges
 from ..sensors.base import StackedModel, SubsetModel, usable_rows
 from ..sensors.beacons import BeaconModel
+from ..sensors.encoders import WheelEncoders
 from ..sensors.gyro import Gyro
 from ..sensors.range_model import BeamRangeModel
 from .models import ScaledNoiseModel
@@ -436,6 +437,17 @@ class PoseFilter(Estimator):
         return self._gyro_rate_var_value
 
     # ---------------------------------------------------------------- updates
+    def reads(self, sensor: str) -> bool:
+        """The sensors :meth:`update` takes: the prediction's encoders and gyro, the one it
+        initializes from, its update entries, and on a steered drive every wheel-encoder sensor
+        (their readings carry the steering angle)."""
+        p = self.spec.prediction
+        if sensor in self.entries or sensor == p.gyro or sensor == self.spec.initialize_from:
+            return True
+        if p.source == "encoders" and sensor == p.sensor:
+            return True
+        return bool(self.robot is not None and self.robot.steered and isinstance(self.sensors.get(sensor), WheelEncoders))
+
     def update(self, m) -> Optional[UpdateReport]:
         p = self.spec.prediction
         if not self._initialized and m.sensor == self.spec.initialize_from and m.valid:

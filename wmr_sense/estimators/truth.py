@@ -30,6 +30,10 @@ class TruthPassThrough(Estimator):
     def update(self, measurement):
         return None
 
+    def reads(self, sensor: str) -> bool:
+        """No reading changes the truth."""
+        return False
+
     def belief(self, t):
         truth = self.truth_source()
         return Belief(t, truth.state.copy(), None, truth.twist.copy())

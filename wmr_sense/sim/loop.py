@@ -17,7 +17,7 @@ import math
 import time
 from collections import deque
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, Callable, NamedTuple, Optional
+from typing import TYPE_CHECKING, Any, Callable, Collection, NamedTuple, Optional
 
 import numpy as np
 
@@ -51,6 +51,7 @@ class RunResult:
     stage_time_s: dict[str, float] = field(default_factory=dict)
     completed: bool = True
     others: dict[str, "RunResult"] = field(default_factory=dict)   # the other robots' results, by name
+    unsimulated: tuple[str, ...] = ()      # mounted sensors the run did not read (see ``simulated``)
 
 
 def body_twist(state: np.ndarray, state_dot: np.ndarray) -> np.ndarray:
@@ -84,10 +85,13 @@ class Simulation:
 
     ``progress`` is a callable(fraction) or None.  Building a Simulation resets the scenario's
     sensors, estimator and controller and seeds them from the scenario's seed, so two
-    Simulations of one scenario built one after the other give the same run bit for bit."""
+    Simulations of one scenario built one after the other give the same run bit for bit.
+    ``simulated``: the names of the sensors to read (None: all); the others are never read, which
+    leaves every other reading, the estimate and the commands bit for bit as in a run that reads
+    them, when no consumer reads them (:func:`wmr_sense.sim.readers.sensors_read`)."""
 
     def __init__(self, scenario: Scenario, progress: Optional[Callable[[float], None]] = None,
-                 stream_prefix: str = ""):
+                 stream_prefix: str = "", simulated: Optional[Collection[str]] = None):
         self.sc = scenario
         self.progress = progress
         self.rngs = RngFactory(scenario.spec.seed)
@@ -117,7 +121,8 @@ class Simulation:
         self._sensed_k = -1                         # the last tick this robot sensed at
         # (period in ticks, sensor, its noise stream) in the scenario's sensor order
         self._schedule = [(p, scenario.sensors[n], self.rngs.get(rng_key(f"sensor/{n}")))
-                          for n, p in scenario.sensor_ticks.items()]
+                          for n, p in scenario.sensor_ticks.items() if simulated is None or n in simulated]
+        self.unsimulated = tuple(n for n in scenario.sensors if simulated is not None and n not in simulated)
         # wall time by stage; "checks": collision, finiteness, progress, and the start's checks
         self.stage_time = dict.fromkeys(STAGES, 0.0)
         if scenario.others:
@@ -470,7 +475,7 @@ class Simulation:
         k = self._end_k if self._done else self._k
         return RunResult(self.log, self._wall, k * self.sc.base_ns / NS_PER_S, self.stage_time,
                          self._completed if self._done else True,
-                         {name: other.result() for name, other in self.others.items()})
+                         {name: other.result() for name, other in self.others.items()}, self.unsimulated)
 
     @property
     def done(self) -> bool:
@@ -520,6 +525,8 @@ class Simulation:
 _DOWN = np.array([[0.0, 0.0, -1.0]])
 
 
-def run_loop(scenario: Scenario, progress: Optional[Callable[[float], None]] = None) -> RunResult:
-    """Run a loaded scenario to its end (or to a collision / numerical event)."""
-    return Simulation(scenario, progress).run()
+def run_loop(scenario: Scenario, progress: Optional[Callable[[float], None]] = None,
+             simulated: Optional[Collection[str]] = None) -> RunResult:
+    """Run a loaded scenario to its end (or to a collision / numerical event); ``simulated``:
+    the sensors to read (None: all; see :class:`Simulation`)."""
+    return Simulation(scenario, progress, simulated=simulated).run()

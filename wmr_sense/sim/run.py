@@ -72,6 +72,8 @@ def summarize(sc: Scenario, result: RunResult) -> dict:
         "metrics": metrics,
         "estimation": estimation,
     }
+    if result.unsimulated:      # left out: no consumer read them (wmr_sense.sim.readers)
+        out["sensors_not_simulated"] = list(result.unsimulated)
     if sc.others:       # a multi-robot run: each other robot's part of the summary, by name
         out["robots"] = {name: {k: v for k, v in summarize(other, result.others[name]).items() if k in ROBOT_KEYS}
                          for name, other in sc.others.items()}

@@ -32,7 +32,7 @@ class StudyOutcome:
 
 def trial_task(study: Study, trial: Trial) -> TrialTask:
     return TrialTask(trial.key, str(study.scenario_path), trial_overrides(study, trial),
-                     tuple(study.spec.metrics), study.plugin_refs)
+                     tuple(study.spec.metrics), study.plugin_refs, study.spec.unread_sensors == "simulate")
 
 
 def pending_trials(trials: list[Trial], statuses: dict, retry_failed: bool) -> list[Trial]:

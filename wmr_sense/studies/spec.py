@@ -15,6 +15,8 @@ sample:                                 # optional: random or Latin-hypercube po
   n: 8
   ranges: {controller.K_phi: {low: 1.0, high: 5.0, log: false}}
 metrics: [tracking_rms_m, position_rmse_m, sensors.sonar.rejected, events.divergence, wall_time_s]
+unread_sensors: skip                    # skip (default): simulate only the sensors the estimator, a
+                                        # measurement-fed controller or the metrics read; simulate: all
 ```
 """
 from __future__ import annotations
@@ -84,6 +86,7 @@ class StudySpec(StrictModel):
     grid: dict[str, Union[GridAxis, list[Any]]] = Field(default_factory=dict)
     sample: Optional[SampleSpec] = None
     metrics: list[str] = Field(min_length=1)
+    unread_sensors: Literal["skip", "simulate"] = "skip"
 
     @model_validator(mode="after")
     def _axes_distinct(self):

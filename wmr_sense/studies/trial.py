@@ -28,6 +28,7 @@ class TrialTask:
     overrides: dict           # dotted path -> value, including "seed"
     metrics: tuple            # summary fields to collect
     plugins: tuple = ()       # modules / .py files to import first (test or user components)
+    all_sensors: bool = False  # read every sensor, not only those the run's consumers and metrics read
 
 
 def import_plugins(plugins) -> None:
@@ -90,8 +91,12 @@ def _strip_timing(summary: dict) -> dict:
 
 
 def run_trial(task: TrialTask) -> dict:
-    """Run one trial in this process (worlds stay cached per process by load_scenario)."""
-    from ..sim.run import run_scenario
+    """Run one trial in this process (worlds stay cached per process by load_scenario).  Only the
+    sensors that the estimator, a measurement-fed controller or the metrics read are simulated
+    (:func:`wmr_sense.sim.readers.sensors_read`), unless ``task.all_sensors``."""
+    from ..sim.loop import run_loop
+    from ..sim.readers import sensors_read
+    from ..sim.run import summarize
     from ..sim.scenario import load_scenario
 
     started, cpu0 = time.time(), time.process_time()
@@ -99,7 +104,7 @@ def run_trial(task: TrialTask) -> dict:
     try:
         import_plugins(task.plugins)
         sc = load_scenario(task.scenario, task.overrides)
-        summary = run_scenario(sc)
+        summary = summarize(sc, run_loop(sc, simulated=None if task.all_sensors else sensors_read(sc, task.metrics)))
         return {"key": task.key, "status": "ok", "metrics": collect_metrics(summary, task.metrics),
                 "summary": _strip_timing(summary), "error": None,
                 "wall_time_s": float(summary.get("wall_time_s", time.time() - started)),
