@@ -6,7 +6,7 @@ every moment of the loop; the unaccounted share (wall time not charged to any st
 printed.  Each figure is the median of ``--repeats`` runs, with the steal share and load.
 
     .venv/bin/python benchmarks/loop.py [SCENARIO] [--duration S] [--repeats N] [--startup [--against TREE]]
-        [--versus-set PATH=VALUE ...] [--floor]
+        [--versus-set PATH=VALUE ...] [--study-trial] [--floor]
 
 ``--floor`` records every ``World.cast`` of one run and casts the same rays again with raw
 ``RaycastingScene.cast_rays`` (ray buffers built beforehand, not timed): the casting floor, the
@@ -20,7 +20,9 @@ rounds (interleaved), e.g. the code before a change.  This tree is put first on 
 editable install may point elsewhere).  ``--versus-set PATH=VALUE`` (repeatable; VALUE is YAML)
 also runs the scenario with those fields changed, in the same rounds, and prints its CPU time
 and real-time factor against the scenario as shipped (e.g. ``sensors.sonar_ring.overrides=
-{coarse_spacing_deg: null}`` for the uniform sonar cone).
+{coarse_spacing_deg: null}`` for the uniform sonar cone).  ``--study-trial`` also runs the scenario as
+a study trial runs it (only the sensors its estimator and controller read, see docs/studies.md)
+and prints its CPU time against the full run's.
 """
 from __future__ import annotations
 
@@ -42,6 +44,7 @@ sys.path.insert(0, str(ROOT))        # this tree's wmr_sense, whatever an editab
 
 from machine import Watch  # noqa: E402
 from wmr_sense.sim.loop import STAGES, run_loop  # noqa: E402
+from wmr_sense.sim.readers import sensors_read  # noqa: E402
 from wmr_sense.sim.scenario import load_scenario  # noqa: E402
 
 
@@ -179,6 +182,9 @@ def main() -> None:
     ap.add_argument("--floor", action="store_true", help="the casting floor of one run and each sensor's share")
     ap.add_argument("--versus-set", action="append", default=[], metavar="PATH=VALUE",
                     help="also time the scenario with this field changed (VALUE is YAML), in the same rounds")
+    ap.add_argument("--study-trial", action="store_true",
+                    help="also time the run as a study trial makes it (only the sensors its consumers read), "
+                         "in the same rounds")
     args = ap.parse_args()
     versus = {}
     for item in args.versus_set:
@@ -193,7 +199,7 @@ def main() -> None:
         floor(args.scenario, args.duration)
         return
     run_loop(load_scenario(args.scenario, {"duration_s": 1.0}))     # warm caches (world, kernels)
-    runs, bares, cpus, versus_cpus = [], [], [], []
+    runs, bares, cpus, versus_cpus, trial_cpus = [], [], [], [], []
     with Watch() as watch:
         for _ in range(args.repeats):
             sc = load_scenario(args.scenario, {"duration_s": args.duration})
@@ -207,6 +213,12 @@ def main() -> None:
                 cpu0 = time.process_time()
                 run_loop(other)
                 versus_cpus.append(time.process_time() - cpu0)
+            if args.study_trial:
+                trial = load_scenario(args.scenario, {"duration_s": args.duration})
+                read = sensors_read(trial)
+                cpu0 = time.process_time()
+                run_loop(trial, simulated=read)
+                trial_cpus.append(time.process_time() - cpu0)
     ticks = max(1, round(res.sim_time_s * 1e9 / sc.base_ns))
     wall = statistics.median(r.wall_time_s for r in runs)
     bare = statistics.median(bares)
@@ -227,6 +239,11 @@ def main() -> None:
         other = statistics.median(versus_cpus)
         print(f"with {', '.join(args.versus_set)}: CPU time {other:.2f} s -> {res.sim_time_s / other:.1f} per busy core; "
               f"the scenario as shipped takes {cpu / other:.2f}x its CPU time")
+    if args.study_trial:
+        lean = statistics.median(trial_cpus)
+        left_out = sorted(set(sc.sensors) - set(read))
+        print(f"as a study trial (sensors not simulated: {', '.join(left_out) or 'none'}): CPU time {lean:.2f} s -> "
+              f"{res.sim_time_s / lean:.1f} per busy core; {cpu / lean:.2f}x less CPU than the full run")
 
 
 if __name__ == "__main__":
