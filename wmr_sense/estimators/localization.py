@@ -265,6 +265,7 @@ class PoseFilter(Estimator):
         self.state_angular = (False, False, True) + (False,) * (len(x0) - 3)
         self._prior = (x0, np.diag(var0) + 1e-12 * np.eye(len(x0)), initial)   # where every run starts
         self._gyro_rate_var_value: Optional[float] = None
+        self._reports_increments: Optional[bool] = None    # the prediction sensor is an IncrementSensor
         self._half_track = None if robot is None else robot.half_track
         if spec.process_noise.wheel_slip_sigma_m_per_sqrt_m > 0.0 and self._half_track is None:
             raise ConfigError(file, self.where("process_noise.wheel_slip_sigma_m_per_sqrt_m"),
@@ -405,7 +406,9 @@ class PoseFilter(Estimator):
     def _encoder_increment(self, m) -> Optional[np.ndarray]:
         """The body increment since the previous encoder reading (None for the first one)."""
         sensor = self.sensors[m.sensor]
-        if isinstance(sensor, IncrementSensor):
+        if self._reports_increments is None:        # a runtime Protocol check costs ~10 us: once
+            self._reports_increments = isinstance(sensor, IncrementSensor)
+        if self._reports_increments:
             return np.asarray(sensor.odometry_increment(m), dtype=float)
         return self._ticks.increment(m, self.robot, self.spec.prediction.assumed)
 

@@ -354,6 +354,8 @@ class Sensor:
         return self.spec.latency_s
 
     def failed_at(self, t: float) -> bool:
+        if not self.failures:           # most sensors: no generator to build per reading
+            return False
         return any(w.start_s <= t < w.end_s for w in self.failures)
 
     def sensor_tf(self, truth: Truth) -> np.ndarray:
