@@ -82,7 +82,8 @@ GROUPS: dict[str, tuple[list[str], list[str]]] = {
                      [T + f for f in ("test_ekf_ukf.py", "test_fusion.py", "test_filter_numerics.py",
                                       "test_estimation_scenarios.py", "test_localization_wheel_slip.py",
                                       "test_beam_gating.py", "test_localization_belief.py",
-                                      "test_fusion_truths.py", "test_localization_truths.py")]
+                                      "test_fusion_truths.py", "test_localization_truths.py",
+                                      "test_unread_sensors.py", "test_repeatable_runs.py")]
                      # the gyro-error states' parts (the file's turning runs take seconds each)
                      + [T + "test_gyro_bias.py::" + t for t in (
                          "test_augmented_motion_jacobians_match_central_differences",
@@ -90,19 +91,21 @@ GROUPS: dict[str, tuple[list[str], list[str]]] = {
                          "test_the_prior_comes_from_the_gyro_spec", "test_gyro_states_refusals",
                          "test_gyro_assumed_overrides_the_spec_the_prior_comes_from",
                          "test_at_rest_the_bias_estimate_is_the_batch_least_squares")]),
-    "particle": ([E + "particle.py"], [T + "test_particle.py", T + "test_particle_truths.py"]),
+    "particle": ([E + "particle.py"], [T + "test_particle.py", T + "test_particle_truths.py", T + "test_repeatable_runs.py"]),
     "slam": ([E + "slam.py", E + "trilateration.py"],
              [T + f for f in ("test_slam.py", "test_slam_truths.py", "test_trilateration.py",
-                              "test_trilateration_truths.py")]),
+                              "test_trilateration_truths.py", "test_repeatable_runs.py")]),
     "estimator-misc": ([E + f for f in ("metrics.py", "truth.py", "dead_reckoning.py", "base.py", "example_12_5.py")],
                        [T + f for f in ("test_metrics.py", "test_metrics_rules.py", "test_odometry.py",
-                                        "test_example_12_5.py", "test_estimator_misc_truths.py")]),
-    "loop": (["wmr_sense/sim/loop.py"],
+                                        "test_example_12_5.py", "test_estimator_misc_truths.py",
+                                        "test_unread_sensors.py", "test_repeatable_runs.py")]),
+    "loop": (["wmr_sense/sim/loop.py", "wmr_sense/sim/readers.py"],
              [T + f for f in ("test_loop.py", "test_loop_casts.py", "test_noise_streams.py",
                               "test_wheel_angles_dynamic.py", "test_sensors_in_loop.py",
                               # several robots, moving bodies, sonar readings waiting for pings
                               "test_multi_robot.py", "test_moving_bodies.py",
-                              "test_laser_moving_bodies.py", "test_sonar_later_pings.py", "test_loop_truths.py", "test_loop_setup_truths.py", "test_loop_tick_truths.py")]
+                              "test_laser_moving_bodies.py", "test_sonar_later_pings.py", "test_loop_truths.py", "test_loop_setup_truths.py", "test_loop_tick_truths.py",
+                              "test_unread_sensors.py", "test_repeatable_runs.py")]
              # stepping (the file's docstring test reads mutmut's trampolines as undocumented names)
              + [T + "test_api.py::" + t for t in ("test_stepped_run_matches_the_stored_hash",
                                                   "test_stepped_run_equals_a_plain_run",
