@@ -79,7 +79,8 @@ GROUPS: dict[str, tuple[list[str], list[str]]] = {
                [T + f for f in ("test_kalman.py", "test_kalman_general.py", "test_ukf_core.py", "test_ekf_ukf.py", "test_filter_numerics.py", "test_boundaries.py",
                                 "test_example_12_5.py",
                                 # the information form of many-row readings and their row-wise gate
-                                "test_estimation_clutter.py", "test_beam_gating.py")]),
+                                "test_estimation_clutter.py", "test_beam_gating.py",
+                                "test_ekf_information_truths.py", "test_gating_rows_truths.py")]),
     "localization": ([E + f for f in ("localization.py", "fusion.py", "models.py", "motion.py")],
                      [T + f for f in ("test_ekf_ukf.py", "test_fusion.py", "test_filter_numerics.py",
                                       "test_estimation_scenarios.py", "test_localization_wheel_slip.py",
