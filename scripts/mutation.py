@@ -74,7 +74,8 @@ GROUPS: dict[str, tuple[list[str], list[str]]] = {
                                  "test_vision_jacobians.py", "test_boundaries.py")]),
     "sensor-base": ([S + "base.py", S + "loader.py"],
                     [T + f for f in ("test_sensor_base_truths.py", "test_measurement_contract.py", "test_sensor_files.py",
-                                     "test_sensor_frames.py", "test_sensors_in_loop.py")]),
+                                     "test_sensor_frames.py", "test_sensors_in_loop.py",
+                                     "test_scan_rows_truths.py")]),
     "kalman": ([E + f for f in ("kalman.py", "ekf.py", "ukf.py", "gating.py")],
                [T + f for f in ("test_kalman.py", "test_kalman_general.py", "test_ukf_core.py", "test_ekf_ukf.py", "test_filter_numerics.py", "test_boundaries.py",
                                 "test_example_12_5.py",
@@ -86,7 +87,7 @@ GROUPS: dict[str, tuple[list[str], list[str]]] = {
                                       "test_estimation_scenarios.py", "test_localization_wheel_slip.py",
                                       "test_beam_gating.py", "test_localization_belief.py",
                                       "test_fusion_truths.py", "test_localization_truths.py",
-                                      "test_unread_sensors.py", "test_repeatable_runs.py")]
+                                      "test_unread_sensors.py", "test_repeatable_runs.py", "test_scan_rows_truths.py")]
                      # the gyro-error states' parts (the file's turning runs take seconds each)
                      + [T + "test_gyro_bias.py::" + t for t in (
                          "test_augmented_motion_jacobians_match_central_differences",
@@ -94,14 +95,15 @@ GROUPS: dict[str, tuple[list[str], list[str]]] = {
                          "test_the_prior_comes_from_the_gyro_spec", "test_gyro_states_refusals",
                          "test_gyro_assumed_overrides_the_spec_the_prior_comes_from",
                          "test_at_rest_the_bias_estimate_is_the_batch_least_squares")]),
-    "particle": ([E + "particle.py"], [T + "test_particle.py", T + "test_particle_truths.py", T + "test_repeatable_runs.py"]),
+    "particle": ([E + "particle.py"], [T + "test_particle.py", T + "test_particle_truths.py", T + "test_repeatable_runs.py",
+                                     T + "test_scan_rows_truths.py"]),
     "slam": ([E + "slam.py", E + "trilateration.py"],
              [T + f for f in ("test_slam.py", "test_slam_truths.py", "test_trilateration.py",
                               "test_trilateration_truths.py", "test_repeatable_runs.py")]),
     "estimator-misc": ([E + f for f in ("metrics.py", "truth.py", "dead_reckoning.py", "base.py", "example_12_5.py")],
                        [T + f for f in ("test_metrics.py", "test_metrics_rules.py", "test_odometry.py",
                                         "test_example_12_5.py", "test_estimator_misc_truths.py",
-                                        "test_unread_sensors.py", "test_repeatable_runs.py")]),
+                                        "test_unread_sensors.py", "test_repeatable_runs.py", "test_dead_reckoning_truths.py")]),
     "loop": (["wmr_sense/sim/loop.py", "wmr_sense/sim/readers.py"],
              [T + f for f in ("test_loop.py", "test_loop_casts.py", "test_noise_streams.py",
                               "test_wheel_angles_dynamic.py", "test_sensors_in_loop.py",
