@@ -77,3 +77,18 @@ def test_integer_and_list_rows_are_read_as_numbers():
     gate = NISGate(0.99)
     np.testing.assert_array_equal(gate.check_rows("s", [0, 6, 7, 100]), [True, True, False, False])
     assert gate.counts() == {"s": {"accepted": 2, "rejected": 2}}
+
+
+def test_single_precision_rows_are_compared_in_double():
+    """A float32 NIS is the number it stores: at p = 0.99 the float32 nearest the quantile lies
+    above it (6.63489675... > 6.63489660...), so that row fails as NISGate.check fails it; compared
+    in float32 (the quantile rounded to the row's precision) it would pass."""
+    gate = NISGate(0.99)
+    thr = gate.threshold(1)
+    above = np.float32(thr)
+    assert float(above) > thr                            # the case the test needs
+    below = np.nextafter(above, np.float32(0.0))
+    assert float(below) <= thr
+    ok = gate.check_rows("s", np.array([above, below], dtype=np.float32))
+    np.testing.assert_array_equal(ok, [False, True])
+    assert NISGate(0.99).check("s", float(above), 1) is False
