@@ -122,3 +122,15 @@ def test_a_study_skips_unread_sensors_unless_told_to_simulate_them(tmp_path, mod
         assert r["metrics"]["sensors.laser.valid"] == full["sensors"]["laser"]["valid"] > 0   # named: simulated
         skipped = r["summary"].get("sensors_not_simulated")
         assert skipped == (["sonar_ring"] if mode == "skip" else None)
+
+
+def test_compare_rows_are_those_of_runs_of_every_sensor():
+    from wmr_sense.studies.comparison import compare_controllers
+
+    law = {"type": "lyapunov_tracking", "rate_hz": 20, "K_x": 1.0, "K_phi": 3.0}
+    row = compare_controllers(ROOT / "scenarios/default.yaml", {"C1": law}, overrides={"duration_s": 1.0})[0]
+    for feedback in ("truth", "estimate"):
+        sc = load_scenario(ROOT / "scenarios/default.yaml", {"duration_s": 1.0, "controller": law, "feedback": feedback})
+        signals = run_loop(sc).log.signals()        # every sensor simulated
+        for name, column in signals.items():
+            assert column.tobytes() == row[f"{feedback}_signals"][name].tobytes(), (feedback, name)

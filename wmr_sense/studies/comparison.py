@@ -49,9 +49,12 @@ def compare_controllers(scenario_path: str | Path, controllers: dict[str, dict],
                         overrides: dict | None = None, progress=None) -> list[dict]:
     """Run ``scenario_path`` once per controller (name -> controller mapping) and feedback mode.
     Returns one row per controller with the truth-fed and estimate-fed metrics.  ``progress``
-    (a :class:`wmr_sense.progress.Progress`) shows each run as a phase."""
+    (a :class:`wmr_sense.progress.Progress`) shows each run as a phase.  The rows come from the
+    runs' signals, so each run simulates only the sensors its estimator and controller read
+    (:func:`wmr_sense.sim.readers.sensors_read`: the signals are those of a run of every sensor)."""
     from ..progress import Progress
     from ..sim.loop import run_loop
+    from ..sim.readers import sensors_read
     from ..sim.scenario import load_scenario
 
     progress = progress or Progress("compare", quiet=True)
@@ -68,7 +71,7 @@ def compare_controllers(scenario_path: str | Path, controllers: dict[str, dict],
                     warnings.simplefilter("ignore")
                     sc = load_scenario(scenario_path, ov)
             with progress.phase(f"{name}, {feedback}-fed: simulating", total=100) as update:
-                result = run_loop(sc, update if progress.tty and not progress.quiet else None)
+                result = run_loop(sc, update if progress.tty and not progress.quiet else None, sensors_read(sc))
             signals = result.log.signals()
             err = tracking_error(signals, sc.controller.tracked_point, sc.robot.state_names)
             m = run_metrics_for(signals, converge_m, err)
