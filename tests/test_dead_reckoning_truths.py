@@ -110,3 +110,14 @@ def test_a_reset_starts_where_a_fresh_estimator_starts():
         np.testing.assert_array_equal(b.twist, w.twist)
     assert used.belief(0.0).state.tolist() != [1.0, 2.0, 0.3]
     np.testing.assert_array_equal(initial.state, [1.0, 2.0, 0.3])      # the run moved a copy
+
+
+def test_dead_reckoning_reads_the_encoders_it_integrates():
+    """A study skips the sensors its estimator does not read: dead reckoning must say it reads its
+    encoders, whose readings are the only thing that moves its estimate."""
+    rob = _robot()
+    est = _odometry(rob, {"enc": _encoders(lines=2000)}, None, Belief(0.0, np.zeros(3)))
+    assert est.reads("enc") is True
+    est.update(_reading(0.0, [0, 0]))
+    est.update(_reading(0.1, [400, 400]))
+    assert est.belief(0.1).state[0] > 0.0
