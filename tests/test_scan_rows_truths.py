@@ -132,3 +132,53 @@ def test_a_ray_sensor_draws_its_request_and_its_hits_from_the_readings_stream():
     assert once.extra["angle"] == pytest.approx(a, abs=1e-15)
     assert once.value == pytest.approx(4.0 / math.cos(a) + 0.01 * draws[1], abs=1e-12)
     assert (once.value, once.extra, once.time_s) == (batched.value, batched.extra, batched.time_s)
+
+
+# ---------------------------------------------------------------- a moved beam's odometry variance, exactly
+
+class _Gradients:
+    """A scan model reduced to its range gradients d r_k / d x at the estimate (one row a beam)."""
+
+    def __init__(self, H):
+        self._H = np.asarray(H, dtype=float)
+
+    def H(self, x):
+        return self._H
+
+
+def _wheel_law(delta, noise, a):
+    """The increment's covariance written out: slip, lateral, turn and drift terms, plus each wheel's
+    distance ds_R,L = dx +- a dphi erring by N(0, s^2 |ds|) through dx = (ds_R + ds_L) / 2,
+    dphi = (ds_R - ds_L) / (2a)."""
+    dx, dy, dphi = delta
+    d = math.hypot(dx, dy)
+    Q = np.diag([noise["slip_sigma_m_per_sqrt_m"] ** 2 * d, noise["lateral_sigma_m_per_sqrt_m"] ** 2 * d,
+                 noise["turn_sigma_rad_per_sqrt_rad"] ** 2 * abs(dphi) + noise["drift_sigma_rad_per_sqrt_m"] ** 2 * d])
+    s2 = noise["wheel_slip_sigma_m_per_sqrt_m"] ** 2
+    J = np.array([[0.5, 0.5], [0.0, 0.0], [0.5 / a, -0.5 / a]])
+    return Q + J @ np.diag([s2 * abs(dx + a * dphi), s2 * abs(dx - a * dphi)]) @ J.T
+
+
+@pytest.mark.parametrize("wheel_slip", [0.0, 0.05])
+def test_a_moved_beams_variance_is_its_increments_covariance_through_its_range_gradient(wheel_slip):
+    """The beam taken at x (+) delta_k: with p = x (+) delta_k, d r / d x = d r / d p . dp/dx, so the
+    gradient in the increment is g = H_k (dp/dx)^-1 dp/d delta, and the beam's extra variance is
+    g^T Q(delta_k) g with Q the law written out above (every term on, the wheel slip with its cross
+    term); exact to rounding for gradients and increments of every sign."""
+    noise = {"slip_sigma_m_per_sqrt_m": 0.03, "lateral_sigma_m_per_sqrt_m": 0.011, "turn_sigma_rad_per_sqrt_rad": 0.05,
+             "drift_sigma_rad_per_sqrt_m": 0.021, "wheel_slip_sigma_m_per_sqrt_m": wheel_slip}
+    est, *_ = _sweeping_laser_filter(noise_over=noise)
+    a = est._half_track
+    x = est.core.x
+    g = np.random.default_rng(3)
+    H = g.normal(size=(7, 3))
+    deltas = np.column_stack([g.uniform(-0.3, 0.3, 7), g.uniform(-0.05, 0.05, 7), g.uniform(-0.6, 0.6, 7)])
+    deltas[0] = [0.2, 0.0, 0.0]                          # straight: both wheels alike, no cross term
+    deltas[1] = [0.0, 0.0, 0.5]                          # on the spot: the wheels turn opposite ways
+    got = est._beam_pose_variance(_Gradients(H), deltas)
+    c, s = math.cos(x[2]), math.sin(x[2])
+    for k, dk in enumerate(deltas):
+        dp_dx = np.array([[1.0, 0.0, -s * dk[0] - c * dk[1]], [0.0, 1.0, c * dk[0] - s * dk[1]], [0.0, 0.0, 1.0]])
+        dp_dd = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+        gk = H[k] @ np.linalg.solve(dp_dx, dp_dd)
+        assert got[k] == pytest.approx(gk @ _wheel_law(dk, noise, a) @ gk, rel=1e-11, abs=1e-16)
