@@ -70,7 +70,11 @@ def test_the_truth_estimator_reads_nothing_and_the_run_is_unchanged():
 
 
 def test_a_vision_controller_reads_its_camera():
-    sc = load_scenario(ROOT / "scenarios/vision_landmark_fov.yaml", {"duration_s": 0.1})
+    # a gyro mounted beside the camera: neither the truth estimator nor the law reads it; the
+    # camera is kept because the law reads it
+    sc = load_scenario(ROOT / "scenarios/vision_landmark_fov.yaml",
+                       {"duration_s": 0.1, "sensors.gyro": {"spec": "sensors/gyro_mems.yaml"}})
+    assert set(sc.sensors) == {"cam", "gyro"}
     assert sensors_read(sc) == {"cam"}
     assert not sc.controller.reads("encoders") and sc.estimator.reads("cam") is False
 
