@@ -11,7 +11,7 @@ no selected test calls the function), the score, and every surviving mutant that
 accepted equivalent in ``mutation/equivalents.txt``.  Exit status 1 if any such survivor is
 left, so a new one stands out.
 
-    python scripts/mutation.py                     # every group (hours: see docs/testing.md)
+    python scripts/mutation.py                     # every group (about an hour on two idle cores)
     python scripts/mutation.py geometry rng        # some groups
     python scripts/mutation.py --again kalman      # after new tests: rerun only the survivors (and
                                                    # what an interrupted run left unchecked)
